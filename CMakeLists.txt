@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.22)
+project(kiln VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(KILN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(KILN_BUILD_BENCH "Build the benchmarks" ON)
+option(KILN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(cmake/KilnDependencies.cmake)
+include(cmake/KilnWarnings.cmake)
+
+add_subdirectory(mesh)
+add_subdirectory(param)
+add_subdirectory(raster)
+add_subdirectory(bake)
+add_subdirectory(cli)
+
+if(KILN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(KILN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

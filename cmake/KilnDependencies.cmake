@@ -1,0 +1,14 @@
+# Every dependency is a Debian 12 package (scripts/install-deps.sh installs them).
+find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
+# NO_MODULE: CGAL ships a FindEigen3 module that would shadow Eigen's own config and its target.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMesh REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(CGAL REQUIRED)
+# OpenImageIO's CMake config names a missing /usr/include/opencv4; its pkg-config file is sound.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)

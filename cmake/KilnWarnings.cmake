@@ -1,0 +1,15 @@
+# kiln_target_defaults(TARGET): warnings on for our own code, sanitizers when asked.
+add_library(kiln_options INTERFACE)
+target_compile_options(kiln_options INTERFACE -Wall -Wextra -Wpedantic)
+if(KILN_SANITIZE)
+  target_compile_options(kiln_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(kiln_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+# One library per pipeline stage; sources are the .cpp files of <module>/src.
+function(kiln_module name)
+  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+  add_library(${name} STATIC ${_sources})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(${name} PRIVATE kiln_options)
+endfunction()

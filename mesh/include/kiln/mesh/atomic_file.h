@@ -1,0 +1,15 @@
+// Writes that never leave a half-written file and never clobber a good one on failure.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+
+namespace kiln {
+
+// Calls write(tmp) with a temporary path next to `path` (same directory, so the rename is
+// atomic on POSIX), then renames tmp over `path`. If write throws, tmp is removed and the
+// exception propagates; `path` is untouched. The parent directory must exist.
+void write_atomically(const std::filesystem::path& path,
+                      const std::function<void(const std::filesystem::path& tmp)>& write);
+
+}  // namespace kiln

@@ -1,0 +1,77 @@
+// kiln's in-memory model, one for every file format.
+//
+// A Model holds objects; an Object is a triangle list whose corners carry their own attribute
+// indices (OBJ-style), so a position can have several normals or UVs: UV seams and hard edges are
+// representable without duplicating positions.
+//
+// Conventions (every loader converts to them, every writer converts back):
+// - UVs are OBJ/OpenGL style: v points up, (0,0) is the bottom-left of the image. glTF's v points
+//   down and is flipped on load and save (v_kiln = 1 - v_gltf).
+// - Colors are linear RGBA in [0,1]. 8-bit sources (PLY uchar, OBJ colors) are taken as
+//   sRGB-encoded and decoded on load.
+// - Triangles are counter-clockwise seen from the side their normal points to.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "kiln/mesh/math.h"
+
+namespace kiln {
+
+// One attribute stored per triangle corner: `index[3 * t + c]` selects the value of corner c of
+// triangle t. Absent when `index` is empty.
+template <class T>
+struct CornerAttribute {
+  std::vector<T> values;
+  std::vector<uint32_t> index;
+
+  bool empty() const { return index.empty(); }
+  const T& at(size_t triangle, int corner) const { return values[index[3 * triangle + corner]]; }
+  T& at(size_t triangle, int corner) { return values[index[3 * triangle + corner]]; }
+};
+
+inline constexpr int32_t kNoMaterial = -1;
+
+struct Material {
+  std::string name;
+  Vec4 base_color{1, 1, 1, 1};          // linear RGBA factor
+  std::string base_color_texture;       // path or URI as written in the source, "" if none
+  Vec3 emissive{0, 0, 0};               // linear RGB factor
+  std::string emissive_texture;
+  double emissive_strength = 1.0;       // KHR_materials_emissive_strength
+  std::string normal_texture;
+  std::string occlusion_texture;
+};
+
+struct Object {
+  std::string name;
+  std::vector<Vec3> positions;
+  std::vector<std::array<uint32_t, 3>> triangles;  // indices into positions
+  std::vector<int32_t> materials;                  // per triangle into Model::materials, or kNoMaterial; empty = none
+  CornerAttribute<Vec3> normals;                   // unit length
+  std::vector<CornerAttribute<Vec2>> uvs;          // UV sets: [0] = TEXCOORD_0 / OBJ vt, [1] = TEXCOORD_1
+  CornerAttribute<Vec4> tangents;                  // xyz unit tangent, w = bitangent sign (+1/-1)
+  CornerAttribute<Vec4> colors;                    // linear RGBA
+  Mat4 transform;                                  // object to world (glTF node chain); identity elsewhere
+  size_t source_faces = 0;                         // faces in the file before triangulation
+
+  size_t triangle_count() const { return triangles.size(); }
+  bool has_uvs(int set = 0) const { return set >= 0 && set < int(uvs.size()) && !uvs[set].empty(); }
+  Vec3 corner_position(size_t t, int c) const { return positions[triangles[t][c]]; }
+};
+
+struct Model {
+  std::vector<Object> objects;
+  std::vector<Material> materials;
+  std::filesystem::path source;  // the file it was loaded from, for messages and relative URIs
+
+  size_t triangle_count() const;
+  size_t vertex_count() const;
+  Bounds3 bounds() const;  // of object-space positions after each object's transform
+};
+
+}  // namespace kiln

@@ -1,0 +1,33 @@
+// Inspection of a loaded model: what is wrong with it, counted, never fatal. (What is fatal -
+// NaN coordinates, out-of-range indices - is refused by the loaders.)
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "kiln/mesh/model.h"
+
+namespace kiln {
+
+struct MeshProblems {
+  size_t zero_area_triangles = 0;    // area <= 1e-12 * bbox diagonal^2 (collinear, repeated vertex)
+  size_t duplicate_triangles = 0;    // same three positions as an earlier triangle, any rotation or winding
+  size_t nonmanifold_edges = 0;      // undirected edges shared by more than two triangles
+  size_t boundary_edges = 0;         // edges of exactly one triangle (holes, open meshes)
+  size_t unreferenced_vertices = 0;  // positions no triangle uses
+  size_t zero_area_uv_triangles = 0; // in UV set 0, for objects that have it
+  size_t objects_with_computed_normals = 0;  // set by load_mesh
+  size_t total() const {
+    return zero_area_triangles + duplicate_triangles + nonmanifold_edges + unreferenced_vertices +
+           zero_area_uv_triangles;
+  }
+};
+
+MeshProblems inspect(const Model& model);
+MeshProblems inspect(const Object& object);
+
+// One line per non-zero count, e.g. "12 zero-area triangles", for `kiln info` and warnings.
+std::vector<std::string> describe(const MeshProblems& problems);
+
+}  // namespace kiln

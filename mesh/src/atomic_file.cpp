@@ -1,0 +1,36 @@
+#include "kiln/mesh/atomic_file.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <string>
+#include <system_error>
+
+#include "kiln/mesh/error.h"
+
+namespace kiln {
+
+void write_atomically(const std::filesystem::path& path,
+                      const std::function<void(const std::filesystem::path& tmp)>& write) {
+  static std::atomic<unsigned> counter{0};
+  // Keep the real extension last: format-sniffing writers (OpenImageIO) choose by it.
+  std::filesystem::path tmp = path;
+  tmp.replace_filename("." + path.stem().string() + ".kiln-tmp-" + std::to_string(getpid()) + "-" +
+                       std::to_string(counter++) + path.extension().string());
+  try {
+    write(tmp);
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw Error(path.string() + ": cannot write: " + ec.message());
+  }
+}
+
+}  // namespace kiln

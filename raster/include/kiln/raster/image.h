@@ -1,0 +1,46 @@
+// Float images in memory and their files (OpenImageIO behind this header).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+namespace kiln {
+
+// How the values in a file relate to the linear floats in memory.
+enum class ColorSpace {
+  Linear,  // data maps (position, normals, AO, height) and HDR light
+  sRGB,    // color maps: integer files are sRGB-encoded, memory stays linear
+};
+
+enum class PixelType { UInt8, UInt16, Half, Float };
+
+// Row-major, top row first, channels interleaved; values are linear in memory.
+struct Image {
+  int width = 0, height = 0, channels = 0;
+  std::vector<float> pixels;
+  ColorSpace color_space = ColorSpace::Linear;
+
+  Image() = default;
+  Image(int w, int h, int c, float fill = 0.0f)
+      : width(w), height(h), channels(c), pixels(size_t(w) * h * c, fill) {}
+  float* at(int x, int y) { return pixels.data() + (size_t(y) * width + x) * channels; }
+  const float* at(int x, int y) const { return pixels.data() + (size_t(y) * width + x) * channels; }
+  bool empty() const { return pixels.empty(); }
+};
+
+struct ImageWriteOptions {
+  PixelType type = PixelType::Float;
+};
+
+// Format from the extension (.png .exr .tif/.tiff, plus anything OpenImageIO writes). Integer
+// types clamp to [0,1] (sRGB-encoded when image.color_space is sRGB); EXR stores half or float.
+// The image's color space is recorded in the file's metadata. Atomic: written to a temporary
+// name and renamed. Throws kiln::Error naming the file.
+void write_image(const Image& image, const std::filesystem::path& path, const ImageWriteOptions& options = {});
+
+// Reads any format OpenImageIO knows into linear floats (sRGB files decoded). Throws kiln::Error
+// for a missing file or one that is not an image.
+Image read_image(const std::filesystem::path& path);
+
+}  // namespace kiln

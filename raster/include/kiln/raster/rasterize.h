@@ -1,0 +1,77 @@
+// UV-space rasterization into the texel G-buffer.
+//
+// Texel conventions: texel (x, y), with row y counted from the top of the image, has its center
+// at u = (x + 1/2) / W and, since kiln's UVs are OBJ-style (v up, see mesh/model.h),
+// v = 1 - (y + 1/2) / H. (glTF's v points down, so in glTF's terms v = (y + 1/2) / H; the
+// loaders flip v so one convention holds inside kiln.)
+//
+// Coverage is exact: edge functions are evaluated in 64-bit fixed point on UVs snapped to
+// 1/4096 texel, with a top-left fill rule, so a sample point on an edge shared by two
+// triangles belongs to exactly one of them, and a point on a shared vertex to exactly one.
+//
+// The texture is treated as periodic (repeat wrapping): a triangle reaching past the unit square
+// is rasterized at each integer UV translate that overlaps it. Projections that unwrap a seam
+// (param/projection.h) rely on this: a triangle spanning s in [0.98, 1.02] lands on both edges
+// of the image, and every texel is covered once.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "kiln/mesh/model.h"
+#include "kiln/mesh/progress.h"
+
+namespace kiln {
+
+inline constexpr uint32_t kNoTriangle = std::numeric_limits<uint32_t>::max();
+
+// What one sample point of one texel sees. 16 bytes.
+struct TexelSample {
+  uint32_t object = kNoTriangle;    // index into Model::objects, kNoTriangle when uncovered
+  uint32_t triangle = kNoTriangle;  // index into that object's triangles
+  float b1 = 0, b2 = 0;             // barycentrics of corners 1 and 2; b0 = 1 - b1 - b2
+
+  bool covered() const { return triangle != kNoTriangle; }
+  float b0() const { return 1.0f - b1 - b2; }
+};
+
+struct RasterOptions {
+  int width = 1024, height = 1024;
+  // Samples per texel. 1 = the texel center exactly. N > 1: a rank-1 lattice of N points in the
+  // texel, (i + 1/2)/N in x and a permutation of (j + 1/2)/N in y (N-rooks: any axis-aligned
+  // edge is resolved to 1/N of a texel).
+  int supersample = 1;
+  int uv_set = 0;
+};
+
+struct RasterStats {
+  size_t triangles = 0;            // considered
+  size_t degenerate_uv = 0;        // zero UV area (or non-finite UVs): cover nothing
+  size_t wrapped = 0;              // rasterized at more than one integer translate
+  size_t too_large = 0;            // UVs spanning more than 2 texture periods: skipped
+  size_t covered_texels = 0;       // texels with at least one covered sample
+  size_t overlapping_samples = 0;  // samples claimed by more than one triangle (overlapping UVs); first wins by (object, triangle) order
+};
+
+struct GBuffer {
+  int width = 0, height = 0, samples_per_texel = 1;
+  std::vector<TexelSample> samples;  // samples[(y * width + x) * samples_per_texel + s]
+  std::vector<Vec2> sample_offsets;  // per s, in texel units within [0,1)^2, y down
+  RasterStats stats;
+
+  const TexelSample& sample(int x, int y, int s) const {
+    return samples[(size_t(y) * width + x) * samples_per_texel + s];
+  }
+  // Fraction of the texel's samples that are covered.
+  float coverage(int x, int y) const;
+  // The UV (kiln convention, v up) of sample s of texel (x, y).
+  Vec2 sample_uv(int x, int y, int s) const;
+};
+
+// Rasterizes every object of `model` that has UV set options.uv_set (objects without it are
+// skipped and counted by the caller). Deterministic for any thread count.
+// Throws kiln::Error for width/height outside [1, 16384] or supersample outside [1, 256].
+GBuffer rasterize(const Model& model, const RasterOptions& options, const ProgressFn& progress = {});
+
+}  // namespace kiln
