@@ -1,0 +1,78 @@
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+#include "kiln/mesh/io.h"
+#include "kiln/mesh/validate.h"
+
+namespace kiln::cli {
+
+namespace {
+struct InfoArgs {
+  std::string mesh;
+  bool json = false;
+};
+
+int run_info(const InfoArgs& args) {
+  Model model = load_mesh(args.mesh);
+  MeshProblems problems = inspect(model);
+  Bounds3 b = model.bounds();
+
+  nlohmann::ordered_json j;
+  j["file"] = args.mesh;
+  j["objects"] = nlohmann::json::array();
+  for (const Object& o : model.objects) {
+    size_t uv_sets = 0;
+    for (const auto& uv : o.uvs) uv_sets += !uv.empty();
+    j["objects"].push_back({{"name", o.name},
+                            {"vertices", o.positions.size()},
+                            {"triangles", o.triangles.size()},
+                            {"faces", o.source_faces},
+                            {"uv_sets", uv_sets},
+                            {"normals", !o.normals.empty()},
+                            {"tangents", !o.tangents.empty()},
+                            {"colors", !o.colors.empty()}});
+  }
+  j["vertices"] = model.vertex_count();
+  j["triangles"] = model.triangle_count();
+  j["materials"] = model.materials.size();
+  j["bounds"] = {{"min", {b.lo.x, b.lo.y, b.lo.z}}, {"max", {b.hi.x, b.hi.y, b.hi.z}}};
+  j["problems"] = {{"zero_area_triangles", problems.zero_area_triangles},
+                   {"duplicate_triangles", problems.duplicate_triangles},
+                   {"nonmanifold_edges", problems.nonmanifold_edges},
+                   {"boundary_edges", problems.boundary_edges},
+                   {"unreferenced_vertices", problems.unreferenced_vertices},
+                   {"zero_area_uv_triangles", problems.zero_area_uv_triangles},
+                   {"objects_with_computed_normals", problems.objects_with_computed_normals}};
+  if (args.json) {
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s: %zu objects, %zu vertices, %zu triangles, %zu materials\n", args.mesh.c_str(),
+              model.objects.size(), model.vertex_count(), model.triangle_count(), model.materials.size());
+  std::printf("bounds: (%g, %g, %g) .. (%g, %g, %g)\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z);
+  std::printf("%-24s %10s %10s %10s %7s %7s %8s %6s\n", "object", "vertices", "triangles", "faces", "uv sets",
+              "normals", "tangents", "colors");
+  for (const auto& o : j["objects"])
+    std::printf("%-24s %10zu %10zu %10zu %7zu %7s %8s %6s\n", o["name"].get<std::string>().c_str(),
+                o["vertices"].get<size_t>(), o["triangles"].get<size_t>(), o["faces"].get<size_t>(),
+                o["uv_sets"].get<size_t>(), o["normals"].get<bool>() ? "yes" : "no",
+                o["tangents"].get<bool>() ? "yes" : "no", o["colors"].get<bool>() ? "yes" : "no");
+  auto lines = describe(problems);
+  if (problems.boundary_edges) lines.push_back(std::to_string(problems.boundary_edges) + " boundary edges");
+  std::printf("problems: %s\n", lines.empty() ? "none" : "");
+  for (const auto& line : lines) std::printf("  %s\n", line.c_str());
+  return 0;
+}
+}  // namespace
+
+Command add_info(CLI::App& app, const GlobalOptions&) {
+  auto args = std::make_shared<InfoArgs>();
+  app.add_option("mesh", args->mesh, "Mesh file (.obj .ply .off .stl .gltf .glb)")->required();
+  app.add_flag("--json", args->json, "Print JSON instead of a table");
+  return [args] { return run_info(*args); };
+}
+
+}  // namespace kiln::cli

@@ -1,0 +1,21 @@
+// Each subcommand registers its flags on the app and returns the function that runs it.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace kiln::cli {
+
+struct GlobalOptions {
+  bool quiet = false;
+  int threads = 0;  // 0 = all cores
+};
+
+using Command = std::function<int()>;
+
+Command add_info(CLI::App& app, const GlobalOptions& global);
+Command add_param(CLI::App& app, const GlobalOptions& global);
+Command add_bake(CLI::App& app, const GlobalOptions& global);
+
+}  // namespace kiln::cli
