@@ -68,6 +68,8 @@ struct Model {
   std::vector<Object> objects;
   std::vector<Material> materials;
   std::filesystem::path source;  // the file it was loaded from, for messages and relative URIs
+  size_t objects_with_computed_normals = 0;  // set by load_mesh (LoadOptions::compute_missing_normals)
+  std::vector<std::string> warnings;         // non-fatal load problems ("x.obj: line 3: cannot read x.mtl")
 
   size_t triangle_count() const;
   size_t vertex_count() const;
