@@ -4,7 +4,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build demo test test-sanitize bench clean
+.PHONY: all deps configure build demo test test-sanitize fuzz bench clean
 
 all: build
 
@@ -28,8 +28,15 @@ test-sanitize: deps
 	@cmake --build build-sanitize -j $(JOBS)
 	@cd build-sanitize && ctest --output-on-failure -j $(JOBS)
 
+# FUZZ_SECONDS per target; crashes land in build-fuzz/crashes/<target>/.
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	@CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKILN_FUZZ=ON -DKILN_BUILD_TESTS=OFF -DKILN_BUILD_BENCH=OFF >/dev/null
+	@cmake --build build-fuzz -j $(JOBS) --target fuzz_obj fuzz_ply fuzz_off fuzz_stl fuzz_gltf fuzz_glb
+	@bash scripts/fuzz.sh build-fuzz $(FUZZ_SECONDS)
+
 bench: build
 	@bash scripts/bench.sh $(BUILD_DIR)
 
 clean:
-	@rm -rf $(BUILD_DIR) build-sanitize out
+	@rm -rf $(BUILD_DIR) build-sanitize build-fuzz out

@@ -1,6 +1,10 @@
-# kiln_target_defaults(TARGET): warnings on for our own code, sanitizers when asked.
+# kiln_options: warnings on for our own code, sanitizers when asked; linked by every kiln target.
 add_library(kiln_options INTERFACE)
 target_compile_options(kiln_options INTERFACE -Wall -Wextra -Wpedantic)
+if(KILN_FUZZ)
+  target_compile_options(kiln_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  target_link_options(kiln_options INTERFACE -fsanitize=address,undefined)
+endif()
 if(KILN_SANITIZE)
   target_compile_options(kiln_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(kiln_options INTERFACE -fsanitize=address,undefined)

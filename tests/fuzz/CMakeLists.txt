@@ -1,0 +1,8 @@
+# Fuzz targets (libFuzzer). Configured only with -DKILN_FUZZ=ON and clang++: `make fuzz`.
+foreach(ext obj ply off stl gltf glb)
+  add_executable(fuzz_${ext} fuzz_mesh_loader.cpp)
+  target_compile_definitions(fuzz_${ext} PRIVATE KILN_FUZZ_EXTENSION=".${ext}")
+  target_link_libraries(fuzz_${ext} PRIVATE kiln_mesh kiln_options)
+  target_compile_options(fuzz_${ext} PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_${ext} PRIVATE -fsanitize=fuzzer)
+endforeach()
