@@ -24,9 +24,10 @@
 #include "kiln/mesh/tangents.h"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <string>
 #include <vector>
 
@@ -59,7 +60,8 @@ void check_attribute(const Object& o, const CornerAttribute<T>& a, const char* w
 }
 
 void check_input(const Object& o, int uv_set) {
-  if (o.triangles.size() > kNone / 3 - 1)
+  // Corner indices are 32-bit with the top bit reserved (edge direction in edge_neighbours).
+  if (o.triangles.size() > (kNone >> 1) / 3)
     throw Error("compute_tangents: " + object_label(o) + ": too many triangles (" + std::to_string(o.triangles.size()) + ")");
   if (o.normals.empty()) throw Error("compute_tangents: " + object_label(o) + " has no normals");
   if (!o.has_uvs(uv_set))
@@ -80,65 +82,76 @@ void check_input(const Object& o, int uv_set) {
   check_attribute(o, o.uvs[uv_set], "UV");
 }
 
-// The per-corner values that identify a vertex.
-struct CornerData {
-  Vec3 p, n;
-  Vec2 uv;
+// Read access to the per-corner values that identify a vertex; k = 3 * triangle + corner.
+struct Corners {
+  const Object& o;
+  const CornerAttribute<Vec2>& uvs;
+  Vec3 p(uint32_t k) const { return o.positions[o.triangles[k / 3][k % 3]]; }
+  Vec3 n(uint32_t k) const { return o.normals.values[o.normals.index[k]]; }
+  Vec2 uv(uint32_t k) const { return uvs.values[uvs.index[k]]; }
+  bool same(uint32_t a, uint32_t b) const { return p(a) == p(b) && n(a) == n(b) && uv(a) == uv(b); }
+  // Consistent with `same`: -0.0 and 0.0 compare equal, so both hash as +0.0.
+  uint64_t hash(uint32_t k) const {
+    Vec3 pk = p(k), nk = n(k);
+    Vec2 tk = uv(k);
+    const double v[8] = {pk.x, pk.y, pk.z, nk.x, nk.y, nk.z, tk.x, tk.y};
+    uint64_t h = 0x9e3779b97f4a7c15ull;
+    for (double x : v) {
+      h ^= std::bit_cast<uint64_t>(x + 0.0) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+      h *= 0xff51afd7ed558ccdull;
+      h ^= h >> 33;
+    }
+    return h;
+  }
 };
 
-bool less(const CornerData& a, const CornerData& b) {
-  const double ka[8] = {a.p.x, a.p.y, a.p.z, a.n.x, a.n.y, a.n.z, a.uv.x, a.uv.y};
-  const double kb[8] = {b.p.x, b.p.y, b.p.z, b.n.x, b.n.y, b.n.z, b.uv.x, b.uv.y};
-  return std::lexicographical_compare(ka, ka + 8, kb, kb + 8);
-}
-bool same(const CornerData& a, const CornerData& b) { return a.p == b.p && a.n == b.n && a.uv == b.uv; }
-
-// Step 1: vertex id per corner, equal ids for equal (position, normal, uv).
-std::vector<uint32_t> weld(const std::vector<CornerData>& corners) {
-  std::vector<uint32_t> order(corners.size());
-  std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return less(corners[a], corners[b]); });
-  std::vector<uint32_t> id(corners.size());
+// Step 1: vertex id per corner, equal ids for equal (position, normal, uv). Corners are sorted
+// by hash; within a run of equal hashes values are compared exactly (collisions get own ids).
+std::vector<uint32_t> weld(const Corners& corners, uint32_t count) {
+  std::vector<std::pair<uint64_t, uint32_t>> order(count);
+  for (uint32_t k = 0; k < count; ++k) order[k] = {corners.hash(k), k};
+  std::sort(order.begin(), order.end());
+  std::vector<uint32_t> id(count);
   uint32_t next = 0;
-  for (size_t i = 0; i < order.size(); ++i) {
-    if (i > 0 && !same(corners[order[i]], corners[order[i - 1]])) ++next;
-    id[order[i]] = next;
+  for (size_t i = 0; i < order.size();) {
+    size_t run = i;
+    while (run < order.size() && order[run].first == order[i].first) ++run;
+    for (size_t j = i; j < run; ++j) {
+      uint32_t k = order[j].second;
+      size_t r = i;
+      while (r < j && !corners.same(order[r].second, k)) ++r;
+      id[k] = r < j ? id[order[r].second] : next++;
+    }
+    i = run;
   }
   return id;
 }
 
 // Step 3: neighbour triangle across each edge (kNone if none). Edge e of triangle t runs from
 // corner e to corner e+1. An edge a->b pairs with an opposite edge b->a of another triangle;
-// on non-manifold edges pairs are formed in triangle order, each half-edge used once.
+// on non-manifold edges pairs are formed in corner order, each half-edge used once.
 std::vector<uint32_t> edge_neighbours(const std::vector<uint32_t>& vid, const std::vector<char>& usable) {
-  struct HalfEdge {
-    uint32_t lo, hi;
-    bool forward;  // lo -> hi
-    uint32_t id;   // 3 * triangle + edge
-  };
-  std::vector<HalfEdge> edges;
+  // (undirected key lo:hi, corner k with the top bit set for an edge running hi -> lo)
+  constexpr uint32_t kBackward = 1u << 31;
+  std::vector<std::pair<uint64_t, uint32_t>> edges;
   edges.reserve(vid.size());
   for (uint32_t k = 0; k < vid.size(); ++k) {
     if (!usable[k / 3]) continue;
     uint32_t a = vid[k], b = vid[3 * (k / 3) + (k % 3 + 1) % 3];
-    edges.push_back({std::min(a, b), std::max(a, b), a < b, k});
+    uint64_t key = a < b ? (uint64_t(a) << 32 | b) : (uint64_t(b) << 32 | a);
+    edges.push_back({key, a < b ? k : (k | kBackward)});
   }
-  std::sort(edges.begin(), edges.end(), [](const HalfEdge& x, const HalfEdge& y) {
-    if (x.lo != y.lo) return x.lo < y.lo;
-    if (x.hi != y.hi) return x.hi < y.hi;
-    return x.id < y.id;
-  });
+  std::sort(edges.begin(), edges.end());
   std::vector<uint32_t> neighbour(vid.size(), kNone);
-  std::vector<uint32_t> fwd, bwd;
   for (size_t i = 0; i < edges.size();) {
-    size_t j = i;
-    fwd.clear();
-    bwd.clear();
-    for (; j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi; ++j)
-      (edges[j].forward ? fwd : bwd).push_back(edges[j].id);
-    for (size_t k = 0; k < std::min(fwd.size(), bwd.size()); ++k) {
-      neighbour[fwd[k]] = bwd[k] / 3;
-      neighbour[bwd[k]] = fwd[k] / 3;
+    size_t j = i, b = i;
+    while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+    while (b < j && !(edges[b].second & kBackward)) ++b;
+    // Forward edges are edges[i, b), backward ones edges[b, j), each in corner order.
+    for (size_t f = i, r = b; f < b && r < j; ++f, ++r) {
+      uint32_t kf = edges[f].second, kb = edges[r].second & ~kBackward;
+      neighbour[kf] = kb / 3;
+      neighbour[kb] = kf / 3;
     }
     i = j;
   }
@@ -161,25 +174,21 @@ Vec3 project_unit(Vec3 v, Vec3 n) { return normalize(v - n * dot(n, v)); }
 void compute_tangents(Object& object, int uv_set) {
   check_input(object, uv_set);
   const size_t tris = object.triangles.size();
-  const CornerAttribute<Vec2>& uvs = object.uvs[uv_set];
 
-  std::vector<CornerData> corner(3 * tris);
-  for (size_t t = 0; t < tris; ++t)
-    for (int c = 0; c < 3; ++c)
-      corner[3 * t + c] = {object.corner_position(t, c), object.normals.at(t, c), uvs.at(t, c)};
-  const std::vector<uint32_t> vid = weld(corner);
+  const Corners corner{object, object.uvs[uv_set]};
+  const uint32_t count = uint32_t(3 * tris);
+  const std::vector<uint32_t> vid = weld(corner, count);
 
   // Step 2: per-triangle unit tangent and orientation. Index-degenerate triangles (two corners
   // the same vertex) take no part in grouping; their corners are filled in step 6.
   std::vector<Vec3> face_tangent(tris);
   std::vector<int> orientation(tris, 0);
   std::vector<char> usable(tris, 0);
-  for (size_t t = 0; t < tris; ++t) {
+  for (uint32_t t = 0; t < tris; ++t) {
     const uint32_t* v = &vid[3 * t];
     usable[t] = v[0] != v[1] && v[1] != v[2] && v[0] != v[2];
-    const CornerData* k = &corner[3 * t];
-    Vec3 d1 = k[1].p - k[0].p, d2 = k[2].p - k[0].p;
-    Vec2 t1 = k[1].uv - k[0].uv, t2 = k[2].uv - k[0].uv;
+    Vec3 p0 = corner.p(3 * t), d1 = corner.p(3 * t + 1) - p0, d2 = corner.p(3 * t + 2) - p0;
+    Vec2 uv0 = corner.uv(3 * t), t1 = corner.uv(3 * t + 1) - uv0, t2 = corner.uv(3 * t + 2) - uv0;
     double area2 = cross(t1, t2);
     if (area2 == 0 || !std::isfinite(area2)) continue;
     orientation[t] = area2 > 0 ? 1 : -1;
@@ -190,7 +199,7 @@ void compute_tangents(Object& object, int uv_set) {
 
   // Step 3: groups. Pass 1 seeds groups only at oriented triangles so every group has an
   // orientation that unoriented triangles can adopt; pass 2 groups what is left.
-  std::vector<uint32_t> group(3 * tris, kNone);
+  std::vector<uint32_t> group(count, kNone);
   std::vector<int> group_orientation;
   std::vector<uint32_t> stack;
   auto grow = [&](uint32_t seed, bool adopt) {
@@ -221,62 +230,59 @@ void compute_tangents(Object& object, int uv_set) {
   };
   std::vector<char> oriented(tris);
   for (size_t t = 0; t < tris; ++t) oriented[t] = orientation[t] != 0;
-  for (uint32_t k = 0; k < 3 * tris; ++k)
+  for (uint32_t k = 0; k < count; ++k)
     if (usable[k / 3] && oriented[k / 3] && group[k] == kNone) grow(k, true);
-  for (uint32_t k = 0; k < 3 * tris; ++k)
+  for (uint32_t k = 0; k < count; ++k)
     if (usable[k / 3] && group[k] == kNone) grow(k, false);
 
   // Step 4: angle-weighted sum of projected unit face tangents per group.
   std::vector<Vec3> sum(group_orientation.size());
-  for (uint32_t k = 0; k < 3 * tris; ++k) {
+  for (uint32_t k = 0; k < count; ++k) {
     if (group[k] == kNone) continue;
     uint32_t t = k / 3, c = k % 3;
-    Vec3 n = normalize(corner[k].n);
+    Vec3 n = normalize(corner.n(k));
     Vec3 ft = project_unit(face_tangent[t], n);
     if (ft == Vec3{}) continue;
-    Vec3 e1 = project_unit(corner[3 * t + (c + 1) % 3].p - corner[k].p, n);
-    Vec3 e2 = project_unit(corner[3 * t + (c + 2) % 3].p - corner[k].p, n);
+    Vec3 e1 = project_unit(corner.p(3 * t + (c + 1) % 3) - corner.p(k), n);
+    Vec3 e2 = project_unit(corner.p(3 * t + (c + 2) % 3) - corner.p(k), n);
     // A zero projected edge gives cos 0 (a right angle), as in the reference interface.
     double angle = std::acos(std::clamp(dot(e1, e2), -1.0, 1.0));
     sum[group[k]] += ft * angle;
   }
 
-  // Step 5: one tangent value per group; step 6 fills the rest.
-  std::vector<Vec4> value(group_orientation.size());
-  for (size_t g = 0; g < value.size(); ++g) {
+  // Step 5: one stored value per group with a tangent, shared by its corners.
+  CornerAttribute<Vec4> tangents;
+  tangents.index.assign(count, kNone);
+  std::vector<uint32_t> slot(group_orientation.size(), kNone);
+  for (size_t g = 0; g < slot.size(); ++g) {
     Vec3 t = normalize(sum[g]);
-    value[g] = {t.x, t.y, t.z, group_orientation[g] < 0 ? -1.0 : 1.0};
+    if (t == Vec3{}) continue;
+    slot[g] = uint32_t(tangents.values.size());
+    tangents.values.push_back({t.x, t.y, t.z, group_orientation[g] < 0 ? -1.0 : 1.0});
   }
-  std::vector<Vec4> out(3 * tris);
-  std::vector<char> has(3 * tris, 0);
-  for (uint32_t k = 0; k < 3 * tris; ++k)
-    if (group[k] != kNone && value[group[k]].xyz() != Vec3{}) {
-      out[k] = value[group[k]];
-      has[k] = 1;
-    }
+  auto group_slot = [&](uint32_t k) { return group[k] == kNone ? kNone : slot[group[k]]; };
+  for (uint32_t k = 0; k < count; ++k) tangents.index[k] = group_slot(k);
 
-  // Step 6a: a corner without a tangent copies the first tangent of the same vertex.
-  std::vector<uint32_t> first_of_vertex(3 * tris, kNone);
-  for (uint32_t k = 0; k < 3 * tris; ++k)
-    if (has[k] && first_of_vertex[vid[k]] == kNone) first_of_vertex[vid[k]] = k;
-  std::vector<char> donor = has;
-  for (uint32_t k = 0; k < 3 * tris; ++k)
-    if (!has[k] && first_of_vertex[vid[k]] != kNone) {
-      out[k] = out[first_of_vertex[vid[k]]];
-      has[k] = 1;
-    }
-  // Step 6b/c: else the projection of a triangle neighbour corner's tangent, else any
+  // Step 6a: a corner without a tangent shares the first tangent of the same vertex.
+  std::vector<uint32_t> first_of_vertex(count, kNone);
+  for (uint32_t k = 0; k < count; ++k)
+    if (tangents.index[k] != kNone && first_of_vertex[vid[k]] == kNone) first_of_vertex[vid[k]] = k;
+  for (uint32_t k = 0; k < count; ++k)
+    if (tangents.index[k] == kNone && first_of_vertex[vid[k]] != kNone)
+      tangents.index[k] = tangents.index[first_of_vertex[vid[k]]];
+  // Step 6b/c: else the projection of a triangle neighbour corner's group tangent, else any
   // orthogonal vector; w follows the donor or the triangle's orientation.
-  for (uint32_t k = 0; k < 3 * tris; ++k) {
-    if (has[k]) continue;
+  for (uint32_t k = 0; k < count; ++k) {
+    if (tangents.index[k] != kNone) continue;
     uint32_t t = k / 3;
-    Vec3 n = normalize(corner[k].n);
+    Vec3 n = normalize(corner.n(k));
     Vec4 r{0, 0, 0, orientation[t] < 0 ? -1.0 : 1.0};
-    for (uint32_t c = 0; c < 3; ++c) {
-      uint32_t j = 3 * t + c;
-      Vec3 p = donor[j] ? project_unit(out[j].xyz(), n) : Vec3{};
+    for (uint32_t j = 3 * t; j < 3 * t + 3; ++j) {
+      if (group_slot(j) == kNone) continue;
+      Vec4 d = tangents.values[group_slot(j)];
+      Vec3 p = project_unit(d.xyz(), n);
       if (p != Vec3{}) {
-        r = {p.x, p.y, p.z, out[j].w};
+        r = {p.x, p.y, p.z, d.w};
         break;
       }
     }
@@ -284,24 +290,8 @@ void compute_tangents(Object& object, int uv_set) {
       Vec3 p = n == Vec3{} ? Vec3{1, 0, 0} : any_orthogonal(n);
       r = {p.x, p.y, p.z, r.w};
     }
-    out[k] = r;
-    has[k] = 1;
-  }
-
-  // Corners of one group share one stored value; others get their own.
-  CornerAttribute<Vec4> tangents;
-  tangents.index.resize(3 * tris);
-  std::vector<uint32_t> slot(group_orientation.size(), kNone);
-  for (uint32_t k = 0; k < 3 * tris; ++k) {
-    uint32_t g = group[k];
-    bool shared = g != kNone && value[g].xyz() != Vec3{};
-    if (shared && slot[g] != kNone) {
-      tangents.index[k] = slot[g];
-      continue;
-    }
     tangents.index[k] = uint32_t(tangents.values.size());
-    tangents.values.push_back(out[k]);
-    if (shared) slot[g] = tangents.index[k];
+    tangents.values.push_back(r);
   }
   object.tangents = std::move(tangents);
 }
