@@ -30,7 +30,10 @@ inline constexpr uint32_t kNoTriangle = std::numeric_limits<uint32_t>::max();
 struct TexelSample {
   uint32_t object = kNoTriangle;    // index into Model::objects, kNoTriangle when uncovered
   uint32_t triangle = kNoTriangle;  // index into that object's triangles
-  float b1 = 0, b2 = 0;             // barycentrics of corners 1 and 2; b0 = 1 - b1 - b2
+  // Barycentrics of corners 1 and 2 at the sample (b0 = 1 - b1 - b2), from the unsnapped UVs:
+  // they interpolate the corner UVs to sample_uv (plus whole periods for a wrapped triangle),
+  // and may lie outside [0,1] by the fixed-point snap (1/4096 texel relative to the triangle).
+  float b1 = 0, b2 = 0;
 
   bool covered() const { return triangle != kNoTriangle; }
   float b0() const { return 1.0f - b1 - b2; }
@@ -40,7 +43,9 @@ struct RasterOptions {
   int width = 1024, height = 1024;
   // Samples per texel. 1 = the texel center exactly. N > 1: a rank-1 lattice of N points in the
   // texel, (i + 1/2)/N in x and a permutation of (j + 1/2)/N in y (N-rooks: any axis-aligned
-  // edge is resolved to 1/N of a texel).
+  // edge is resolved to 1/N of a texel): y_i = ((i * g mod N) + 1/2)/N with g the integer
+  // coprime to N nearest N/golden ratio. Positions are snapped to the 1/4096-texel grid, so
+  // GBuffer::sample_offsets gives them exactly.
   int supersample = 1;
   int uv_set = 0;
 };

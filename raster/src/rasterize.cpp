@@ -1,0 +1,360 @@
+// Exact UV-space rasterization into the texel G-buffer.
+//
+// Algorithm: half-space (edge function) rasterization, Pineda, "A Parallel Algorithm for Polygon
+// Rasterization", SIGGRAPH 1988, with the top-left fill convention of Direct3D 10 / OpenGL.
+// Coordinates are snapped to a fixed-point grid (1/4096 texel) so that the edge functions are
+// exact integers: two triangles sharing an edge evaluate the very same integer (with opposite
+// sign) at every sample, and the fill rule decides ties without any epsilon.
+//
+// Fill rule, made orientation-independent: each triangle is first brought to positive
+// orientation (edge functions positive inside), so the two triangles of a shared edge traverse it
+// in opposite directions. A sample exactly on an edge with direction d belongs to the triangle
+// iff d.y < 0 || (d.y == 0 && d.x > 0). This equals "the sample moved by (eps, eps^2) is strictly
+// inside", so a sample on a shared edge or a shared vertex of a partition lands in exactly one
+// triangle.
+//
+// Parallelism: the image is cut into tiles; triangles are binned per tile in (object, triangle)
+// order and each tile is rasterized by one task, so "first triangle wins" on overlapping UVs and
+// the result is the same for any thread count.
+#include "kiln/raster/rasterize.h"
+
+#include <sys/mman.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <numeric>
+#include <string>
+
+#include "kiln/mesh/error.h"
+
+namespace kiln {
+
+namespace {
+
+constexpr int64_t kSubTexel = 4096;  // fixed-point steps per texel
+constexpr int kTile = 64;            // tile edge in texels
+constexpr int kMaxSize = 16384;
+constexpr int kMaxSupersample = 256;
+
+// floor division for possibly negative numerators, positive denominators.
+int64_t floor_div(int64_t a, int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+// Generator of the rank-1 lattice: the number coprime to n closest to n / golden ratio (a
+// Fibonacci lattice when n is a Fibonacci number; well spread in 2D for any n).
+int lattice_generator(int n) {
+  const double target = n / 1.6180339887498949;
+  int best = 1;
+  double best_dist = INFINITY;
+  for (int g = 1; g < n; ++g) {
+    if (std::gcd(g, n) != 1) continue;
+    double d = std::abs(g - target);
+    if (d < best_dist) best = g, best_dist = d;
+  }
+  return best;
+}
+
+// A triangle ready for rasterization: corners in local fixed point (translated by whole periods
+// so the minimum UV lies in [0,1)), in raster orientation (x right, y down), oriented positive.
+struct Setup {
+  std::array<int32_t, 3> x{}, y{};  // fixed point, |value| < 3 * 2^26
+  uint32_t object = 0, triangle = 0;
+  double period_u = 0, period_v = 0;  // the whole periods subtracted: local = original - period
+};
+
+// One translate of one setup overlapping one tile.
+struct BinEntry {
+  uint32_t setup;
+  uint8_t shift_u, shift_v;  // the translate, in whole periods subtracted in u and v
+};
+
+enum class SetupResult { Ok, Degenerate, TooLarge };
+
+SetupResult make_setup(const CornerAttribute<Vec2>& uv, size_t t, int64_t pu, int64_t pv,
+                       Setup& s) {
+  std::array<Vec2, 3> c;
+  for (int k = 0; k < 3; ++k) {
+    uint32_t i = uv.index[3 * t + k];
+    if (i >= uv.values.size()) return SetupResult::Degenerate;
+    c[k] = uv.values[i];
+    if (!isfinite(c[k])) return SetupResult::Degenerate;
+  }
+  double umin = std::min({c[0].x, c[1].x, c[2].x}), umax = std::max({c[0].x, c[1].x, c[2].x});
+  double vmin = std::min({c[0].y, c[1].y, c[2].y}), vmax = std::max({c[0].y, c[1].y, c[2].y});
+  if (!(umax - umin <= 2.0) || !(vmax - vmin <= 2.0)) return SetupResult::TooLarge;
+  double area = cross(c[1] - c[0], c[2] - c[0]);
+  if (!(area != 0.0) || !std::isfinite(area)) return SetupResult::Degenerate;
+
+  s.period_u = std::floor(umin);
+  s.period_v = std::floor(vmin);
+  for (int k = 0; k < 3; ++k) {
+    // Snap whole periods and the fraction separately: the fixed-point value depends only on
+    // the corner's own double, so corners shared by two triangles snap identically, and the
+    // fraction (exact: u - floor(u)) stays small however large u is.
+    double fu = std::floor(c[k].x), fv = std::floor(c[k].y);
+    int64_t xu = int64_t(fu - s.period_u) * pu + std::llround((c[k].x - fu) * double(pu));
+    int64_t xv = int64_t(fv - s.period_v) * pv + std::llround((c[k].y - fv) * double(pv));
+    s.x[k] = int32_t(xu);
+    s.y[k] = int32_t(pv - xv);  // v up -> y down
+  }
+  int64_t a2 = int64_t(s.x[1] - s.x[0]) * (s.y[2] - s.y[0]) - int64_t(s.y[1] - s.y[0]) * (s.x[2] - s.x[0]);
+  if (a2 == 0) return SetupResult::Degenerate;
+  if (a2 < 0) {
+    std::swap(s.x[1], s.x[2]);
+    std::swap(s.y[1], s.y[2]);
+  }
+  s.triangle = uint32_t(t);
+  return SetupResult::Ok;
+}
+
+// Texel rectangle (inclusive) of a translate of `s` clipped to the image; false when empty.
+struct Rect {
+  int x0, y0, x1, y1;
+};
+bool texel_rect(const Setup& s, int shift_u, int shift_v, int64_t pu, int64_t pv, int w, int h, Rect& r) {
+  int64_t dx = -int64_t(shift_u) * pu, dy = int64_t(shift_v) * pv;
+  int64_t xmin = std::min({s.x[0], s.x[1], s.x[2]}) + dx, xmax = std::max({s.x[0], s.x[1], s.x[2]}) + dx;
+  int64_t ymin = std::min({s.y[0], s.y[1], s.y[2]}) + dy, ymax = std::max({s.y[0], s.y[1], s.y[2]}) + dy;
+  // Samples lie strictly inside the image (offsets in (0,1)), so merely touching its border is no overlap.
+  if (xmax <= 0 || ymax <= 0 || xmin >= pu || ymin >= pv) return false;
+  r.x0 = int(std::max<int64_t>(0, floor_div(xmin, kSubTexel)));
+  r.y0 = int(std::max<int64_t>(0, floor_div(ymin, kSubTexel)));
+  r.x1 = int(std::min<int64_t>(w - 1, floor_div(xmax, kSubTexel)));
+  r.y1 = int(std::min<int64_t>(h - 1, floor_div(ymax, kSubTexel)));
+  return r.x0 <= r.x1 && r.y0 <= r.y1;
+}
+
+// Calls f(shift_u, shift_v, rect) for each integer translate of `s` that reaches the image.
+template <class F>
+int for_each_translate(const Setup& s, int64_t pu, int64_t pv, int w, int h, F&& f) {
+  int n = 0;
+  // Local UVs lie in [0, 3) periods, so translates by 0..2 whole periods (3 for rounding) suffice.
+  for (int b = 0; b <= 3; ++b)
+    for (int a = 0; a <= 3; ++a) {
+      Rect r;
+      if (texel_rect(s, a, b, pu, pv, w, h, r)) {
+        f(a, b, r);
+        ++n;
+      }
+    }
+  return n;
+}
+
+// The sample array is by far the largest allocation (16 bytes per sample: 268 MB at 4096^2) and
+// is first touched right here. Backing it with transparent huge pages where the kernel offers
+// them on request cuts the page faults by 512x, which otherwise dominate the rasterization time.
+void allocate_samples(std::vector<TexelSample>& samples, size_t count) {
+  samples.clear();
+  samples.reserve(count);
+#ifdef MADV_HUGEPAGE
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
+  if (count * sizeof(TexelSample) >= 4 * kHuge) {
+    uintptr_t begin = (reinterpret_cast<uintptr_t>(samples.data()) + kHuge - 1) & ~(kHuge - 1);
+    uintptr_t end = (reinterpret_cast<uintptr_t>(samples.data() + count)) & ~(kHuge - 1);
+    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint; failure is harmless
+  }
+#endif
+  samples.assign(count, TexelSample{});
+}
+
+struct TileStats {
+  size_t covered_texels = 0, overlapping_samples = 0;
+};
+
+}  // namespace
+
+float GBuffer::coverage(int x, int y) const {
+  int n = 0;
+  for (int s = 0; s < samples_per_texel; ++s) n += sample(x, y, s).covered() ? 1 : 0;
+  return float(n) / float(samples_per_texel);
+}
+
+Vec2 GBuffer::sample_uv(int x, int y, int s) const {
+  const Vec2& o = sample_offsets[s];
+  return {(x + o.x) / width, 1.0 - (y + o.y) / height};
+}
+
+GBuffer rasterize(const Model& model, const RasterOptions& options, const ProgressFn& progress) {
+  const int w = options.width, h = options.height, n = options.supersample;
+  if (w < 1 || w > kMaxSize || h < 1 || h > kMaxSize)
+    throw Error("rasterize: image size " + std::to_string(w) + "x" + std::to_string(h) + " outside [1, " +
+                std::to_string(kMaxSize) + "]");
+  if (n < 1 || n > kMaxSupersample)
+    throw Error("rasterize: supersample " + std::to_string(n) + " outside [1, " + std::to_string(kMaxSupersample) +
+                "]");
+
+  GBuffer g;
+  g.width = w;
+  g.height = h;
+  g.samples_per_texel = n;
+
+  // Sample positions, snapped to the fixed-point grid so coverage is decided exactly where
+  // sample_offsets says. N = 1 is the center (2048/4096 exactly).
+  std::vector<int64_t> off_x(n), off_y(n);
+  const int gen = n > 1 ? lattice_generator(n) : 0;
+  for (int i = 0; i < n; ++i) {
+    int j = int((int64_t(i) * gen) % n);
+    off_x[i] = std::llround((i + 0.5) / n * kSubTexel);
+    off_y[i] = std::llround((j + 0.5) / n * kSubTexel);
+    g.sample_offsets.push_back({double(off_x[i]) / kSubTexel, double(off_y[i]) / kSubTexel});
+  }
+
+  const int64_t pu = int64_t(w) * kSubTexel, pv = int64_t(h) * kSubTexel;
+
+  // Triangle setup, in (object, triangle) order.
+  std::vector<size_t> first;  // first setup slot of each object
+  size_t total = 0;
+  for (const Object& o : model.objects) {
+    first.push_back(total);
+    bool usable = o.has_uvs(options.uv_set) && o.uvs[options.uv_set].index.size() >= 3 * o.triangles.size();
+    if (usable) total += o.triangles.size();
+  }
+  std::vector<Setup> setups(total);
+  std::vector<uint8_t> status(total);
+  for (size_t oi = 0; oi < model.objects.size(); ++oi) {
+    const Object& o = model.objects[oi];
+    if (!o.has_uvs(options.uv_set) || o.uvs[options.uv_set].index.size() < 3 * o.triangles.size()) continue;
+    const CornerAttribute<Vec2>& uv = o.uvs[options.uv_set];
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, o.triangles.size(), 4096), [&](const auto& range) {
+      for (size_t t = range.begin(); t != range.end(); ++t) {
+        Setup& s = setups[first[oi] + t];
+        status[first[oi] + t] = uint8_t(make_setup(uv, t, pu, pv, s));
+        s.object = uint32_t(oi);
+      }
+    });
+  }
+  g.stats.triangles = total;
+
+  // Binning (serial, so every bin lists triangles in (object, triangle) order): count, then fill.
+  const int tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
+  std::vector<size_t> bin_start(size_t(tiles_x) * tiles_y + 1, 0);
+  for (size_t i = 0; i < total; ++i) {
+    if (status[i] == uint8_t(SetupResult::Degenerate)) {
+      ++g.stats.degenerate_uv;
+      continue;
+    }
+    if (status[i] == uint8_t(SetupResult::TooLarge)) {
+      ++g.stats.too_large;
+      continue;
+    }
+    int translates = for_each_translate(setups[i], pu, pv, w, h, [&](int, int, const Rect& r) {
+      for (int ty = r.y0 / kTile; ty <= r.y1 / kTile; ++ty)
+        for (int tx = r.x0 / kTile; tx <= r.x1 / kTile; ++tx) ++bin_start[size_t(ty) * tiles_x + tx + 1];
+    });
+    if (translates > 1) ++g.stats.wrapped;
+  }
+  std::partial_sum(bin_start.begin(), bin_start.end(), bin_start.begin());
+  std::vector<BinEntry> bins(bin_start.back());
+  {
+    std::vector<size_t> fill(bin_start.begin(), bin_start.end() - 1);
+    for (size_t i = 0; i < total; ++i) {
+      if (status[i] != uint8_t(SetupResult::Ok)) continue;
+      for_each_translate(setups[i], pu, pv, w, h, [&](int a, int b, const Rect& r) {
+        for (int ty = r.y0 / kTile; ty <= r.y1 / kTile; ++ty)
+          for (int tx = r.x0 / kTile; tx <= r.x1 / kTile; ++tx)
+            bins[fill[size_t(ty) * tiles_x + tx]++] = {uint32_t(i), uint8_t(a), uint8_t(b)};
+      });
+    }
+  }
+
+  allocate_samples(g.samples, size_t(w) * h * n);
+  std::vector<TileStats> tile_stats(size_t(tiles_x) * tiles_y);
+  std::vector<std::atomic<int>> row_left(tiles_y);
+  for (auto& r : row_left) r.store(tiles_x);
+  std::mutex progress_mutex;
+  int rows_done = 0;
+
+  auto raster_tile = [&](int tile) {
+    const int tx = tile % tiles_x, ty = tile / tiles_x;
+    const Rect tile_rect{tx * kTile, ty * kTile, std::min(w, (tx + 1) * kTile) - 1, std::min(h, (ty + 1) * kTile) - 1};
+    TileStats& st = tile_stats[tile];
+    for (size_t e = bin_start[tile]; e < bin_start[tile + 1]; ++e) {
+      const BinEntry& be = bins[e];
+      const Setup& s = setups[be.setup];
+      Rect r;
+      texel_rect(s, be.shift_u, be.shift_v, pu, pv, w, h, r);
+      r.x0 = std::max(r.x0, tile_rect.x0), r.x1 = std::min(r.x1, tile_rect.x1);
+      r.y0 = std::max(r.y0, tile_rect.y0), r.y1 = std::min(r.y1, tile_rect.y1);
+      if (r.x0 > r.x1 || r.y0 > r.y1) continue;
+
+      // Edge i runs from corner i to corner i+1: E_i(p) = d.x * (p.y - a.y) - d.y * (p.x - a.x).
+      const int64_t sx = -int64_t(be.shift_u) * pu, sy = int64_t(be.shift_v) * pv;
+      int64_t ax[3], ay[3], dx[3], dy[3], bias[3];
+      for (int k = 0; k < 3; ++k) {
+        ax[k] = s.x[k] + sx;
+        ay[k] = s.y[k] + sy;
+      }
+      for (int k = 0; k < 3; ++k) {
+        int k1 = (k + 1) % 3;
+        dx[k] = ax[k1] - ax[k];
+        dy[k] = ay[k1] - ay[k];
+        bool top_left = dy[k] < 0 || (dy[k] == 0 && dx[k] > 0);
+        bias[k] = top_left ? 0 : -1;  // inside iff E + bias >= 0
+      }
+
+      // Barycentrics in double from the original UVs, in the frame of this translate.
+      const Object& obj = model.objects[s.object];
+      const CornerAttribute<Vec2>& uv = obj.uvs[options.uv_set];
+      const Vec2 shift{s.period_u + be.shift_u, s.period_v + be.shift_v};
+      const Vec2 c0 = uv.at(s.triangle, 0) - shift, e1 = uv.at(s.triangle, 1) - uv.at(s.triangle, 0),
+                 e2 = uv.at(s.triangle, 2) - uv.at(s.triangle, 0);
+      const double inv_area = 1.0 / cross(e1, e2);
+
+      for (int y = r.y0; y <= r.y1; ++y) {
+        for (int si = 0; si < n; ++si) {
+          const int64_t py = y * kSubTexel + off_y[si], px0 = r.x0 * kSubTexel + off_x[si];
+          int64_t ev[3], step[3];
+          for (int k = 0; k < 3; ++k) {
+            ev[k] = dx[k] * (py - ay[k]) - dy[k] * (px0 - ax[k]) + bias[k];
+            step[k] = -dy[k] * kSubTexel;
+          }
+          const double v = 1.0 - double(py) / double(pv);
+          TexelSample* out = &g.samples[(size_t(y) * w + r.x0) * n + si];
+          for (int x = r.x0; x <= r.x1; ++x, out += n) {
+            if ((ev[0] | ev[1] | ev[2]) >= 0) {
+              if (out->covered()) {
+                ++st.overlapping_samples;
+              } else {
+                const Vec2 q = Vec2{double(int64_t(x) * kSubTexel + off_x[si]) / double(pu), v} - c0;
+                double b1 = cross(q, e2) * inv_area, b2 = cross(e1, q) * inv_area;
+                // A sliver with a tiny double area can overflow; never store non-finite values.
+                if (!std::isfinite(b1) || !std::isfinite(b2)) b1 = b2 = 1.0 / 3.0;
+                *out = {s.object, s.triangle, float(b1), float(b2)};
+              }
+            }
+            ev[0] += step[0], ev[1] += step[1], ev[2] += step[2];
+          }
+        }
+      }
+    }
+    for (int y = tile_rect.y0; y <= tile_rect.y1; ++y)
+      for (int x = tile_rect.x0; x <= tile_rect.x1; ++x) {
+        const TexelSample* t = &g.samples[(size_t(y) * w + x) * n];
+        for (int si = 0; si < n; ++si)
+          if (t[si].covered()) {
+            ++st.covered_texels;
+            break;
+          }
+      }
+    if (progress && row_left[ty].fetch_sub(1) == 1) {
+      std::lock_guard lock(progress_mutex);
+      progress("rasterize", double(++rows_done) / tiles_y);
+    }
+  };
+
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const auto& range) {
+    for (int tile = range.begin(); tile != range.end(); ++tile) raster_tile(tile);
+  });
+
+  for (const TileStats& st : tile_stats) {
+    g.stats.covered_texels += st.covered_texels;
+    g.stats.overlapping_samples += st.overlapping_samples;
+  }
+  return g;
+}
+
+}  // namespace kiln

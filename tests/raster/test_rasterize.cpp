@@ -1,0 +1,461 @@
+// Rasterization: exact partition, fill rule, periodic wrap, supersampled area, G-buffer contents.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "kiln/mesh/error.h"
+#include "kiln/raster/rasterize.h"
+#include "test_support.h"
+
+namespace kiln {
+namespace {
+
+// A model with one object whose triangles index `uvs` directly (positions = UVs in z = 0).
+Model uv_model(const std::vector<Vec2>& uvs, const std::vector<std::array<uint32_t, 3>>& tris) {
+  Object o;
+  o.name = "uv";
+  for (const Vec2& p : uvs) o.positions.push_back({p.x, p.y, 0});
+  o.triangles = tris;
+  CornerAttribute<Vec2> uv;
+  uv.values = uvs;
+  for (const auto& t : tris)
+    for (uint32_t v : t) uv.index.push_back(v);
+  o.uvs.push_back(uv);
+  Model m;
+  m.objects.push_back(std::move(o));
+  return m;
+}
+
+// A grid of quads on the given vertex coordinates, each split along a random diagonal. When the
+// last coordinate is the first plus one period, the grid tiles the torus.
+Model grid_model(const std::vector<double>& us, const std::vector<double>& vs, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<Vec2> p;
+  for (double v : vs)
+    for (double u : us) p.push_back({u, v});
+  std::vector<std::array<uint32_t, 3>> tris;
+  const uint32_t n = uint32_t(us.size());
+  for (uint32_t j = 0; j + 1 < vs.size(); ++j)
+    for (uint32_t i = 0; i + 1 < n; ++i) {
+      uint32_t a = j * n + i, b = a + 1, c = a + n + 1, d = a + n;
+      if (rng() & 1) {
+        tris.push_back({a, b, c});
+        tris.push_back({a, c, d});
+      } else {
+        tris.push_back({a, b, d});
+        tris.push_back({d, c, b});  // clockwise on purpose: the fill rule must not care
+      }
+    }
+  return uv_model(p, tris);
+}
+
+// How many triangles claim each sample, counted by rasterizing every triangle alone, so the
+// count does not rely on rasterize's own first-wins bookkeeping. `owner` gets the claimant
+// (object << 32 | triangle) of each sample claimed at least once.
+std::vector<int> claims_per_sample(const Model& m, const RasterOptions& opt, std::vector<uint64_t>* owner = nullptr) {
+  std::vector<int> claims(size_t(opt.width) * opt.height * opt.supersample, 0);
+  if (owner) owner->assign(claims.size(), ~uint64_t(0));
+  for (size_t oi = 0; oi < m.objects.size(); ++oi) {
+    const Object& o = m.objects[oi];
+    for (size_t t = 0; t < o.triangle_count(); ++t) {
+      Model single;
+      Object so;
+      so.positions = o.positions;
+      so.triangles = {o.triangles[t]};
+      CornerAttribute<Vec2> uv;
+      uv.values = o.uvs[0].values;
+      for (int c = 0; c < 3; ++c) uv.index.push_back(o.uvs[0].index[3 * t + c]);
+      so.uvs.push_back(uv);
+      single.objects.push_back(so);
+      GBuffer g = rasterize(single, opt);
+      for (size_t i = 0; i < g.samples.size(); ++i)
+        if (g.samples[i].covered()) {
+          ++claims[i];
+          if (owner && (*owner)[i] == ~uint64_t(0)) (*owner)[i] = (uint64_t(oi) << 32) | t;
+        }
+    }
+  }
+  return claims;
+}
+
+// Checks that `m` covers every sample exactly once, and that rasterizing it whole assigns each
+// sample to the triangle that claims it alone.
+void expect_partition(const Model& m, const RasterOptions& opt) {
+  std::vector<uint64_t> owner;
+  std::vector<int> claims = claims_per_sample(m, opt, &owner);
+  size_t bad = 0;
+  for (size_t i = 0; i < claims.size(); ++i)
+    if (claims[i] != 1) {
+      if (bad++ < 5)
+        ADD_FAILURE() << "sample " << i % opt.supersample << " of texel (" << (i / opt.supersample) % opt.width << ", "
+                      << (i / opt.supersample) / opt.width << ") claimed " << claims[i] << " times";
+    }
+  EXPECT_EQ(bad, 0u) << opt.width << "x" << opt.height << " N=" << opt.supersample;
+
+  GBuffer g = rasterize(m, opt);
+  EXPECT_EQ(g.stats.overlapping_samples, 0u);
+  EXPECT_EQ(g.stats.covered_texels, size_t(opt.width) * opt.height);
+  EXPECT_EQ(g.stats.degenerate_uv, 0u);
+  size_t mismatched = 0;
+  for (size_t i = 0; i < g.samples.size(); ++i) {
+    const TexelSample& s = g.samples[i];
+    if (!s.covered() || ((uint64_t(s.object) << 32) | s.triangle) != owner[i]) ++mismatched;
+  }
+  EXPECT_EQ(mismatched, 0u);
+}
+
+// test::unit_square jitters vertices by up to 0.35 of a cell, which can make a quad non-convex
+// and fold one of its triangles over a neighbour; such a mesh is no partition to test against.
+bool fold_free(const Model& m) {
+  const Object& o = m.objects[0];
+  for (size_t t = 0; t < o.triangle_count(); ++t)
+    if (cross(o.uvs[0].at(t, 1) - o.uvs[0].at(t, 0), o.uvs[0].at(t, 2) - o.uvs[0].at(t, 0)) <= 0) return false;
+  return true;
+}
+
+// The first `count` fold-free random unit squares with `cuts` cuts.
+std::vector<Model> random_squares(int cuts, int count) {
+  std::vector<Model> out;
+  for (unsigned seed = 1; int(out.size()) < count && seed < 1000; ++seed) {
+    Model m = test::unit_square(cuts, seed);
+    if (fold_free(m)) out.push_back(std::move(m));
+  }
+  EXPECT_EQ(int(out.size()), count);
+  return out;
+}
+
+TEST(Rasterize, RandomUnitSquareCoversEveryTexelCenterOnce) {
+  struct Case {
+    int cuts, w, h;
+  };
+  // Sizes divisible by the cuts put the boundary vertices on texel edges; others anywhere.
+  for (Case c : {Case{8, 64, 64}, Case{8, 96, 40}, Case{7, 37, 53}, Case{16, 128, 128}, Case{5, 1, 1}, Case{3, 17, 2}}) {
+    int k = 0;
+    for (const Model& m : random_squares(c.cuts, 3)) {
+      SCOPED_TRACE("cuts " + std::to_string(c.cuts) + " size " + std::to_string(c.w) + "x" + std::to_string(c.h) +
+                   " mesh " + std::to_string(k++));
+      RasterOptions opt;
+      opt.width = c.w;
+      opt.height = c.h;
+      expect_partition(m, opt);
+    }
+  }
+}
+
+TEST(Rasterize, FoldedTriangleIsCountedAsOverlap) {
+  // A quad with one corner pushed inside, split along the wrong diagonal: one triangle lies on
+  // the other.
+  Model m = uv_model({{0, 0}, {1, 0}, {0.3, 0.3}, {0, 1}}, {{0, 1, 3}, {1, 2, 3}});
+  RasterOptions opt;
+  opt.width = opt.height = 20;
+  std::vector<int> claims = claims_per_sample(m, opt);
+  size_t extra = 0;
+  for (int c : claims) extra += c > 1 ? c - 1 : 0;
+  GBuffer g = rasterize(m, opt);
+  EXPECT_GT(extra, 0u);
+  EXPECT_EQ(g.stats.overlapping_samples, extra);
+}
+
+TEST(Rasterize, SupersampledUnitSquareCoversEverySampleOnce) {
+  for (int n : {2, 5, 16}) {
+    RasterOptions opt;
+    opt.width = 48;
+    opt.height = 30;
+    opt.supersample = n;
+    for (const Model& m : random_squares(6, 2)) expect_partition(m, opt);
+  }
+}
+
+TEST(Rasterize, VerticesOnTexelCentersStillPartition) {
+  // Vertices at texel centers, grid wrapping around the torus in both axes: many samples lie
+  // exactly on shared vertices and on horizontal, vertical and diagonal shared edges.
+  const int w = 16, h = 12;
+  std::vector<double> us, vs;
+  for (int x : {0, 3, 4, 8, 11, 16}) us.push_back((x + 0.5) / w);
+  for (int y : {0, 2, 6, 9, 12}) vs.push_back(1.0 - (y + 0.5) / h);
+  std::reverse(vs.begin(), vs.end());  // v increasing; last = first + 1 period
+  for (unsigned seed : {1u, 2u, 3u, 4u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    RasterOptions opt;
+    opt.width = w;
+    opt.height = h;
+    expect_partition(grid_model(us, vs, seed), opt);
+  }
+}
+
+TEST(Rasterize, FanAroundTexelCenterClaimsCenterOnce) {
+  // Eight triangles around a vertex sitting exactly on the center of texel (4, 4) of 8x8, with
+  // spokes along axes and diagonals through other texel centers. Together they tile the torus.
+  const int w = 8;
+  auto c = [&](double x, double y) { return Vec2{(x + 0.5) / w, 1.0 - (y + 0.5) / w}; };
+  std::vector<Vec2> p = {c(4, 4), c(0, 0), c(4, 0), c(8, 0), c(8, 4), c(8, 8), c(4, 8), c(0, 8), c(0, 4)};
+  std::vector<std::array<uint32_t, 3>> tris;
+  for (uint32_t k = 1; k <= 8; ++k) tris.push_back({0, k, k % 8 + 1});
+  Model m = uv_model(p, tris);
+  RasterOptions opt;
+  opt.width = w;
+  opt.height = w;
+  expect_partition(m, opt);
+}
+
+TEST(Rasterize, CoverageOfTriangleMatchesAreaWithinPerimeterOverN) {
+  const int w = 64, h = 48;
+  const std::vector<Vec2> p = {{0.1234, 0.0831}, {0.8712, 0.3127}, {0.3321, 0.9411}};
+  Model m = uv_model(p, {{0, 1, 2}});
+  auto texel = [&](Vec2 a) { return Vec2{a.x * w, a.y * h}; };
+  const double area = std::abs(cross(texel(p[1]) - texel(p[0]), texel(p[2]) - texel(p[0]))) / 2;
+  const double perimeter = length(texel(p[1]) - texel(p[0])) + length(texel(p[2]) - texel(p[1])) +
+                           length(texel(p[0]) - texel(p[2]));
+  for (int n : {1, 4, 16, 64, 256}) {
+    RasterOptions opt;
+    opt.width = w;
+    opt.height = h;
+    opt.supersample = n;
+    GBuffer g = rasterize(m, opt);
+    double sum = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) sum += g.coverage(x, y);
+    EXPECT_NEAR(sum, area, perimeter / n) << "N=" << n;
+  }
+}
+
+TEST(Rasterize, SampleOffsetsAreRooksLattice) {
+  for (int n : {1, 2, 3, 8, 13, 100}) {
+    RasterOptions opt;
+    opt.width = 2;
+    opt.height = 2;
+    opt.supersample = n;
+    GBuffer g = rasterize(Model{}, opt);
+    ASSERT_EQ(g.sample_offsets.size(), size_t(n));
+    std::set<int> rows;
+    for (int i = 0; i < n; ++i) {
+      const Vec2 o = g.sample_offsets[i];
+      EXPECT_NEAR(o.x, (i + 0.5) / n, 0.5 / 4096);
+      double j = o.y * n - 0.5;  // a permutation of 0..n-1 (to the fixed-point snap)
+      EXPECT_NEAR(j, std::round(j), 0.5 * n / 4096);
+      rows.insert(int(std::round(j)));
+    }
+    EXPECT_EQ(rows.size(), size_t(n));
+    EXPECT_EQ(*rows.begin(), 0);
+    EXPECT_EQ(*rows.rbegin(), n - 1);
+  }
+  RasterOptions one;
+  one.width = one.height = 1;
+  GBuffer g = rasterize(Model{}, one);
+  EXPECT_EQ(g.sample_offsets[0].x, 0.5);
+  EXPECT_EQ(g.sample_offsets[0].y, 0.5);
+  EXPECT_EQ(g.sample_uv(0, 0, 0).x, 0.5);
+  EXPECT_EQ(g.sample_uv(0, 0, 0).y, 0.5);
+}
+
+TEST(Rasterize, TexelCenterConvention) {
+  // One small triangle around the center of texel (5, 2) of a 10x8 image (row 2 from the top).
+  const double u = 5.5 / 10, v = 1.0 - 2.5 / 8, e = 0.02;
+  Model m = uv_model({{u - e, v - e}, {u + e, v - e}, {u, v + e}}, {{0, 1, 2}});
+  RasterOptions opt;
+  opt.width = 10;
+  opt.height = 8;
+  GBuffer g = rasterize(m, opt);
+  EXPECT_EQ(g.stats.covered_texels, 1u);
+  EXPECT_TRUE(g.sample(5, 2, 0).covered());
+  EXPECT_EQ(g.coverage(5, 2), 1.0f);
+  EXPECT_EQ(g.coverage(5, 5), 0.0f);
+  EXPECT_NEAR(g.sample_uv(5, 2, 0).x, u, 1e-15);
+  EXPECT_NEAR(g.sample_uv(5, 2, 0).y, v, 1e-15);
+}
+
+TEST(Rasterize, BarycentricsInterpolateSampleUv) {
+  RasterOptions opt;
+  opt.width = 80;
+  opt.height = 56;
+  opt.supersample = 3;
+  Model m = random_squares(9, 1)[0];
+  GBuffer g = rasterize(m, opt);
+  const Object& o = m.objects[0];
+  double worst = 0;
+  for (int y = 0; y < opt.height; ++y)
+    for (int x = 0; x < opt.width; ++x)
+      for (int s = 0; s < opt.supersample; ++s) {
+        const TexelSample& t = g.sample(x, y, s);
+        ASSERT_TRUE(t.covered());
+        Vec2 uv = o.uvs[0].at(t.triangle, 0) * double(t.b0()) + o.uvs[0].at(t.triangle, 1) * double(t.b1) +
+                  o.uvs[0].at(t.triangle, 2) * double(t.b2);
+        Vec2 want = g.sample_uv(x, y, s);
+        worst = std::max({worst, std::abs(uv.x - want.x), std::abs(uv.y - want.y)});
+        EXPECT_GE(std::min({t.b0(), t.b1, t.b2}), -1e-3f);
+      }
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST(Rasterize, TriangleShiftedByWholePeriodRasterizesIdentically) {
+  // Dyadic UVs, so shifting by whole periods is exact in double.
+  const std::vector<Vec2> p = {{0.203125, 0.1171875}, {0.7890625, 0.296875}, {0.4140625, 0.87890625}};
+  RasterOptions opt;
+  opt.width = 40;
+  opt.height = 24;
+  opt.supersample = 4;
+  GBuffer ref = rasterize(uv_model(p, {{0, 1, 2}}), opt);
+  ASSERT_GT(ref.stats.covered_texels, 100u);
+  for (Vec2 shift : {Vec2{1, 0}, Vec2{-3, 0}, Vec2{0, 2}, Vec2{7, -5}}) {
+    std::vector<Vec2> q;
+    for (Vec2 a : p) q.push_back(a + shift);
+    GBuffer g = rasterize(uv_model(q, {{0, 1, 2}}), opt);
+    EXPECT_EQ(g.stats.covered_texels, ref.stats.covered_texels);
+    EXPECT_EQ(g.stats.wrapped, 0u);
+    for (size_t i = 0; i < g.samples.size(); ++i) {
+      ASSERT_EQ(g.samples[i].triangle, ref.samples[i].triangle) << "sample " << i;
+      EXPECT_NEAR(g.samples[i].b1, ref.samples[i].b1, 1e-6);
+      EXPECT_NEAR(g.samples[i].b2, ref.samples[i].b2, 1e-6);
+    }
+  }
+}
+
+TEST(Rasterize, SeamTriangleLandsOnBothEdgesOnce) {
+  // Columns at u = 0.1, 0.5, 0.9 and 1.1 (= 0.1 + one period): the last column of quads spans
+  // the seam, and the strip tiles the texture.
+  const int w = 32, h = 16;
+  Model m = grid_model({0.1, 0.5, 0.9, 1.1}, {0.0, 0.3, 0.65, 1.0}, 7);
+  RasterOptions opt;
+  opt.width = w;
+  opt.height = h;
+  expect_partition(m, opt);
+  GBuffer g = rasterize(m, opt);
+  // The seam quads are triangles 4, 5 in each row of three quads (6 triangles per row).
+  auto is_seam = [](uint32_t t) { return t % 6 >= 4; };
+  int left = 0, right = 0;
+  for (int y = 0; y < h; ++y) {
+    left += is_seam(g.sample(0, y, 0).triangle);
+    right += is_seam(g.sample(w - 1, y, 0).triangle);
+  }
+  EXPECT_EQ(left, h);
+  EXPECT_EQ(right, h);
+  EXPECT_EQ(g.stats.wrapped, 6u);
+  // The barycentrics of a wrapped sample interpolate to its UV plus one period.
+  const TexelSample& s = g.sample(0, 3, 0);
+  const auto& uv = m.objects[0].uvs[0];
+  Vec2 at = uv.at(s.triangle, 0) * double(s.b0()) + uv.at(s.triangle, 1) * double(s.b1) +
+            uv.at(s.triangle, 2) * double(s.b2);
+  EXPECT_NEAR(at.x, g.sample_uv(0, 3, 0).x + 1.0, 1e-6);
+  EXPECT_NEAR(at.y, g.sample_uv(0, 3, 0).y, 1e-6);
+}
+
+TEST(Rasterize, OverlappingUvsFirstTriangleWinsAndAreCounted) {
+  // Object 0 holds a small triangle, object 1 a larger one covering it, plus a duplicate.
+  Model a = uv_model({{0.2, 0.2}, {0.6, 0.2}, {0.2, 0.6}}, {{0, 1, 2}});
+  Model b = uv_model({{0.1, 0.1}, {0.9, 0.1}, {0.1, 0.9}}, {{0, 1, 2}, {2, 1, 0}});
+  Model m;
+  m.objects = {a.objects[0], b.objects[0]};
+  RasterOptions opt;
+  opt.width = opt.height = 50;
+  GBuffer g = rasterize(m, opt);
+  GBuffer ga = rasterize(a, opt), gb = rasterize(b, opt);
+  size_t overlaps = 0;
+  for (size_t i = 0; i < g.samples.size(); ++i) {
+    if (ga.samples[i].covered()) {
+      EXPECT_EQ(g.samples[i].object, 0u);
+      overlaps += 2;  // both triangles of object 1 claim it too
+    } else if (gb.samples[i].covered()) {
+      EXPECT_EQ(g.samples[i].object, 1u);
+      EXPECT_EQ(g.samples[i].triangle, 0u);
+      overlaps += 1;
+    } else {
+      EXPECT_FALSE(g.samples[i].covered());
+    }
+  }
+  EXPECT_GT(overlaps, 0u);
+  EXPECT_EQ(g.stats.overlapping_samples, overlaps);
+  EXPECT_EQ(g.stats.covered_texels, gb.stats.covered_texels);
+}
+
+TEST(Rasterize, SameResultForOneAndTwoThreads) {
+  Model m = test::unit_square(40, 9);
+  Model extra = test::unit_square(13, 4);  // a second, overlapping object: tests first-wins order
+  m.objects.push_back(extra.objects[0]);
+  RasterOptions opt;
+  opt.width = 333;
+  opt.height = 270;
+  opt.supersample = 2;
+  GBuffer one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = rasterize(m, opt);
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    two = rasterize(m, opt);
+  }
+  ASSERT_EQ(one.samples.size(), two.samples.size());
+  size_t differ = 0;
+  for (size_t i = 0; i < one.samples.size(); ++i) {
+    const TexelSample &a = one.samples[i], &b = two.samples[i];
+    differ += a.object != b.object || a.triangle != b.triangle || a.b1 != b.b1 || a.b2 != b.b2;
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(one.stats.overlapping_samples, two.stats.overlapping_samples);
+  EXPECT_GE(one.stats.overlapping_samples, size_t(opt.width) * opt.height * opt.supersample);
+  EXPECT_EQ(one.stats.covered_texels, two.stats.covered_texels);
+}
+
+TEST(Rasterize, DegenerateAndHugeTrianglesCoverNothingAndAreCounted) {
+  std::vector<Vec2> p = {{0.1, 0.1}, {0.5, 0.5}, {0.9, 0.9},  // collinear
+                         {0.2, 0.2}, {NAN, 0.3}, {0.4, 0.2},  // NaN
+                         {0.0, 0.0}, {3.5, 0.0}, {0.0, 0.5},  // 3.5 periods wide
+                         {0.3, 0.3}, {0.3, 0.3}, {0.6, 0.3}};  // repeated corner
+  Model m = uv_model(p, {{0, 1, 2}, {3, 4, 5}, {6, 7, 8}, {9, 10, 11}});
+  RasterOptions opt;
+  opt.width = opt.height = 32;
+  GBuffer g = rasterize(m, opt);
+  EXPECT_EQ(g.stats.triangles, 4u);
+  EXPECT_EQ(g.stats.degenerate_uv, 3u);
+  EXPECT_EQ(g.stats.too_large, 1u);
+  EXPECT_EQ(g.stats.covered_texels, 0u);
+  for (const TexelSample& s : g.samples) EXPECT_FALSE(s.covered());
+}
+
+TEST(Rasterize, ObjectsWithoutTheUvSetAreSkipped) {
+  Model m = test::unit_square(4, 1);
+  Object no_uv = m.objects[0];
+  no_uv.uvs.clear();
+  m.objects.insert(m.objects.begin(), no_uv);
+  RasterOptions opt;
+  opt.width = opt.height = 16;
+  GBuffer g = rasterize(m, opt);
+  EXPECT_EQ(g.stats.triangles, m.objects[1].triangle_count());
+  EXPECT_EQ(g.stats.covered_texels, 256u);
+  for (const TexelSample& s : g.samples) EXPECT_EQ(s.object, 1u);
+  opt.uv_set = 1;
+  EXPECT_EQ(rasterize(m, opt).stats.covered_texels, 0u);
+}
+
+TEST(Rasterize, RejectsBadSizes) {
+  for (auto [w, h, n] : {std::array<int, 3>{0, 8, 1}, {8, 16385, 1}, {-3, 8, 1}, {8, 8, 0}, {8, 8, 257}}) {
+    RasterOptions opt;
+    opt.width = w;
+    opt.height = h;
+    opt.supersample = n;
+    EXPECT_THROW(rasterize(Model{}, opt), Error);
+  }
+}
+
+TEST(Rasterize, ReportsProgressPerTileRowUpToOne) {
+  RasterOptions opt;
+  opt.width = 300;
+  opt.height = 200;
+  std::vector<double> seen;
+  rasterize(test::unit_square(5, 1), opt, [&](std::string_view stage, double f) {
+    EXPECT_EQ(stage, "rasterize");
+    seen.push_back(f);
+  });
+  ASSERT_GE(seen.size(), 1u);
+  EXPECT_LE(seen.size(), size_t(opt.height));
+  EXPECT_GT(seen.front(), 0.0);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_EQ(seen.back(), 1.0);
+}
+
+}  // namespace
+}  // namespace kiln
