@@ -124,6 +124,24 @@ TEST(Image, SrgbPngStoresEncodedValuesAndDecodesOnRead) {
   EXPECT_EQ(read_image(dir / "l.png").pixels[0], 0.0f);
 }
 
+TEST(Image, SrgbRoundTripsThroughTiffAndJpeg) {
+  auto dir = test::temp_dir("srgbother");
+  Image img(256, 1, 1);
+  img.color_space = ColorSpace::sRGB;
+  for (int k = 0; k < 256; ++k) img.pixels[k] = float(srgb_decode(k / 255.0));
+  write_image(img, dir / "c.tif", {PixelType::UInt8});
+  Image tif = read_image(dir / "c.tif");
+  EXPECT_EQ(tif.color_space, ColorSpace::sRGB);
+  EXPECT_LE(max_difference(img, tif), 1e-6);
+  // JPEG is lossy, but a flat image survives to a code or two; its color space must too.
+  Image flat(16, 16, 3, float(srgb_decode(0.5)));
+  flat.color_space = ColorSpace::sRGB;
+  write_image(flat, dir / "c.jpg", {PixelType::UInt8});
+  Image jpg = read_image(dir / "c.jpg");
+  EXPECT_EQ(jpg.color_space, ColorSpace::sRGB);
+  EXPECT_NEAR(jpg.pixels[0], flat.pixels[0], 0.01);
+}
+
 TEST(Image, SrgbAlphaStaysLinear) {
   auto dir = test::temp_dir("srgba");
   Image img(1, 1, 4);
