@@ -1,3 +1,5 @@
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -14,7 +16,47 @@ namespace {
 struct BakeArgs {
   std::string low, maps, out, format;
   int size = 1024, supersample = 1, padding = 4, uv_set = 0;
+  // Rays to a high mesh.
+  std::string high, cage, normal_y = "+", height_range, report, out_gltf;
+  double extrusion = 0, max_distance = 0, front = 0.02, back = 0.02;
+  bool relative = false;
+  // Hemisphere sampling.
+  double ao_distance = 0, target_error = 0;
+  int samples = 64, max_samples = 1024;
+  bool error_map = false;
+  CLI::Option *extrusion_opt = nullptr, *max_distance_opt = nullptr, *front_opt = nullptr, *back_opt = nullptr;
 };
+
+std::pair<double, double> parse_range(const std::string& text) {
+  auto items = split_list(text);
+  double v[2] = {0, 0};
+  bool ok = items.size() == 2;
+  for (int i = 0; ok && i < 2; ++i) {
+    const char* b = items[i].data();
+    const char* e = b + items[i].size();
+    auto [ptr, ec] = std::from_chars(b, e, v[i]);
+    ok = ec == std::errc() && ptr == e && std::isfinite(v[i]);
+  }
+  if (!ok || !(v[0] < v[1])) throw UsageError{"--height-range: expected LO,HI with LO < HI, got '" + text + "'"};
+  return {v[0], v[1]};
+}
+
+RaySettings ray_settings(const BakeArgs& a) {
+  bool extrusion = a.extrusion_opt->count() || a.max_distance_opt->count();
+  bool front_back = a.front_opt->count() || a.back_opt->count();
+  if (extrusion && front_back)
+    throw UsageError{"--extrusion/--max-distance and --front/--back are two ways to bound rays: give one"};
+  if (!a.cage.empty() && front_back) throw UsageError{"--cage bounds rays itself: --front/--back do not apply"};
+  if (a.relative && (extrusion || !a.cage.empty())) throw UsageError{"--relative applies to --front/--back only"};
+  RaySettings rs;
+  rs.extrusion = a.extrusion;
+  rs.max_distance = a.max_distance;
+  rs.front = a.front;
+  rs.back = a.back;
+  rs.relative = a.relative || !front_back;  // the defaults are fractions of the high's diagonal
+  rs.mode = !a.cage.empty() ? RayMode::Cage : extrusion ? RayMode::Extrusion : RayMode::FrontBack;
+  return rs;
+}
 
 int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   BakeSettings settings;
@@ -27,10 +69,24 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
       throw UsageError{"--maps: unknown map '" + m + "' (known: " + known + ")"};
     }
   if (args.padding > args.size) throw UsageError{"--padding " + std::to_string(args.padding) + " is larger than --size " + std::to_string(args.size)};
+  if (args.high.empty()) {
+    for (const std::string& m : settings.maps)
+      if (m == "normal" || m == "height" || m == "miss") throw UsageError{"--maps " + m + ": needs --high (the mesh to trace rays to)"};
+    if (!args.cage.empty()) throw UsageError{"--cage needs --high"};
+  }
   settings.width = settings.height = args.size;
   settings.supersample = args.supersample;
   settings.padding = args.padding;
   settings.uv_set = args.uv_set;
+  settings.rays = ray_settings(args);
+  settings.normal_y_down = args.normal_y == "-";
+  if (!args.height_range.empty()) settings.height_range = parse_range(args.height_range);
+  settings.occlusion.distance = args.ao_distance;
+  settings.occlusion.samples = args.samples;
+  settings.occlusion.target_error = args.target_error;
+  settings.occlusion.max_samples = args.max_samples;
+  settings.occlusion.min_samples = std::min(settings.occlusion.min_samples, args.max_samples);
+  settings.error_map = args.error_map;
   settings.progress = terminal_progress(global.quiet);
 
   std::filesystem::path out = args.out;
@@ -38,6 +94,15 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
     throw Error(out.string() + ": exists and is not a directory");
 
   Model low = load_mesh(args.low);
+  Model high, cage;
+  if (!args.high.empty()) {
+    high = load_mesh(args.high);
+    settings.high = &high;
+  }
+  if (!args.cage.empty()) {
+    cage = load_mesh(args.cage);
+    settings.cage = &cage;
+  }
   BakeResult result = bake(low, settings);
   end_progress();
   if (result.objects_without_uvs)
@@ -49,19 +114,45 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   if (ec) throw Error(out.string() + ": cannot create directory: " + ec.message());
   std::optional<std::string> format;
   if (!args.format.empty()) format = args.format;
+  GltfTextures textures;
   for (const BakedMap& map : result.maps) {
     for (const auto& w : map.warnings) std::fprintf(stderr, "kiln: warning: %s: %s\n", args.low.c_str(), w.c_str());
     auto path = write_map(map, out, format);
     std::printf("wrote %s\n", path.string().c_str());
+    bool image_ok = path.extension() == ".png";  // what glTF viewers read
+    if (!image_ok) continue;
+    if (map.name == "normal") textures.normal = path;
+    if (map.name == "ao") textures.occlusion = path;
+    if (map.name == "color") textures.base_color = path;
   }
   const RasterStats& r = result.raster;
   std::printf("%dx%d, %d samples/texel: %zu covered texels, %zu triangles (%zu degenerate in UV, %zu wrapped), "
               "raster %.3f s, maps %.3f s\n",
               args.size, args.size, args.supersample, r.covered_texels, r.triangles, r.degenerate_uv, r.wrapped,
               result.seconds_raster, result.seconds_maps);
+  if (settings.high)
+    std::printf("rays to %s: %zu primary rays, %zu of %zu covered samples missed (%zu texels), scene %.3f s, trace %.3f s\n",
+                args.high.c_str(), result.primary_rays, result.missed_samples, result.covered_samples,
+                result.missed_texels, result.seconds_scene, result.seconds_primary);
+  if (!result.stats.empty() && (settings.high || result.primary_rays || result.covered_samples))
+    std::fputs(report_table(result).c_str(), stdout);
   if (r.overlapping_samples)
     std::fprintf(stderr, "kiln: warning: %s: overlapping UVs: %zu samples claimed by more than one triangle\n",
                  args.low.c_str(), r.overlapping_samples);
+  if (result.missed_texels)
+    std::fprintf(stderr, "kiln: warning: %s: %zu covered texels found no high surface (filled by padding)\n",
+                 args.low.c_str(), result.missed_texels);
+  if (!args.report.empty()) {
+    write_report(result, settings, args.report);
+    std::printf("wrote %s\n", args.report.c_str());
+  }
+  if (!args.out_gltf.empty()) {
+    if (settings.normal_y_down && !textures.normal.empty())
+      std::fprintf(stderr, "kiln: warning: %s: the normal map has DirectX green (--normal-y -); glTF expects OpenGL\n",
+                   args.out_gltf.c_str());
+    save_gltf(low, args.out_gltf, textures);
+    std::printf("wrote %s\n", args.out_gltf.c_str());
+  }
   return 0;
 }
 }  // namespace
@@ -78,6 +169,23 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--padding", args->padding, "Texels of padding grown around charts (0 = none)")->check(CLI::Range(0, 16384))->capture_default_str();
   app.add_option("--format", args->format, "Override every map's file format")->check(CLI::IsMember({"png", "exr", "tif"}));
   app.add_option("--uv-set", args->uv_set, "UV set of the low mesh to bake into")->check(CLI::Range(0, 7))->capture_default_str();
+
+  app.add_option("--high", args->high, "High mesh to trace rays to (normal, height, miss; ao, position, normal-object, color then come from it)");
+  app.add_option("--cage", args->cage, "Cage mesh with the low's topology: rays go from the cage toward the low");
+  args->extrusion_opt = app.add_option("--extrusion", args->extrusion, "Rays start this far out along the low normal (Blender's cage extrusion)")->check(CLI::NonNegativeNumber);
+  args->max_distance_opt = app.add_option("--max-distance", args->max_distance, "Rays travel at most this far (0 = unbounded)")->check(CLI::NonNegativeNumber);
+  args->front_opt = app.add_option("--front", args->front, "Search this far outward from the low surface")->check(CLI::NonNegativeNumber)->capture_default_str();
+  args->back_opt = app.add_option("--back", args->back, "Search this far inward from the low surface")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_flag("--relative", args->relative, "--front/--back are fractions of the high's bounding-box diagonal (the default when neither is given)");
+  app.add_option("--normal-y", args->normal_y, "Green channel of the tangent-space normal map: + (OpenGL, glTF) or - (DirectX)")->check(CLI::IsMember({"+", "-"}))->capture_default_str();
+  app.add_option("--height-range", args->height_range, "LO,HI: the heights mapped to 0 and 1 (default: the baked min and max)");
+  app.add_option("--ao-distance", args->ao_distance, "Length of AO and thickness rays (0 = unbounded for ao, the bbox diagonal for thickness)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--samples", args->samples, "Hemisphere rays per texel (ao, bent-normal, thickness)")->check(CLI::Range(1, 1 << 20))->capture_default_str();
+  app.add_option("--target-error", args->target_error, "Adaptive AO: each texel stops once its standard error is below this")->check(CLI::NonNegativeNumber);
+  app.add_option("--max-samples", args->max_samples, "Adaptive AO: most rays per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
+  app.add_flag("--error-map", args->error_map, "Also write ao-error: the per-texel standard error of ao");
+  app.add_option("--report", args->report, "Write a JSON report: per map samples, rays, seconds, rays/s, error, misses");
+  app.add_option("--out-gltf", args->out_gltf, "Write the low mesh with the maps attached (normal, ao, color) as .glb/.gltf");
   return [args, &global] { return run_bake(*args, global); };
 }
 

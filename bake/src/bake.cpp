@@ -1,10 +1,18 @@
+// The bake run: one G-buffer of the low mesh, one Embree scene (of the high, or of the low for
+// self-occlusion), one set of primary rays shared by every map read off the high.
 #include "kiln/bake/bake.h"
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 
+#include "embree_scene.h"
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/normals.h"
+#include "kiln/mesh/tangents.h"
 #include "kiln/raster/dilate.h"
+#include "primary_rays.h"
+#include "ray_maps.h"
 
 namespace kiln {
 
@@ -25,10 +33,46 @@ std::vector<uint8_t> covered_mask(const GBuffer& g) {
         }
   return mask;
 }
+
+bool needs_high(const std::string& m) { return m == "normal" || m == "height" || m == "miss"; }
+bool is_occlusion_map(const std::string& m) { return m == "ao" || m == "bent-normal" || m == "thickness"; }
+
+std::string name_of(const Model& m, const char* fallback) {
+  return m.source.empty() ? std::string(fallback) : m.source.string();
+}
+
+void check_cage(const Model& low, const Model& cage) {
+  const std::string what = name_of(cage, "cage");
+  if (cage.objects.size() != low.objects.size())
+    throw Error(what + ": cage has " + std::to_string(cage.objects.size()) + " objects, the low mesh " +
+                std::to_string(low.objects.size()) + " (a cage needs the low's topology)");
+  for (size_t o = 0; o < low.objects.size(); ++o) {
+    const Object &a = low.objects[o], &b = cage.objects[o];
+    if (a.positions.size() != b.positions.size() || a.triangles != b.triangles)
+      throw Error(what + ": object " + std::to_string(o) + " ('" + b.name + "'): " +
+                  std::to_string(b.positions.size()) + " vertices and " + std::to_string(b.triangles.size()) +
+                  " triangles, the low has " + std::to_string(a.positions.size()) + " and " +
+                  std::to_string(a.triangles.size()) + " or they are connected differently (a cage needs the low's topology)");
+  }
+}
+
+// The low with a tangent frame on every object that has the UV set: the file's tangents when it
+// has them (glTF TANGENT), else MikkTSpace.
+Model with_tangents(const Model& low, int uv_set) {
+  Model m = low;
+  for (Object& o : m.objects) {
+    if (!o.has_uvs(uv_set)) continue;
+    if (o.normals.empty()) compute_vertex_normals(o);
+    if (o.tangents.empty() || uv_set != 0) compute_tangents(o, uv_set);
+  }
+  return m;
+}
+
 }  // namespace
 
 const std::vector<std::string>& known_maps() {
-  static const std::vector<std::string> names{"position", "normal-object", "coverage", "color"};
+  static const std::vector<std::string> names{"position", "normal-object", "coverage", "color",     "normal",
+                                              "height",   "ao",            "bent-normal", "thickness", "miss"};
   return names;
 }
 
@@ -38,13 +82,21 @@ bool is_known_map(const std::string& name) {
 }
 
 BakeResult bake(const Model& low, const BakeSettings& settings) {
-  for (const std::string& m : settings.maps)
+  for (const std::string& m : settings.maps) {
     if (!is_known_map(m)) throw Error("unknown map '" + m + "'");
+    if (needs_high(m) && !settings.high) throw Error("map '" + m + "' needs a high mesh to trace rays to (--high)");
+  }
+  if (settings.rays.mode == RayMode::Cage) {
+    if (!settings.cage) throw Error("cage ray mode without a cage mesh");
+    check_cage(low, *settings.cage);
+  }
+  if (settings.occlusion.samples < 1 || settings.occlusion.max_samples < 1)
+    throw Error("occlusion samples must be at least 1");
   BakeResult result;
   for (const Object& o : low.objects)
     if (!o.has_uvs(settings.uv_set)) ++result.objects_without_uvs;
   if (result.objects_without_uvs == low.objects.size())
-    throw Error(low.source.string() + ": no UV set " + std::to_string(settings.uv_set) +
+    throw Error(name_of(low, "low mesh") + ": no UV set " + std::to_string(settings.uv_set) +
                 " to bake into (give the mesh UVs first, e.g. kiln param --method spherical)");
 
   auto t0 = std::chrono::steady_clock::now();
@@ -57,20 +109,98 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   result.raster = g.stats;
   result.seconds_raster = seconds_since(t0);
 
+  // The scene and the primary rays, when any map needs them.
+  const bool high = settings.high != nullptr;
+  bool any_rays = false;
+  for (const std::string& m : settings.maps)
+    any_rays = any_rays || needs_high(m) || is_occlusion_map(m) ||
+               (high && (m == "position" || m == "normal-object" || m == "color"));
+  std::unique_ptr<detail::EmbreeScene> scene;
+  detail::PrimaryTrace trace;
+  const Model& surface = high ? *settings.high : low;
+  if (any_rays) {
+    t0 = std::chrono::steady_clock::now();
+    if (settings.progress) settings.progress("build ray scene", 0.0);
+    scene = std::make_unique<detail::EmbreeScene>(surface, name_of(surface, high ? "high mesh" : "low mesh"));
+    result.seconds_scene = seconds_since(t0);
+    if (high) {
+      RaySettings rs = settings.rays;
+      if (rs.mode == RayMode::FrontBack && rs.relative) {
+        double d = scene->bounds().diagonal();
+        rs.front *= d, rs.back *= d;
+      }
+      if (settings.progress) settings.progress("trace rays", 0.0);
+      trace = detail::trace_primary(low, g, *scene, rs, settings.cage);
+    } else {
+      trace = detail::self_trace(g);
+    }
+    result.primary_rays = trace.rays;
+    result.covered_samples = trace.covered_samples;
+    result.missed_samples = trace.missed_samples;
+    result.seconds_primary = trace.seconds;
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        size_t base = (size_t(y) * g.width + x) * g.samples_per_texel;
+        bool covered = false, hit = false;
+        for (int s = 0; s < g.samples_per_texel; ++s)
+          covered = covered || g.samples[base + s].covered(), hit = hit || trace.hits[base + s].hit();
+        if (covered && !hit) ++result.missed_texels;
+      }
+  }
+
   t0 = std::chrono::steady_clock::now();
-  std::vector<uint8_t> mask = settings.padding > 0 ? covered_mask(g) : std::vector<uint8_t>{};
+  std::vector<uint8_t> mask = covered_mask(g);
+  std::unique_ptr<Model> low_tangents;
+  std::unique_ptr<detail::OcclusionMaps> occlusion;
   for (size_t i = 0; i < settings.maps.size(); ++i) {
     const std::string& name = settings.maps[i];
     if (settings.progress) settings.progress("bake " + name, double(i) / settings.maps.size());
-    BakedMap map = name == "position"        ? bake_position(low, g)
-                   : name == "normal-object" ? bake_normal_object(low, g)
-                   : name == "coverage"      ? bake_coverage(g)
-                                             : bake_vertex_color(low, g);
-    if (map.pad && settings.padding > 0) {
-      std::vector<uint8_t> filled = mask;
-      dilate(map.image, filled, settings.padding);
+    auto tm = std::chrono::steady_clock::now();
+    detail::RayMap rm;
+    bool ray_map = true;
+    if (name == "normal") {
+      if (!low_tangents) low_tangents = std::make_unique<Model>(with_tangents(low, settings.uv_set));
+      rm = detail::bake_tangent_normal(*low_tangents, g, trace, *settings.high, *scene, settings.normal_y_down);
+    } else if (name == "height") {
+      rm = detail::bake_height(g, trace, settings.height_range);
+    } else if (name == "ao" || name == "bent-normal") {
+      if (!occlusion)
+        occlusion = std::make_unique<detail::OcclusionMaps>(
+            detail::bake_occlusion(surface, *scene, low, g, trace, settings.occlusion));
+      rm = name == "ao" ? occlusion->ao : occlusion->bent;
+    } else if (name == "thickness") {
+      rm = detail::bake_thickness(surface, *scene, g, trace, settings.occlusion);
+    } else if (name == "miss") {
+      rm.map = detail::bake_miss(g, trace);
+      rm.stats.misses = result.missed_texels;
+      ray_map = false;
+    } else if (high && name == "normal-object") {
+      rm = detail::bake_high_normal_object(low, g, trace, *settings.high, *scene);
+    } else if (high && name == "position") {
+      rm = detail::bake_high_position(low, g, trace, *scene);
+    } else if (high && name == "color") {
+      rm = detail::bake_high_color(g, trace, *settings.high);
+    } else {
+      ray_map = false;
+      rm.map = name == "position"        ? bake_position(low, g)
+               : name == "normal-object" ? bake_normal_object(low, g)
+               : name == "coverage"      ? bake_coverage(g)
+                                         : bake_vertex_color(low, g);
     }
-    result.maps.push_back(std::move(map));
+    if (!ray_map) rm.filled = mask;
+    if (rm.map.pad && settings.padding > 0) dilate(rm.map.image, rm.filled, settings.padding);
+    rm.stats.name = name;
+    if (!ray_map) rm.stats.seconds = seconds_since(tm);  // ray maps timed themselves
+    if (rm.stats.seconds > 0) rm.stats.rays_per_second = double(rm.stats.rays) / rm.stats.seconds;
+    result.maps.push_back(std::move(rm.map));
+    result.stats.push_back(rm.stats);
+  }
+  if (settings.error_map && occlusion) {
+    MapStats s = occlusion->ao.stats;
+    s.name = "ao-error";
+    s.seconds = 0;
+    result.maps.push_back(occlusion->error);
+    result.stats.push_back(s);
   }
   if (settings.progress) settings.progress("bake", 1.0);
   result.seconds_maps = seconds_since(t0);

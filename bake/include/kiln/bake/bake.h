@@ -1,10 +1,12 @@
-// A bake run: rasterize the low mesh once, evaluate every requested map over the shared
-// G-buffer, pad, and hand back images for the caller to write.
+// A bake run: rasterize the low mesh once, build one Embree scene of the high mesh (when there is
+// one), evaluate every requested map over the shared G-buffer and rays, pad, and hand back
+// images for the caller to write.
 #pragma once
 
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "kiln/bake/geometry_maps.h"
@@ -14,6 +16,31 @@
 
 namespace kiln {
 
+// How rays from the low mesh look for the high mesh (see bake/src/primary_rays.h).
+enum class RayMode {
+  Extrusion,  // Blender selected-to-active: start at p + extrusion * n, go along -n at most max_distance; first hit
+  FrontBack,  // from p, outward up to `front` and inward up to `back`; nearest hit
+  Cage,       // from the cage point toward the low point, at most max_distance (0: twice the cage distance)
+};
+
+struct RaySettings {
+  RayMode mode = RayMode::FrontBack;
+  double extrusion = 0;     // Extrusion
+  double max_distance = 0;  // Extrusion, Cage; 0 = unbounded
+  double front = 0.02, back = 0.02;  // FrontBack
+  bool relative = true;     // front/back are fractions of the high's bounding-box diagonal
+};
+
+// Hemisphere sampling for ao, bent-normal and thickness (bake/src/sampling.h: Owen-scrambled
+// Sobol points seeded by a hash of the texel, cosine-weighted directions).
+struct OcclusionSettings {
+  double distance = 0;      // ray length in world units; 0 = unbounded (ao) / the bbox diagonal (thickness)
+  int samples = 64;         // rays per texel when target_error is 0
+  double target_error = 0;  // > 0: adaptive; a texel stops once its standard error is below this
+  int min_samples = 32;     // adaptive: never judge a texel on fewer rays
+  int max_samples = 1024;   // adaptive: upper bound per texel
+};
+
 struct BakeSettings {
   std::vector<std::string> maps;  // names from known_maps(), in output order
   int width = 1024, height = 1024;
@@ -21,25 +48,59 @@ struct BakeSettings {
   int padding = 4;                // texels of dilation into empty space; 0 = none
   int uv_set = 0;                 // the low mesh's UV set to bake into
   ProgressFn progress;
+
+  // The high mesh rays look for; null: maps of the low alone (ao, bent-normal, thickness of the
+  // low on itself; normal, height, miss need a high mesh).
+  const Model* high = nullptr;
+  const Model* cage = nullptr;    // RayMode::Cage: same objects, positions and triangles as the low
+  RaySettings rays;
+  bool normal_y_down = false;     // DirectX green channel (tangent-space normal map)
+  OcclusionSettings occlusion;
+  std::optional<std::pair<double, double>> height_range;  // maps to [0,1]; default: the baked min..max
+  bool error_map = false;         // also write "ao-error": per-texel standard error of ao
+};
+
+// Cost and accuracy of one map, for --report.
+struct MapStats {
+  std::string name;
+  double samples_mean = 0;  // rays per covered texel that this map used (primary rays are shared)
+  int samples_max = 0;
+  size_t rays = 0;
+  double seconds = 0;       // tracing and evaluation of this map (primary tracing counted in each map using it)
+  double rays_per_second = 0;
+  double rms_error = 0;     // estimated RMS standard error over covered texels (sampled maps), else 0
+  size_t misses = 0;        // covered texels whose rays all missed the high mesh
+  std::optional<std::pair<double, double>> range;  // height: the distances mapped to 0 and 1
 };
 
 struct BakeResult {
   std::vector<BakedMap> maps;
+  std::vector<MapStats> stats;  // parallel to maps
   RasterStats raster;
   size_t objects_without_uvs = 0;  // skipped: they have no UV set `uv_set`
-  double seconds_raster = 0, seconds_maps = 0;
+  double seconds_raster = 0, seconds_scene = 0, seconds_maps = 0;
+  // Primary rays (shared by the maps read off the high's hit points).
+  size_t primary_rays = 0, covered_samples = 0, missed_samples = 0, missed_texels = 0;
+  double seconds_primary = 0;
 };
 
 // The map names `kiln bake --maps` accepts.
 const std::vector<std::string>& known_maps();
 bool is_known_map(const std::string& name);
 
-// Throws kiln::Error when no object of `low` has the UV set, or for an unknown map name.
+// Throws kiln::Error when no object of `low` has the UV set, for an unknown map name, a map that
+// needs a high mesh without one, or a cage whose topology differs from the low's.
 BakeResult bake(const Model& low, const BakeSettings& settings);
 
 // Writes `map` to dir/<name><ext>, where ext is the map's default or `format` ("png", "exr",
 // "tif"). Atomic. Returns the path written.
 std::filesystem::path write_map(const BakedMap& map, const std::filesystem::path& dir,
                                 const std::optional<std::string>& format = std::nullopt);
+
+// The report of a run as JSON (per map: samples per texel mean/max, rays, seconds, rays/s,
+// estimated RMS error, misses; plus the raster and primary-ray totals). Atomic.
+void write_report(const BakeResult& result, const BakeSettings& settings, const std::filesystem::path& path);
+// The same as a plain-text table, one map per line.
+std::string report_table(const BakeResult& result);
 
 }  // namespace kiln

@@ -1,0 +1,209 @@
+// Embree 3 scene construction and ray queries (see embree_scene.h).
+#include "embree_scene.h"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+
+#include "kiln/mesh/error.h"
+
+namespace kiln::detail {
+
+namespace {
+
+// Embree reports errors through a callback in C; we keep the first message and throw it as
+// kiln::Error once control is back in C++.
+struct ErrorSink {
+  std::mutex mutex;
+  std::string message;
+};
+
+void on_embree_error(void* user, RTCError code, const char* str) {
+  auto* sink = static_cast<ErrorSink*>(user);
+  std::lock_guard lock(sink->mutex);
+  if (sink->message.empty())
+    sink->message = "Embree error " + std::to_string(int(code)) + ": " + (str ? str : "(no message)");
+}
+
+}  // namespace
+
+struct EmbreeScene::Impl {
+  ErrorSink errors;
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+
+  void check(const std::string& what) {
+    std::lock_guard lock(errors.mutex);
+    if (!errors.message.empty()) throw Error(what + ": " + errors.message);
+  }
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+EmbreeScene::EmbreeScene(const Model& model, const std::string& what) : impl_(std::make_unique<Impl>()), model_(model) {
+  world_.resize(model.objects.size());
+  for (size_t o = 0; o < model.objects.size(); ++o) {
+    const Object& obj = model.objects[o];
+    world_[o].reserve(obj.positions.size());
+    for (const Vec3& p : obj.positions) {
+      Vec3 w = obj.transform.is_identity() ? p : transform_point(obj.transform, p);
+      world_[o].push_back(w);
+      bounds_.extend(w);
+    }
+  }
+  if (bounds_.empty()) throw Error(what + ": no geometry to trace rays against");
+  offset_ = bounds_.center();
+  double far = std::max({std::abs(offset_.x), std::abs(offset_.y), std::abs(offset_.z)});
+  double diag = bounds_.diagonal();
+  // Float coordinates are relative to the offset, so they are at most diag/2 in size; the
+  // offset subtraction itself is exact to double rounding of `far`.
+  epsilon_ = 1e-5 * std::max(diag, 1e-30) + 8 * far * 1.1102230246251565e-16;
+
+  impl_->device = rtcNewDevice(nullptr);
+  if (!impl_->device) throw Error(what + ": cannot create an Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+  rtcSetDeviceErrorFunction(impl_->device, on_embree_error, &impl_->errors);
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  impl_->check(what);
+
+  for (size_t o = 0; o < model.objects.size(); ++o) {
+    const Object& obj = model.objects[o];
+    RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // An object without triangles still gets a (empty) geometry so geomID == object index.
+    size_t nv = std::max<size_t>(world_[o].size(), 1), nt = obj.triangles.size();
+    auto* v = static_cast<float*>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
+    auto* idx = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
+    impl_->check(what);
+    if (!v || (nt && !idx)) {
+      rtcReleaseGeometry(geom);
+      throw Error(what + ": Embree could not allocate geometry buffers");
+    }
+    for (size_t i = 0; i < nv; ++i) {
+      Vec3 p = i < world_[o].size() ? world_[o][i] - offset_ : Vec3{};
+      v[3 * i] = float(p.x), v[3 * i + 1] = float(p.y), v[3 * i + 2] = float(p.z);
+    }
+    for (size_t t = 0; t < nt; ++t)
+      for (int c = 0; c < 3; ++c) idx[3 * t + c] = obj.triangles[t][c];
+    rtcCommitGeometry(geom);
+    unsigned id = rtcAttachGeometry(impl_->scene, geom);
+    rtcReleaseGeometry(geom);
+    impl_->check(what);
+    if (id != o) throw Error(what + ": Embree assigned geometry id " + std::to_string(id) + " to object " + std::to_string(o));
+  }
+  rtcCommitScene(impl_->scene);
+  impl_->check(what);
+}
+
+EmbreeScene::~EmbreeScene() = default;
+
+Vec3 EmbreeScene::corner(uint32_t object, uint32_t triangle, int c) const {
+  return world_[object][model_.objects[object].triangles[triangle][c]];
+}
+
+Vec3 EmbreeScene::point(const Hit& h) const {
+  Vec3 a = corner(h.object, h.triangle, 0), b = corner(h.object, h.triangle, 1), c = corner(h.object, h.triangle, 2);
+  return a * (1 - h.b1 - h.b2) + b * h.b1 + c * h.b2;
+}
+
+namespace {
+
+void to_float(const Ray& r, Vec3 offset, float* o, float* d, float& tnear, float& tfar) {
+  Vec3 p = r.origin - offset;
+  o[0] = float(p.x), o[1] = float(p.y), o[2] = float(p.z);
+  d[0] = float(r.dir.x), d[1] = float(r.dir.y), d[2] = float(r.dir.z);
+  tnear = float(std::max(0.0, r.tnear));
+  tfar = std::isfinite(r.tfar) ? float(r.tfar) : INFINITY;
+}
+
+Hit from_embree(unsigned geom, unsigned prim, float u, float v, float tfar) {
+  Hit h;
+  if (geom == RTC_INVALID_GEOMETRY_ID) return h;
+  h.object = geom;
+  h.triangle = prim;
+  h.b1 = u;
+  h.b2 = v;
+  h.t = tfar;
+  return h;
+}
+
+}  // namespace
+
+Hit EmbreeScene::intersect(const Ray& ray) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh{};
+  float o[3], d[3];
+  to_float(ray, offset_, o, d, rh.ray.tnear, rh.ray.tfar);
+  rh.ray.org_x = o[0], rh.ray.org_y = o[1], rh.ray.org_z = o[2];
+  rh.ray.dir_x = d[0], rh.ray.dir_y = d[1], rh.ray.dir_z = d[2];
+  rh.ray.mask = 0xFFFFFFFFU;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &ctx, &rh);
+  return from_embree(rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar);
+}
+
+void EmbreeScene::intersect(const Ray* rays, Hit* hits, size_t n, bool coherent) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  size_t i = 0;
+  // Full packets, and a last partial one with the unused lanes masked off when it has more than
+  // four rays (fewer are cheaper one at a time).
+  for (; n - i > 4; i += std::min<size_t>(16, n - i)) {
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[16];
+    for (int k = 0; k < 16; ++k) {
+      valid[k] = i + k < n ? -1 : 0;
+      const Ray& r = rays[std::min(i + k, n - 1)];
+      float o[3], d[3];
+      to_float(r, offset_, o, d, rh.ray.tnear[k], rh.ray.tfar[k]);
+      rh.ray.org_x[k] = o[0], rh.ray.org_y[k] = o[1], rh.ray.org_z[k] = o[2];
+      rh.ray.dir_x[k] = d[0], rh.ray.dir_y[k] = d[1], rh.ray.dir_z[k] = d[2];
+      rh.ray.time[k] = 0;
+      rh.ray.mask[k] = 0xFFFFFFFFU;
+      rh.ray.id[k] = k;
+      rh.ray.flags[k] = 0;
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, impl_->scene, &ctx, &rh);
+    for (int k = 0; k < 16 && i + k < n; ++k)
+      hits[i + k] = from_embree(rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k], rh.ray.tfar[k]);
+  }
+  for (; i < n; ++i) hits[i] = intersect(rays[i]);
+}
+
+void EmbreeScene::occluded(const Ray* rays, uint8_t* out, size_t n) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  for (size_t i = 0; i < n; i += 16) {
+    alignas(64) RTCRay16 r16;
+    alignas(64) int valid[16];
+    for (int k = 0; k < 16; ++k) {
+      valid[k] = i + k < n ? -1 : 0;
+      const Ray& r = rays[std::min(i + k, n - 1)];
+      float o[3], d[3];
+      to_float(r, offset_, o, d, r16.tnear[k], r16.tfar[k]);
+      r16.org_x[k] = o[0], r16.org_y[k] = o[1], r16.org_z[k] = o[2];
+      r16.dir_x[k] = d[0], r16.dir_y[k] = d[1], r16.dir_z[k] = d[2];
+      r16.time[k] = 0;
+      r16.mask[k] = 0xFFFFFFFFU;
+      r16.id[k] = k;
+      r16.flags[k] = 0;
+    }
+    rtcOccluded16(valid, impl_->scene, &ctx, &r16);
+    // Embree marks a blocked ray by setting its tfar to -inf.
+    for (int k = 0; k < 16 && i + k < n; ++k) out[i + k] = r16.tfar[k] == -INFINITY ? 1 : 0;
+  }
+}
+
+}  // namespace kiln::detail

@@ -1,0 +1,72 @@
+// The Embree 3 scene of a mesh that rays are traced against (private to kiln_bake: Embree types
+// never reach a public header).
+//
+// Precision: kiln keeps positions in double; Embree works in float. The scene is built in world
+// space (each object's transform applied) translated by the centre of its bounding box, and that
+// offset stays in double: rays are converted at this boundary, so a mesh at 1e6 is traced with
+// the same float coordinates as the one at the origin. The scene uses RTC_SCENE_FLAG_ROBUST
+// (watertight traversal: rays through shared edges and vertices never slip between triangles).
+//
+// Errors reported by Embree (through its device error callback) become kiln::Error.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kiln/mesh/model.h"
+#include "kiln/raster/rasterize.h"
+
+namespace kiln::detail {
+
+// A ray in world space (double): points origin + t * dir for t in [tnear, tfar]. dir need not be
+// unit; t is measured in units of |dir|.
+struct Ray {
+  Vec3 origin, dir;
+  double tnear = 0, tfar = INFINITY;
+};
+
+struct Hit {
+  uint32_t object = kNoTriangle, triangle = kNoTriangle;
+  double b1 = 0, b2 = 0;  // barycentrics of corners 1 and 2 (Embree's u, v)
+  double t = INFINITY;
+  bool hit() const { return triangle != kNoTriangle; }
+};
+
+class EmbreeScene {
+ public:
+  // `what` names the mesh in error messages (its file). Throws kiln::Error when Embree fails.
+  EmbreeScene(const Model& model, const std::string& what);
+  ~EmbreeScene();
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
+
+  // Closest hits of n rays. Rays are traced in packets of 16 (rtcIntersect16) when n allows;
+  // `coherent` tells Embree that neighbouring rays are alike (texel rows).
+  void intersect(const Ray* rays, Hit* hits, size_t n, bool coherent) const;
+  // Any hit in [tnear, tfar]: out[i] = 1 when ray i is blocked.
+  void occluded(const Ray* rays, uint8_t* out, size_t n) const;
+  Hit intersect(const Ray& ray) const;
+
+  // World-space geometry of the traced model, in double.
+  const std::vector<std::vector<Vec3>>& world_positions() const { return world_; }
+  Vec3 corner(uint32_t object, uint32_t triangle, int c) const;
+  Vec3 point(const Hit& hit) const;  // the hit point on the double-precision triangle
+  const Bounds3& bounds() const { return bounds_; }
+  // A length well above float rounding of the scene's coordinates (1e-5 of its diagonal plus a
+  // few float ulps of the largest offset coordinate): the offset that keeps a ray leaving a
+  // surface from hitting that surface again.
+  double epsilon() const { return epsilon_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  const Model& model_;
+  std::vector<std::vector<Vec3>> world_;
+  Bounds3 bounds_;
+  Vec3 offset_;
+  double epsilon_ = 0;
+};
+
+}  // namespace kiln::detail

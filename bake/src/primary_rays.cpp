@@ -1,0 +1,178 @@
+// Primary rays from the low to the high mesh; the three distance modes are described in
+// primary_rays.h.
+#include "primary_rays.h"
+
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+namespace kiln::detail {
+
+namespace {
+
+template <class T>
+T lerp3(const T& a, const T& b, const T& c, double b0, double b1, double b2) {
+  return a * b0 + b * b1 + c * b2;
+}
+
+Vec3 object_point(const Object& o, uint32_t t, double b0, double b1, double b2) {
+  Vec3 p = lerp3(o.corner_position(t, 0), o.corner_position(t, 1), o.corner_position(t, 2), b0, b1, b2);
+  return o.transform.is_identity() ? p : transform_point(o.transform, p);
+}
+
+Vec3 face_normal(const Object& o, uint32_t t) {
+  Vec3 a = o.corner_position(t, 0), b = o.corner_position(t, 1), c = o.corner_position(t, 2);
+  Vec3 n = cross(b - a, c - a);
+  return o.transform.is_identity() ? n : transform_normal(o.transform, n);
+}
+
+}  // namespace
+
+LowPoint low_point(const Model& low, const TexelSample& s) {
+  const Object& o = low.objects[s.object];
+  double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
+  LowPoint lp;
+  lp.p = object_point(o, s.triangle, b0, b1, b2);
+  Vec3 n;
+  if (!o.normals.empty()) {
+    n = lerp3(o.normals.at(s.triangle, 0), o.normals.at(s.triangle, 1), o.normals.at(s.triangle, 2), b0, b1, b2);
+    if (!o.transform.is_identity()) n = transform_normal(o.transform, n);
+  }
+  lp.n = normalize(n);
+  if (lp.n == Vec3{}) lp.n = normalize(face_normal(o, s.triangle));
+  if (lp.n == Vec3{}) lp.n = {0, 0, 1};
+  return lp;
+}
+
+Vec3 world_to_object_normal(const Object& object, Vec3 n) {
+  if (object.transform.is_identity()) return normalize(n);
+  const Mat4& m = object.transform;
+  // M^T n over the upper 3x3.
+  Vec3 r{m(0, 0) * n.x + m(1, 0) * n.y + m(2, 0) * n.z, m(0, 1) * n.x + m(1, 1) * n.y + m(2, 1) * n.z,
+         m(0, 2) * n.x + m(1, 2) * n.y + m(2, 2) * n.z};
+  return normalize(r);
+}
+
+Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h) {
+  const Object& o = model.objects[h.object];
+  double b0 = 1 - h.b1 - h.b2;
+  Surface s;
+  s.p = scene.point(h);
+  Vec3 a = scene.corner(h.object, h.triangle, 0), b = scene.corner(h.object, h.triangle, 1),
+       c = scene.corner(h.object, h.triangle, 2);
+  s.ng = normalize(cross(b - a, c - a));
+  Vec3 n;
+  if (!o.normals.empty()) {
+    n = lerp3(o.normals.at(h.triangle, 0), o.normals.at(h.triangle, 1), o.normals.at(h.triangle, 2), b0, h.b1, h.b2);
+    if (!o.transform.is_identity()) n = transform_normal(o.transform, n);
+  }
+  s.n = normalize(n);
+  if (s.n == Vec3{}) s.n = s.ng;
+  if (s.n == Vec3{}) s.n = {0, 0, 1};
+  if (dot(s.ng, s.n) < 0) s.ng = -s.ng;
+  if (s.ng == Vec3{}) s.ng = s.n;
+  return s;
+}
+
+PrimaryTrace self_trace(const GBuffer& g) {
+  PrimaryTrace tr;
+  tr.hits.resize(g.samples.size());
+  tr.height.assign(g.samples.size(), 0.0f);
+  for (size_t i = 0; i < g.samples.size(); ++i) {
+    const TexelSample& s = g.samples[i];
+    if (!s.covered()) continue;
+    ++tr.covered_samples;
+    tr.hits[i] = {s.object, s.triangle, double(s.b1), double(s.b2), 0.0};
+  }
+  return tr;
+}
+
+PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene& high, const RaySettings& rs,
+                           const Model* cage) {
+  auto t0 = std::chrono::steady_clock::now();
+  PrimaryTrace tr;
+  tr.hits.resize(g.samples.size());
+  tr.height.assign(g.samples.size(), 0.0f);
+  const double eps = high.epsilon();
+  const bool two_way = rs.mode == RayMode::FrontBack;
+  std::atomic<size_t> rays{0}, covered{0}, missed{0};
+  const size_t row = size_t(g.width) * g.samples_per_texel;
+
+  tbb::parallel_for(0, g.height, [&](int y) {
+    std::vector<Ray> r;
+    std::vector<Hit> h;
+    std::vector<size_t> which;     // G-buffer sample of each ray (two rays per sample when two-way)
+    std::vector<double> t_low;     // ray parameter at which the ray passes the low point
+    r.reserve(row * 2);
+    which.reserve(row * 2);
+    t_low.reserve(row * 2);
+    for (size_t i = y * row; i < (y + 1) * row; ++i) {
+      const TexelSample& s = g.samples[i];
+      if (!s.covered()) continue;
+      LowPoint lp = low_point(low, s);
+      if (rs.mode == RayMode::Extrusion) {
+        double start = rs.extrusion + eps;
+        r.push_back({lp.p + lp.n * start, -lp.n, 0.0, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY});
+        which.push_back(i), t_low.push_back(start);
+      } else if (two_way) {
+        r.push_back({lp.p - lp.n * eps, lp.n, 0.0, rs.front + eps});   // outward
+        which.push_back(i), t_low.push_back(-eps);                     // height = t - eps (negated below)
+        r.push_back({lp.p + lp.n * eps, -lp.n, 0.0, rs.back + eps});   // inward
+        which.push_back(i), t_low.push_back(eps);
+      } else {
+        const Object& co = cage->objects[s.object];
+        double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
+        Vec3 c = lerp3(co.corner_position(s.triangle, 0), co.corner_position(s.triangle, 1),
+                       co.corner_position(s.triangle, 2), b0, b1, b2);
+        if (!co.transform.is_identity()) c = transform_point(co.transform, c);
+        Vec3 d = lp.p - c;
+        double dist = length(d);
+        if (dist <= eps || !std::isfinite(dist)) {
+          // Cage on the low surface here: fall back to a ray along the low normal.
+          r.push_back({lp.p + lp.n * eps, -lp.n, 0.0, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY});
+          which.push_back(i), t_low.push_back(eps);
+        } else {
+          Vec3 dir = d / dist;
+          r.push_back({c, dir, 0.0, rs.max_distance > 0 ? rs.max_distance : 2 * dist + eps});
+          which.push_back(i), t_low.push_back(dist);
+        }
+      }
+    }
+    h.resize(r.size());
+    high.intersect(r.data(), h.data(), r.size(), true);
+    size_t cov = 0, miss = 0;
+    for (size_t k = 0; k < r.size();) {
+      size_t i = which[k];
+      ++cov;
+      Hit best;
+      double best_height = 0;
+      size_t n = two_way ? 2 : 1;
+      for (size_t j = k; j < k + n; ++j) {
+        if (!h[j].hit()) continue;
+        // Signed distance from the low point, outward positive: the outward ray of the
+        // two-way search starts below the low point, every other ray above it.
+        double height = two_way && j == k ? h[j].t + t_low[j] : t_low[j] - h[j].t;
+        if (!best.hit() || std::abs(height) < std::abs(best_height)) best = h[j], best_height = height;
+      }
+      if (best.hit()) {
+        tr.hits[i] = best;
+        tr.height[i] = float(best_height);
+      } else {
+        ++miss;
+      }
+      k += n;
+    }
+    rays += r.size();
+    covered += cov;
+    missed += miss;
+  });
+  tr.rays = rays;
+  tr.covered_samples = covered;
+  tr.missed_samples = missed;
+  tr.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return tr;
+}
+
+}  // namespace kiln::detail

@@ -1,0 +1,54 @@
+// Rays from the low mesh to the high mesh, one per G-buffer sample (private to kiln_bake).
+//
+// Three ways to bound a ray, as other bakers name them:
+// - Extrusion (Blender's selected-to-active without a cage): the ray starts at the low point
+//   pushed out by `extrusion` along the interpolated low normal and travels inward (-n) at most
+//   `max_distance` (0 = unbounded); the first hit wins.
+// - FrontBack: from the low point, one ray outward (+n) up to `front` and one inward up to
+//   `back`; the nearest hit wins.
+// - Cage: from the corresponding point of the cage (same topology as the low) toward the low
+//   point, at most `max_distance` from the cage point (0 = twice the cage-to-low distance).
+// Every ray origin is moved off the low surface by the scene's epsilon (relative to coordinate
+// magnitude, see embree_scene.h) and the search range extended by the same amount, so a high
+// surface coincident with the low is found (exactly at height 0) and never missed or doubled.
+#pragma once
+
+#include <vector>
+
+#include "embree_scene.h"
+#include "kiln/bake/bake.h"
+#include "kiln/raster/rasterize.h"
+
+namespace kiln::detail {
+
+struct PrimaryTrace {
+  std::vector<Hit> hits;      // per G-buffer sample; !hit() when uncovered or missed
+  std::vector<float> height;  // per sample: signed distance from the low point along the ray, + = outward
+  size_t rays = 0, covered_samples = 0, missed_samples = 0;
+  double seconds = 0;
+};
+
+// The low surface at a covered sample, in world space: position and unit interpolated normal.
+struct LowPoint {
+  Vec3 p, n;
+};
+LowPoint low_point(const Model& low, const TexelSample& s);
+
+// Settings with relative distances resolved to world units (by the high's bbox diagonal).
+PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene& high, const RaySettings& rays,
+                           const Model* cage);
+
+// The low as its own surface (no --high): each covered sample "hits" the low where it lies.
+PrimaryTrace self_trace(const GBuffer& g);
+
+// A point of a traced model with its unit shading normal (interpolated, world space) and its unit
+// geometric normal turned to the shading normal's side.
+struct Surface {
+  Vec3 p, n, ng;
+};
+Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h);
+
+// World-space normal -> the object space of `object` (n_obj ∝ M^T n_world), unit.
+Vec3 world_to_object_normal(const Object& object, Vec3 n_world);
+
+}  // namespace kiln::detail

@@ -1,0 +1,56 @@
+// Maps read off the high mesh at the primary rays' hit points, and the hemisphere-sampled maps
+// (private to kiln_bake).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "embree_scene.h"
+#include "kiln/bake/bake.h"
+#include "primary_rays.h"
+
+namespace kiln::detail {
+
+// A map plus the texels that hold a baked value (padding grows from them). Covered texels whose
+// rays all missed hold a fallback value (from the low mesh) and are not in `filled`, so the
+// padding pass replaces the fallback near real values.
+struct RayMap {
+  BakedMap map;
+  std::vector<uint8_t> filled;
+  MapStats stats;
+};
+
+// Tangent-space normal: Blender's decode, n_t = [T B N]^-1 n_high (low object space), T and N the
+// linearly interpolated, unnormalised per-corner tangent and normal of the low, B = sign cross(N, T),
+// n_t normalised; stored 0.5 n_t + 0.5. `low` must have tangents. y_down: DirectX green.
+RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
+                           const EmbreeScene& scene, bool y_down);
+// The high's interpolated normal at the hit, in the low's object space, 0.5 n + 0.5.
+RayMap bake_high_normal_object(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
+                               const EmbreeScene& scene);
+// Signed distance along the ray (outward +), mapped from `range` (default: baked min..max) to [0,1].
+RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::optional<std::pair<double, double>> range);
+// The hit point (world space, float EXR).
+RayMap bake_high_position(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const EmbreeScene& scene);
+// The high's interpolated vertex color at the hit (white where it has none).
+RayMap bake_high_color(const GBuffer& g, const PrimaryTrace& tr, const Model& high);
+// Fraction of a covered texel's samples whose rays missed (float EXR, never padded).
+BakedMap bake_miss(const GBuffer& g, const PrimaryTrace& tr);
+
+// Ambient occlusion (1 = open) about the surface's interpolated normal at each sample's surface
+// point, occluded by `scene`; bent normal (mean unoccluded direction, low object space, 0.5 n + 0.5);
+// per-texel standard error (float EXR).
+struct OcclusionMaps {
+  RayMap ao, bent;
+  BakedMap error;
+};
+OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
+                             const PrimaryTrace& tr, const OcclusionSettings& settings);
+// Thickness: mean distance to the surface's other side along cosine-weighted rays into the
+// surface, divided by the ray length (distance, or the bbox diagonal): 0 = thin, 1 = thick.
+RayMap bake_thickness(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr,
+                      const OcclusionSettings& settings);
+
+}  // namespace kiln::detail

@@ -1,0 +1,85 @@
+// --report: what each map cost and how accurate it is estimated to be, as JSON and as a table.
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+
+#include "kiln/bake/bake.h"
+#include "kiln/mesh/atomic_file.h"
+#include "kiln/mesh/error.h"
+
+namespace kiln {
+
+namespace {
+const char* mode_name(RayMode m) {
+  return m == RayMode::Extrusion ? "extrusion" : m == RayMode::FrontBack ? "front-back" : "cage";
+}
+}  // namespace
+
+void write_report(const BakeResult& r, const BakeSettings& s, const std::filesystem::path& path) {
+  nlohmann::json j;
+  j["size"] = {s.width, s.height};
+  j["supersample"] = s.supersample;
+  j["padding"] = s.padding;
+  j["raster"] = {{"triangles", r.raster.triangles},
+                 {"covered_texels", r.raster.covered_texels},
+                 {"degenerate_uv", r.raster.degenerate_uv},
+                 {"overlapping_samples", r.raster.overlapping_samples},
+                 {"seconds", r.seconds_raster}};
+  if (s.high) {
+    nlohmann::json rays{{"mode", mode_name(s.rays.mode)},
+                        {"rays", r.primary_rays},
+                        {"covered_samples", r.covered_samples},
+                        {"missed_samples", r.missed_samples},
+                        {"missed_texels", r.missed_texels},
+                        {"seconds", r.seconds_primary},
+                        {"scene_seconds", r.seconds_scene}};
+    if (s.rays.mode == RayMode::FrontBack)
+      rays["front"] = s.rays.front, rays["back"] = s.rays.back, rays["relative"] = s.rays.relative;
+    else
+      rays["extrusion"] = s.rays.extrusion, rays["max_distance"] = s.rays.max_distance;
+    j["primary_rays"] = rays;
+  }
+  nlohmann::json maps = nlohmann::json::array();
+  for (const MapStats& m : r.stats) {
+    nlohmann::json e{{"name", m.name},
+                     {"samples_per_texel_mean", m.samples_mean},
+                     {"samples_per_texel_max", m.samples_max},
+                     {"rays", m.rays},
+                     {"seconds", m.seconds},
+                     {"rays_per_second", m.rays_per_second},
+                     {"rms_error_estimate", m.rms_error},
+                     {"misses", m.misses}};
+    if (m.range) e["range"] = {m.range->first, m.range->second};
+    maps.push_back(e);
+  }
+  j["maps"] = maps;
+  std::string text = j.dump(2) + "\n";
+  write_atomically(path, [&](const std::filesystem::path& tmp) {
+    std::ofstream f(tmp, std::ios::binary);
+    f << text;
+    f.close();
+    if (!f) throw Error(path.string() + ": cannot write the report");
+  });
+}
+
+std::string report_table(const BakeResult& r) {
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-14s %10s %8s %12s %9s %10s %10s %8s\n", "map", "spp mean", "spp max", "rays",
+                "seconds", "Mrays/s", "rms error", "misses");
+  out += line;
+  for (const MapStats& m : r.stats) {
+    std::snprintf(line, sizeof line, "%-14s %10.1f %8d %12zu %9.3f %10.2f %10.5f %8zu\n", m.name.c_str(), m.samples_mean,
+                  m.samples_max, m.rays, m.seconds, m.rays_per_second * 1e-6, m.rms_error, m.misses);
+    out += line;
+    if (m.range) {
+      std::snprintf(line, sizeof line, "  %s range: %.6g .. %.6g (mapped to 0 .. 1)\n", m.name.c_str(), m.range->first,
+                    m.range->second);
+      out += line;
+    }
+  }
+  return out;
+}
+
+}  // namespace kiln
