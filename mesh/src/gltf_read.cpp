@@ -179,10 +179,14 @@ class Reader {
 
     if (model.triangle_count() == 0) {
       std::string why = gltf_.meshes.empty() ? "no meshes" : "no triangles in the scene's mesh nodes";
-      if (skipped_primitives_ > 0)
+      if (empty_primitives_ > 0)
+      model.warnings.push_back(file_ + ": " + std::to_string(empty_primitives_) + " primitives without triangles skipped");
+    if (skipped_primitives_ > 0)
         why += " (" + std::to_string(skipped_primitives_) + " point/line primitives skipped)";
       throw Error(file_ + ": " + why);
     }
+    if (empty_primitives_ > 0)
+      model.warnings.push_back(file_ + ": " + std::to_string(empty_primitives_) + " primitives without triangles skipped");
     if (skipped_primitives_ > 0)
       model.warnings.push_back(file_ + ": " + std::to_string(skipped_primitives_) +
                                " point/line primitives skipped (kiln reads triangles only)");
@@ -293,6 +297,10 @@ class Reader {
       for (const char* bad : kUnsupportedGeometryExtensions)
         if (prim.extensions.count(bad)) fail(where + ": uses " + std::string(bad) + ", which kiln does not support");
       Object object = primitive(prim, mode, where);
+      if (object.triangles.empty()) {
+        ++empty_primitives_;  // e.g. a strip of two indices: nothing to bake, no empty object
+        continue;
+      }
       object.name = mesh.primitives.size() > 1 ? name + "." + std::to_string(p) : name;
       object.transform = world;
       model.objects.push_back(std::move(object));
@@ -566,6 +574,7 @@ class Reader {
   std::filesystem::path path_;
   std::string file_;
   size_t skipped_primitives_ = 0;
+  size_t empty_primitives_ = 0;
 };
 
 }  // namespace

@@ -596,7 +596,8 @@ TEST(Gltf, ReadsStripsFansUbyteIndicesNormalizedAttributesAndSparse) {
           {{{"attributes", {{"POSITION", 0}, {"TEXCOORD_0", 2}, {"COLOR_0", 3}}}, {"indices", 1}, {"mode", 5}},
            {{"attributes", {{"POSITION", 0}}}, {"indices", 1}, {"mode", 6}},
            {{"attributes", {{"POSITION", 4}}}, {"mode", 4}},
-           {{"attributes", {{"POSITION", 0}}}, {"mode", 1}}}}}}},
+           {{"attributes", {{"POSITION", 0}}}, {"mode", 1}},
+           {{"attributes", {{"POSITION", 0}}}, {"indices", 5}, {"mode", 5}}}}}}},  // 2 indices: no triangle
       {"accessors",
        {{{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"}},
         {{"bufferView", 1}, {"componentType", 5121}, {"count", 4}, {"type", "SCALAR"}},
@@ -608,7 +609,8 @@ TEST(Gltf, ReadsStripsFansUbyteIndicesNormalizedAttributesAndSparse) {
          {"sparse",
           {{"count", 1},
            {"indices", {{"bufferView", 4}, {"componentType", 5123}}},
-           {"values", {{"bufferView", 5}}}}}}}},
+           {"values", {{"bufferView", 5}}}}}},
+        {{"bufferView", 1}, {"componentType", 5121}, {"count", 2}, {"type", "SCALAR"}}}},
       {"bufferViews",
        {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
         {{"buffer", 0}, {"byteOffset", o_idx}, {"byteLength", 4}},
@@ -623,9 +625,10 @@ TEST(Gltf, ReadsStripsFansUbyteIndicesNormalizedAttributesAndSparse) {
   doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64(bin);
 
   Model m = detail::load_gltf(write_doc("gltf_encodings", doc));
-  ASSERT_EQ(m.objects.size(), 3u);  // the LINES primitive is skipped, with a warning
-  ASSERT_EQ(m.warnings.size(), 1u);
-  EXPECT_NE(m.warnings[0].find("1 point/line primitives skipped"), std::string::npos);
+  ASSERT_EQ(m.objects.size(), 3u);  // the LINES and the empty strip are skipped, with warnings
+  ASSERT_EQ(m.warnings.size(), 2u);
+  EXPECT_NE(m.warnings[0].find("1 primitives without triangles skipped"), std::string::npos) << m.warnings[0];
+  EXPECT_NE(m.warnings[1].find("1 point/line primitives skipped"), std::string::npos) << m.warnings[1];
   const Object& strip = m.objects[0];
   EXPECT_EQ(strip.name, "m.0");
   ASSERT_EQ(strip.triangle_count(), 2u);
