@@ -1,0 +1,57 @@
+// Automatic UV atlases: segmentation into disk-shaped charts, per-chart parametrization with
+// CGAL, validation, and packing into one texture at one texel density (param/src/*.cpp cite
+// the algorithms). Also box (triplanar) projection, whose charts are packed the same way.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "kiln/mesh/model.h"
+#include "kiln/mesh/progress.h"
+#include "kiln/param/metrics.h"
+
+namespace kiln {
+
+enum class AtlasMethod {
+  LSCM,               // least squares conformal maps (default)
+  ARAP,               // as-rigid-as-possible
+  Conformal,          // discrete conformal map, boundary fixed on a circle
+  Authalic,           // discrete authalic, boundary fixed on a circle
+  IterativeAuthalic,  // iterative authalic, boundary fixed on a circle
+  MeanValue,          // mean value coordinates (Tutte-like), boundary fixed on a circle
+  Box,                // each triangle projected onto the cube face its normal points at
+};
+
+struct AtlasOptions {
+  AtlasMethod method = AtlasMethod::LSCM;
+  int uv_set = 0;                 // written here; lower sets are created empty if absent
+  int width = 1024, height = 1024;
+  double texels_per_unit = 0;     // > 0: this density (world units), the atlas size is chosen
+  int padding = 4;                // texels between charts
+  double max_stretch = 4.0;       // charts whose L-inf stretch (relative to the chart) exceeds this are split
+  bool reparam = false;           // false: objects that already have UV set uv_set keep it
+  double cone_degrees = 40;       // segmentation normal cone half-angle
+};
+
+struct AtlasReport {
+  size_t charts = 0;
+  int width = 0, height = 0;
+  UvMetrics metrics;               // of the objects that were parametrized, at width x height
+  size_t objects_parametrized = 0;
+  size_t objects_kept = 0;         // had UVs and --reparam was not given
+  size_t degenerate_triangles = 0; // too thin to flatten: given a zero-area UV
+  size_t nonmanifold_edges = 0;    // cut (their triangles go to different charts)
+  size_t split_charts = 0;         // charts split after a failed, flipped or stretched solve
+  double seconds_segment = 0, seconds_parametrize = 0, seconds_pack = 0, seconds_total = 0;
+  // Per parametrized object (model.objects order), per triangle: its chart, -1 for degenerate
+  // triangles; empty for objects that were kept. For previews.
+  std::vector<std::vector<int>> chart_of_triangle;
+};
+
+// Builds the atlas into UV set options.uv_set of every object (all objects share one atlas,
+// which is what lightmaps need). Deterministic for any thread count. Throws kiln::Error for bad
+// options (size outside 1..16384, negative padding, max_stretch < 1).
+AtlasReport build_atlas(Model& model, const AtlasOptions& options, const ProgressFn& progress = {});
+
+}  // namespace kiln

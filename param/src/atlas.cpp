@@ -1,0 +1,275 @@
+// The atlas pipeline (see atlas.h): gather, segment, flatten and validate each chart (splitting
+// failures), scale every chart to one texel density, pack, write UVs, measure.
+//
+// Density: chart c is scaled by k_c with k_c^2 = sqrt(S_c / a_c), where a_c is its UV area and
+// S_c = sum over its triangles of A3 * L2(T)^2 (metrics.h). This is the choice that minimizes
+// the normalized L2 stretch of the whole atlas (Cauchy-Schwarz on (sum S_c / k_c^2)(sum a_c
+// k_c^2)), and it leaves an isometric chart at 1 UV unit per world unit, so --texels-per-unit
+// means what it says.
+#include "kiln/param/atlas.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "atlas_mesh.h"
+#include "chart.h"
+#include "kiln/mesh/error.h"
+#include "pack.h"
+#include "segment.h"
+
+namespace kiln {
+
+namespace {
+
+using namespace detail;
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+SolverMethod solver_of(AtlasMethod m) {
+  switch (m) {
+    case AtlasMethod::ARAP: return SolverMethod::ARAP;
+    case AtlasMethod::Conformal: return SolverMethod::Conformal;
+    case AtlasMethod::Authalic: return SolverMethod::Authalic;
+    case AtlasMethod::IterativeAuthalic: return SolverMethod::IterativeAuthalic;
+    case AtlasMethod::MeanValue: return SolverMethod::MeanValue;
+    default: return SolverMethod::LSCM;
+  }
+}
+
+// Box projection: the cube face (0..5 = +x -x +y -y +z -z) a normal points at.
+int cube_face(Vec3 n) {
+  double ax = std::fabs(n.x), ay = std::fabs(n.y), az = std::fabs(n.z);
+  if (ax >= ay && ax >= az) return n.x >= 0 ? 0 : 1;
+  if (ay >= az) return n.y >= 0 ? 2 : 3;
+  return n.z >= 0 ? 4 : 5;
+}
+
+// Connected runs of faces on one cube face.
+std::vector<std::vector<uint32_t>> box_segments(const AtlasMesh& mesh) {
+  size_t n = mesh.face_count();
+  std::vector<int> face(n);
+  for (size_t f = 0; f < n; ++f) face[f] = cube_face(mesh.normal[f]);
+  std::vector<uint8_t> done(n, 0);
+  std::vector<std::vector<uint32_t>> charts;
+  for (uint32_t s = 0; s < n; ++s) {
+    if (done[s] || mesh.degenerate[s]) continue;
+    std::vector<uint32_t> chart, stack = {s};
+    done[s] = 1;
+    while (!stack.empty()) {
+      uint32_t f = stack.back();
+      stack.pop_back();
+      chart.push_back(f);
+      for (int c = 0; c < 3; ++c) {
+        uint32_t g = mesh.neighbor[f][c];
+        if (g != kNone && !done[g] && face[g] == face[f]) done[g] = 1, stack.push_back(g);
+      }
+    }
+    charts.push_back(std::move(chart));
+  }
+  return charts;
+}
+
+// Projects a chart onto the plane of its cube face, seen from outside (counter-clockwise kept).
+ChartCheck box_chart(const AtlasMesh& mesh, Chart& chart, double max_stretch) {
+  Vec3 axes[6][2] = {{{0, 1, 0}, {0, 0, 1}}, {{0, 0, 1}, {0, 1, 0}}, {{0, 0, 1}, {1, 0, 0}},
+                     {{1, 0, 0}, {0, 0, 1}}, {{1, 0, 0}, {0, 1, 0}}, {{0, 1, 0}, {1, 0, 0}}};
+  int k = cube_face(mesh.normal[chart.faces[0]]);
+  Vec3 origin = mesh.positions[chart.vertex[0]];
+  chart.uv.resize(chart.vertex.size());
+  for (size_t v = 0; v < chart.vertex.size(); ++v) {
+    Vec3 d = mesh.positions[chart.vertex[v]] - origin;
+    chart.uv[v] = {dot(d, axes[k][0]), dot(d, axes[k][1])};
+  }
+  return check_chart(mesh, chart, max_stretch);
+}
+
+}  // namespace
+
+AtlasReport build_atlas(Model& model, const AtlasOptions& options, const ProgressFn& progress) {
+  auto start = Clock::now();
+  if (options.uv_set < 0 || options.uv_set > 7) throw Error("atlas: UV set must be in 0..7");
+  if (options.texels_per_unit <= 0 &&
+      (options.width < 1 || options.height < 1 || options.width > 16384 || options.height > 16384))
+    throw Error("atlas: size " + std::to_string(options.width) + "x" + std::to_string(options.height) +
+                " outside 1..16384");
+  if (!(options.texels_per_unit >= 0) || !std::isfinite(options.texels_per_unit))
+    throw Error("atlas: texels per unit must be a positive number");
+  if (options.padding < 0 || options.padding > 256) throw Error("atlas: padding must be in 0..256");
+  if (!(options.max_stretch >= 1)) throw Error("atlas: max stretch must be at least 1");
+  auto report_progress = [&](const char* stage, double f) {
+    if (progress) progress(stage, f);
+  };
+
+  AtlasReport report;
+  std::vector<uint32_t> objects;
+  for (uint32_t i = 0; i < model.objects.size(); ++i) {
+    if (model.objects[i].triangles.empty()) continue;
+    if (model.objects[i].has_uvs(options.uv_set) && !options.reparam)
+      ++report.objects_kept;
+    else
+      objects.push_back(i);
+  }
+  report.objects_parametrized = objects.size();
+  report.width = options.width, report.height = options.height;
+  report.chart_of_triangle.resize(model.objects.size());
+  if (objects.empty()) {
+    report.seconds_total = seconds_since(start);
+    return report;
+  }
+
+  // Segmentation.
+  auto t0 = Clock::now();
+  report_progress("segment", 0);
+  AtlasMesh mesh = build_atlas_mesh(model, objects);
+  report.degenerate_triangles = mesh.degenerate_faces;
+  report.nonmanifold_edges = mesh.nonmanifold_edges;
+  std::vector<std::vector<uint32_t>> pending;
+  if (options.method == AtlasMethod::Box) {
+    pending = box_segments(mesh);
+  } else {
+    SegmentOptions seg;
+    seg.cone_degrees = options.cone_degrees;
+    seg.merge_cone_degrees = options.cone_degrees * 1.25;
+    pending = segment(mesh, seg);
+  }
+  report.seconds_segment = seconds_since(t0);
+
+  // Flattening: rounds of parallel solves; charts that fail are split and go to the next round.
+  t0 = Clock::now();
+  report_progress("parametrize", 0);
+  std::vector<uint32_t> owner(mesh.face_count(), kNone);
+  std::vector<Chart> charts;
+  SolverMethod solver = solver_of(options.method);
+  uint32_t next_id = 0;
+  while (!pending.empty()) {
+    for (size_t i = 0; i < pending.size(); ++i)
+      for (uint32_t f : pending[i]) owner[f] = next_id + uint32_t(i);
+    std::vector<Chart> solved(pending.size());
+    std::vector<uint8_t> ok(pending.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, pending.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        Chart c = make_chart(mesh, pending[i], owner, next_id + uint32_t(i));
+        if (!c.is_disk()) continue;
+        ChartCheck check = options.method == AtlasMethod::Box ? box_chart(mesh, c, options.max_stretch)
+                                                              : parametrize_chart(mesh, c, solver, options.max_stretch);
+        if (check.ok) ok[i] = 1, solved[i] = std::move(c);
+      }
+    });
+    std::vector<std::vector<uint32_t>> next;
+    for (size_t i = 0; i < pending.size(); ++i) {
+      if (ok[i]) {
+        charts.push_back(std::move(solved[i]));
+        continue;
+      }
+      ++report.split_charts;
+      auto parts = split_faces(mesh, pending[i], owner, next_id + uint32_t(i));
+      if (parts.size() < 2) {
+        // A single face that cannot be checked (should not happen): lay it out alone anyway.
+        Chart c = make_chart(mesh, pending[i], owner, next_id + uint32_t(i));
+        parametrize_chart(mesh, c, solver, INFINITY);
+        charts.push_back(std::move(c));
+        continue;
+      }
+      for (auto& p : parts) next.push_back(std::move(p));
+    }
+    next_id += uint32_t(pending.size());
+    pending = std::move(next);
+  }
+  report.charts = charts.size();
+
+  // One density for all charts.
+  for (Chart& c : charts) {
+    double s = 0, a = 0;
+    for (size_t i = 0; i < c.faces.size(); ++i) {
+      Vec3 q[3];
+      Vec2 p[3];
+      for (int k = 0; k < 3; ++k) q[k] = mesh.positions[c.vertex[c.tris[i][k]]], p[k] = c.uv[c.tris[i][k]];
+      TriangleStretch st = triangle_stretch(q, p);
+      s += st.area3d * st.l2_squared;
+      a += st.area2d;
+    }
+    double k = (s > 0 && a > 0) ? std::sqrt(std::sqrt(s / a)) : 1.0;
+    Vec2 center{};
+    for (Vec2 p : c.uv) center = center + p;
+    center = center * (1.0 / double(c.uv.size()));
+    for (Vec2& p : c.uv) p = (p - center) * k;
+  }
+  report.seconds_parametrize = seconds_since(t0);
+
+  // Packing.
+  t0 = Clock::now();
+  report_progress("pack", 0);
+  std::vector<PackChart> pack_input;
+  for (const Chart& c : charts) pack_input.push_back({&c.uv, &c.tris});
+  PackOptions pack_options;
+  pack_options.width = options.width;
+  pack_options.height = options.height;
+  pack_options.texels_per_unit = options.texels_per_unit;
+  pack_options.padding = options.padding;
+  PackResult packed = pack_charts(pack_input, pack_options);
+  report.width = packed.width;
+  report.height = packed.height;
+  report.seconds_pack = seconds_since(t0);
+
+  // UVs out: one value per chart vertex; degenerate triangles collapse onto one point.
+  std::vector<CornerAttribute<Vec2>> out(model.objects.size());
+  for (uint32_t o : objects) {
+    out[o].index.assign(3 * model.objects[o].triangles.size(), 0);
+    report.chart_of_triangle[o].assign(model.objects[o].triangles.size(), -1);
+  }
+  std::vector<std::pair<uint32_t, uint32_t>> value_of_position(mesh.positions.size(), {kNone, kNone});
+  for (size_t ci = 0; ci < charts.size(); ++ci) {
+    const Chart& c = charts[ci];
+    double cs = std::cos(packed.angle[ci]), sn = std::sin(packed.angle[ci]);
+    uint32_t o = mesh.object[c.faces[0]];
+    uint32_t base = uint32_t(out[o].values.size());
+    for (size_t v = 0; v < c.vertex.size(); ++v) {
+      Vec2 p = c.uv[v];
+      Vec2 t = Vec2{cs * p.x - sn * p.y, sn * p.x + cs * p.y} * packed.scale + packed.offset[ci];
+      out[o].values.push_back({t.x / packed.width, t.y / packed.height});
+      if (value_of_position[c.vertex[v]].first == kNone) value_of_position[c.vertex[v]] = {o, base + uint32_t(v)};
+    }
+    for (size_t i = 0; i < c.faces.size(); ++i) {
+      uint32_t f = c.faces[i];
+      for (int k = 0; k < 3; ++k) out[o].index[3 * mesh.source_triangle[f] + k] = base + c.tris[i][k];
+      report.chart_of_triangle[o][mesh.source_triangle[f]] = int(ci);
+    }
+  }
+  for (uint32_t f = 0; f < mesh.face_count(); ++f) {
+    if (owner[f] != kNone && !mesh.degenerate[f]) continue;
+    uint32_t o = mesh.object[f];
+    auto [vo, value] = value_of_position[mesh.triangles[f][0]];
+    if (vo != o) {
+      value = uint32_t(out[o].values.size());
+      out[o].values.push_back({0, 0});
+    }
+    for (int k = 0; k < 3; ++k) out[o].index[3 * mesh.source_triangle[f] + k] = value;
+  }
+  for (uint32_t o : objects) {
+    Object& obj = model.objects[o];
+    if (int(obj.uvs.size()) <= options.uv_set) obj.uvs.resize(options.uv_set + 1);
+    obj.uvs[options.uv_set] = std::move(out[o]);
+  }
+
+  // Measured on the parametrized objects only.
+  Model measured;
+  for (uint32_t o : objects) {
+    Object copy;
+    copy.positions = model.objects[o].positions;
+    copy.triangles = model.objects[o].triangles;
+    copy.transform = model.objects[o].transform;
+    copy.uvs.resize(options.uv_set + 1);
+    copy.uvs[options.uv_set] = model.objects[o].uvs[options.uv_set];
+    measured.objects.push_back(std::move(copy));
+  }
+  report.metrics = measure_uvs(measured, options.uv_set, report.width, report.height);
+  report_progress("pack", 1);
+  report.seconds_total = seconds_since(start);
+  return report;
+}
+
+}  // namespace kiln

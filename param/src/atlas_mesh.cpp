@@ -1,0 +1,106 @@
+// Gathering and face adjacency for the atlas builder (see atlas_mesh.h).
+#include "atlas_mesh.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace kiln::detail {
+
+namespace {
+bool same(Vec3 a, Vec3 b) { return length(a - b) <= 1e-6; }
+}  // namespace
+
+AtlasMesh build_atlas_mesh(const Model& model, const std::vector<uint32_t>& objects) {
+  AtlasMesh m;
+  for (uint32_t oi : objects) {
+    const Object& o = model.objects[oi];
+    uint32_t base = uint32_t(m.positions.size());
+    for (const Vec3& p : o.positions) m.positions.push_back(transform_point(o.transform, p));
+    for (size_t t = 0; t < o.triangles.size(); ++t) {
+      const auto& tri = o.triangles[t];
+      m.triangles.push_back({base + tri[0], base + tri[1], base + tri[2]});
+      m.object.push_back(oi);
+      m.source_triangle.push_back(uint32_t(t));
+    }
+  }
+  size_t n = m.triangles.size();
+  m.normal.resize(n);
+  m.centroid.resize(n);
+  m.area.resize(n);
+  m.degenerate.assign(n, 0);
+  for (size_t f = 0; f < n; ++f) {
+    Vec3 a = m.positions[m.triangles[f][0]], b = m.positions[m.triangles[f][1]], c = m.positions[m.triangles[f][2]];
+    Vec3 cr = cross(b - a, c - a);
+    double area = 0.5 * length(cr);
+    double longest = std::max({length(b - a), length(c - b), length(a - c)});
+    m.centroid[f] = (a + b + c) / 3.0;
+    bool degenerate = !(area > 1e-10 * longest * longest) || !std::isfinite(area);
+    m.degenerate[f] = degenerate;
+    m.degenerate_faces += degenerate;
+    m.area[f] = degenerate ? 0.0 : area;
+    m.normal[f] = degenerate ? Vec3{} : cr / (2 * area);
+  }
+
+  // Half-edges sorted by undirected key, so each edge's sides are adjacent in the list and the
+  // result does not depend on hash order.
+  struct Half {
+    uint64_t key;
+    uint32_t face;
+    uint8_t corner;
+    bool forward;  // from the smaller vertex index to the larger
+  };
+  std::vector<Half> halves;
+  halves.reserve(3 * n);
+  for (uint32_t f = 0; f < n; ++f)
+    for (uint8_t c = 0; c < 3; ++c) {
+      uint32_t a = m.triangles[f][c], b = m.triangles[f][(c + 1) % 3];
+      if (a == b) continue;
+      uint32_t lo = std::min(a, b), hi = std::max(a, b);
+      halves.push_back({(uint64_t(lo) << 32) | hi, f, c, a < b});
+    }
+  std::sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) {
+    return x.key != y.key ? x.key < y.key : x.face != y.face ? x.face < y.face : x.corner < y.corner;
+  });
+  m.neighbor.assign(n, {kNone, kNone, kNone});
+  m.neighbor_edge.assign(n, {0, 0, 0});
+  m.forced_cut_edges.assign(n, 0);
+  auto corner_normal = [&](uint32_t f, int c) -> const Vec3* {
+    const Object& o = model.objects[m.object[f]];
+    if (o.normals.empty()) return nullptr;
+    return &o.normals.at(m.source_triangle[f], c);
+  };
+  auto material = [&](uint32_t f) {
+    const Object& o = model.objects[m.object[f]];
+    return o.materials.empty() ? kNoMaterial : o.materials[m.source_triangle[f]];
+  };
+  for (size_t i = 0; i < halves.size();) {
+    size_t j = i;
+    while (j < halves.size() && halves[j].key == halves[i].key) ++j;
+    if (j - i > 2) m.nonmanifold_edges++;
+    if (j - i == 2 && halves[i].forward != halves[i + 1].forward) {
+      const Half &x = halves[i], &y = halves[i + 1];
+      uint32_t f = x.face, g = y.face;
+      // f's edge c runs a -> b; g's edge runs b -> a, so g's corner e is b and e+1 is a.
+      bool cut = m.degenerate[f] || m.degenerate[g] || f == g;
+      bool forced = false;
+      if (!cut && material(f) != material(g)) forced = true;
+      const Vec3 *fa = corner_normal(f, x.corner), *fb = corner_normal(f, (x.corner + 1) % 3);
+      const Vec3 *ga = corner_normal(g, (y.corner + 1) % 3), *gb = corner_normal(g, y.corner);
+      if (!cut && fa && ga && (!same(*fa, *ga) || !same(*fb, *gb))) forced = true;
+      if (forced) {
+        m.forced_cut_edges[f] |= uint8_t(1u << x.corner);
+        m.forced_cut_edges[g] |= uint8_t(1u << y.corner);
+      }
+      if (!cut && !forced) {
+        m.neighbor[f][x.corner] = g;
+        m.neighbor_edge[f][x.corner] = y.corner;
+        m.neighbor[g][y.corner] = f;
+        m.neighbor_edge[g][y.corner] = x.corner;
+      }
+    }
+    i = j;
+  }
+  return m;
+}
+
+}  // namespace kiln::detail

@@ -1,0 +1,335 @@
+// Footprint packing: charts rasterized into texel masks and placed first-fit into a bitmap of
+// the atlas (the "Tetris"-style packing of Lévy et al. 2002, section 6, on exact masks instead of
+// horizons). Orientation from the minimum-area enclosing rectangle (Freeman & Shapira 1975:
+// one side lies on a convex hull edge), then the best of its four right-angle turns.
+#include "pack.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <numeric>
+
+#include "kiln/mesh/error.h"
+
+namespace kiln::detail {
+
+namespace {
+
+std::vector<Vec2> convex_hull(std::vector<Vec2> p) {  // Andrew's monotone chain
+  std::sort(p.begin(), p.end(), [](Vec2 a, Vec2 b) { return a.x != b.x ? a.x < b.x : a.y < b.y; });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  std::vector<Vec2> h(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 1] - h[k - 2], p[i] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 1] - h[k - 2], p[i - 1] - h[k - 2]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+Vec2 rotate(Vec2 p, double c, double s) { return {c * p.x - s * p.y, s * p.x + c * p.y}; }
+
+// Texel mask of one chart at one orientation: rows of [begin, end) intervals.
+struct Mask {
+  int w = 0, h = 0;
+  Vec2 origin;  // chart coordinates (rotated, scaled) of the mask's texel (0, 0) corner
+  std::vector<uint32_t> row_start;            // h + 1 entries into spans
+  std::vector<std::array<int, 2>> spans;      // [a, b] inclusive
+  size_t texels = 0;
+};
+
+Mask make_mask(const std::vector<Vec2>& pts, const std::vector<std::array<uint32_t, 3>>& tris, int grow) {
+  Mask m;
+  double lx = INFINITY, ly = INFINITY, hx = -INFINITY, hy = -INFINITY;
+  for (Vec2 p : pts) lx = std::min(lx, p.x), ly = std::min(ly, p.y), hx = std::max(hx, p.x), hy = std::max(hy, p.y);
+  m.origin = {std::floor(lx) - grow, std::floor(ly) - grow};
+  m.w = int(std::floor(hx) - m.origin.x) + 1 + grow;
+  m.h = int(std::floor(hy) - m.origin.y) + 1 + grow;
+  std::vector<uint8_t> bits(size_t(m.w) * m.h, 0);
+  for (const auto& t : tris) {
+    Vec2 v[3] = {pts[t[0]] - m.origin, pts[t[1]] - m.origin, pts[t[2]] - m.origin};
+    double y0 = std::min({v[0].y, v[1].y, v[2].y}), y1 = std::max({v[0].y, v[1].y, v[2].y});
+    int r0 = std::max(0, int(std::floor(y0))), r1 = std::min(m.h - 1, int(std::floor(y1)));
+    for (int r = r0; r <= r1; ++r) {
+      // x extent of the triangle within the slab [r, r + 1]: vertices inside it and the edge
+      // crossings of its two lines.
+      double xa = INFINITY, xb = -INFINITY;
+      for (int e = 0; e < 3; ++e) {
+        Vec2 p = v[e], q = v[(e + 1) % 3];
+        if (p.y >= r && p.y <= r + 1) xa = std::min(xa, p.x), xb = std::max(xb, p.x);
+        for (double line : {double(r), double(r + 1)})
+          if ((p.y - line) * (q.y - line) < 0) {
+            double x = p.x + (q.x - p.x) * (line - p.y) / (q.y - p.y);
+            xa = std::min(xa, x), xb = std::max(xb, x);
+          }
+      }
+      if (!(xa <= xb)) continue;
+      int c0 = std::max(0, int(std::floor(xa))), c1 = std::min(m.w - 1, int(std::floor(xb)));
+      std::fill(bits.begin() + size_t(r) * m.w + c0, bits.begin() + size_t(r) * m.w + c1 + 1, 1);
+    }
+  }
+  if (grow > 0) {  // Chebyshev dilation, separable
+    std::vector<uint8_t> tmp(bits.size(), 0);
+    for (int r = 0; r < m.h; ++r) {
+      int last = -1000000;
+      for (int c = 0; c < m.w; ++c) {
+        if (bits[size_t(r) * m.w + c]) last = c;
+        if (c - last <= grow) tmp[size_t(r) * m.w + c] = 1;
+      }
+      last = 1000000;
+      for (int c = m.w - 1; c >= 0; --c) {
+        if (bits[size_t(r) * m.w + c]) last = c;
+        if (last - c <= grow) tmp[size_t(r) * m.w + c] = 1;
+      }
+    }
+    std::fill(bits.begin(), bits.end(), 0);
+    for (int c = 0; c < m.w; ++c) {
+      int last = -1000000;
+      for (int r = 0; r < m.h; ++r) {
+        if (tmp[size_t(r) * m.w + c]) last = r;
+        if (r - last <= grow) bits[size_t(r) * m.w + c] = 1;
+      }
+      last = 1000000;
+      for (int r = m.h - 1; r >= 0; --r) {
+        if (tmp[size_t(r) * m.w + c]) last = r;
+        if (last - r <= grow) bits[size_t(r) * m.w + c] = 1;
+      }
+    }
+  }
+  m.row_start.assign(m.h + 1, 0);
+  for (int r = 0; r < m.h; ++r) {
+    m.row_start[r] = uint32_t(m.spans.size());
+    const uint8_t* row = bits.data() + size_t(r) * m.w;
+    for (int c = 0; c < m.w;) {
+      if (!row[c]) {
+        ++c;
+        continue;
+      }
+      int a = c;
+      while (c < m.w && row[c]) ++c;
+      m.spans.push_back({a, c - 1});
+      m.texels += size_t(c - a);
+    }
+  }
+  m.row_start[m.h] = uint32_t(m.spans.size());
+  return m;
+}
+
+// The atlas occupancy as rows of 64-bit words.
+struct Atlas {
+  int w, h, words;
+  std::vector<uint64_t> bits;
+  int used_height = 0;
+  Atlas(int width, int height) : w(width), h(height), words((width + 63) / 64), bits(size_t(words) * height, 0) {}
+
+  // First set bit in [a, b] of row y, or -1.
+  int first_set(int y, int a, int b) const {
+    const uint64_t* row = bits.data() + size_t(y) * words;
+    for (int wi = a >> 6; wi <= (b >> 6); ++wi) {
+      uint64_t word = row[wi];
+      if (wi == (a >> 6)) word &= ~uint64_t(0) << (a & 63);
+      if (wi == (b >> 6) && (b & 63) != 63) word &= (uint64_t(1) << ((b & 63) + 1)) - 1;
+      if (word) return wi * 64 + std::countr_zero(word);
+    }
+    return -1;
+  }
+  // First clear bit at or after a in row y (w if none).
+  int first_clear(int y, int a) const {
+    const uint64_t* row = bits.data() + size_t(y) * words;
+    for (int wi = a >> 6; wi < words; ++wi) {
+      uint64_t word = ~row[wi];
+      if (wi == (a >> 6)) word &= ~uint64_t(0) << (a & 63);
+      if (word) return std::min(w, wi * 64 + std::countr_zero(word));
+    }
+    return w;
+  }
+  void set(int y, int a, int b) {
+    a = std::max(a, 0), b = std::min(b, w - 1);
+    if (y < 0 || y >= h || a > b) return;
+    uint64_t* row = bits.data() + size_t(y) * words;
+    for (int x = a; x <= b; ++x) row[x >> 6] |= uint64_t(1) << (x & 63);
+  }
+
+  // First position in scan order (y, then x) where the mask fits, or false.
+  bool find(const Mask& m, int& out_x, int& out_y, int y_limit) const {
+    for (int y = 0; y + m.h <= std::min(h, y_limit); ++y) {
+      int x = 0;
+      int hint = 0;  // the row that failed last is tried first
+      while (x + m.w <= w) {
+        int skip = 0;
+        for (int k = 0; k < m.h && !skip; ++k) {
+          int r = (hint + k) % m.h;
+          for (uint32_t s = m.row_start[r]; s < m.row_start[r + 1]; ++s) {
+            int a = x + m.spans[s][0], b = x + m.spans[s][1];
+            int q = first_set(y + r, a, b);
+            if (q >= 0) {
+              // Every x' that keeps a start at or before the occupied run's end fails too.
+              skip = first_clear(y + r, q) - a;
+              hint = r;
+              break;
+            }
+          }
+        }
+        if (!skip) {
+          out_x = x, out_y = y;
+          return true;
+        }
+        x += std::max(skip, 1);
+      }
+    }
+    return false;
+  }
+
+  void place(const Mask& grown, int x, int y) {
+    for (int r = 0; r < grown.h; ++r)
+      for (uint32_t s = grown.row_start[r]; s < grown.row_start[r + 1]; ++s)
+        set(y + r, x + grown.spans[s][0], x + grown.spans[s][1]);
+  }
+};
+
+struct Oriented {
+  double angle;
+  Mask mask, grown;
+};
+
+// Packs at one scale into width x height; fills result on success.
+bool pack_at(const std::vector<PackChart>& charts, const std::vector<double>& base_angle,
+             const std::vector<uint32_t>& order, double scale, int width, int height, int padding,
+             PackResult& result) {
+  Atlas atlas(width, height);
+  result.angle.assign(charts.size(), 0);
+  result.offset.assign(charts.size(), {});
+  for (uint32_t i : order) {
+    const PackChart& chart = charts[i];
+    int best_x = 0, best_y = 0, best_k = -1;
+    Oriented best;
+    long best_cost = 0;
+    for (int k = 0; k < 4; ++k) {
+      Oriented o;
+      o.angle = base_angle[i] + k * M_PI / 2;
+      double c = std::cos(o.angle), s = std::sin(o.angle);
+      std::vector<Vec2> pts(chart.uv->size());
+      for (size_t v = 0; v < pts.size(); ++v) pts[v] = rotate((*chart.uv)[v], c, s) * scale;
+      o.mask = make_mask(pts, *chart.tris, 0);
+      if (o.mask.w > width || o.mask.h > height) continue;
+      int x, y;
+      // A worse orientation cannot win once its top would pass the best one's.
+      int limit = best_k < 0 ? height : int(std::min<long>(height, best_cost / (long(width) + 1) + 1));
+      if (!atlas.find(o.mask, x, y, limit)) continue;
+      long cost = long(y + o.mask.h) * (width + 1) + x;
+      if (best_k < 0 || cost < best_cost) {
+        o.grown = make_mask(pts, *chart.tris, padding);
+        best = std::move(o), best_x = x, best_y = y, best_k = k, best_cost = cost;
+      }
+    }
+    if (best_k < 0) return false;
+    // The grown mask starts `padding` texels before the mask.
+    atlas.place(best.grown, best_x - padding, best_y - padding);
+    atlas.used_height = std::max(atlas.used_height, best_y + best.mask.h);
+    result.angle[i] = best.angle;
+    result.offset[i] = Vec2{double(best_x), double(best_y)} - best.mask.origin;
+  }
+  result.width = width;
+  result.height = std::max(1, atlas.used_height);
+  result.scale = scale;
+  result.ok = true;
+  return true;
+}
+
+}  // namespace
+
+double best_orientation(const std::vector<Vec2>& points) {
+  std::vector<Vec2> hull = convex_hull(points);
+  if (hull.size() < 2) return 0;
+  double best_area = INFINITY, best = 0;
+  for (size_t i = 0; i < hull.size(); ++i) {
+    Vec2 e = hull[(i + 1) % hull.size()] - hull[i];
+    double len = length(e);
+    if (!(len > 0)) continue;
+    double angle = -std::atan2(e.y, e.x);
+    double c = std::cos(angle), s = std::sin(angle);
+    double lx = INFINITY, ly = INFINITY, hx = -INFINITY, hy = -INFINITY;
+    for (Vec2 p : hull) {
+      Vec2 q = rotate(p, c, s);
+      lx = std::min(lx, q.x), hx = std::max(hx, q.x), ly = std::min(ly, q.y), hy = std::max(hy, q.y);
+    }
+    double area = (hx - lx) * (hy - ly);
+    if (area < best_area * (1 - 1e-9)) {
+      best_area = area;
+      best = (hx - lx) >= (hy - ly) ? angle : angle + M_PI / 2;
+    }
+  }
+  return best;
+}
+
+PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& options) {
+  PackResult result;
+  if (charts.empty()) {
+    result.ok = true;
+    result.width = options.texels_per_unit > 0 ? 1 : options.width;
+    result.height = options.texels_per_unit > 0 ? 1 : options.height;
+    result.scale = options.texels_per_unit > 0 ? options.texels_per_unit : 1;
+    return result;
+  }
+  std::vector<double> base_angle(charts.size());
+  std::vector<double> area(charts.size(), 0);
+  double total_area = 0;
+  for (size_t i = 0; i < charts.size(); ++i) {
+    base_angle[i] = best_orientation(*charts[i].uv);
+    for (const auto& t : *charts[i].tris) {
+      const auto& p = *charts[i].uv;
+      area[i] += 0.5 * std::fabs(cross(p[t[1]] - p[t[0]], p[t[2]] - p[t[0]]));
+    }
+    total_area += area[i];
+  }
+  std::vector<uint32_t> order(charts.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return area[a] > area[b]; });
+
+  if (options.texels_per_unit > 0) {
+    // Fixed density: try a few widths around the square estimate, keep the smallest atlas.
+    double s = options.texels_per_unit;
+    double estimate = std::sqrt(total_area) * s * 1.25 + 2 * options.padding;
+    PackResult best;
+    for (double f : {0.9, 1.0, 1.15, 1.35, 1.6, 2.0, 3.0}) {
+      int w = std::clamp(int(std::ceil(estimate * f)), 1, options.max_size);
+      PackResult r;
+      if (pack_at(charts, base_angle, order, s, w, options.max_size, options.padding, r) &&
+          (!best.ok || double(r.width) * r.height < double(best.width) * best.height))
+        best = r;
+    }
+    if (!best.ok) throw Error("atlas: charts do not fit into " + std::to_string(options.max_size) + "^2 at " +
+                              std::to_string(s) + " texels per unit");
+    return best;
+  }
+
+  // Fixed size: bisection on the scale (log scale), keeping the largest that fits.
+  double atlas_area = double(options.width) * options.height;
+  double hi = std::sqrt(atlas_area / std::max(total_area, 1e-300));
+  double lo = hi * 0.5;
+  PackResult good;
+  while (!pack_at(charts, base_angle, order, lo, options.width, options.height, options.padding, good)) {
+    hi = lo;
+    lo *= 0.5;
+    if (lo * std::sqrt(total_area) < 1e-6) throw Error("atlas: charts do not fit into the atlas");
+  }
+  for (int it = 0; it < 9 && hi / lo > 1.004; ++it) {
+    double mid = std::sqrt(lo * hi);
+    PackResult r;
+    if (pack_at(charts, base_angle, order, mid, options.width, options.height, options.padding, r))
+      lo = mid, good = r;
+    else
+      hi = mid;
+  }
+  good.width = options.width;
+  good.height = options.height;
+  return good;
+}
+
+}  // namespace kiln::detail

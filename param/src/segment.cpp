@@ -1,0 +1,243 @@
+// Chart segmentation by normal-cone region growing with Lloyd relaxation and merging.
+//
+// Growth follows the idea of Sander et al. 2002 ("Signal-specialized parametrization") and
+// Lévy et al. 2002 (LSCM, section 5): charts grow from seeds in order of geodesic distance, so
+// they come out round, and only over faces that keep the chart's bounding normal cone within a
+// half-angle, so each chart flattens with little distortion. Seeds are then moved to the chart
+// centers and the charts regrown together (Lloyd iterations, as in Cohen-Steiner et al. 2004,
+// "Variational shape approximation"), and neighbouring charts merge while the union's cone
+// stays within a wider limit, longest shared boundary first: fewer charts, fewer seams.
+#include "segment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <queue>
+
+namespace kiln::detail {
+
+namespace {
+
+struct Cone {
+  Vec3 axis;
+  double angle = 0;
+};
+
+double angle_between(Vec3 a, Vec3 b) { return std::atan2(length(cross(a, b)), dot(a, b)); }
+
+// a rotated toward b by phi (a, b unit, not antipodal).
+Vec3 rotate_toward(Vec3 a, Vec3 b, double phi) {
+  double beta = angle_between(a, b);
+  if (beta < 1e-12) return a;
+  double s = std::sin(beta);
+  return normalize(a * (std::sin(beta - phi) / s) + b * (std::sin(phi) / s));
+}
+
+// Smallest cone holding both.
+Cone merge(const Cone& a, const Cone& b) {
+  double beta = angle_between(a.axis, b.axis);
+  if (beta + b.angle <= a.angle) return a;
+  if (beta + a.angle <= b.angle) return b;
+  double half = 0.5 * (a.angle + b.angle + beta);
+  if (half >= M_PI / 2 || beta > M_PI - 1e-6) return {a.axis, M_PI};
+  return {rotate_toward(a.axis, b.axis, half - a.angle), half};
+}
+
+using Item = std::pair<double, uint32_t>;  // (distance, face)
+using Queue = std::priority_queue<Item, std::vector<Item>, std::greater<Item>>;
+
+struct Grower {
+  const AtlasMesh& mesh;
+  double limit;
+  std::vector<uint32_t>& owner;
+  std::vector<Cone> cones;
+  std::vector<double> area;
+
+  // Grows one new chart from seed over unowned faces.
+  void grow_one(uint32_t seed) {
+    uint32_t id = uint32_t(cones.size());
+    cones.push_back({mesh.normal[seed], 0});
+    area.push_back(0);
+    std::vector<std::pair<uint32_t, double>> touched;  // faces reached, for the distance map
+    std::map<uint32_t, double> dist;
+    Queue queue;
+    queue.push({0.0, seed});
+    dist[seed] = 0;
+    while (!queue.empty()) {
+      auto [d, f] = queue.top();
+      queue.pop();
+      if (owner[f] != kNone || d > dist[f]) continue;
+      Cone next = merge(cones[id], {mesh.normal[f], 0});
+      if (f != seed && next.angle > limit) continue;
+      cones[id] = next;
+      owner[f] = id;
+      area[id] += mesh.area[f];
+      for (int c = 0; c < 3; ++c) {
+        uint32_t g = mesh.neighbor[f][c];
+        if (g == kNone || owner[g] != kNone) continue;
+        double nd = d + length(mesh.centroid[g] - mesh.centroid[f]);
+        auto it = dist.find(g);
+        if (it == dist.end() || nd < it->second) {
+          dist[g] = nd;
+          queue.push({nd, g});
+        }
+      }
+    }
+  }
+
+  // Grows all charts at once from their seeds; faces go to the chart that reaches them first
+  // while its cone allows.
+  void grow_together(const std::vector<uint32_t>& seeds) {
+    size_t k = seeds.size();
+    cones.assign(k, {});
+    area.assign(k, 0);
+    std::vector<double> dist(mesh.face_count(), INFINITY);
+    using Item3 = std::tuple<double, uint32_t, uint32_t>;  // distance, chart, face
+    std::priority_queue<Item3, std::vector<Item3>, std::greater<Item3>> queue;
+    for (uint32_t i = 0; i < k; ++i) {
+      cones[i] = {mesh.normal[seeds[i]], 0};
+      queue.push({0.0, i, seeds[i]});
+    }
+    while (!queue.empty()) {
+      auto [d, id, f] = queue.top();
+      queue.pop();
+      if (owner[f] != kNone) continue;
+      Cone next = merge(cones[id], {mesh.normal[f], 0});
+      if (next.angle > limit && d > 0) continue;
+      cones[id] = next;
+      owner[f] = id;
+      area[id] += mesh.area[f];
+      for (int c = 0; c < 3; ++c) {
+        uint32_t g = mesh.neighbor[f][c];
+        if (g == kNone || owner[g] != kNone) continue;
+        queue.push({d + length(mesh.centroid[g] - mesh.centroid[f]), id, g});
+      }
+    }
+  }
+
+  void grow_rest() {
+    for (uint32_t f = 0; f < mesh.face_count(); ++f)
+      if (owner[f] == kNone && !mesh.degenerate[f]) grow_one(f);
+  }
+};
+
+// The face of each chart farthest (geodesically) from the chart's boundary: its center.
+std::vector<uint32_t> chart_centers(const AtlasMesh& mesh, const std::vector<uint32_t>& owner, size_t charts) {
+  size_t n = mesh.face_count();
+  std::vector<double> dist(n, INFINITY);
+  Queue queue;
+  for (uint32_t f = 0; f < n; ++f) {
+    if (owner[f] == kNone) continue;
+    bool boundary = false;
+    for (int c = 0; c < 3; ++c) {
+      uint32_t g = mesh.neighbor[f][c];
+      boundary |= g == kNone || owner[g] != owner[f];
+    }
+    if (boundary) dist[f] = 0, queue.push({0.0, f});
+  }
+  while (!queue.empty()) {
+    auto [d, f] = queue.top();
+    queue.pop();
+    if (d > dist[f]) continue;
+    for (int c = 0; c < 3; ++c) {
+      uint32_t g = mesh.neighbor[f][c];
+      if (g == kNone || owner[g] != owner[f]) continue;
+      double nd = d + length(mesh.centroid[g] - mesh.centroid[f]);
+      if (nd < dist[g]) dist[g] = nd, queue.push({nd, g});
+    }
+  }
+  std::vector<uint32_t> center(charts, kNone);
+  for (uint32_t f = 0; f < n; ++f) {
+    uint32_t c = owner[f];
+    if (c == kNone) continue;
+    if (center[c] == kNone || dist[f] > dist[center[c]]) center[c] = f;
+  }
+  return center;
+}
+
+}  // namespace
+
+std::vector<std::vector<uint32_t>> segment(const AtlasMesh& mesh, const SegmentOptions& options) {
+  size_t n = mesh.face_count();
+  std::vector<uint32_t> owner(n, kNone);
+  Grower grower{mesh, options.cone_degrees * M_PI / 180, owner, {}, {}};
+  grower.grow_rest();
+
+  for (int it = 0; it < options.relax_iterations; ++it) {
+    std::vector<uint32_t> seeds = chart_centers(mesh, owner, grower.cones.size());
+    seeds.erase(std::remove(seeds.begin(), seeds.end(), kNone), seeds.end());
+    std::fill(owner.begin(), owner.end(), kNone);
+    grower.grow_together(seeds);
+    grower.grow_rest();
+  }
+
+  // Merging: union-find over charts, passes over adjacent pairs by shared boundary length.
+  size_t k = grower.cones.size();
+  std::vector<uint32_t> parent(k);
+  for (uint32_t i = 0; i < k; ++i) parent[i] = i;
+  auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::vector<Cone> cone = grower.cones;
+  std::vector<double> area = grower.area;
+  double total_area = 0;
+  for (double a : area) total_area += a;
+  double merge_limit = options.merge_cone_degrees * M_PI / 180;
+  for (int pass = 0; pass < 8; ++pass) {
+    std::map<std::pair<uint32_t, uint32_t>, double> shared;
+    std::vector<double> perimeter(k, 0);
+    for (uint32_t f = 0; f < n; ++f) {
+      if (owner[f] == kNone) continue;
+      uint32_t a = find(owner[f]);
+      for (int c = 0; c < 3; ++c) {
+        uint32_t g = mesh.neighbor[f][c];
+        uint32_t b = g == kNone ? kNone : owner[g] == kNone ? kNone : find(owner[g]);
+        if (b == a) continue;
+        double len = mesh.edge_length(f, c);
+        perimeter[a] += len;
+        if (b != kNone && a < b) shared[{a, b}] += len;
+      }
+    }
+    struct Pair {
+      double score;
+      uint32_t a, b;
+    };
+    std::vector<Pair> pairs;
+    for (const auto& [key, len] : shared) {
+      double p = std::min(perimeter[key.first], perimeter[key.second]);
+      pairs.push_back({len / std::max(p, 1e-300), key.first, key.second});
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
+      return x.score != y.score ? x.score > y.score : std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
+    });
+    std::vector<uint8_t> busy(k, 0);
+    size_t merged = 0;
+    for (const Pair& p : pairs) {
+      if (busy[p.a] || busy[p.b]) continue;
+      Cone u = merge(cone[p.a], cone[p.b]);
+      bool small = std::min(area[p.a], area[p.b]) < options.small_chart_fraction * total_area;
+      double limit = small ? std::max(merge_limit, 1.3 * merge_limit) : merge_limit;
+      if (u.angle > limit) continue;
+      busy[p.a] = busy[p.b] = 1;
+      parent[p.b] = p.a;
+      cone[p.a] = u;
+      area[p.a] += area[p.b];
+      ++merged;
+    }
+    if (!merged) break;
+  }
+
+  // Charts in order of their first face.
+  std::vector<uint32_t> index(k, kNone);
+  std::vector<std::vector<uint32_t>> charts;
+  for (uint32_t f = 0; f < n; ++f) {
+    if (owner[f] == kNone) continue;
+    uint32_t r = find(owner[f]);
+    if (index[r] == kNone) index[r] = uint32_t(charts.size()), charts.emplace_back();
+    charts[index[r]].push_back(f);
+  }
+  return charts;
+}
+
+}  // namespace kiln::detail

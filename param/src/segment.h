@@ -1,0 +1,22 @@
+// Segmentation of an atlas mesh into charts. Private to kiln_param.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "atlas_mesh.h"
+
+namespace kiln::detail {
+
+struct SegmentOptions {
+  double cone_degrees = 40;         // half-angle of a chart's normal cone while growing
+  double merge_cone_degrees = 50;   // ... when merging neighbouring charts
+  int relax_iterations = 2;         // Lloyd re-seeding passes
+  double small_chart_fraction = 0.002;  // charts below this fraction of the area merge more eagerly
+};
+
+// Charts as lists of atlas faces, each connected over mesh.neighbor. Degenerate faces are in no
+// chart. Deterministic.
+std::vector<std::vector<uint32_t>> segment(const AtlasMesh& mesh, const SegmentOptions& options);
+
+}  // namespace kiln::detail
