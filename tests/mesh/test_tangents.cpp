@@ -8,8 +8,8 @@
 #include <numbers>
 #include <vector>
 
-#include "../../mesh/src/formats.h"
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/io.h"
 #include "kiln/mesh/tangents.h"
 #include "test_support.h"
 
@@ -260,7 +260,7 @@ TEST(Tangents, MissingNormalsOrUvSetThrow) {
 
 // Blender 3.4's MikkTSpace tangents stored in the glb (computed from the same normals and UVs).
 TEST(Tangents, MatchBlenderTangentsOfBunny) {
-  Model m = detail::load_gltf(test::data_dir() / "golden" / "bunny_low.glb");
+  Model m = load_mesh(test::data_dir() / "golden" / "bunny_low.glb");
   ASSERT_EQ(m.objects.size(), 1u);
   Object& o = m.objects[0];
   ASSERT_FALSE(o.tangents.empty());
