@@ -14,9 +14,15 @@ void write_atomically(const std::filesystem::path& path,
                       const std::function<void(const std::filesystem::path& tmp)>& write) {
   static std::atomic<unsigned> counter{0};
   // Keep the real extension last: format-sniffing writers (OpenImageIO) choose by it.
+  std::string name = ".";
+  name.append(path.stem().string())
+      .append(".kiln-tmp-")
+      .append(std::to_string(getpid()))
+      .append("-")
+      .append(std::to_string(counter++))
+      .append(path.extension().string());
   std::filesystem::path tmp = path;
-  tmp.replace_filename("." + path.stem().string() + ".kiln-tmp-" + std::to_string(getpid()) + "-" +
-                       std::to_string(counter++) + path.extension().string());
+  tmp.replace_filename(name);
   try {
     write(tmp);
   } catch (...) {

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 
 #include "atlas_mesh.h"
 #include "chart.h"
@@ -85,6 +86,119 @@ ChartCheck box_chart(const AtlasMesh& mesh, Chart& chart, double max_stretch) {
     chart.uv[v] = {dot(d, axes[k][0]), dot(d, axes[k][1])};
   }
   return check_chart(mesh, chart, max_stretch);
+}
+
+// Normalized L2 stretch of one chart (metrics.h) and its parts S = sum A3 L2^2, a = sum A2.
+struct ChartStretch {
+  double s = 0, a2 = 0, a3 = 0;
+  double l2() const { return a3 > 0 ? std::sqrt(s * a2) / a3 : 1.0; }
+};
+ChartStretch chart_stretch(const AtlasMesh& mesh, const Chart& c) {
+  ChartStretch r;
+  for (size_t i = 0; i < c.faces.size(); ++i) {
+    Vec3 q[3];
+    Vec2 p[3];
+    for (int k = 0; k < 3; ++k) q[k] = mesh.positions[c.vertex[c.tris[i][k]]], p[k] = c.uv[c.tris[i][k]];
+    TriangleStretch st = triangle_stretch(q, p);
+    r.s += st.area3d * st.l2_squared;
+    r.a2 += st.area2d;
+    r.a3 += st.area3d;
+  }
+  return r;
+}
+
+// Merging by flattened distortion: neighbouring charts, most shared boundary first, are joined
+// when the union is a disk that flattens validly with L2 stretch within tolerance. With the
+// density rule above, the atlas's L2 stretch is the area-weighted mean of its charts' L2, so a
+// per-chart bound is a bound for the atlas. Rounds of disjoint pairs, each round in parallel.
+size_t merge_charts(const AtlasMesh& mesh, std::vector<Chart>& charts, std::vector<uint32_t>& owner,
+                    SolverMethod solver, double max_stretch, double tolerance) {
+  size_t merges = 0;
+  std::vector<uint8_t> alive(charts.size(), 1);
+  for (uint32_t i = 0; i < charts.size(); ++i)
+    for (uint32_t f : charts[i].faces) owner[f] = i;
+  std::vector<std::pair<uint32_t, uint32_t>> rejected;
+  for (int round = 0; round < 8; ++round) {
+    std::map<std::pair<uint32_t, uint32_t>, double> shared;
+    std::vector<double> perimeter(charts.size(), 0);
+    for (uint32_t f = 0; f < mesh.face_count(); ++f) {
+      uint32_t a = owner[f];
+      if (a == kNone || mesh.degenerate[f]) continue;
+      for (int c = 0; c < 3; ++c) {
+        uint32_t g = mesh.neighbor[f][c];
+        uint32_t b = g == kNone ? kNone : owner[g];
+        if (b == a) continue;
+        double len = mesh.edge_length(f, c);
+        perimeter[a] += len;
+        if (b != kNone && a < b) shared[{a, b}] += len;
+      }
+    }
+    struct Pair {
+      double score;
+      uint32_t a, b;
+    };
+    std::vector<Pair> pairs;
+    for (const auto& [key, len] : shared) {
+      if (std::binary_search(rejected.begin(), rejected.end(), key)) continue;
+      double score = len / std::max(std::min(perimeter[key.first], perimeter[key.second]), 1e-300);
+      if (score >= 0.05) pairs.push_back({score, key.first, key.second});
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
+      return x.score != y.score ? x.score > y.score : std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
+    });
+    std::vector<uint8_t> busy(charts.size(), 0);
+    std::vector<Pair> chosen;
+    for (const Pair& p : pairs)
+      if (!busy[p.a] && !busy[p.b]) busy[p.a] = busy[p.b] = 1, chosen.push_back(p);
+    if (chosen.empty()) break;
+    for (const Pair& p : chosen)
+      for (uint32_t f : charts[p.b].faces) owner[f] = p.a;
+    std::vector<Chart> merged(chosen.size());
+    std::vector<uint8_t> ok(chosen.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, chosen.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        std::vector<uint32_t> faces = charts[chosen[i].a].faces;
+        faces.insert(faces.end(), charts[chosen[i].b].faces.begin(), charts[chosen[i].b].faces.end());
+        Chart c = make_chart(mesh, std::move(faces), owner, chosen[i].a);
+        if (!c.is_disk() || !parametrize_chart(mesh, c, solver, max_stretch).ok) continue;
+        if (chart_stretch(mesh, c).l2() > 1 + tolerance) continue;
+        ok[i] = 1;
+        merged[i] = std::move(c);
+      }
+    });
+    size_t accepted = 0;
+    for (size_t i = 0; i < chosen.size(); ++i) {
+      const Pair& p = chosen[i];
+      if (ok[i]) {
+        charts[p.a] = std::move(merged[i]);
+        charts[p.b] = Chart{};
+        alive[p.b] = 0;
+        ++accepted;
+      } else {
+        for (uint32_t f : charts[p.b].faces) owner[f] = p.b;
+        rejected.push_back({p.a, p.b});
+      }
+    }
+    // A merged chart is new: its old rejections no longer hold.
+    std::vector<std::pair<uint32_t, uint32_t>> keep;
+    for (const auto& r : rejected) {
+      bool stale = false;
+      for (size_t i = 0; i < chosen.size(); ++i)
+        if (ok[i] && (r.first == chosen[i].a || r.second == chosen[i].a)) stale = true;
+      if (!stale) keep.push_back(r);
+    }
+    rejected = std::move(keep);
+    std::sort(rejected.begin(), rejected.end());
+    merges += accepted;
+    if (!accepted) break;
+  }
+  std::vector<Chart> out;
+  for (size_t i = 0; i < charts.size(); ++i)
+    if (alive[i]) out.push_back(std::move(charts[i]));
+  charts = std::move(out);
+  for (uint32_t i = 0; i < charts.size(); ++i)
+    for (uint32_t f : charts[i].faces) owner[f] = i;
+  return merges;
 }
 
 }  // namespace
@@ -179,6 +293,8 @@ AtlasReport build_atlas(Model& model, const AtlasOptions& options, const Progres
     next_id += uint32_t(pending.size());
     pending = std::move(next);
   }
+  if (options.method != AtlasMethod::Box)
+    report.merged_charts = merge_charts(mesh, charts, owner, solver, options.max_stretch, options.merge_tolerance);
   report.charts = charts.size();
 
   // One density for all charts.

@@ -41,24 +41,40 @@ struct Mask {
   Vec2 origin;  // chart coordinates (rotated, scaled) of the mask's texel (0, 0) corner
   std::vector<uint32_t> row_start;            // h + 1 entries into spans
   std::vector<std::array<int, 2>> spans;      // [a, b] inclusive
+  std::vector<int> widest;                    // per row, the longest span (0 if none)
   size_t texels = 0;
 };
 
+// Sorted, merged spans (touching spans join).
+void merge_spans(std::vector<std::array<int, 2>>& v) {
+  if (v.empty()) return;
+  std::sort(v.begin(), v.end());
+  size_t k = 0;
+  for (size_t i = 1; i < v.size(); ++i) {
+    if (v[i][0] <= v[k][1] + 1)
+      v[k][1] = std::max(v[k][1], v[i][1]);
+    else
+      v[++k] = v[i];
+  }
+  v.resize(k + 1);
+}
+
+// Conservative rasterization into per-row spans, then (grow > 0) Chebyshev dilation by grow:
+// spans widened by grow, and each row the union of the 2 grow + 1 rows around it.
 Mask make_mask(const std::vector<Vec2>& pts, const std::vector<std::array<uint32_t, 3>>& tris, int grow) {
   Mask m;
   double lx = INFINITY, ly = INFINITY, hx = -INFINITY, hy = -INFINITY;
   for (Vec2 p : pts) lx = std::min(lx, p.x), ly = std::min(ly, p.y), hx = std::max(hx, p.x), hy = std::max(hy, p.y);
-  m.origin = {std::floor(lx) - grow, std::floor(ly) - grow};
-  m.w = int(std::floor(hx) - m.origin.x) + 1 + grow;
-  m.h = int(std::floor(hy) - m.origin.y) + 1 + grow;
-  std::vector<uint8_t> bits(size_t(m.w) * m.h, 0);
+  Vec2 origin{std::floor(lx), std::floor(ly)};
+  int w = int(std::floor(hx) - origin.x) + 1, h = int(std::floor(hy) - origin.y) + 1;
+  std::vector<std::vector<std::array<int, 2>>> rows(h);
   for (const auto& t : tris) {
-    Vec2 v[3] = {pts[t[0]] - m.origin, pts[t[1]] - m.origin, pts[t[2]] - m.origin};
+    Vec2 v[3] = {pts[t[0]] - origin, pts[t[1]] - origin, pts[t[2]] - origin};
     double y0 = std::min({v[0].y, v[1].y, v[2].y}), y1 = std::max({v[0].y, v[1].y, v[2].y});
-    int r0 = std::max(0, int(std::floor(y0))), r1 = std::min(m.h - 1, int(std::floor(y1)));
+    int r0 = std::max(0, int(std::floor(y0))), r1 = std::min(h - 1, int(std::floor(y1)));
     for (int r = r0; r <= r1; ++r) {
-      // x extent of the triangle within the slab [r, r + 1]: vertices inside it and the edge
-      // crossings of its two lines.
+      // x extent of the triangle within the slab [r, r + 1]: vertices inside it and the
+      // crossings of its edges with the slab's two lines.
       double xa = INFINITY, xb = -INFINITY;
       for (int e = 0; e < 3; ++e) {
         Vec2 p = v[e], q = v[(e + 1) % 3];
@@ -70,51 +86,28 @@ Mask make_mask(const std::vector<Vec2>& pts, const std::vector<std::array<uint32
           }
       }
       if (!(xa <= xb)) continue;
-      int c0 = std::max(0, int(std::floor(xa))), c1 = std::min(m.w - 1, int(std::floor(xb)));
-      std::fill(bits.begin() + size_t(r) * m.w + c0, bits.begin() + size_t(r) * m.w + c1 + 1, 1);
+      int c0 = std::max(0, int(std::floor(xa))), c1 = std::min(w - 1, int(std::floor(xb)));
+      rows[r].push_back({c0 + grow, c1 + grow});
     }
   }
-  if (grow > 0) {  // Chebyshev dilation, separable
-    std::vector<uint8_t> tmp(bits.size(), 0);
-    for (int r = 0; r < m.h; ++r) {
-      int last = -1000000;
-      for (int c = 0; c < m.w; ++c) {
-        if (bits[size_t(r) * m.w + c]) last = c;
-        if (c - last <= grow) tmp[size_t(r) * m.w + c] = 1;
-      }
-      last = 1000000;
-      for (int c = m.w - 1; c >= 0; --c) {
-        if (bits[size_t(r) * m.w + c]) last = c;
-        if (last - c <= grow) tmp[size_t(r) * m.w + c] = 1;
-      }
-    }
-    std::fill(bits.begin(), bits.end(), 0);
-    for (int c = 0; c < m.w; ++c) {
-      int last = -1000000;
-      for (int r = 0; r < m.h; ++r) {
-        if (tmp[size_t(r) * m.w + c]) last = r;
-        if (r - last <= grow) bits[size_t(r) * m.w + c] = 1;
-      }
-      last = 1000000;
-      for (int r = m.h - 1; r >= 0; --r) {
-        if (tmp[size_t(r) * m.w + c]) last = r;
-        if (last - r <= grow) bits[size_t(r) * m.w + c] = 1;
-      }
-    }
-  }
+  for (auto& r : rows) merge_spans(r);
+  m.origin = {origin.x - grow, origin.y - grow};
+  m.w = w + 2 * grow;
+  m.h = h + 2 * grow;
   m.row_start.assign(m.h + 1, 0);
+  m.widest.assign(m.h, 0);
+  std::vector<std::array<int, 2>> acc;
   for (int r = 0; r < m.h; ++r) {
     m.row_start[r] = uint32_t(m.spans.size());
-    const uint8_t* row = bits.data() + size_t(r) * m.w;
-    for (int c = 0; c < m.w;) {
-      if (!row[c]) {
-        ++c;
-        continue;
-      }
-      int a = c;
-      while (c < m.w && row[c]) ++c;
-      m.spans.push_back({a, c - 1});
-      m.texels += size_t(c - a);
+    acc.clear();
+    // Output row r covers source rows r - 2 grow .. r (source row k sits at output row k + grow).
+    for (int k = std::max(0, r - 2 * grow); k <= std::min(h - 1, r); ++k)
+      for (const auto& sp : rows[k]) acc.push_back({sp[0] - grow, sp[1] + grow});
+    if (grow > 0) merge_spans(acc);
+    for (const auto& sp : acc) {
+      m.spans.push_back(sp);
+      m.texels += size_t(sp[1] - sp[0] + 1);
+      m.widest[r] = std::max(m.widest[r], sp[1] - sp[0] + 1);
     }
   }
   m.row_start[m.h] = uint32_t(m.spans.size());
@@ -125,8 +118,22 @@ Mask make_mask(const std::vector<Vec2>& pts, const std::vector<std::array<uint32
 struct Atlas {
   int w, h, words;
   std::vector<uint64_t> bits;
+  std::vector<int> free_run;  // per row, the longest run of free texels
   int used_height = 0;
-  Atlas(int width, int height) : w(width), h(height), words((width + 63) / 64), bits(size_t(words) * height, 0) {}
+  Atlas(int width, int height)
+      : w(width), h(height), words((width + 63) / 64), bits(size_t(words) * height, 0), free_run(height, width) {}
+
+  void update_free_run(int y) {
+    int best = 0;
+    for (int x = 0; x < w;) {
+      int q = first_set(y, x, w - 1);
+      int end = q < 0 ? w : q;
+      best = std::max(best, end - x);
+      if (q < 0) break;
+      x = first_clear(y, q);
+    }
+    free_run[y] = best;
+  }
 
   // First set bit in [a, b] of row y, or -1.
   int first_set(int y, int a, int b) const {
@@ -153,12 +160,22 @@ struct Atlas {
     a = std::max(a, 0), b = std::min(b, w - 1);
     if (y < 0 || y >= h || a > b) return;
     uint64_t* row = bits.data() + size_t(y) * words;
-    for (int x = a; x <= b; ++x) row[x >> 6] |= uint64_t(1) << (x & 63);
+    for (int wi = a >> 6; wi <= (b >> 6); ++wi) {
+      uint64_t mask = ~uint64_t(0);
+      if (wi == (a >> 6)) mask &= ~uint64_t(0) << (a & 63);
+      if (wi == (b >> 6) && (b & 63) != 63) mask &= (uint64_t(1) << ((b & 63) + 1)) - 1;
+      row[wi] |= mask;
+    }
   }
 
   // First position in scan order (y, then x) where the mask fits, or false.
   bool find(const Mask& m, int& out_x, int& out_y, int y_limit) const {
-    for (int y = 0; y + m.h <= std::min(h, y_limit); ++y) {
+    int y_end = std::min(h, y_limit) - m.h;
+    for (int y = 0; y <= y_end; ++y) {
+      // Rows without a free run as long as the mask's row cannot take it at any x.
+      bool possible = true;
+      for (int r = 0; r < m.h && possible; ++r) possible = m.widest[r] <= free_run[y + r];
+      if (!possible) continue;
       int x = 0;
       int hint = 0;  // the row that failed last is tried first
       while (x + m.w <= w) {
@@ -187,9 +204,12 @@ struct Atlas {
   }
 
   void place(const Mask& grown, int x, int y) {
-    for (int r = 0; r < grown.h; ++r)
+    for (int r = 0; r < grown.h; ++r) {
+      if (y + r < 0 || y + r >= h) continue;
       for (uint32_t s = grown.row_start[r]; s < grown.row_start[r + 1]; ++s)
         set(y + r, x + grown.spans[s][0], x + grown.spans[s][1]);
+      update_free_run(y + r);
+    }
   }
 };
 
@@ -309,24 +329,32 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
     return best;
   }
 
-  // Fixed size: bisection on the scale (log scale), keeping the largest that fits.
-  double atlas_area = double(options.width) * options.height;
-  double hi = std::sqrt(atlas_area / std::max(total_area, 1e-300));
-  double lo = hi * 0.5;
+  // Fixed size: pack into the atlas width with room to spare in height, and correct the scale
+  // by the height it needed (height grows like scale^2 at a fixed width); keep the largest
+  // scale that fitted.
+  double s = std::sqrt(0.7 * double(options.width) * options.height / std::max(total_area, 1e-300));
   PackResult good;
-  while (!pack_at(charts, base_angle, order, lo, options.width, options.height, options.padding, good)) {
-    hi = lo;
-    lo *= 0.5;
-    if (lo * std::sqrt(total_area) < 1e-6) throw Error("atlas: charts do not fit into the atlas");
-  }
-  for (int it = 0; it < 9 && hi / lo > 1.004; ++it) {
-    double mid = std::sqrt(lo * hi);
+  double good_scale = 0, fail_scale = INFINITY;
+  for (int it = 0; it < 12; ++it) {
     PackResult r;
-    if (pack_at(charts, base_angle, order, mid, options.width, options.height, options.padding, r))
-      lo = mid, good = r;
+    bool placed = pack_at(charts, base_angle, order, s, options.width, 2 * options.height, options.padding, r);
+    bool fits = placed && r.height <= options.height;
+    if (fits && s > good_scale) good = r, good_scale = s;
+    if (!fits) fail_scale = std::min(fail_scale, s);
+    double next;
+    if (placed)
+      next = s * std::sqrt(double(options.height) / r.height) * (fits ? 1.0 : 0.998);
     else
-      hi = mid;
+      next = s * 0.8;
+    // Stay inside the bracket of known results.
+    if (next >= fail_scale) next = std::sqrt(std::max(good_scale, s * 0.5) * fail_scale);
+    if (good_scale > 0 && next <= good_scale) next = std::sqrt(good_scale * std::min(fail_scale, good_scale * 1.05));
+    if (good_scale > 0 && fail_scale / good_scale < 1.006) break;
+    if (std::fabs(next / s - 1) < 0.002) break;
+    s = next;
+    if (s * std::sqrt(total_area) < 1e-6) break;
   }
+  if (!good.ok) throw Error("atlas: charts do not fit into the atlas");
   good.width = options.width;
   good.height = options.height;
   return good;

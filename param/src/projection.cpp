@@ -91,14 +91,14 @@ ProjectionStats project(Model& model, const ProjectionOptions& options) {
       return it->second;
     };
     for (const auto& tri : o.triangles) {
-      double s[3], t[3];
+      double s_raw[3], s[3], t[3], rxy[3];
       bool pole[3];
       for (int c = 0; c < 3; ++c) {
         Vec3 d = o.positions[tri[c]] - center;
         double x = dot(d, f.e1), y = dot(d, f.e2), z = dot(d, f.a);
-        double rxy = std::hypot(x, y);
-        pole[c] = rxy <= pole_epsilon;
-        s[c] = pole[c] ? 0.0 : frac_s(std::atan2(y, x));
+        rxy[c] = std::hypot(x, y);
+        pole[c] = rxy[c] <= pole_epsilon;
+        s_raw[c] = pole[c] ? 0.0 : frac_s(std::atan2(y, x));
         if (options.kind == ProjectionKind::Spherical) {
           double r = length(d);
           t[c] = r > 0 ? std::asin(std::clamp(z / r, -1.0, 1.0)) / M_PI + 0.5 : 0.5;
@@ -107,17 +107,31 @@ ProjectionStats project(Model& model, const ProjectionOptions& options) {
         }
       }
       // Unwrap across the seam: if the non-pole corners spread over more than half a period,
-      // the triangle straddles theta = +-pi; raise its low corners by one period.
-      double lo = INFINITY, hi = -INFINITY;
-      for (int c = 0; c < 3; ++c)
-        if (!pole[c]) lo = std::min(lo, s[c]), hi = std::max(hi, s[c]);
-      if (hi - lo > 0.5) {
-        ++stats.seam_triangles;
+      // the triangle straddles theta = +-pi; raise its low corners by one period. A triangle
+      // whose corners still spread over more than a quarter turn lies across the axis (the axis
+      // pierces it or passes closer than its size): its corner nearest the axis is treated as a
+      // pole, repeatedly, since no linear s is right there.
+      double lo = 0, hi = 0;
+      bool counted_axis = false;
+      for (;;) {
+        double raw_lo = INFINITY, raw_hi = -INFINITY;
         for (int c = 0; c < 3; ++c)
-          if (!pole[c] && s[c] < 0.5) s[c] += 1.0;
-        lo = INFINITY;
+          if (!pole[c]) raw_lo = std::min(raw_lo, s_raw[c]), raw_hi = std::max(raw_hi, s_raw[c]);
+        bool seam = raw_hi - raw_lo > 0.5;
+        lo = INFINITY, hi = -INFINITY;
+        for (int c = 0; c < 3; ++c) {
+          s[c] = s_raw[c] + (seam && !pole[c] && s_raw[c] < 0.5 ? 1.0 : 0.0);
+          if (!pole[c]) lo = std::min(lo, s[c]), hi = std::max(hi, s[c]);
+        }
+        if (hi - lo <= 0.25) {
+          stats.seam_triangles += seam;
+          break;
+        }
+        int nearest = -1;
         for (int c = 0; c < 3; ++c)
-          if (!pole[c]) lo = std::min(lo, s[c]);
+          if (!pole[c] && (nearest < 0 || rxy[c] < rxy[nearest])) nearest = c;
+        pole[nearest] = true;
+        if (!counted_axis) ++stats.axis_triangles, counted_axis = true;
       }
       // Keep the smallest s in [0, 1): a seam position gets s = 0 west of the seam, 1 east.
       if (lo >= 1.0)
@@ -130,7 +144,7 @@ ProjectionStats project(Model& model, const ProjectionOptions& options) {
       for (int c = 0; c < 3; ++c)
         if (pole[c]) {
           s[c] = n > 0 ? sum / n : 0.5;
-          ++stats.pole_corners;
+          stats.pole_corners += rxy[c] <= pole_epsilon;
         }
       for (int c = 0; c < 3; ++c) uv.index.push_back(weld(tri[c], {s[c], t[c]}));
     }

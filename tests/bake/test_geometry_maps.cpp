@@ -39,26 +39,27 @@ TEST(GeometryMaps, PlanarPositionEqualsAnalyticAtTexelCenters) {
 }
 
 TEST(GeometryMaps, CoverageIsBinaryAtOneSampleAndAreaWithSupersampling) {
-  Model m = test::unit_square(1, 0);
-  // Keep one triangle of the square: area 1/2 of the texture.
-  m.objects[0].triangles.resize(1);
-  m.objects[0].uvs[0].index.resize(3);
-  m.objects[0].normals.index.resize(3);
-  double area = 0.5;
-  GBuffer g1 = raster(m, 50, 50);
-  BakedMap c1 = bake_coverage(g1);
-  double sum = 0;
-  for (float v : c1.image.pixels) {
-    EXPECT_TRUE(v == 0.0f || v == 1.0f);
-    sum += v;
-  }
+  // One generic triangle (edges at no special angle to the texel grid).
+  Model m;
+  Object o;
+  o.positions = {{0.1, 0.13, 0}, {0.83, 0.27, 0}, {0.35, 0.91, 0}};
+  o.triangles = {{0, 1, 2}};
+  o.uvs.resize(1);
+  for (const Vec3& p : o.positions) o.uvs[0].values.push_back({p.x, p.y});
+  o.uvs[0].index = {0, 1, 2};
+  m.objects.push_back(o);
+  double area = 0.5 * cross(Vec2{0.73, 0.14}, Vec2{0.25, 0.78});
+  const int size = 50;
+  double perimeter_texels = size * (length(Vec2{0.73, 0.14}) + length(Vec2{0.48, -0.64}) + length(Vec2{0.25, 0.78}));
+  BakedMap c1 = bake_coverage(raster(m, size, size));
+  for (float v : c1.image.pixels) ASSERT_TRUE(v == 0.0f || v == 1.0f);
   for (int n : {4, 16, 64}) {
-    GBuffer g = raster(m, 50, 50, n);
-    BakedMap c = bake_coverage(g);
-    sum = 0;
+    BakedMap c = bake_coverage(raster(m, size, size, n));
+    double sum = 0;
     for (float v : c.image.pixels) sum += v;
-    // Only the 50 texels on the diagonal are partial; each is resolved to 1/n.
-    EXPECT_NEAR(sum / (50.0 * 50.0), area, 50.0 / n / (50.0 * 50.0)) << n << " samples";
+    // Only texels the edges cross are partial; each is resolved to about 1/n, and their
+    // errors partly cancel: the total stays within (edge texels)/n.
+    EXPECT_NEAR(sum, area * size * size, perimeter_texels / n) << n << " samples";
   }
 }
 

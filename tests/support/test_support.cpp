@@ -69,7 +69,8 @@ Run run_kiln(const std::string& args) {
 
 Model unit_square(int cuts, unsigned seed) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> jitter(-0.35, 0.35);
+  // Below a quarter cell, so no quad turns non-convex and no triangle folds over its neighbour.
+  std::uniform_real_distribution<double> jitter(-0.24, 0.24);
   std::bernoulli_distribution flip(0.5);
   Object o;
   o.name = "square";

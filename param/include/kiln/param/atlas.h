@@ -32,6 +32,7 @@ struct AtlasOptions {
   double max_stretch = 4.0;       // charts whose L-inf stretch (relative to the chart) exceeds this are split
   bool reparam = false;           // false: objects that already have UV set uv_set keep it
   double cone_degrees = 40;       // segmentation normal cone half-angle
+  double merge_tolerance = 0.004; // neighbours merge while the union's L2 stretch stays below 1 + this
 };
 
 struct AtlasReport {
@@ -43,6 +44,7 @@ struct AtlasReport {
   size_t degenerate_triangles = 0; // too thin to flatten: given a zero-area UV
   size_t nonmanifold_edges = 0;    // cut (their triangles go to different charts)
   size_t split_charts = 0;         // charts split after a failed, flipped or stretched solve
+  size_t merged_charts = 0;        // merges accepted after flattening
   double seconds_segment = 0, seconds_parametrize = 0, seconds_pack = 0, seconds_total = 0;
   // Per parametrized object (model.objects order), per triangle: its chart, -1 for degenerate
   // triangles; empty for objects that were kept. For previews.

@@ -14,7 +14,10 @@
 // east of it and s = 0 in those west of it (two UV corners).
 //
 // Poles: a corner on the axis (distance to it below 1e-9 of the mesh size) has no defined s;
-// it takes the mean s of the triangle's other corners, so the pole fan does not smear.
+// it takes the mean s of the triangle's other corners, so the pole fan does not smear. A
+// triangle that lies across the axis (its corners spread over more than a quarter turn after
+// unwrapping) has its corner nearest the axis treated as a pole, repeatedly, so no triangle
+// spans more than a quarter of the texture in s.
 #pragma once
 
 #include <optional>
@@ -35,6 +38,7 @@ struct ProjectionOptions {
 struct ProjectionStats {
   size_t seam_triangles = 0;  // triangles unwrapped across the seam
   size_t pole_corners = 0;    // corners on the axis that took their neighbours' mean s
+  size_t axis_triangles = 0;  // triangles across the axis whose nearest corners were treated as poles
 };
 
 // Replaces UV set options.uv_set of every object. Object positions are used as stored (object
