@@ -70,9 +70,10 @@ int main(int argc, char** argv) {
       BakeResult ra = bake(low, st);
       double t_ao = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const MapStats& s = ra.stats[0];
-      std::printf("ao: %s %g: RMSE %.5f vs Blender 1024 spp; spp mean %.1f max %d; %.2f s (%.2f Mrays/s); est. error %.5f\n",
+      if (const char* dump = std::getenv("GOLDEN_DUMP")) write_image(ra.maps[0].image, std::string(dump) + "/ao.exr");
+      std::printf("ao: %s %g: RMSE %.5f (mean difference %+.5f) vs Blender 1024 spp; spp mean %.1f max %d; %.2f s (%.2f Mrays/s); est. error %.5f\n",
                   target > 0 ? "target error" : "samples", target > 0 ? target : double(samples),
-                  golden::rmse(ra.maps[0].image, ref_ao, mask), s.samples_mean, s.samples_max, t_ao,
+                  golden::rmse(ra.maps[0].image, ref_ao, mask), golden::mean_difference(ra.maps[0].image, ref_ao, mask), s.samples_mean, s.samples_max, t_ao,
                   s.rays_per_second * 1e-6, s.rms_error);
     }
   } catch (const std::exception& e) {

@@ -87,14 +87,18 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
       texel_surfaces(surface, scene, g, tr, x, y, pts, first);
       if (first < 0) continue;
       size_t texel = size_t(y) * g.width + x;
-      if (pts.empty()) {
-        // All rays missed the high: open, facing the low normal; padding replaces it nearby.
+      const bool missed = pts.empty();
+      if (missed) {
+        // Every ray missed the high here: evaluate at the low points instead (about the low
+        // normal, still occluded by the high). Where the low lies inside the high this is dark,
+        // as Blender's black misses are; padding replaces it next to real values.
         ++rs.misses;
-        *om.ao.map.image.at(x, y) = 1.0f;
-        Vec3 n = world_to_object_normal(low.objects[g.samples[texel * g.samples_per_texel + first].object],
-                                        low_point(low, g.samples[texel * g.samples_per_texel + first]).n);
-        encode_unit(n, om.bent.map.image.at(x, y));
-        continue;
+        size_t base = texel * g.samples_per_texel;
+        for (int s = 0; s < g.samples_per_texel; ++s)
+          if (g.samples[base + s].covered()) {
+            LowPoint lp = low_point(low, g.samples[base + s]);
+            pts.push_back({lp.p, lp.n, lp.n});
+          }
       }
       const uint32_t m = uint32_t(pts.size());
       const uint32_t texel_seed = hash32(uint32_t(texel) ^ 0x5bd1e995U);
@@ -127,7 +131,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
       const Object& lo = low.objects[g.samples[texel * g.samples_per_texel + first].object];
       Vec3 b = bent == Vec3{} ? pts[0].n : bent;
       encode_unit(world_to_object_normal(lo, b), om.bent.map.image.at(x, y));
-      om.ao.filled[texel] = 1;
+      om.ao.filled[texel] = missed ? 0 : 1;
       rs.rays += size_t(n);
       rs.texels += 1;
       rs.max_n = std::max(rs.max_n, n);

@@ -89,4 +89,14 @@ inline double rmse(const Image& a, const Image& b, const Image& mask) {
   return n ? std::sqrt(sum / n) : 0.0;
 }
 
+// Mean of (a - b) in channel 0 over the mask: a systematic offset, as opposed to noise.
+inline double mean_difference(const Image& a, const Image& b, const Image& mask) {
+  double sum = 0;
+  size_t n = 0;
+  for (int y = 0; y < mask.height; ++y)
+    for (int x = 0; x < mask.width; ++x)
+      if (mask.at(x, y)[0] > 0.5f) sum += double(a.at(x, y)[0]) - b.at(x, y)[0], ++n;
+  return n ? sum / n : 0.0;
+}
+
 }  // namespace kiln::golden

@@ -1,0 +1,129 @@
+#include <gtest/gtest.h>
+
+#include "bake_fixtures.h"
+#include "kiln/param/projection.h"
+
+namespace kiln {
+namespace {
+
+TEST(Occlusion, OpenPlaneHasAoOneEverywhere) {
+  Model plane = test::unit_square(6, 3);
+  BakeSettings s;
+  s.maps = {"ao", "bent-normal"};
+  s.width = s.height = 48;
+  s.occlusion.samples = 64;
+  for (const Model* high : {static_cast<const Model*>(nullptr), static_cast<const Model*>(&plane)}) {
+    s.high = high;  // the low on itself, and a coincident high
+    BakeResult r = bake(plane, s);
+    for (int y = 0; y < 48; ++y)
+      for (int x = 0; x < 48; ++x) {
+        ASSERT_EQ(r.maps[0].image.at(x, y)[0], 1.0f) << x << "," << y;
+        // Unoccluded cosine-weighted directions average to the normal.
+        ASSERT_LT(test::angle_deg(test::decode(r.maps[1].image.at(x, y)), {0, 0, 1}), 12.0) << x << "," << y;
+      }
+    EXPECT_EQ(r.stats[0].rays, 48u * 48u * 64u);
+    EXPECT_EQ(r.stats[0].rms_error, 0.0);
+  }
+}
+
+TEST(Occlusion, InsideOfClosedSphereHasAoZero) {
+  // A sphere turned inside out: its normals face the centre, so every hemisphere ray crosses it.
+  Model sphere = test::uv_sphere(16, 32, 1.0);
+  Object& o = sphere.objects[0];
+  for (auto& t : o.triangles) std::swap(t[1], t[2]);
+  for (size_t t = 0; t < o.triangles.size(); ++t) std::swap(o.normals.index[3 * t + 1], o.normals.index[3 * t + 2]);
+  for (Vec3& n : o.normals.values) n = -n;
+  ProjectionOptions po;
+  project(sphere, po);
+  BakeSettings s;
+  s.maps = {"ao"};
+  s.width = s.height = 64;
+  s.occlusion.samples = 48;
+  s.occlusion.distance = 2.0;  // the diameter
+  BakeResult r = bake(sphere, s);
+  GBuffer g = test::gbuffer(sphere, 64);
+  size_t covered = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x)
+      if (g.sample(x, y, 0).covered()) {
+        ASSERT_EQ(r.maps[0].image.at(x, y)[0], 0.0f) << x << "," << y;
+        ++covered;
+      }
+  EXPECT_GT(covered, 2000u);
+}
+
+TEST(Occlusion, AdaptiveSamplingStopsOpenTexelsEarlyAndMeetsTarget) {
+  // A plane crossed by a wall at x = 0.5: texels near it are partly occluded and need more rays.
+  Model low = test::unit_square(4, 9);
+  Model high = low;
+  Object wall;
+  wall.positions = {{0.5, -1, 0}, {0.5, 2, 0}, {0.5, 2, 3}, {0.5, -1, 3}};
+  wall.triangles = {{0, 1, 2}, {0, 2, 3}};
+  high.objects.push_back(wall);
+  BakeSettings s;
+  s.maps = {"ao", "ao"};
+  s.width = s.height = 32;
+  s.high = &high;
+  s.occlusion.distance = 0.2;
+  s.occlusion.target_error = 0.02;
+  s.occlusion.min_samples = 32;
+  s.occlusion.max_samples = 2048;
+  s.error_map = true;
+  BakeResult r = bake(low, s);
+  ASSERT_EQ(r.maps.back().name, "ao-error");
+  const Image &ao = r.maps[0].image, &err = r.maps.back().image;
+  int open_texels = 0, shaded = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      EXPECT_LE(err.at(x, y)[0], 0.02f);
+      double d = std::abs((x + 0.5) / 32 - 0.5);  // distance to the wall
+      if (d > 0.21) {
+        ASSERT_EQ(ao.at(x, y)[0], 1.0f) << x << "," << y;  // out of the rays' reach
+        ++open_texels;
+      } else if (d < 0.1 && ao.at(x, y)[0] < 0.95f) {
+        ++shaded;
+      }
+    }
+  EXPECT_EQ(r.stats[0].samples_max > 32, true);
+  EXPECT_LT(r.stats[0].samples_mean, 0.75 * r.stats[0].samples_max);
+  EXPECT_GT(open_texels, 0);
+  EXPECT_GT(shaded, 100);
+}
+
+TEST(Occlusion, WallCornerMatchesAnalyticVisibility) {
+  // Floor z = 0 meeting a wall x = 0, AO rays of length D. Cosine-weighted directions project
+  // to points uniform in the unit disk; a ray from distance d is blocked when its x component is
+  // below -d/D, so the visibility is V(d) = 1 - (acos(a) - a sqrt(1 - a^2)) / pi, a = d/D < 1.
+  Model floor = test::height_field(4, 0.0, 1.0, [](double, double) { return 0.0; },
+                                   [](double, double) { return Vec3{0, 0, 1}; });
+  const double big = 1e3, D = 1.0;
+  Model high;
+  Object ground, wall;
+  ground.positions = {{0, -big, 0}, {big, -big, 0}, {big, big, 0}, {0, big, 0}};
+  ground.triangles = {{0, 1, 2}, {0, 2, 3}};
+  wall.positions = {{0, -big, 0}, {0, big, 0}, {0, big, big}, {0, -big, big}};
+  wall.triangles = {{0, 2, 1}, {0, 3, 2}};
+  high.objects = {ground, wall};
+  BakeSettings s;
+  s.maps = {"ao"};
+  s.width = s.height = 16;
+  s.padding = 0;
+  s.high = &high;
+  s.rays.mode = RayMode::Extrusion;
+  s.rays.extrusion = 1e-3;
+  s.occlusion.samples = 256;
+  s.occlusion.distance = D;
+  BakeResult r = bake(floor, s);
+  EXPECT_EQ(r.missed_texels, 0u);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) {
+      double a = (x + 0.5) / 16 / D;
+      double expected = 1 - (std::acos(a) - a * std::sqrt(1 - a * a)) / M_PI;
+      // The Monte Carlo standard error of 256 independent rays (scrambled Sobol points do better).
+      double se = std::sqrt(expected * (1 - expected) / 256);
+      EXPECT_NEAR(r.maps[0].image.at(x, y)[0], expected, 3 * se + 1e-6) << x << "," << y;
+    }
+}
+
+}  // namespace
+}  // namespace kiln
