@@ -4,7 +4,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build demo test test-sanitize fuzz bench clean
+.PHONY: all deps configure build demo test test-sanitize fuzz bless bench clean
 
 all: build
 
@@ -27,6 +27,10 @@ test-sanitize: deps
 	@cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKILN_SANITIZE=ON -DKILN_BUILD_BENCH=OFF >/dev/null
 	@cmake --build build-sanitize -j $(JOBS)
 	@cd build-sanitize && ctest --output-on-failure -j $(JOBS)
+
+# Rewrites tests/regression/references from the current build and prints what changed.
+bless: build
+	@$(BUILD_DIR)/bin/regress $(BUILD_DIR)/bin/kiln tests --bless
 
 # FUZZ_SECONDS per target; crashes land in build-fuzz/crashes/<target>/.
 FUZZ_SECONDS ?= 60

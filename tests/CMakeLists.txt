@@ -22,3 +22,10 @@ kiln_test_suite(param kiln_param kiln_mesh)
 kiln_test_suite(raster kiln_raster kiln_mesh)
 kiln_test_suite(bake kiln_bake kiln_param kiln_raster kiln_mesh)
 kiln_test_suite(cli kiln_bake kiln_param kiln_raster kiln_mesh)
+
+# Regression bakes on reference meshes against stored statistics (`make bless` regenerates).
+add_executable(regress regression/regress.cpp)
+target_link_libraries(regress PRIVATE kiln_raster kiln_mesh kiln_options nlohmann_json::nlohmann_json)
+add_dependencies(regress kiln)
+add_test(NAME regression COMMAND regress $<TARGET_FILE:kiln> ${CMAKE_CURRENT_SOURCE_DIR} --check)
+set_tests_properties(regression PROPERTIES TIMEOUT 600)

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "kiln/raster/image.h"
 #include "test_support.h"
@@ -119,6 +121,24 @@ TEST(Cli, UsageErrorsExitTwo) {
     EXPECT_FALSE(r.err.empty());
   }
   EXPECT_EQ(count_files(out), 0u);
+}
+
+std::string bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(Cli, ImagesAreByteIdenticalForOneAndTwoThreadsAndAcrossRuns) {
+  fs::path dir = test::temp_dir("threads");
+  fs::path spot = test::data_dir() / "meshes" / "spot.obj";
+  std::string maps = " --maps position,normal-object,coverage --size 128 --supersample 4 --out ";
+  ASSERT_EQ(test::run_kiln("bake --threads 1 --low " + q(spot) + maps + q(dir / "t1")).exit_code, 0);
+  ASSERT_EQ(test::run_kiln("bake --threads 2 --low " + q(spot) + maps + q(dir / "t2")).exit_code, 0);
+  ASSERT_EQ(test::run_kiln("bake --threads 2 --low " + q(spot) + maps + q(dir / "t2b")).exit_code, 0);
+  for (const char* f : {"position.exr", "normal-object.png", "coverage.exr"}) {
+    EXPECT_EQ(bytes(dir / "t1" / f), bytes(dir / "t2" / f)) << f;
+    EXPECT_EQ(bytes(dir / "t2" / f), bytes(dir / "t2b" / f)) << f;
+  }
 }
 
 TEST(Cli, FailedRunKeepsTheGoodFile) {
