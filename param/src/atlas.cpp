@@ -201,6 +201,34 @@ size_t merge_charts(const AtlasMesh& mesh, std::vector<Chart>& charts, std::vect
   return merges;
 }
 
+// Splits a flattened chart in two keeping its UVs (a part of an injective map is injective):
+// used when one big chart leaves the square half empty.
+std::vector<Chart> split_flattened(const AtlasMesh& mesh, const Chart& chart, std::vector<uint32_t>& owner,
+                                   uint32_t id, uint32_t spare_id) {
+  std::vector<std::vector<uint32_t>> parts = split_faces(mesh, chart.faces, owner, id);
+  std::vector<Chart> out;
+  if (parts.size() < 2) return out;
+  for (size_t k = 0; k < parts.size(); ++k)
+    for (uint32_t f : parts[k]) owner[f] = spare_id + uint32_t(k);
+  for (size_t k = 0; k < parts.size(); ++k) {
+    Chart c = make_chart(mesh, parts[k], owner, spare_id + uint32_t(k));
+    c.uv.assign(c.vertex.size(), {});
+    for (size_t i = 0; i < c.faces.size(); ++i) {
+      size_t j = size_t(std::lower_bound(chart.faces.begin(), chart.faces.end(), c.faces[i]) - chart.faces.begin());
+      for (int v = 0; v < 3; ++v) c.uv[c.tris[i][v]] = chart.uv[chart.tris[j][v]];
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+double packed_utilization(const std::vector<Chart>& charts, const PackResult& packed) {
+  double area = 0;
+  for (const Chart& c : charts)
+    for (const auto& t : c.tris) area += 0.5 * cross(c.uv[t[1]] - c.uv[t[0]], c.uv[t[2]] - c.uv[t[0]]);
+  return area * packed.scale * packed.scale / (double(packed.width) * packed.height);
+}
+
 }  // namespace
 
 AtlasReport build_atlas(Model& model, const AtlasOptions& options, const ProgressFn& progress) {
@@ -327,6 +355,37 @@ AtlasReport build_atlas(Model& model, const AtlasOptions& options, const Progres
   pack_options.texels_per_unit = options.texels_per_unit;
   pack_options.padding = options.padding;
   PackResult packed = pack_charts(pack_input, pack_options);
+  // A few large charts can leave much of a fixed square empty (a long or star-shaped chart):
+  // splitting the largest one lets the pieces nest. Kept only when the packing improves.
+  {
+    std::vector<Chart> trial = charts;
+    double best = packed_utilization(charts, packed);
+    for (int attempt = 0; attempt < 4 && options.texels_per_unit <= 0 && !trial.empty() && trial.size() <= 8 &&
+                          best < 0.7;
+         ++attempt) {
+      size_t largest = 0;
+      for (size_t i = 1; i < trial.size(); ++i)
+        if (trial[i].faces.size() > trial[largest].faces.size()) largest = i;
+      for (uint32_t i = 0; i < trial.size(); ++i)
+        for (uint32_t f : trial[i].faces) owner[f] = i;
+      std::vector<Chart> parts = split_flattened(mesh, trial[largest], owner, uint32_t(largest), uint32_t(trial.size()));
+      if (parts.size() < 2) break;
+      trial.erase(trial.begin() + long(largest));
+      for (Chart& p : parts) trial.push_back(std::move(p));
+      std::vector<PackChart> trial_input;
+      for (const Chart& c : trial) trial_input.push_back({&c.uv, &c.tris});
+      PackResult trial_packed = pack_charts(trial_input, pack_options);
+      double u = packed_utilization(trial, trial_packed);
+      if (u > best * 1.01) {
+        best = u;
+        charts = trial;
+        packed = std::move(trial_packed);
+      }
+    }
+  }
+  for (uint32_t i = 0; i < charts.size(); ++i)
+    for (uint32_t f : charts[i].faces) owner[f] = i;
+  report.charts = charts.size();
   report.width = packed.width;
   report.height = packed.height;
   report.seconds_pack = seconds_since(t0);

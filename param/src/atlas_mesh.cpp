@@ -66,12 +66,12 @@ AtlasMesh build_atlas_mesh(const Model& model, const std::vector<uint32_t>& obje
   m.forced_cut_edges.assign(n, 0);
   auto corner_normal = [&](uint32_t f, int c) -> const Vec3* {
     const Object& o = model.objects[m.object[f]];
-    if (o.normals.empty()) return nullptr;
+    if (o.normals.index.size() != 3 * o.triangles.size()) return nullptr;  // absent (or inconsistent)
     return &o.normals.at(m.source_triangle[f], c);
   };
   auto material = [&](uint32_t f) {
     const Object& o = model.objects[m.object[f]];
-    return o.materials.empty() ? kNoMaterial : o.materials[m.source_triangle[f]];
+    return o.materials.size() != o.triangles.size() ? kNoMaterial : o.materials[m.source_triangle[f]];
   };
   for (size_t i = 0; i < halves.size();) {
     size_t j = i;

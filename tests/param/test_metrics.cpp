@@ -94,8 +94,10 @@ TEST(Metrics, FanAroundTexelCenterClaimsItOnce) {
     tris.push_back({c, c + Vec2{0.25 * std::cos(a0), 0.25 * std::sin(a0)}, c + Vec2{0.25 * std::cos(a1), 0.25 * std::sin(a1)}});
   }
   EXPECT_EQ(count_overlapping_texels(tris, 4, 4), 0u);
-  tris.push_back(tris[3]);  // a duplicate triangle overlaps its original's texels
-  EXPECT_GT(count_overlapping_texels(tris, 4, 4), 0u);
+  // The fan again: now the center is claimed twice (and only it: the fan covers no other center).
+  std::vector<std::array<Vec2, 3>> twice = tris;
+  twice.insert(twice.end(), tris.begin(), tris.end());
+  EXPECT_EQ(count_overlapping_texels(twice, 4, 4), 1u);
 }
 
 TEST(Metrics, DuplicateTriangleOverlapsEveryCoveredTexel) {
