@@ -51,6 +51,13 @@ std::filesystem::path write_file(const std::filesystem::path& path, const std::s
   return path;
 }
 
+std::string shell_quote(const std::filesystem::path& path) {
+  // Built by append: GCC 12 warns falsely (-Wrestrict) on "'" + string + "'".
+  std::string quoted = "'";
+  quoted.append(path.string()).append("'");
+  return quoted;
+}
+
 Run run_kiln(const std::string& args) {
   static int counter = 0;
   auto dir = temp_root().path / "runs";

@@ -15,6 +15,9 @@ std::filesystem::path temp_dir(const std::string& name);
 // Writes `text` to `path` (creating parent directories) and returns the path.
 std::filesystem::path write_file(const std::filesystem::path& path, const std::string& text);
 
+// `path` in single quotes for a shell command line.
+std::string shell_quote(const std::filesystem::path& path);
+
 // Result of running the kiln executable.
 struct Run {
   int exit_code = -1;
