@@ -91,7 +91,7 @@ TEST(Metrics, FanAroundTexelCenterClaimsItOnce) {
   std::vector<std::array<Vec2, 3>> tris;
   for (int i = 0; i < 8; ++i) {
     double a0 = i * M_PI / 4, a1 = (i + 1) * M_PI / 4;
-    tris.push_back({c, c + Vec2{0.25 * std::cos(a0), 0.25 * std::sin(a0)}, c + Vec2{0.25 * std::cos(a1), 0.25 * std::sin(a1)}});
+    tris.push_back({c, c + Vec2{0.2 * std::cos(a0), 0.2 * std::sin(a0)}, c + Vec2{0.2 * std::cos(a1), 0.2 * std::sin(a1)}});
   }
   EXPECT_EQ(count_overlapping_texels(tris, 4, 4), 0u);
   // The fan again: now the center is claimed twice (and only it: the fan covers no other center).
