@@ -3,6 +3,8 @@
 // (RMSE against the 1024-sample reference), with the time of each bake.
 //
 //   golden_compare [SIZE=1024] [AO_SAMPLES=256 | e<TARGET_ERROR>] [--max-samples N] [--no-ao]
+//                  [--supersample N] [--obj]
+// Below 1024 the references are 2x2-box downsampled; --supersample 4 matches that filter.
 // The test suite runs the same comparison at 512^2 against 2x2-downsampled references.
 #include <chrono>
 #include <cstdio>
@@ -16,7 +18,7 @@
 using namespace kiln;
 
 int main(int argc, char** argv) {
-  int size = 1024, samples = 256, max_samples = 1024;
+  int size = 1024, samples = 256, max_samples = 1024, supersample = 1;
   double target = 0;
   bool ao = true;
   std::string low_file = "bunny_low.glb";
@@ -25,6 +27,7 @@ int main(int argc, char** argv) {
     if (a == "--no-ao") ao = false;
     else if (a == "--max-samples" && i + 1 < argc) max_samples = std::atoi(argv[++i]);
     else if (a == "--obj") low_file = "bunny_low.obj";
+    else if (a == "--supersample" && i + 1 < argc) supersample = std::atoi(argv[++i]);
     else if (a[0] == 'e') target = std::atof(a.c_str() + 1);
     else if (i == 1) size = std::atoi(a.c_str());
     else samples = std::atoi(a.c_str());
@@ -45,6 +48,7 @@ int main(int argc, char** argv) {
     }
     BakeSettings st;
     st.width = st.height = size;
+    st.supersample = supersample;
     st.high = &high;
     st.rays.mode = RayMode::Extrusion;
     st.rays.extrusion = 0.005;

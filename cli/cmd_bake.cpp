@@ -150,6 +150,11 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
     if (settings.normal_y_down && !textures.normal.empty())
       std::fprintf(stderr, "kiln: warning: %s: the normal map has DirectX green (--normal-y -); glTF expects OpenGL\n",
                    args.out_gltf.c_str());
+    // The maps attach to every material; a low without any gets one, on every triangle.
+    if (low.materials.empty()) {
+      low.materials.push_back(Material{"baked"});
+      for (Object& o : low.objects) o.materials.assign(o.triangles.size(), 0);
+    }
     save_gltf(low, args.out_gltf, textures);
     std::printf("wrote %s\n", args.out_gltf.c_str());
   }

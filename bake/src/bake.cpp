@@ -177,7 +177,7 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
     } else if (high && name == "normal-object") {
       rm = detail::bake_high_normal_object(low, g, trace, *settings.high, *scene);
     } else if (high && name == "position") {
-      rm = detail::bake_high_position(low, g, trace, *scene);
+      rm = detail::bake_high_position(g, trace, *scene);
     } else if (high && name == "color") {
       rm = detail::bake_high_color(g, trace, *settings.high);
     } else {

@@ -87,18 +87,9 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
       texel_surfaces(surface, scene, g, tr, x, y, pts, first);
       if (first < 0) continue;
       size_t texel = size_t(y) * g.width + x;
-      const bool missed = pts.empty();
-      if (missed) {
-        // Every ray missed the high here: evaluate at the low points instead (about the low
-        // normal, still occluded by the high). Where the low lies inside the high this is dark,
-        // as Blender's black misses are; padding replaces it next to real values.
-        ++rs.misses;
-        size_t base = texel * g.samples_per_texel;
-        for (int s = 0; s < g.samples_per_texel; ++s)
-          if (g.samples[base + s].covered()) {
-            LowPoint lp = low_point(low, g.samples[base + s]);
-            pts.push_back({lp.p, lp.n, lp.n});
-          }
+      if (pts.empty()) {
+        ++rs.misses;  // no high surface here: left to the padding (0 where it cannot reach)
+        continue;
       }
       const uint32_t m = uint32_t(pts.size());
       const uint32_t texel_seed = hash32(uint32_t(texel) ^ 0x5bd1e995U);
@@ -131,7 +122,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
       const Object& lo = low.objects[g.samples[texel * g.samples_per_texel + first].object];
       Vec3 b = bent == Vec3{} ? pts[0].n : bent;
       encode_unit(world_to_object_normal(lo, b), om.bent.map.image.at(x, y));
-      om.ao.filled[texel] = missed ? 0 : 1;
+      om.ao.filled[texel] = 1;
       rs.rays += size_t(n);
       rs.texels += 1;
       rs.max_n = std::max(rs.max_n, n);
@@ -176,7 +167,6 @@ RayMap bake_thickness(const Model& surface, const EmbreeScene& scene, const GBuf
       size_t texel = size_t(y) * g.width + x;
       if (pts.empty()) {
         ++row_misses[y];
-        *rm.map.image.at(x, y) = 1.0f;
         continue;
       }
       const uint32_t m = uint32_t(pts.size());

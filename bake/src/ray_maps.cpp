@@ -22,11 +22,10 @@ T lerp3(const T& a, const T& b, const T& c, double b0, double b1, double b2) {
   return a * b0 + b * b1 + c * b2;
 }
 
-// value(sample index, out): a hit sample's value. fallback(sample, out): a texel whose covered
-// samples all missed. finish(sum): post-processes a texel's mean (renormalise, encode).
-template <class Value, class Fallback, class Finish>
-RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, const Value& value,
-                    const Fallback& fallback, const Finish& finish) {
+// value(sample index, out): a hit sample's value. finish(sum): post-processes a texel's mean
+// (renormalise, encode). A texel whose covered samples all missed stays 0 and unfilled.
+template <class Value, class Finish>
+RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, const Value& value, const Finish& finish) {
   auto t0 = std::chrono::steady_clock::now();
   RayMap rm;
   rm.map.image = Image(g.width, g.height, channels);
@@ -35,25 +34,25 @@ RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, cons
   tbb::parallel_for(0, g.height, [&](int y) {
     double sum[4], v[4] = {0, 0, 0, 0};
     for (int x = 0; x < g.width; ++x) {
-      int n = 0, first_covered = -1;
+      int n = 0;
+      bool covered = false;
       std::fill(sum, sum + 4, 0.0);
       size_t base = (size_t(y) * g.width + x) * g.samples_per_texel;
       for (int s = 0; s < g.samples_per_texel; ++s) {
         if (!g.samples[base + s].covered()) continue;
-        if (first_covered < 0) first_covered = s;
+        covered = true;
         if (!tr.hits[base + s].hit()) continue;
         value(base + s, v);
         for (int c = 0; c < channels; ++c) sum[c] += v[c];
         ++n;
       }
-      if (first_covered < 0) continue;
+      if (!covered) continue;
       if (n == 0) {
         ++row_misses[y];
-        fallback(g.samples[base + first_covered], sum);
-      } else {
-        for (int c = 0; c < channels; ++c) sum[c] /= n;
-        rm.filled[size_t(y) * g.width + x] = 1;
+        continue;
       }
+      for (int c = 0; c < channels; ++c) sum[c] /= n;
+      rm.filled[size_t(y) * g.width + x] = 1;
       finish(sum);
       float* out = rm.map.image.at(x, y);
       for (int c = 0; c < channels; ++c) out[c] = float(sum[c]);
@@ -101,8 +100,7 @@ RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrac
     if (y_down) x.y = -x.y;
     put(out, x);
   };
-  auto fallback = [](const TexelSample&, double* out) { put(out, {0, 0, 1}); };
-  RayMap rm = average_hits(g, tr, 3, value, fallback, encode_unit);
+  RayMap rm = average_hits(g, tr, 3, value, encode_unit);
   rm.map.name = "normal";
   rm.map.type = PixelType::UInt16;
   rm.map.extension = ".png";
@@ -114,10 +112,7 @@ RayMap bake_high_normal_object(const Model& low, const GBuffer& g, const Primary
   auto value = [&](size_t i, double* out) {
     put(out, world_to_object_normal(low.objects[g.samples[i].object], high_normal(high, scene, tr.hits[i])));
   };
-  auto fallback = [&](const TexelSample& s, double* out) {
-    put(out, world_to_object_normal(low.objects[s.object], low_point(low, s).n));
-  };
-  RayMap rm = average_hits(g, tr, 3, value, fallback, encode_unit);
+  RayMap rm = average_hits(g, tr, 3, value, encode_unit);
   rm.map.name = "normal-object";
   rm.map.type = PixelType::UInt16;
   rm.map.extension = ".png";
@@ -136,9 +131,8 @@ RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::optional<std::
   }
   const double lo = range->first, scale = 1.0 / (range->second - range->first);
   auto value = [&](size_t i, double* out) { out[0] = tr.height[i]; };
-  auto fallback = [](const TexelSample&, double* out) { out[0] = 0; };
   auto finish = [&](double* v) { v[0] = std::clamp((v[0] - lo) * scale, 0.0, 1.0); };
-  RayMap rm = average_hits(g, tr, 1, value, fallback, finish);
+  RayMap rm = average_hits(g, tr, 1, value, finish);
   rm.map.name = "height";
   rm.map.type = PixelType::UInt16;
   rm.map.extension = ".png";
@@ -146,10 +140,9 @@ RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::optional<std::
   return rm;
 }
 
-RayMap bake_high_position(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const EmbreeScene& scene) {
+RayMap bake_high_position(const GBuffer& g, const PrimaryTrace& tr, const EmbreeScene& scene) {
   auto value = [&](size_t i, double* out) { put(out, scene.point(tr.hits[i])); };
-  auto fallback = [&](const TexelSample& s, double* out) { put(out, low_point(low, s).p); };
-  RayMap rm = average_hits(g, tr, 3, value, fallback, [](double*) {});
+  RayMap rm = average_hits(g, tr, 3, value, [](double*) {});
   rm.map.name = "position";
   rm.map.type = PixelType::Float;
   rm.map.extension = ".exr";
@@ -169,8 +162,7 @@ RayMap bake_high_color(const GBuffer& g, const PrimaryTrace& tr, const Model& hi
     }
     out[0] = c.x, out[1] = c.y, out[2] = c.z, out[3] = c.w;
   };
-  auto fallback = [](const TexelSample&, double* out) { out[0] = out[1] = out[2] = out[3] = 1; };
-  RayMap rm = average_hits(g, tr, 4, value, fallback, [](double*) {});
+  RayMap rm = average_hits(g, tr, 4, value, [](double*) {});
   rm.map.name = "color";
   rm.map.type = PixelType::UInt8;
   rm.map.extension = ".png";

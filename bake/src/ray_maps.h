@@ -14,8 +14,8 @@
 namespace kiln::detail {
 
 // A map plus the texels that hold a baked value (padding grows from them). Covered texels whose
-// rays all missed hold a fallback value (from the low mesh) and are not in `filled`, so the
-// padding pass replaces the fallback near real values.
+// rays all missed are not in `filled`: the padding pass fills them from their neighbours, and
+// those it cannot reach (isolated slivers) stay 0, as uncovered texels and Blender's misses do.
 struct RayMap {
   BakedMap map;
   std::vector<uint8_t> filled;
@@ -33,7 +33,7 @@ RayMap bake_high_normal_object(const Model& low, const GBuffer& g, const Primary
 // Signed distance along the ray (outward +), mapped from `range` (default: baked min..max) to [0,1].
 RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::optional<std::pair<double, double>> range);
 // The hit point (world space, float EXR).
-RayMap bake_high_position(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const EmbreeScene& scene);
+RayMap bake_high_position(const GBuffer& g, const PrimaryTrace& tr, const EmbreeScene& scene);
 // The high's interpolated vertex color at the hit (white where it has none).
 RayMap bake_high_color(const GBuffer& g, const PrimaryTrace& tr, const Model& high);
 // Fraction of a covered texel's samples whose rays missed (float EXR, never padded).

@@ -85,7 +85,10 @@ TEST(RayNormals, GreenConventionsMirrorEachOther) {
   Model high = bump.mesh(100);
   Model low = test::unit_square(4, 5);
   BakeSettings s = normal_settings(&high);
+  s.rays.mode = RayMode::Extrusion;
+  s.rays.extrusion = 0.1;
   BakeResult up = bake(low, s);
+  ASSERT_EQ(up.missed_texels, 0u);
   s.normal_y_down = true;
   BakeResult down = bake(low, s);
   int tilted = 0;
