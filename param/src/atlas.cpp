@@ -374,7 +374,9 @@ AtlasReport build_atlas(Model& model, const AtlasOptions& options, const Progres
       for (Chart& p : parts) trial.push_back(std::move(p));
       std::vector<PackChart> trial_input;
       for (const Chart& c : trial) trial_input.push_back({&c.uv, &c.tris});
-      PackResult trial_packed = pack_charts(trial_input, pack_options);
+      PackOptions warm = pack_options;
+      warm.initial_scale = packed.scale;  // splitting changes the best scale little
+      PackResult trial_packed = pack_charts(trial_input, warm);
       double u = packed_utilization(trial, trial_packed);
       if (u > best * 1.01) {
         best = u;

@@ -9,6 +9,9 @@
 #include <cmath>
 #include <numeric>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "kiln/mesh/error.h"
 
 namespace kiln::detail {
@@ -96,15 +99,38 @@ Mask make_mask(const std::vector<Vec2>& pts, const std::vector<std::array<uint32
   m.h = h + 2 * grow;
   m.row_start.assign(m.h + 1, 0);
   m.widest.assign(m.h, 0);
-  std::vector<std::array<int, 2>> acc;
+  // Vertical dilation: out row r is the union of source rows r - 2 grow .. r, built by doubling
+  // windows (1, 2, 4, ... rows) with linear merges of sorted span lists.
+  std::vector<std::vector<std::array<int, 2>>> window(m.h);
+  for (int k = 0; k < h; ++k)
+    for (const auto& sp : rows[k]) window[k].push_back({sp[0] - grow, sp[1] + grow});
+  // window[r] holds the union of source rows at output rows (r - len, r], len growing to 2 grow + 1.
+  int len = 1, need = 2 * grow + 1;
+  std::vector<std::vector<std::array<int, 2>>> result(m.h);
+  std::vector<int> covered(m.h, 0);  // how many rows result[r] already holds, counting back from r
+  auto union_into = [](std::vector<std::array<int, 2>>& out, const std::vector<std::array<int, 2>>& add) {
+    if (add.empty()) return;
+    std::vector<std::array<int, 2>> merged;
+    merged.reserve(out.size() + add.size());
+    std::merge(out.begin(), out.end(), add.begin(), add.end(), std::back_inserter(merged));
+    merge_spans(merged);
+    out.swap(merged);
+  };
+  while (need > 0) {
+    if (need & 1)
+      for (int r = m.h - 1; r >= 0; --r) {
+        int from = r - covered[r];
+        if (from >= 0) union_into(result[r], window[from]);
+        covered[r] += len;
+      }
+    need >>= 1;
+    if (!need) break;
+    for (int r = m.h - 1; r >= len; --r) union_into(window[r], window[r - len]);
+    len *= 2;
+  }
   for (int r = 0; r < m.h; ++r) {
     m.row_start[r] = uint32_t(m.spans.size());
-    acc.clear();
-    // Output row r covers source rows r - 2 grow .. r (source row k sits at output row k + grow).
-    for (int k = std::max(0, r - 2 * grow); k <= std::min(h - 1, r); ++k)
-      for (const auto& sp : rows[k]) acc.push_back({sp[0] - grow, sp[1] + grow});
-    if (grow > 0) merge_spans(acc);
-    for (const auto& sp : acc) {
+    for (const auto& sp : result[r]) {
       m.spans.push_back(sp);
       m.texels += size_t(sp[1] - sp[0] + 1);
       m.widest[r] = std::max(m.widest[r], sp[1] - sp[0] + 1);
@@ -218,37 +244,55 @@ struct Oriented {
   Mask mask, grown;
 };
 
+// Masks of every chart at every orientation, made in parallel (they do not depend on the
+// placement); the placement itself is sequential.
+std::vector<std::array<Oriented, 4>> make_masks(const std::vector<PackChart>& charts,
+                                                const std::vector<double>& base_angle, double scale, int padding) {
+  std::vector<std::array<Oriented, 4>> out(charts.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, charts.size() * 4, 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t n = r.begin(); n != r.end(); ++n) {
+      size_t i = n / 4;
+      int k = int(n % 4);
+      Oriented& o = out[i][k];
+      o.angle = base_angle[i] + k * M_PI / 2;
+      double c = std::cos(o.angle), s = std::sin(o.angle);
+      std::vector<Vec2> pts(charts[i].uv->size());
+      for (size_t v = 0; v < pts.size(); ++v) pts[v] = rotate((*charts[i].uv)[v], c, s) * scale;
+      o.mask = make_mask(pts, *charts[i].tris, 0);
+    }
+  });
+  return out;
+}
+
 // Packs at one scale into width x height; fills result on success.
 bool pack_at(const std::vector<PackChart>& charts, const std::vector<double>& base_angle,
              const std::vector<uint32_t>& order, double scale, int width, int height, int padding,
              PackResult& result) {
+  std::vector<std::array<Oriented, 4>> masks = make_masks(charts, base_angle, scale, padding);
   Atlas atlas(width, height);
   result.angle.assign(charts.size(), 0);
   result.offset.assign(charts.size(), {});
   for (uint32_t i : order) {
-    const PackChart& chart = charts[i];
     int best_x = 0, best_y = 0, best_k = -1;
-    Oriented best;
     long best_cost = 0;
     for (int k = 0; k < 4; ++k) {
-      Oriented o;
-      o.angle = base_angle[i] + k * M_PI / 2;
-      double c = std::cos(o.angle), s = std::sin(o.angle);
-      std::vector<Vec2> pts(chart.uv->size());
-      for (size_t v = 0; v < pts.size(); ++v) pts[v] = rotate((*chart.uv)[v], c, s) * scale;
-      o.mask = make_mask(pts, *chart.tris, 0);
+      const Oriented& o = masks[i][k];
       if (o.mask.w > width || o.mask.h > height) continue;
       int x, y;
       // A worse orientation cannot win once its top would pass the best one's.
       int limit = best_k < 0 ? height : int(std::min<long>(height, best_cost / (long(width) + 1) + 1));
       if (!atlas.find(o.mask, x, y, limit)) continue;
       long cost = long(y + o.mask.h) * (width + 1) + x;
-      if (best_k < 0 || cost < best_cost) {
-        o.grown = make_mask(pts, *chart.tris, padding);
-        best = std::move(o), best_x = x, best_y = y, best_k = k, best_cost = cost;
-      }
+      if (best_k < 0 || cost < best_cost) best_x = x, best_y = y, best_k = k, best_cost = cost;
     }
     if (best_k < 0) return false;
+    Oriented& best = masks[i][best_k];
+    {
+      double c = std::cos(best.angle), sn = std::sin(best.angle);
+      std::vector<Vec2> pts(charts[i].uv->size());
+      for (size_t v = 0; v < pts.size(); ++v) pts[v] = rotate((*charts[i].uv)[v], c, sn) * scale;
+      best.grown = make_mask(pts, *charts[i].tris, padding);
+    }
     // The grown mask starts `padding` texels before the mask.
     atlas.place(best.grown, best_x - padding, best_y - padding);
     atlas.used_height = std::max(atlas.used_height, best_y + best.mask.h);
@@ -332,7 +376,9 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
   // Fixed size: pack into the atlas width with room to spare in height, and correct the scale
   // by the height it needed (height grows like scale^2 at a fixed width); keep the largest
   // scale that fitted.
-  double s = std::sqrt(0.7 * double(options.width) * options.height / std::max(total_area, 1e-300));
+  double s = options.initial_scale > 0
+                 ? options.initial_scale
+                 : std::sqrt(0.7 * double(options.width) * options.height / std::max(total_area, 1e-300));
   PackResult good;
   double good_scale = 0, fail_scale = INFINITY;
   for (int it = 0; it < 12; ++it) {

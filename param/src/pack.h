@@ -19,6 +19,7 @@ struct PackOptions {
   double texels_per_unit = 0;       // > 0: fixed density; the packer picks the smallest atlas
   int padding = 4;                  // empty texels between any two charts' footprints
   int max_size = 16384;
+  double initial_scale = 0;         // fixed size: first scale tried (0 = from the chart area)
 };
 
 // Chart i's UV: (R(angle[i]) p * scale + offset[i]) / (width, height).
