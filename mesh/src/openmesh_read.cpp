@@ -249,6 +249,7 @@ bool parse_number(std::string_view t, double& v) {
 // ---- PLY -------------------------------------------------------------------------------------
 
 struct PlyProperty {
+  std::string name;
   bool list = false, count_signed = false;
   int size = 0, count_size = 0;  // bytes of the value type, and of a list's count type
 };
@@ -264,6 +265,10 @@ int ply_type_size(const std::string& t) {
   if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
   if (t == "double" || t == "float64") return 8;
   return 0;
+}
+
+bool is_corner_list(const PlyElement& e, const PlyProperty& p) {
+  return e.name == "face" && p.list && (p.name == "vertex_indices" || p.name == "vertex_index");
 }
 
 Declared check_ply(const std::string& data, const std::string& file) {
@@ -307,33 +312,61 @@ Declared check_ply(const std::string& data, const std::string& file) {
                          count_type.rfind("int", 0) == 0;
         p.size = ply_type_size(value_type);
         if (!p.count_size || !p.size) throw fail("header line " + std::to_string(number) + ": unknown list type");
+        in >> p.name;
       } else {
         p.size = ply_type_size(type);
         if (!p.size) throw fail("header line " + std::to_string(number) + ": unknown property type '" + type + "'");
+        in >> p.name;
       }
+      if (!in) throw fail("header line " + std::to_string(number) + ": property without a name");
       elements.back().properties.push_back(p);
+    } else if (key != "comment" && key != "obj_info" && !blank(line)) {
+      throw fail("header line " + std::to_string(number) + ": unknown keyword '" + key + "'");
     }
   }
   if (!ended) throw fail("truncated PLY header (no end_header)");
+  // The layout OpenMesh's reader understands: scalar x, y, z per vertex, a vertex index list
+  // per face. Anything else would be misread, so it is refused here.
   Declared d;
+  bool has_vertex = false, has_face = false;
   for (const PlyElement& e : elements) {
-    if (e.name == "vertex") d.vertices = e.count;
-    if (e.name == "face") d.faces = e.count;
+    auto has = [&](const char* name, bool list) {
+      return std::any_of(e.properties.begin(), e.properties.end(),
+                         [&](const PlyProperty& p) { return p.name == name && p.list == list; });
+    };
+    if (e.name == "vertex") {
+      has_vertex = true;
+      d.vertices = e.count;
+      if (!has("x", false) || !has("y", false) || !has("z", false))
+        throw fail("vertex element lacks scalar x, y, z properties");
+      if (std::any_of(e.properties.begin(), e.properties.end(), [](const PlyProperty& p) { return p.list; }))
+        throw fail("vertex element has a list property (not supported)");
+    }
+    if (e.name == "face") {
+      has_face = true;
+      d.faces = e.count;
+      if (!has("vertex_indices", true) && !has("vertex_index", true))
+        throw fail("face element lacks a vertex_indices list");
+    }
   }
+  if (!has_vertex || !has_face) throw fail("PLY file needs vertex and face elements");
 
   const size_t body = lines.offset();
   if (format == "ascii") {
-    // Walk the tokens as the header lays them out, so OpenMesh only ever sees a well-formed body.
-    std::string_view rest(data);
-    rest.remove_prefix(body);
+    // Walk each line's tokens as the header lays them out (one element per line), so OpenMesh's
+    // line-oriented reader only ever sees a well-formed body.
     double value = 0;
     for (const PlyElement& e : elements) {
       for (size_t i = 0; i < e.count; ++i) {
+        std::string_view rest;
+        do {
+          if (!lines.next(rest))
+            throw fail("truncated: header declares " + std::to_string(e.count) + " " + e.name + " elements, the body ends at " +
+                       e.name + " " + std::to_string(i));
+        } while (blank(rest));
         auto take = [&]() {
           std::string_view t = next_token(rest);
-          if (t.empty())
-            throw fail("truncated: header declares " + std::to_string(e.count) + " " + e.name + " elements, the body ends in " +
-                       e.name + " " + std::to_string(i));
+          if (t.empty()) throw fail(e.name + " " + std::to_string(i) + ": fewer values than the header declares");
           if (!parse_number(t, value)) throw fail(e.name + " " + std::to_string(i) + ": malformed number '" + std::string(t) + "'");
           if (!std::isfinite(value)) throw fail(e.name + " " + std::to_string(i) + " has a NaN or infinite value");
           return value;
@@ -345,8 +378,11 @@ Declared check_ply(const std::string& data, const std::string& file) {
           }
           double n = take();
           if (n < 0 || n != std::floor(n) || n > 1e6) throw fail(e.name + " " + std::to_string(i) + ": bad list length");
+          if (is_corner_list(e, p) && n < 3)
+            throw fail("face " + std::to_string(i) + " has " + std::to_string(size_t(n)) + " vertices, needs at least 3");
           for (size_t k = 0; k < size_t(n); ++k) take();
         }
+        if (!next_token(rest).empty()) throw fail(e.name + " " + std::to_string(i) + ": more values than the header declares");
       }
     }
     return d;
@@ -386,6 +422,8 @@ Declared check_ply(const std::string& data, const std::string& file) {
         // A negative count in a signed type is garbage, not a huge list.
         if (p.count_signed && n >> (8 * p.count_size - 1))
           throw fail(e.name + " " + std::to_string(i) + ": negative list length");
+        if (is_corner_list(e, p) && n < 3)
+          throw fail("face " + std::to_string(i) + " has " + std::to_string(n) + " vertices, needs at least 3");
         pos += size_t(p.count_size);
         if ((size - pos) / size_t(p.size) < n) throw truncated(e, i);
         pos += size_t(p.size) * size_t(n);
