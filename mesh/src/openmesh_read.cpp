@@ -14,7 +14,10 @@
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -679,8 +682,19 @@ Model load_openmesh(const std::filesystem::path& path) {
     omout().disable();
     // The stream overload takes the format explicitly, so an upper-case extension works.
     if (!clean_off.empty()) {
-      std::istringstream in(clean_off);
-      ok = OpenMesh::IO::IOManager().read(in, "off", importer, options);
+      // OpenMesh detects OFF's attribute flags (COFF, NOFF, STOFF) only when reading by file
+      // name, so the cleaned text goes through a temporary file.
+      static std::atomic<unsigned> counter{0};
+      const std::filesystem::path tmp = std::filesystem::temp_directory_path() /
+                                        ("kiln-off-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".off");
+      {
+        std::ofstream out(tmp, std::ios::binary);
+        out << clean_off;
+        if (!out) throw Error(file + ": cannot stage the file for reading in " + tmp.parent_path().string());
+      }
+      ok = OpenMesh::IO::IOManager().read(tmp.string(), importer, options);
+      std::error_code ignored;
+      std::filesystem::remove(tmp, ignored);
     } else {
       std::ifstream in(path, std::ios::binary);
       ok = in && OpenMesh::IO::IOManager().read(in, ext.substr(1), importer, options);

@@ -93,6 +93,25 @@ TEST(PlyRead, BinaryLittleEndianLoadsExactly) {
   EXPECT_EQ(m.objects_with_computed_normals, 0u);
 }
 
+TEST(PlyRead, TexcoordsNormalsAndAlphaAreKept) {
+  std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property float nx\nproperty float ny\nproperty float nz\nproperty float u\nproperty float v\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty uchar alpha\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0 0 0 1 0.25 0.5 255 0 0 51\n1 0 0 0 0 1 1 0 0 0 0 255\n0 1 0 0 0 1 0 1 10 20 30 255\n3 0 1 2\n";
+  Model m = load_mesh(test::write_file(test::temp_dir("ply-attrs") / "attrs.ply", ply));
+  const Object& o = m.objects[0];
+  ASSERT_TRUE(o.has_uvs(0));
+  EXPECT_EQ(o.uvs[0].at(0, 0), (Vec2{0.25, 0.5}));
+  EXPECT_EQ(o.uvs[0].at(0, 2), (Vec2{0, 1}));
+  EXPECT_EQ(m.objects_with_computed_normals, 0u);
+  EXPECT_EQ(o.normals.at(0, 1), (Vec3{0, 0, 1}));
+  ASSERT_FALSE(o.colors.empty());
+  EXPECT_EQ(o.colors.at(0, 0).x, 1.0);
+  EXPECT_DOUBLE_EQ(o.colors.at(0, 0).w, 0.2);  // alpha is linear: 51/255
+}
+
 TEST(PlyRead, NonManifoldAndDuplicateFacesAreKeptAndCounted) {
   // Three triangles on edge 0-1 (OpenMesh's kernel would refuse the third), plus a copy of the first.
   std::string ply =
@@ -165,6 +184,17 @@ TEST(OffRead, CubeOfQuadsLoadsAsTwelveTriangles) {
   EXPECT_NEAR(n.x, 1 / std::sqrt(3.0), 1e-12);
   EXPECT_NEAR(n.y, 1 / std::sqrt(3.0), 1e-12);
   EXPECT_NEAR(n.z, 1 / std::sqrt(3.0), 1e-12);
+}
+
+TEST(OffRead, FloatVertexColorsAreDecodedFromSrgb) {
+  Model m = load_mesh(test::write_file(test::temp_dir("off-color") / "color.off",
+                                       "COFF\n# colored triangle\n3 1 0\n0 0 0 1.0 0.5 0.0 1.0\n1 0 0 0.0 1.0 0.0 1.0\n"
+                                       "0 1 0 0.0 0.0 1.0 1.0\n3 0 1 2\n"));
+  const Object& o = m.objects[0];
+  ASSERT_FALSE(o.colors.empty());
+  EXPECT_DOUBLE_EQ(o.colors.at(0, 0).x, 1.0);
+  EXPECT_NEAR(o.colors.at(0, 0).y, 0.214041, 1e-6);
+  EXPECT_DOUBLE_EQ(o.colors.at(0, 2).z, 1.0);
 }
 
 TEST(OffRead, RefusesWrongCounts) {
