@@ -1,0 +1,56 @@
+// Lighting bakes: irradiance and light maps of a lit scene (kiln/bake/scene.h), planned by
+// kiln/bake/plan.h and executed as planned.
+//
+// irradiance: E = ∫ L_i cos θ dω over the hemisphere of each texel's surface point, in lux (RGB
+//   float EXR). Punctual lights are evaluated exactly (one shadow ray per surface point when the
+//   plan asks for it); the environment and emissive triangles are importance-sampled and
+//   combined with cosine (BSDF) sampling by multiple importance sampling with the power
+//   heuristic (Veach & Guibas 1995); indirect light is path traced through diffuse surfaces of
+//   their albedo, `bounces` reflections at most, with Russian roulette from the second bounce on.
+// lightmap: the outgoing diffuse radiance E × albedo / π (cd/m²) of the receiver.
+//
+// Each texel's samples are seeded by a hash of (seed, texel, surface point) (bake/src/sampling.h),
+// so a bake is the same for any thread count, and which maps are requested (per-light or not)
+// does not change the paths: the per-light maps sum to the all-lights map to float precision.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "kiln/bake/geometry_maps.h"
+#include "kiln/bake/plan.h"
+#include "kiln/bake/scene.h"
+#include "kiln/mesh/progress.h"
+#include "kiln/raster/rasterize.h"
+
+namespace kiln {
+
+struct LightPassStats {
+  std::string name;   // "light 'sun'", "environment", "emission", "indirect"
+  size_t rays = 0;    // rays this pass traced
+};
+
+struct LightBakeResult {
+  BakePlan plan;                     // what ran
+  std::vector<BakedMap> maps;        // irradiance, lightmap, their per-light versions, errors
+  std::vector<LightPassStats> passes;
+  size_t rays = 0;                   // all rays traced (the sum over passes)
+  double samples_mean = 0;           // stochastic samples per covered texel (0: nothing sampled)
+  int samples_max = 0;
+  double rms_relative_error = 0;     // estimated RMS relative standard error of irradiance over covered texels
+  RasterStats raster;
+  double seconds = 0;
+  std::vector<std::string> warnings;
+};
+
+// Bakes the maps of settings.maps ("irradiance", "lightmap") into one atlas of the receivers.
+// Throws kiln::Error for unknown maps, no receiver with the UV set, bad settings.
+LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& settings);
+
+// Weighted sum of images of one size and channel count (kiln combine). Throws kiln::Error
+// naming `names[i]` when sizes differ or a weight is not finite.
+Image combine_images(const std::vector<Image>& images, const std::vector<double>& weights,
+                     const std::vector<std::string>& names);
+
+}  // namespace kiln

@@ -1,0 +1,97 @@
+// The bake plan of a lighting bake: which light sources light which receivers, with or without
+// shadow rays, whether an indirect pass runs, and what it will cost. It is computed from the
+// scene and the requested maps before any ray is traced, and the baker executes it as written:
+// a source or pass that is not in the plan is never evaluated.
+//
+// Culling rules (all conservative: they only drop work whose result is exactly zero or whose
+// rays cannot be blocked):
+// - a light of zero power (intensity 0 or black color), a black or zero-intensity environment,
+//   emission only when some triangle emits;
+// - per receiver: a point/spot light whose range ends before the receiver's bounding box, a spot
+//   whose outer cone misses its bounding sphere, a light (or all emitters) behind the plane of
+//   every receiver triangle;
+// - shadow rays for (source, receiver) only when a caster can lie between them: the receiver is
+//   not convex (some vertex in front of one of its own triangle planes), or another caster's
+//   bounds meet the region between the light and the receiver (for the environment and emitters:
+//   any other caster; convex objects whose triangles all emit cannot shadow their own light);
+// - the indirect pass only when bounces > 0, indirect light is asked for, some source has power
+//   and some reflecting surface (a caster of non-zero albedo) can be seen from a receiver: the
+//   receiver itself when it is not convex, or any other caster.
+// A uniform environment over a receiver that needs no shadow rays is integrated analytically
+// (E = π L (1 + n·n_g)/2, the hemisphere of the geometric normal clipping the cosine lobe of
+// the shading normal); over one that does, it is cosine sampled (for a uniform environment
+// that is its exact importance sampling).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "kiln/bake/scene.h"
+#include "kiln/mesh/progress.h"
+
+namespace kiln {
+
+struct LightBakeSettings {
+  std::vector<std::string> maps{"irradiance"};  // "irradiance", "lightmap"
+  int width = 1024, height = 1024;
+  int supersample = 1;
+  int padding = 4;
+  int uv_set = -1;            // -1: TEXCOORD_1 when every receiver has it, else TEXCOORD_0
+  int bounces = 2;            // diffuse reflections of indirect light; 0 = direct only
+  int samples = 64;           // stochastic samples per texel (fixed count when target_error is 0)
+  double target_error = 0;    // > 0: adaptive, a texel stops once its relative standard error is below this
+  int min_samples = 16, max_samples = 4096;  // adaptive bounds
+  bool direct = true, indirect = true;       // --indirect-only / --direct-only
+  bool per_light = false;     // also one map per source: <map>_<source>
+  bool error_map = false;     // also irradiance-error: per-texel standard error (lux, luminance)
+  uint32_t seed = 0;
+  double rays_per_second = 4e6;  // per thread, for the plan's time estimate
+  ProgressFn progress;
+};
+
+enum class SourceKind { Light, Environment, Emission };
+// How a source reaches one receiver.
+enum class Reach : uint8_t { None = 0, Unshadowed = 1, Shadowed = 2 };
+// How the environment is integrated at receivers that it reaches.
+enum class EnvStrategy { None, Analytic, Cosine, Mis };
+
+struct PlannedSource {
+  SourceKind kind = SourceKind::Light;
+  size_t light = 0;           // index into Scene::lights (kind Light)
+  std::string name;           // unique, file-name safe: the per-light map suffix
+  std::vector<Reach> reach;   // per object of the scene (None for non-receivers)
+  size_t estimated_rays = 0;
+};
+
+struct BakePlan {
+  std::vector<std::string> maps;          // map files the bake writes
+  std::vector<uint32_t> receivers;        // objects baked into the atlas
+  int uv_set = 0;
+  int width = 0, height = 0, supersample = 1;
+  std::vector<PlannedSource> sources;     // evaluated, in per-light map order
+  std::vector<std::string> culled;        // what was dropped and why, one line each
+  EnvStrategy env = EnvStrategy::None;
+  size_t emissive_triangles = 0;
+  bool direct = true;
+  bool indirect = false;                  // the indirect pass runs
+  int bounces = 0;
+  std::string indirect_reason;            // why it runs or does not
+  bool sampled = false;                   // any stochastic estimate (samples per texel apply)
+  int samples = 0;
+  double target_error = 0;
+  bool needs_ray_scene = false;           // any ray is traced at all
+  double estimated_points = 0;            // surface points (covered samples), from the UV area
+  size_t estimated_rays = 0;
+  double estimated_seconds = 0;
+  size_t estimated_indirect_rays = 0;
+
+  const PlannedSource* find(SourceKind kind) const;
+};
+
+// Throws kiln::Error for unknown map names, no receivers with the UV set, bad settings.
+BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& settings);
+std::string plan_text(const BakePlan& plan, const Scene& scene);
+std::string plan_json(const BakePlan& plan, const Scene& scene);
+
+}  // namespace kiln

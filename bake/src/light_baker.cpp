@@ -1,0 +1,557 @@
+// Irradiance and light maps by the plan (kiln/bake/lighting.h, kiln/bake/plan.h).
+//
+// Estimator. At a receiver point x (normal n, geometric normal n_g) the irradiance
+// E(x) = ∫ L_i(x, ω) (n·ω)⁺ dω is split by source. Punctual lights are exact: I·cos θ/d²
+// (directional: E₀ cos θ) times the spot and range windows of KHR_lights_punctual and one
+// shadow ray. Area lights (emissive triangles) and the environment are estimated with one
+// light sample and one cosine-distributed direction per sample, weighted by the power heuristic
+// (Veach & Guibas 1995, "Optimally combining sampling techniques"); a uniform environment is
+// its own cosine importance sampling, or exact (π L (1 + n·n_g)/2) where nothing can shadow it.
+// The cosine direction also continues the path: at a hit y of albedo a the estimate of
+// L_o(y) = a/π E(y) reuses the same construction, so the path weight γ is multiplied by a per
+// bounce (cosine sampling cancels the cosine and π), with Russian roulette (survival max(a))
+// from the second bounce on (Arvo & Kirk 1990). Directions below the geometric plane of the
+// surface they leave are blocked by that surface, without a ray. Surfaces reflect on both
+// sides (the hit normal faces the ray); single-sided emitters emit from their front.
+//
+// Every contribution is added to the accumulator of the source that produced it, so per-source
+// maps and their sum come from the same paths.
+//
+// Random numbers: dimension pairs of the Owen-scrambled Sobol sequence (sampling.h), each pair
+// with its own seed, seeded per (bake seed, texel, surface point): deterministic for any thread
+// count.
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cfloat>
+#include <memory>
+
+#include "embree_scene.h"
+#include "emitters.h"
+#include "env_sampler.h"
+#include "kiln/bake/lighting.h"
+#include "kiln/mesh/error.h"
+#include "kiln/raster/dilate.h"
+#include "plan_internal.h"
+#include "primary_rays.h"
+#include "sampling.h"
+
+namespace kiln {
+
+namespace {
+
+using detail::EmbreeScene;
+using detail::Hit;
+using detail::Ray;
+using detail::luminance;
+using detail::mul;
+
+struct SurfacePoint {
+  Vec3 p, n, ng;
+  uint32_t object = 0;
+  Vec3 albedo;
+};
+
+double power_heuristic(double a, double b) { return a * a / (a * a + b * b); }
+
+Vec3 to_world(Vec3 local, Vec3 n) {
+  Vec3 t, b;
+  detail::orthonormal_basis(n, t, b);
+  return t * local.x + b * local.y + n * local.z;
+}
+
+// KHR_lights_punctual: spot smooth falloff between the cone cosines, squared; range window
+// (1 - (d/range)^4) clamped, as the extension recommends.
+double punctual_window(const Light& l, Vec3 to_light, double dist) {
+  double w = 1;
+  if (l.type == LightType::Spot) {
+    double cd = dot(l.direction, -to_light);
+    double ci = std::cos(l.inner_cone), co = std::cos(l.outer_cone);
+    double scale = 1 / std::max(0.001, ci - co);
+    double a = std::clamp((cd - co) * scale, 0.0, 1.0);
+    w *= a * a;
+  }
+  if (l.range > 0 && l.type != LightType::Directional) {
+    double r = dist / l.range;
+    w *= std::clamp(1 - r * r * r * r, 0.0, 1.0);
+  }
+  return w;
+}
+
+// Irradiance from light l at a point without visibility; sets the unit direction to the light
+// and its distance (INFINITY for directional). Zero when behind either normal.
+Vec3 punctual_irradiance(const Light& l, Vec3 x, Vec3 n, Vec3 ng, double eps, Vec3& to_light, double& dist) {
+  if (l.type == LightType::Directional) {
+    to_light = -l.direction;
+    dist = INFINITY;
+    double c = dot(n, to_light);
+    if (c <= 0 || dot(ng, to_light) <= 0) return {};
+    return l.color * (l.intensity * c);
+  }
+  Vec3 d = l.position - x;
+  dist = length(d);
+  if (!(dist > eps)) return {};  // a light on the surface lights it at grazing incidence: 0
+  to_light = d / dist;
+  double c = dot(n, to_light);
+  if (c <= 0 || dot(ng, to_light) <= 0) return {};
+  double w = punctual_window(l, to_light, dist);
+  if (w <= 0) return {};
+  return l.color * (l.intensity * c * w / (dist * dist));
+}
+
+class Baker {
+ public:
+  Baker(const Scene& scene, const LightBakeSettings& st, const BakePlan& plan, const std::vector<detail::ObjectGeometry>& geo,
+        const EmbreeScene* rays, const detail::EnvSampler* env, const detail::EmitterSampler* emit)
+      : scene_(scene), st_(st), plan_(plan), geo_(geo), rays_(rays), env_(env), emit_(emit) {
+    groups_ = plan.sources.size();
+    for (size_t s = 0; s < groups_; ++s) {
+      if (plan.sources[s].kind == SourceKind::Environment) env_group_ = int(s);
+      if (plan.sources[s].kind == SourceKind::Emission) emit_group_ = int(s);
+      if (plan.sources[s].kind == SourceKind::Light) lights_.push_back(s);
+    }
+    eps_ = rays ? rays->epsilon() : 1e-5 * std::max(scene.model.bounds().diagonal(), 1e-30);
+  }
+
+  size_t groups() const { return groups_; }
+
+  struct Counters {
+    std::vector<size_t> rays;  // per group (shadow and light rays at receivers), then [groups] = paths
+    size_t samples = 0;
+  };
+
+  // The deterministic part at one point: punctual lights and the analytic environment.
+  void exact(const SurfacePoint& x, std::vector<Vec3>& acc, Counters& k) const {
+    if (!st_.direct) return;
+    for (size_t s : lights_) {
+      Reach r = plan_.sources[s].reach[x.object];
+      if (r == Reach::None) continue;
+      const Light& l = scene_.lights[plan_.sources[s].light];
+      Vec3 dir;
+      double dist;
+      Vec3 e = punctual_irradiance(l, x.p, x.n, x.ng, eps_, dir, dist);
+      if (e == Vec3{}) continue;
+      if (r == Reach::Shadowed) {
+        ++k.rays[s];
+        if (blocked(x, dir, dist)) continue;
+      }
+      acc[s] += e;
+    }
+    if (env_group_ >= 0 && env_->uniform() && plan_.sources[size_t(env_group_)].reach[x.object] == Reach::Unshadowed)
+      acc[size_t(env_group_)] += env_->radiance(x.n) * (M_PI * (1 + std::clamp(dot(x.n, x.ng), -1.0, 1.0)) / 2);
+  }
+
+  // Whether this receiver needs stochastic samples at all.
+  bool sampled(uint32_t object) const {
+    if (plan_.indirect) return true;
+    if (!st_.direct) return false;
+    if (emit_group_ >= 0 && plan_.sources[size_t(emit_group_)].reach[object] != Reach::None) return true;
+    if (env_group_ >= 0) {
+      Reach r = plan_.sources[size_t(env_group_)].reach[object];
+      if (r == Reach::Shadowed || (r == Reach::Unshadowed && !env_->uniform())) return true;
+    }
+    return false;
+  }
+
+  // One stochastic sample (index i of the point's sequence) of the remaining terms.
+  void sample(const SurfacePoint& x0, uint32_t i, uint32_t seed, std::vector<Vec3>& c, Counters& k) const {
+    SurfacePoint x = x0;
+    Vec3 gamma{1, 1, 1};
+    uint32_t dim = 0;
+    auto next2 = [&]() { return detail::sobol_owen_2d(i, detail::hash_combine(seed, dim++)); };
+    const size_t path_counter = groups_;
+    for (int depth = 0;; ++depth) {
+      const bool at_receiver = depth == 0;
+      const bool record = at_receiver ? st_.direct : true;
+      auto reach = [&](int g) {
+        if (g < 0) return Reach::None;
+        return at_receiver ? plan_.sources[size_t(g)].reach[x.object] : Reach::Shadowed;
+      };
+      size_t& counter_env = at_receiver && env_group_ >= 0 ? k.rays[size_t(env_group_)] : k.rays[path_counter];
+      size_t& counter_emit = at_receiver && emit_group_ >= 0 ? k.rays[size_t(emit_group_)] : k.rays[path_counter];
+      const Reach env_reach = reach(env_group_), emit_reach = reach(emit_group_);
+      // Which terms the cosine direction estimates at this vertex.
+      // (Where nothing shadows a receiver, the uniform environment is exact and a map is its
+      // light sample alone; the cosine direction then only continues the path.)
+      const bool env_by_bsdf = record && env_reach == Reach::Shadowed;
+      const bool emit_by_bsdf = record && emit_reach == Reach::Shadowed;
+      // Next-event estimation.
+      Vec2 u_env = next2(), u_emit = next2(), u_pick = next2();
+      if (record && depth > 0) {
+        for (size_t s : lights_) {
+          const Light& l = scene_.lights[plan_.sources[s].light];
+          Vec3 dir;
+          double dist;
+          Vec3 e = punctual_irradiance(l, x.p, x.n, x.ng, eps_, dir, dist);
+          if (e == Vec3{}) continue;
+          ++k.rays[path_counter];
+          if (!blocked(x, dir, dist)) c[s] += mul(gamma, e);
+        }
+      }
+      if (record && env_reach != Reach::None && !env_->uniform()) {
+        double pdf;
+        Vec3 w = env_->sample(u_env, pdf);
+        double cn = dot(w, x.n);
+        if (pdf > 0 && cn > 0 && dot(w, x.ng) > 0) {
+          bool vis = true;
+          if (env_reach == Reach::Shadowed) ++counter_env, vis = !blocked(x, w, INFINITY);
+          if (vis) {
+            // Without shadow rays (Unshadowed) the cosine direction below adds nothing that is
+            // not already here, so it is the light sample alone: weight 1.
+            double wmis = env_reach == Reach::Shadowed ? power_heuristic(pdf, cn / M_PI) : 1.0;
+            c[size_t(env_group_)] += mul(gamma, env_->radiance(w)) * (cn / pdf * wmis);
+          }
+        }
+      }
+      if (record && emit_reach != Reach::None) {
+        detail::EmitterSample e = emit_->sample(u_pick.x, u_emit);
+        Vec3 d = e.p - x.p;
+        double dist = length(d);
+        if (dist > eps_) {
+          Vec3 w = d / dist;
+          double cn = dot(w, x.n), cl = dot(e.n, -w);
+          bool two = detail::triangle_double_sided(scene_, e.object, e.triangle);
+          if (two) cl = std::abs(cl);
+          if (cn > 0 && dot(w, x.ng) > 0 && cl > 0) {
+            double pdf = e.pdf_area * dist * dist / cl;
+            bool vis = true;
+            if (emit_reach == Reach::Shadowed) ++counter_emit, vis = !blocked(x, w, dist * (1 - 1e-7) - 2 * eps_);
+            if (vis) {
+              double wmis = emit_reach == Reach::Shadowed ? power_heuristic(pdf, cn / M_PI) : 1.0;
+              Vec3 le = detail::surface_emission(scene_, e.object, e.triangle, e.b1, e.b2);
+              c[size_t(emit_group_)] += mul(gamma, le) * (cn / pdf * wmis);
+            }
+          }
+        }
+      }
+      // The cosine direction: env and emitters by BSDF sampling, and the next bounce.
+      const bool continues = plan_.indirect && depth < plan_.bounces;
+      if (!continues && !env_by_bsdf && !emit_by_bsdf) break;
+      Vec2 u_dir = next2();
+      Vec2 u_rr = next2();
+      Vec3 w = to_world(detail::cosine_hemisphere(u_dir), x.n);
+      double cn = dot(w, x.n);
+      if (cn <= 0 || dot(w, x.ng) <= 0) break;  // into the surface it leaves
+      const double pdf_bsdf = cn / M_PI;
+      size_t& counter = at_receiver && !continues ? (env_by_bsdf ? counter_env : counter_emit) : k.rays[path_counter];
+      ++counter;
+      Ray ray{x.p + x.ng * eps_, w, 0.0, INFINITY};
+      if (!continues && !emit_by_bsdf) {
+        // Only the environment is looked for: any hit blocks it.
+        if (rays_->intersect(ray).hit()) break;
+        double wmis = env_->uniform() ? 1.0 : power_heuristic(pdf_bsdf, env_->pdf(w));
+        c[size_t(env_group_)] += mul(gamma, env_->radiance(w)) * (M_PI * wmis);
+        break;
+      }
+      Hit h = rays_->intersect(ray);
+      if (!h.hit()) {
+        if (env_by_bsdf) {
+          double wmis = env_->uniform() ? 1.0 : power_heuristic(pdf_bsdf, env_->pdf(w));
+          c[size_t(env_group_)] += mul(gamma, env_->radiance(w)) * (M_PI * wmis);
+        }
+        break;
+      }
+      detail::Surface y = detail::surface_at(scene_.model, *rays_, h);
+      bool front = dot(y.ng, w) < 0;
+      if (!front) y.n = -y.n, y.ng = -y.ng;
+      if (record && emit_group_ >= 0 && emit_reach != Reach::None) {
+        double pa = emit_->pdf_area(h.object, h.triangle);
+        if (pa > 0 && (front || detail::triangle_double_sided(scene_, h.object, h.triangle))) {
+          double dist = length(y.p - x.p), cl = std::abs(dot(y.ng, w));
+          double wmis = emit_reach == Reach::Shadowed && cl > 0 ? power_heuristic(pdf_bsdf, pa * dist * dist / cl) : 0.0;
+          // Unshadowed emission is the light sample alone (its weight is 1 there).
+          if (wmis > 0) c[size_t(emit_group_)] += mul(gamma, detail::surface_emission(scene_, h.object, h.triangle, h.b1, h.b2)) * (M_PI * wmis);
+        }
+      }
+      if (!continues) break;
+      Vec3 a = detail::surface_albedo(scene_, h.object, h.triangle, h.b1, h.b2);
+      gamma = mul(gamma, a);
+      if (depth >= 1) {
+        double q = std::min(1.0, detail::max_component(a));
+        if (q <= 0 || u_rr.x >= q) break;
+        gamma = gamma / q;
+      }
+      if (detail::max_component(gamma) <= 0) break;
+      x = {y.p, y.n, y.ng, h.object, a};
+    }
+  }
+
+ private:
+  bool blocked(const SurfacePoint& x, Vec3 dir, double dist) const {
+    Ray r{x.p + x.ng * eps_, dir, 0.0, std::isfinite(dist) ? std::max(0.0, dist - 2 * eps_) : INFINITY};
+    return rays_->intersect(r).hit();
+  }
+
+  const Scene& scene_;
+  const LightBakeSettings& st_;
+  const BakePlan& plan_;
+  const std::vector<detail::ObjectGeometry>& geo_;
+  const EmbreeScene* rays_;
+  const detail::EnvSampler* env_;
+  const detail::EmitterSampler* emit_;
+  size_t groups_ = 0;
+  int env_group_ = -1, emit_group_ = -1;
+  std::vector<size_t> lights_;
+  double eps_ = 0;
+};
+
+SurfacePoint receiver_point(const Scene& scene, const std::vector<detail::ObjectGeometry>& geo, const TexelSample& s) {
+  const Object& o = scene.model.objects[s.object];
+  const auto& tri = o.triangles[s.triangle];
+  const auto& w = geo[s.object].world;
+  double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
+  SurfacePoint x;
+  x.object = s.object;
+  x.p = w[tri[0]] * b0 + w[tri[1]] * b1 + w[tri[2]] * b2;
+  x.ng = geo[s.object].face_normal[s.triangle];
+  Vec3 n;
+  if (!o.normals.empty()) {
+    n = o.normals.at(s.triangle, 0) * b0 + o.normals.at(s.triangle, 1) * b1 + o.normals.at(s.triangle, 2) * b2;
+    if (!o.transform.is_identity()) n = transform_normal(o.transform, n);
+  }
+  x.n = normalize(n);
+  if (x.n == Vec3{}) x.n = x.ng;
+  if (x.n == Vec3{}) x.n = x.ng = {0, 0, 1};
+  if (x.ng == Vec3{}) x.ng = x.n;
+  if (dot(x.ng, x.n) < 0) x.ng = -x.ng;  // the shading normal says which side is the front
+  x.albedo = detail::surface_albedo(scene, s.object, s.triangle, b1, b2);
+  return x;
+}
+
+float to_float(double v, bool& clamped) {
+  if (!(std::abs(v) <= FLT_MAX)) {
+    clamped = true;
+    return std::isnan(v) ? 0.0f : v > 0 ? FLT_MAX : -FLT_MAX;
+  }
+  return float(v);
+}
+
+}  // namespace
+
+LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
+  auto t0 = std::chrono::steady_clock::now();
+  validate_scene(scene);
+  LightBakeResult result;
+  auto geo = detail::object_geometry(scene);
+  auto emitters = detail::emissive_triangles(scene, geo);
+  result.plan = detail::plan_lighting(scene, st, geo, emitters);
+  const BakePlan& plan = result.plan;
+  if (st.progress) st.progress("plan", 1.0);
+
+  // Rasterize the receivers only: other objects lose their UVs in the raster's copy.
+  Model raster_model;
+  raster_model.source = scene.model.source;
+  raster_model.objects.resize(scene.model.objects.size());
+  for (uint32_t r : plan.receivers) {
+    const Object& o = scene.model.objects[r];
+    Object& c = raster_model.objects[r];
+    c.positions = o.positions;
+    c.triangles = o.triangles;
+    c.uvs = o.uvs;
+    c.transform = o.transform;
+  }
+  RasterOptions ro;
+  ro.width = plan.width, ro.height = plan.height, ro.supersample = plan.supersample, ro.uv_set = plan.uv_set;
+  GBuffer g = rasterize(raster_model, ro, st.progress);
+  raster_model = Model();
+  result.raster = g.stats;
+  if (g.stats.overlapping_samples)
+    result.warnings.push_back(std::to_string(g.stats.overlapping_samples) +
+                              " samples are claimed by more than one triangle: receivers' lightmap UVs overlap");
+
+  // The ray scene: casters (and emitters) only; other objects keep their index but no triangles.
+  std::unique_ptr<Model> ray_model;
+  std::unique_ptr<EmbreeScene> rays;
+  if (plan.needs_ray_scene) {
+    ray_model = std::make_unique<Model>();
+    ray_model->source = scene.model.source;
+    std::vector<uint8_t> emitter(scene.model.objects.size(), 0);
+    for (const auto& e : emitters) emitter[e.object] = 1;
+    for (size_t o = 0; o < scene.model.objects.size(); ++o) {
+      const Object& src = scene.model.objects[o];
+      Object c;
+      c.name = src.name;
+      c.positions = src.positions;
+      c.transform = src.transform;
+      if ((o < scene.cast.size() && scene.cast[o]) || emitter[o]) c.triangles = src.triangles;
+      ray_model->objects.push_back(std::move(c));
+    }
+    if (st.progress) st.progress("build ray scene", 0.0);
+    rays = std::make_unique<EmbreeScene>(*ray_model, scene.source.string());
+  }
+  std::unique_ptr<detail::EnvSampler> env;
+  if (plan.find(SourceKind::Environment)) env = std::make_unique<detail::EnvSampler>(scene.env);
+  std::unique_ptr<detail::EmitterSampler> emit;
+  if (plan.find(SourceKind::Emission)) emit = std::make_unique<detail::EmitterSampler>(scene, geo, emitters);
+
+  Baker baker(scene, st, plan, geo, rays.get(), env.get(), emit.get());
+  const size_t G = baker.groups();
+  const size_t texels = size_t(g.width) * g.height;
+  // Per texel and group: irradiance and lightmap (RGB, double until the end).
+  std::vector<Vec3> irr(texels * std::max<size_t>(G, 1)), lit(texels * std::max<size_t>(G, 1));
+  std::vector<float> error(texels, 0.0f), rel_error2(texels, -1.0f);
+  std::vector<int> used(texels, 0);
+  std::vector<uint8_t> filled(texels, 0);
+  std::vector<std::vector<size_t>> row_rays(size_t(g.height), std::vector<size_t>(G + 1, 0));
+  const bool adaptive = st.target_error > 0;
+  const int min_n = adaptive ? st.min_samples : st.samples, max_n = adaptive ? st.max_samples : st.samples;
+
+  auto bake_row = [&](int y) {
+    std::vector<SurfacePoint> pts;
+    std::vector<Vec3> det(G), sto(G), c(G), det_l(G), sto_l(G);
+    Baker::Counters k;
+    k.rays.assign(G + 1, 0);
+    for (int x = 0; x < g.width; ++x) {
+      const size_t texel = size_t(y) * g.width + x;
+      pts.clear();
+      for (int s = 0; s < g.samples_per_texel; ++s) {
+        const TexelSample& ts = g.sample(x, y, s);
+        if (ts.covered()) pts.push_back(receiver_point(scene, geo, ts));
+      }
+      if (pts.empty()) continue;
+      filled[texel] = 1;
+      std::fill(det.begin(), det.end(), Vec3{});
+      std::fill(det_l.begin(), det_l.end(), Vec3{});
+      std::fill(sto.begin(), sto.end(), Vec3{});
+      std::fill(sto_l.begin(), sto_l.end(), Vec3{});
+      const double m = double(pts.size());
+      bool any_sampled = false;
+      for (const SurfacePoint& p : pts) {
+        std::fill(c.begin(), c.end(), Vec3{});
+        baker.exact(p, c, k);
+        for (size_t q = 0; q < G; ++q) det[q] += c[q] / m, det_l[q] += mul(c[q], p.albedo) / (M_PI * m);
+        any_sampled = any_sampled || baker.sampled(p.object);
+      }
+      int n = 0;
+      double sum = 0, sum2 = 0;
+      if (any_sampled && G > 0) {
+        const uint32_t texel_seed = detail::hash32(uint32_t(texel) ^ detail::hash32(st.seed ^ 0x6c8e9cf5U));
+        const uint32_t mm = uint32_t(pts.size());
+        while (n < max_n) {
+          int batch = std::min(16, max_n - n);
+          for (int b = 0; b < batch; ++b, ++n) {
+            uint32_t j = uint32_t(n), pi = j % mm;
+            std::fill(c.begin(), c.end(), Vec3{});
+            if (baker.sampled(pts[pi].object))
+              baker.sample(pts[pi], j / mm, detail::hash_combine(texel_seed, pi), c, k);
+            double lum = 0;
+            for (size_t q = 0; q < G; ++q) {
+              sto[q] += c[q];
+              sto_l[q] += mul(c[q], pts[pi].albedo) / M_PI;
+              lum += luminance(c[q]);
+            }
+            sum += lum, sum2 += lum * lum;
+          }
+          if (!adaptive || n < min_n) continue;
+          double mean = sum / n, var = std::max(0.0, (sum2 - sum * mean) / std::max(1, n - 1));
+          double total = mean;
+          for (size_t q = 0; q < G; ++q) total += luminance(det[q]);
+          if (std::sqrt(var / n) <= st.target_error * std::abs(total)) break;
+        }
+        double mean = sum / n, var = std::max(0.0, (sum2 - sum * mean) / std::max(1, n - 1));
+        error[texel] = float(std::sqrt(var / n));
+        double total = mean;
+        for (size_t q = 0; q < G; ++q) total += luminance(det[q]);
+        if (total > 0) rel_error2[texel] = float(var / n / (total * total));
+      }
+      used[texel] = n;
+      for (size_t q = 0; q < G; ++q) {
+        irr[texel * G + q] = det[q] + (n ? sto[q] / n : Vec3{});
+        lit[texel * G + q] = det_l[q] + (n ? sto_l[q] / n : Vec3{});
+      }
+    }
+    row_rays[size_t(y)] = k.rays;
+  };
+  // Blocks of rows so progress is reported from this thread only.
+  const int block = std::max(1, g.height / 32);
+  for (int y0 = 0; y0 < g.height; y0 += block) {
+    if (st.progress) st.progress("bake lighting", double(y0) / g.height);
+    tbb::parallel_for(y0, std::min(g.height, y0 + block), bake_row);
+  }
+  if (st.progress) st.progress("bake lighting", 1.0);
+
+  // Passes and their rays.
+  std::vector<size_t> totals(G + 1, 0);
+  for (const auto& r : row_rays)
+    for (size_t q = 0; q <= G; ++q) totals[q] += r[q];
+  for (size_t q = 0; q < G; ++q) {
+    const PlannedSource& s = plan.sources[q];
+    std::string label = s.kind == SourceKind::Light ? "light '" + s.name + "'" : s.name;
+    result.passes.push_back({label, totals[q]});
+  }
+  if (plan.indirect || totals[G]) result.passes.push_back({"indirect", totals[G]});
+  for (const auto& p : result.passes) result.rays += p.rays;
+
+  size_t covered = 0, sampled = 0;
+  double rel_sum = 0;
+  size_t rel_n = 0;
+  for (size_t t = 0; t < texels; ++t) {
+    if (!filled[t]) continue;
+    ++covered;
+    if (used[t]) ++sampled, result.samples_mean += used[t], result.samples_max = std::max(result.samples_max, used[t]);
+    if (rel_error2[t] >= 0) rel_sum += rel_error2[t], ++rel_n;
+  }
+  if (sampled) result.samples_mean /= double(covered);
+  result.rms_relative_error = rel_n ? std::sqrt(rel_sum / double(rel_n)) : 0.0;
+
+  // Maps: the sum over sources, then per source.
+  bool clamped = false;
+  auto make = [&](const std::string& name, const std::vector<Vec3>& acc, int group) {
+    BakedMap m{name, Image(g.width, g.height, 3), PixelType::Float, ".exr", true, {}};
+    for (size_t t = 0; t < texels; ++t) {
+      if (!filled[t]) continue;
+      Vec3 v{};
+      if (group < 0)
+        for (size_t q = 0; q < G; ++q) v += acc[t * G + q];
+      else
+        v = acc[t * G + size_t(group)];
+      float* px = m.image.pixels.data() + t * 3;
+      px[0] = to_float(v.x, clamped), px[1] = to_float(v.y, clamped), px[2] = to_float(v.z, clamped);
+    }
+    std::vector<uint8_t> f = filled;
+    if (st.padding > 0) dilate(m.image, f, st.padding);
+    result.maps.push_back(std::move(m));
+  };
+  for (const std::string& name : plan.maps) {
+    const auto& acc = name == "irradiance" ? irr : lit;
+    make(name, acc, -1);
+    if (st.per_light)
+      for (size_t q = 0; q < G; ++q) make(name + "_" + plan.sources[q].name, acc, int(q));
+  }
+  if (st.error_map) {
+    BakedMap m{"irradiance-error", Image(g.width, g.height, 1), PixelType::Float, ".exr", false, {}};
+    for (size_t t = 0; t < texels; ++t) m.image.pixels[t] = error[t];
+    result.maps.push_back(std::move(m));
+  }
+  if (clamped) result.warnings.push_back("irradiance beyond the float range was clamped to the largest float");
+  for (const auto& w : scene.warnings) result.warnings.push_back(w);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+Image combine_images(const std::vector<Image>& images, const std::vector<double>& weights,
+                     const std::vector<std::string>& names) {
+  if (images.empty()) throw Error("combine: no maps given");
+  if (weights.size() != images.size())
+    throw Error("combine: " + std::to_string(weights.size()) + " weights for " + std::to_string(images.size()) + " maps");
+  const Image& first = images[0];
+  Image out(first.width, first.height, first.channels);
+  for (size_t i = 0; i < images.size(); ++i) {
+    const std::string what = i < names.size() ? names[i] : "map " + std::to_string(i);
+    const Image& im = images[i];
+    if (im.width != first.width || im.height != first.height || im.channels != first.channels)
+      throw Error(what + ": " + std::to_string(im.width) + "x" + std::to_string(im.height) + "x" +
+                  std::to_string(im.channels) + " differs from the first map's " + std::to_string(first.width) + "x" +
+                  std::to_string(first.height) + "x" + std::to_string(first.channels));
+    if (!std::isfinite(weights[i])) throw Error(what + ": weight is not finite");
+    for (size_t p = 0; p < out.pixels.size(); ++p) {
+      if (!std::isfinite(im.pixels[p])) throw Error(what + ": texel value is not finite");
+      out.pixels[p] += float(weights[i] * im.pixels[p]);
+    }
+  }
+  return out;
+}
+
+}  // namespace kiln

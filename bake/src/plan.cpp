@@ -1,0 +1,415 @@
+// The lighting bake plan: culling of sources, receivers, shadow rays and passes (the rules are
+// listed in kiln/bake/plan.h), cost estimates, and its text and JSON forms.
+#include "kiln/bake/plan.h"
+
+#include <nlohmann/json.hpp>
+#include <tbb/info.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "kiln/mesh/error.h"
+#include "plan_internal.h"
+
+namespace kiln {
+
+namespace detail {
+
+namespace {
+
+bool boxes_overlap(const Bounds3& a, const Bounds3& b) {
+  return !a.empty() && !b.empty() && a.lo.x <= b.hi.x && b.lo.x <= a.hi.x && a.lo.y <= b.hi.y && b.lo.y <= a.hi.y &&
+         a.lo.z <= b.hi.z && b.lo.z <= a.hi.z;
+}
+
+double box_distance(const Bounds3& b, Vec3 p) {
+  Vec3 d{std::fmax(0.0, std::fmax(b.lo.x - p.x, p.x - b.hi.x)), std::fmax(0.0, std::fmax(b.lo.y - p.y, p.y - b.hi.y)),
+         std::fmax(0.0, std::fmax(b.lo.z - p.z, p.z - b.hi.z))};
+  return length(d);
+}
+
+// Projections of the box's corners onto `axis`: [min, max].
+std::pair<double, double> box_extent_along(const Bounds3& b, Vec3 axis) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (int c = 0; c < 8; ++c) {
+    Vec3 p{c & 1 ? b.hi.x : b.lo.x, c & 2 ? b.hi.y : b.lo.y, c & 4 ? b.hi.z : b.lo.z};
+    double d = dot(p, axis);
+    lo = std::fmin(lo, d), hi = std::fmax(hi, d);
+  }
+  return {lo, hi};
+}
+
+std::string sanitize(const std::string& name) {
+  std::string out;
+  for (char c : name) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  return out.empty() ? "light" : out;
+}
+
+const char* kind_name(SourceKind k) {
+  return k == SourceKind::Light ? "light" : k == SourceKind::Environment ? "environment" : "emission";
+}
+
+double uv_area(const Object& o, int set) {
+  if (!o.has_uvs(set)) return 0;
+  double a = 0;
+  for (size_t t = 0; t < o.triangles.size(); ++t)
+    a += std::abs(cross(o.uvs[set].at(t, 1) - o.uvs[set].at(t, 0), o.uvs[set].at(t, 2) - o.uvs[set].at(t, 0))) / 2;
+  return std::isfinite(a) ? std::min(a, 1.0) : 0.0;
+}
+
+struct Context {
+  const Scene& scene;
+  const std::vector<ObjectGeometry>& geo;
+  std::vector<uint8_t> caster;  // in the ray scene, with triangles
+  bool is_caster(size_t o) const { return caster[o]; }
+  // The receiver can shadow itself.
+  bool self_shadows(size_t r) const { return caster[r] && !geo[r].convex; }
+};
+
+Reach light_reach(const Context& c, const Light& l, size_t r, std::string& why) {
+  const ObjectGeometry& g = c.geo[r];
+  const Object& o = c.scene.model.objects[r];
+  if (l.type == LightType::Directional) {
+    Vec3 to_light = -l.direction;
+    if (faces_away_from_direction(g, to_light)) return why = "faces away", Reach::None;
+    if (c.self_shadows(r)) return Reach::Shadowed;
+    auto [rlo, rhi] = box_extent_along(g.bounds, to_light);
+    (void)rhi;
+    double rr = g.bounds.diagonal() / 2;
+    Vec3 rc = g.bounds.center() - to_light * dot(g.bounds.center(), to_light);
+    for (size_t k = 0; k < c.geo.size(); ++k) {
+      if (k == r || !c.is_caster(k)) continue;
+      const Bounds3& b = c.geo[k].bounds;
+      auto [clo, chi] = box_extent_along(b, to_light);
+      (void)clo;
+      if (chi <= rlo) continue;  // entirely downstream of the receiver
+      Vec3 cc = b.center() - to_light * dot(b.center(), to_light);
+      if (length(cc - rc) >= rr + b.diagonal() / 2) continue;  // beside the receiver's light column
+      return Reach::Shadowed;
+    }
+    return Reach::Unshadowed;
+  }
+  if (l.range > 0 && box_distance(g.bounds, l.position) >= l.range) return why = "out of range", Reach::None;
+  if (l.type == LightType::Spot) {
+    Vec3 to_center = g.bounds.center() - l.position;
+    double d = length(to_center), radius = g.bounds.diagonal() / 2;
+    if (d > radius) {
+      double angle = std::acos(std::clamp(dot(to_center / d, l.direction), -1.0, 1.0));
+      if (angle - std::asin(std::min(1.0, radius / d)) >= l.outer_cone) return why = "outside the cone", Reach::None;
+    }
+  }
+  if (faces_away_from_point(g, o, l.position)) return why = "faces away", Reach::None;
+  if (c.self_shadows(r)) return Reach::Shadowed;
+  Bounds3 between = g.bounds;
+  between.extend(l.position);
+  for (size_t k = 0; k < c.geo.size(); ++k)
+    if (k != r && c.is_caster(k) && boxes_overlap(c.geo[k].bounds, between)) return Reach::Shadowed;
+  return Reach::Unshadowed;
+}
+
+}  // namespace
+
+bool environment_has_power(const Environment& env) {
+  if (!env.present || !(env.intensity > 0)) return false;
+  if (env.uniform()) return max_component(env.color) > 0;
+  for (size_t i = 0; i < env.image.pixels.size(); i += size_t(env.image.channels))
+    for (int c = 0; c < std::min(env.image.channels, 3); ++c)
+      if (env.image.pixels[i + size_t(c)] > 0) return true;
+  return false;
+}
+
+std::vector<EmissiveTriangle> emissive_triangles(const Scene& scene, const std::vector<ObjectGeometry>& geo) {
+  std::vector<EmissiveTriangle> out;
+  std::vector<Vec3> bounds = material_emission_bounds(scene);
+  for (uint32_t o = 0; o < scene.model.objects.size(); ++o) {
+    const Object& obj = scene.model.objects[o];
+    for (uint32_t t = 0; t < obj.triangles.size(); ++t)
+      if (max_component(triangle_emission_bound(scene, bounds, o, t)) > 0 && geo[o].face_normal[t] != Vec3{})
+        out.push_back({o, t});
+  }
+  return out;
+}
+
+BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const std::vector<ObjectGeometry>& geo,
+                       const std::vector<EmissiveTriangle>& emitters) {
+  for (const std::string& m : st.maps)
+    if (m != "irradiance" && m != "lightmap") throw Error("unknown lighting map '" + m + "' (irradiance, lightmap)");
+  if (st.maps.empty()) throw Error("no lighting map requested (irradiance, lightmap)");
+  if (st.width < 1 || st.height < 1 || st.width > 16384 || st.height > 16384) throw Error("map size must be 1..16384");
+  if (st.supersample < 1 || st.supersample > 256) throw Error("supersample must be 1..256");
+  if (st.samples < 1 || st.min_samples < 1 || st.max_samples < st.min_samples) throw Error("samples must be at least 1");
+  if (st.bounces < 0 || st.bounces > 1024) throw Error("bounces must be 0..1024");
+  if (!std::isfinite(st.target_error) || st.target_error < 0) throw Error("target error must be finite and >= 0");
+  if (!st.direct && !st.indirect) throw Error("--direct-only and --indirect-only exclude each other");
+
+  const auto& objects = scene.model.objects;
+  const std::string file = scene.source.empty() ? std::string("scene") : scene.source.string();
+  BakePlan plan;
+  plan.maps = st.maps;
+  plan.width = st.width, plan.height = st.height, plan.supersample = st.supersample;
+  plan.direct = st.direct;
+  plan.samples = st.samples;
+  plan.target_error = st.target_error;
+
+  std::vector<uint32_t> candidates;
+  for (uint32_t o = 0; o < objects.size(); ++o)
+    if (o < scene.receive.size() && scene.receive[o] && !objects[o].triangles.empty()) candidates.push_back(o);
+  if (st.uv_set >= 0) {
+    plan.uv_set = st.uv_set;
+  } else {
+    bool all1 = !candidates.empty();
+    for (uint32_t o : candidates) all1 = all1 && objects[o].has_uvs(1);
+    plan.uv_set = all1 ? 1 : 0;
+  }
+  for (uint32_t o : candidates) {
+    if (objects[o].has_uvs(plan.uv_set)) plan.receivers.push_back(o);
+    else plan.culled.push_back("receiver '" + objects[o].name + "': no UV set " + std::to_string(plan.uv_set));
+  }
+  if (plan.receivers.empty())
+    throw Error(file + ": no receiving object has UV set " + std::to_string(plan.uv_set) +
+                " to bake into (give it lightmap UVs, e.g. kiln param --lightmap)");
+
+  Context c{scene, geo, std::vector<uint8_t>(objects.size(), 0)};
+  std::vector<uint8_t> emitter_object(objects.size(), 0);
+  for (const EmissiveTriangle& e : emitters) emitter_object[e.object] = 1;
+  for (size_t o = 0; o < objects.size(); ++o)
+    c.caster[o] = !objects[o].triangles.empty() && ((o < scene.cast.size() && scene.cast[o]) || emitter_object[o]);
+  plan.emissive_triangles = emitters.size();
+
+  std::set<std::string> names;
+  auto unique_name = [&](const std::string& base) {
+    std::string n = sanitize(base);
+    for (int k = 2; names.count(n); ++k) n = sanitize(base) + "_" + std::to_string(k);
+    names.insert(n);
+    return n;
+  };
+  auto keep = [&](PlannedSource s) {
+    bool any = std::any_of(s.reach.begin(), s.reach.end(), [](Reach r) { return r != Reach::None; });
+    if (any) plan.sources.push_back(std::move(s));
+    else plan.culled.push_back(std::string(kind_name(s.kind)) + " '" + s.name + "': reaches no receiver");
+  };
+
+  for (size_t i = 0; i < scene.lights.size(); ++i) {
+    const Light& l = scene.lights[i];
+    if (!(l.intensity > 0) || max_component(l.color) <= 0) {
+      plan.culled.push_back("light '" + l.name + "': zero power");
+      continue;
+    }
+    PlannedSource s;
+    s.kind = SourceKind::Light;
+    s.light = i;
+    s.name = unique_name(l.name);
+    s.reach.assign(objects.size(), Reach::None);
+    for (uint32_t r : plan.receivers) {
+      std::string why;
+      s.reach[r] = light_reach(c, l, r, why);
+      if (s.reach[r] == Reach::None) plan.culled.push_back("light '" + l.name + "' -> '" + objects[r].name + "': " + why);
+    }
+    keep(std::move(s));
+  }
+
+  auto other_casters = [&](size_t r, bool skip_convex_emitters) {
+    for (size_t k = 0; k < objects.size(); ++k) {
+      if (k == r || !c.caster[k]) continue;
+      if (skip_convex_emitters && geo[k].convex && emitter_object[k]) {
+        size_t n = 0;
+        for (const EmissiveTriangle& e : emitters) n += e.object == k;
+        if (n == objects[k].triangles.size()) continue;  // a convex emitter cannot shadow its own light
+      }
+      return true;
+    }
+    return false;
+  };
+  if (scene.env.present) {
+    if (!environment_has_power(scene.env)) {
+      plan.culled.push_back("environment: zero power");
+    } else {
+      PlannedSource s;
+      s.kind = SourceKind::Environment;
+      s.name = unique_name("environment");
+      s.reach.assign(objects.size(), Reach::None);
+      bool any_shadowed = false;
+      for (uint32_t r : plan.receivers) {
+        s.reach[r] = c.self_shadows(r) || other_casters(r, false) ? Reach::Shadowed : Reach::Unshadowed;
+        any_shadowed = any_shadowed || s.reach[r] == Reach::Shadowed;
+      }
+      plan.env = !scene.env.uniform() ? EnvStrategy::Mis : any_shadowed ? EnvStrategy::Cosine : EnvStrategy::Analytic;
+      keep(std::move(s));
+    }
+  }
+  if (!emitters.empty()) {
+    PlannedSource s;
+    s.kind = SourceKind::Emission;
+    s.name = unique_name("emission");
+    s.reach.assign(objects.size(), Reach::None);
+    Bounds3 eb;
+    for (const EmissiveTriangle& e : emitters)
+      for (int k = 0; k < 3; ++k) eb.extend(geo[e.object].world[objects[e.object].triangles[e.triangle][k]]);
+    for (uint32_t r : plan.receivers) {
+      if (faces_away_from_box(geo[r], objects[r], eb)) {
+        plan.culled.push_back("emission -> '" + objects[r].name + "': faces away");
+        continue;
+      }
+      s.reach[r] = c.self_shadows(r) || other_casters(r, true) ? Reach::Shadowed : Reach::Unshadowed;
+    }
+    keep(std::move(s));
+  }
+
+  // Indirect light.
+  if (st.bounces == 0) plan.indirect_reason = "bounces = 0";
+  else if (!st.indirect) plan.indirect_reason = "direct light only was asked for";
+  else if (plan.sources.empty()) plan.indirect_reason = "no light source has power";
+  else {
+    bool reflect = false;
+    for (uint32_t r : plan.receivers) {
+      if (c.self_shadows(r) && object_reflects(scene, r)) reflect = true;
+      for (size_t k = 0; k < objects.size() && !reflect; ++k)
+        if (k != r && c.caster[k] && object_reflects(scene, uint32_t(k))) reflect = true;
+      if (reflect) break;
+    }
+    if (reflect) {
+      plan.indirect = true;
+      plan.bounces = st.bounces;
+      plan.indirect_reason = "surfaces can reflect light onto receivers";
+    } else {
+      plan.indirect_reason = "no surface can reflect light onto a receiver (convex receivers, no other reflecting casters)";
+    }
+  }
+
+  // What is sampled and traced; estimates from the receivers' UV area.
+  std::vector<double> points(objects.size(), 0.0);
+  for (uint32_t r : plan.receivers) {
+    points[r] = uv_area(objects[r], plan.uv_set) * st.width * st.height * st.supersample;
+    plan.estimated_points += points[r];
+  }
+  const double n = st.target_error > 0 ? st.min_samples : st.samples;
+  for (PlannedSource& s : plan.sources) {
+    double rays = 0;
+    for (uint32_t r : plan.receivers) {
+      if (s.reach[r] == Reach::None) continue;
+      bool stochastic = s.kind == SourceKind::Emission || (s.kind == SourceKind::Environment && plan.env != EnvStrategy::Analytic);
+      if (st.direct && stochastic && !(s.kind == SourceKind::Environment && plan.env == EnvStrategy::Cosine && s.reach[r] == Reach::Unshadowed))
+        plan.sampled = true;
+      if (!st.direct || s.reach[r] != Reach::Shadowed) continue;
+      plan.needs_ray_scene = true;
+      rays += s.kind == SourceKind::Light ? points[r] : points[r] * n * (s.kind == SourceKind::Environment && plan.env == EnvStrategy::Cosine ? 1 : 2);
+    }
+    s.estimated_rays = size_t(rays);
+    plan.estimated_rays += s.estimated_rays;
+  }
+  if (plan.indirect) {
+    plan.sampled = plan.needs_ray_scene = true;
+    double per_vertex = 1 + double(plan.sources.size());
+    double first = plan.estimated_points * n;  // the first bounce ray of every sample
+    plan.estimated_indirect_rays = size_t(first + first * (plan.bounces) * per_vertex);
+    plan.estimated_rays += plan.estimated_indirect_rays;
+  }
+  double threads = std::max(1, tbb::info::default_concurrency());
+  plan.estimated_seconds = double(plan.estimated_rays) / (st.rays_per_second * threads);
+  return plan;
+}
+
+}  // namespace detail
+
+const PlannedSource* BakePlan::find(SourceKind kind) const {
+  for (const PlannedSource& s : sources)
+    if (s.kind == kind) return &s;
+  return nullptr;
+}
+
+BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& settings) {
+  auto geo = detail::object_geometry(scene);
+  return detail::plan_lighting(scene, settings, geo, detail::emissive_triangles(scene, geo));
+}
+
+namespace {
+
+const char* env_name(EnvStrategy e) {
+  switch (e) {
+    case EnvStrategy::None: return "none";
+    case EnvStrategy::Analytic: return "analytic";
+    case EnvStrategy::Cosine: return "cosine";
+    case EnvStrategy::Mis: return "mis";
+  }
+  return "none";
+}
+const char* reach_name(Reach r) { return r == Reach::None ? "none" : r == Reach::Unshadowed ? "unshadowed" : "shadowed"; }
+const char* kind_label(SourceKind k) {
+  return k == SourceKind::Light ? "light" : k == SourceKind::Environment ? "environment" : "emission";
+}
+
+}  // namespace
+
+std::string plan_json(const BakePlan& p, const Scene& scene) {
+  nlohmann::ordered_json j;
+  j["maps"] = p.maps;
+  j["size"] = {p.width, p.height};
+  j["supersample"] = p.supersample;
+  j["uv_set"] = p.uv_set;
+  auto& rec = j["receivers"] = nlohmann::json::array();
+  for (uint32_t r : p.receivers) rec.push_back(scene.model.objects[r].name);
+  auto& src = j["sources"] = nlohmann::json::array();
+  for (const PlannedSource& s : p.sources) {
+    nlohmann::ordered_json e{{"name", s.name}, {"kind", kind_label(s.kind)}};
+    if (s.kind == SourceKind::Light) e["light"] = s.light;
+    nlohmann::ordered_json reach = nlohmann::ordered_json::object();
+    for (uint32_t r : p.receivers) reach[scene.model.objects[r].name] = reach_name(s.reach[r]);
+    e["receivers"] = reach;
+    e["estimated_rays"] = s.estimated_rays;
+    src.push_back(e);
+  }
+  j["culled"] = p.culled;
+  j["environment"] = env_name(p.env);
+  j["emissive_triangles"] = p.emissive_triangles;
+  j["direct"] = p.direct;
+  j["indirect"] = {{"runs", p.indirect}, {"bounces", p.bounces}, {"reason", p.indirect_reason},
+                   {"estimated_rays", p.estimated_indirect_rays}};
+  j["sampled"] = p.sampled;
+  j["samples"] = p.samples;
+  j["target_error"] = p.target_error;
+  j["traces_rays"] = p.needs_ray_scene;
+  j["estimated_points"] = p.estimated_points;
+  j["estimated_rays"] = p.estimated_rays;
+  j["estimated_seconds"] = p.estimated_seconds;
+  return j.dump(2) + "\n";
+}
+
+std::string plan_text(const BakePlan& p, const Scene& scene) {
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof line, "bake plan: %dx%d, %d samples/texel point%s, UV set %d, %zu receivers\n", p.width,
+                p.height, p.supersample, p.supersample == 1 ? "" : "s", p.uv_set, p.receivers.size());
+  out += line;
+  std::string names;
+  for (uint32_t r : p.receivers) names += (names.empty() ? "" : ", ") + scene.model.objects[r].name;
+  out += "  receivers: " + names + "\n";
+  for (const PlannedSource& s : p.sources) {
+    size_t shadowed = 0, unshadowed = 0;
+    for (uint32_t r : p.receivers) shadowed += s.reach[r] == Reach::Shadowed, unshadowed += s.reach[r] == Reach::Unshadowed;
+    std::snprintf(line, sizeof line, "  %-12s %-20s %zu receivers with shadow rays, %zu without; ~%zu rays%s\n",
+                  kind_label(s.kind), s.name.c_str(), shadowed, unshadowed, s.estimated_rays,
+                  s.kind == SourceKind::Environment ? (std::string(" (") + env_name(p.env) + ")").c_str() : "");
+    out += line;
+  }
+  if (p.sources.empty()) out += "  no light source reaches a receiver: the maps are black\n";
+  if (!p.direct) out += "  direct light: not baked (--indirect-only)\n";
+  std::snprintf(line, sizeof line, "  indirect: %s (%s)%s\n", p.indirect ? "runs" : "none", p.indirect_reason.c_str(),
+                p.indirect ? (", " + std::to_string(p.bounces) + " bounces, ~" + std::to_string(p.estimated_indirect_rays) + " rays").c_str() : "");
+  out += line;
+  if (p.sampled) {
+    if (p.target_error > 0) std::snprintf(line, sizeof line, "  sampling: adaptive to %g relative error\n", p.target_error);
+    else std::snprintf(line, sizeof line, "  sampling: %d samples per texel\n", p.samples);
+    out += line;
+  } else {
+    out += "  sampling: none (every term is exact)\n";
+  }
+  for (const std::string& c : p.culled) out += "  culled: " + c + "\n";
+  std::snprintf(line, sizeof line, "  estimate: %.0f surface points, %zu rays, %.2f s\n", p.estimated_points,
+                p.estimated_rays, p.estimated_seconds);
+  out += line;
+  return out;
+}
+
+}  // namespace kiln

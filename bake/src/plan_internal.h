@@ -1,0 +1,23 @@
+// The plan computed on geometry the baker already has (private to kiln_bake).
+#pragma once
+
+#include <vector>
+
+#include "kiln/bake/plan.h"
+#include "scene_geometry.h"
+
+namespace kiln::detail {
+
+// An emissive triangle (bound on its emission > 0, area > 0).
+struct EmissiveTriangle {
+  uint32_t object, triangle;
+};
+std::vector<EmissiveTriangle> emissive_triangles(const Scene& scene, const std::vector<ObjectGeometry>& geometry);
+
+BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& settings, const std::vector<ObjectGeometry>& geometry,
+                       const std::vector<EmissiveTriangle>& emitters);
+
+// The light's illuminance factor of the environment or emission: zero means it adds nothing.
+bool environment_has_power(const Environment& env);
+
+}  // namespace kiln::detail

@@ -1,0 +1,185 @@
+// World-space object facts and surface materials for the lighting bakes (see scene_geometry.h).
+#include "scene_geometry.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace kiln::detail {
+
+namespace {
+
+// Points within this fraction of the scene's size of a plane count as on it (float geometry
+// and transforms move coplanar vertices by about that much).
+constexpr double kPlaneTolerance = 1e-7;
+
+const Material* material_of(const Scene& s, uint32_t object, uint32_t t) {
+  const Object& o = s.model.objects[object];
+  if (o.materials.empty() || t >= o.materials.size()) return nullptr;
+  int32_t m = o.materials[t];
+  return m >= 0 && size_t(m) < s.model.materials.size() ? &s.model.materials[size_t(m)] : nullptr;
+}
+
+// Bilinear lookup with repeat wrapping; kiln UVs have v up, images the top row first.
+Vec3 sample_texture(const Image& img, Vec2 uv) {
+  double fx = (uv.x - std::floor(uv.x)) * img.width - 0.5, fy = (1.0 - (uv.y - std::floor(uv.y))) * img.height - 0.5;
+  int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+  double tx = fx - x0, ty = fy - y0;
+  auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
+  Vec3 out{};
+  for (int dy = 0; dy < 2; ++dy)
+    for (int dx = 0; dx < 2; ++dx) {
+      const float* p = img.at(wrap(x0 + dx, img.width), wrap(y0 + dy, img.height));
+      double w = (dx ? tx : 1 - tx) * (dy ? ty : 1 - ty);
+      Vec3 c = img.channels >= 3 ? Vec3{p[0], p[1], p[2]} : Vec3{p[0], p[0], p[0]};
+      out += c * w;
+    }
+  return out;
+}
+
+Vec3 texture_at(const Scene& s, const std::string& name, uint32_t object, uint32_t t, double b1, double b2) {
+  if (name.empty()) return {1, 1, 1};
+  auto it = s.textures.find(name);
+  const Object& o = s.model.objects[object];
+  if (it == s.textures.end() || !o.has_uvs(0)) return {1, 1, 1};
+  Vec2 uv = o.uvs[0].at(t, 0) * (1 - b1 - b2) + o.uvs[0].at(t, 1) * b1 + o.uvs[0].at(t, 2) * b2;
+  return sample_texture(it->second, uv);
+}
+
+}  // namespace
+
+std::vector<ObjectGeometry> object_geometry(const Scene& scene) {
+  const auto& objects = scene.model.objects;
+  std::vector<ObjectGeometry> out(objects.size());
+  tbb::parallel_for(size_t(0), objects.size(), [&](size_t i) {
+    const Object& o = objects[i];
+    ObjectGeometry& g = out[i];
+    g.world.reserve(o.positions.size());
+    for (Vec3 p : o.positions) {
+      g.world.push_back(o.transform.is_identity() ? p : transform_point(o.transform, p));
+      g.bounds.extend(g.world.back());
+    }
+    g.face_normal.reserve(o.triangles.size());
+    for (const auto& t : o.triangles)
+      g.face_normal.push_back(normalize(cross(g.world[t[1]] - g.world[t[0]], g.world[t[2]] - g.world[t[0]])));
+    // Convexity: O(triangles × vertices), early exit at the first vertex in front. Very large
+    // convex objects would cost too much to prove: past the budget they count as non-convex,
+    // which only keeps shadow rays that could have been skipped.
+    const double tol = kPlaneTolerance * std::max(g.bounds.diagonal(), 1e-30);
+    const double budget = 2e8;
+    g.convex = !o.triangles.empty() && double(o.triangles.size()) * double(g.world.size()) <= budget;
+    for (size_t t = 0; g.convex && t < o.triangles.size(); ++t) {
+      Vec3 n = g.face_normal[t];
+      if (n == Vec3{}) continue;
+      Vec3 a = g.world[o.triangles[t][0]];
+      for (const Vec3& p : g.world)
+        if (dot(p - a, n) > tol) {
+          g.convex = false;
+          break;
+        }
+    }
+  });
+  return out;
+}
+
+bool faces_away_from_point(const ObjectGeometry& g, const Object& o, Vec3 p) {
+  const double tol = kPlaneTolerance * std::max(g.bounds.diagonal(), 1e-30);
+  for (size_t t = 0; t < o.triangles.size(); ++t) {
+    Vec3 n = g.face_normal[t];
+    if (n != Vec3{} && dot(p - g.world[o.triangles[t][0]], n) > tol) return false;
+  }
+  return true;
+}
+
+bool faces_away_from_direction(const ObjectGeometry& g, Vec3 to_light) {
+  for (const Vec3& n : g.face_normal)
+    if (dot(n, to_light) > 1e-12) return false;
+  return true;
+}
+
+bool faces_away_from_box(const ObjectGeometry& g, const Object& o, const Bounds3& b) {
+  if (b.empty()) return true;
+  for (int c = 0; c < 8; ++c) {
+    Vec3 p{c & 1 ? b.hi.x : b.lo.x, c & 2 ? b.hi.y : b.lo.y, c & 4 ? b.hi.z : b.lo.z};
+    if (!faces_away_from_point(g, o, p)) return false;
+  }
+  return true;
+}
+
+Vec3 surface_albedo(const Scene& s, uint32_t object, uint32_t t, double b1, double b2) {
+  if (object < s.albedo_override.size() && !std::isnan(s.albedo_override[object].x)) return s.albedo_override[object];
+  Vec3 a{1, 1, 1};
+  if (const Material* m = material_of(s, object, t))
+    a = mul(m->base_color.xyz(), texture_at(s, m->base_color_texture, object, t, b1, b2));
+  const Object& o = s.model.objects[object];
+  if (!o.colors.empty()) {
+    Vec4 c = o.colors.at(t, 0);
+    Vec4 c1 = o.colors.at(t, 1), c2 = o.colors.at(t, 2);
+    double b0 = 1 - b1 - b2;
+    a = mul(a, Vec3{c.x * b0 + c1.x * b1 + c2.x * b2, c.y * b0 + c1.y * b1 + c2.y * b2, c.z * b0 + c1.z * b1 + c2.z * b2});
+  }
+  // Albedo above 1 would create energy; clamp as any physically based renderer does.
+  return {std::clamp(a.x, 0.0, 1.0), std::clamp(a.y, 0.0, 1.0), std::clamp(a.z, 0.0, 1.0)};
+}
+
+Vec3 surface_emission(const Scene& s, uint32_t object, uint32_t t, double b1, double b2) {
+  if (object < s.emission_override.size() && !std::isnan(s.emission_override[object].x))
+    return s.emission_override[object];
+  const Material* m = material_of(s, object, t);
+  if (!m || m->emissive == Vec3{} || m->emissive_strength == 0) return {};
+  return mul(m->emissive, texture_at(s, m->emissive_texture, object, t, b1, b2)) * m->emissive_strength;
+}
+
+std::vector<Vec3> material_emission_bounds(const Scene& s) {
+  std::vector<Vec3> out;
+  for (const Material& m : s.model.materials) {
+    if (m.emissive == Vec3{} || m.emissive_strength == 0) {
+      out.push_back({});
+      continue;
+    }
+    Vec3 tex{1, 1, 1};
+    auto it = m.emissive_texture.empty() ? s.textures.end() : s.textures.find(m.emissive_texture);
+    if (it != s.textures.end()) {
+      tex = {};
+      const Image& img = it->second;
+      for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+          const float* p = img.at(x, y);
+          tex = max(tex, img.channels >= 3 ? Vec3{p[0], p[1], p[2]} : Vec3{p[0], p[0], p[0]});
+        }
+    }
+    out.push_back(mul(m.emissive, tex) * m.emissive_strength);
+  }
+  return out;
+}
+
+Vec3 triangle_emission_bound(const Scene& s, const std::vector<Vec3>& bounds, uint32_t object, uint32_t t) {
+  if (object < s.emission_override.size() && !std::isnan(s.emission_override[object].x))
+    return s.emission_override[object];
+  const Object& o = s.model.objects[object];
+  if (o.materials.empty() || t >= o.materials.size()) return {};
+  int32_t m = o.materials[t];
+  return m >= 0 && size_t(m) < bounds.size() ? bounds[size_t(m)] : Vec3{};
+}
+
+bool triangle_double_sided(const Scene& s, uint32_t object, uint32_t t) {
+  const Object& o = s.model.objects[object];
+  if (o.materials.empty() || t >= o.materials.size()) return false;
+  int32_t m = o.materials[t];
+  return m >= 0 && size_t(m) < s.double_sided.size() && s.double_sided[size_t(m)];
+}
+
+bool object_reflects(const Scene& s, uint32_t object) {
+  if (object < s.albedo_override.size() && !std::isnan(s.albedo_override[object].x))
+    return max_component(s.albedo_override[object]) > 0;
+  const Object& o = s.model.objects[object];
+  if (o.materials.empty()) return true;
+  for (int32_t m : o.materials) {
+    if (m < 0 || size_t(m) >= s.model.materials.size()) return true;
+    if (max_component(s.model.materials[size_t(m)].base_color.xyz()) > 0) return true;
+  }
+  return false;
+}
+
+}  // namespace kiln::detail

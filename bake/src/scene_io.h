@@ -1,0 +1,40 @@
+// Pieces of scene loading shared by the glTF and JSON scene readers (private to kiln_bake).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "kiln/bake/scene.h"
+
+namespace kiln::detail {
+
+// The JSON document of a .gltf, or the JSON chunk of a .glb. Throws kiln::Error naming the file.
+nlohmann::json read_gltf_json(const std::filesystem::path& path);
+
+// A node's local matrix from "matrix" or T*R*S (glTF 2.0 §3.5.3). `where` names the node.
+Mat4 node_matrix(const nlohmann::json& node, const std::string& where);
+
+// KHR_lights_punctual lights placed by the nodes of the glTF's default scene, each transformed
+// by `parent`. Throws kiln::Error naming `file` and the light or node at fault.
+std::vector<Light> gltf_lights(const nlohmann::json& gltf, const Mat4& parent, const std::string& file);
+
+// materials[i].doubleSided of the glTF, one entry per material.
+std::vector<uint8_t> gltf_double_sided(const nlohmann::json& gltf);
+
+// A light object of the JSON scene schema (scene.h). `where` is "scene.json: lights[2]".
+Light json_light(const nlohmann::json& j, const std::string& where);
+
+// Loads the JSON scene file (schema in scene.h) without options or validation.
+Scene read_json_scene(const std::filesystem::path& path);
+
+// Reads the base-color and emissive textures the scene's materials name, resolving relative
+// paths against `base_dir`; unreadable or embedded ones become warnings (the factor alone is used).
+void load_material_textures(Scene& scene, const std::filesystem::path& base_dir);
+
+// Lower-case extension with the dot.
+std::string lower_extension(const std::filesystem::path& path);
+
+}  // namespace kiln::detail
