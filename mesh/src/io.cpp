@@ -32,12 +32,16 @@ void require_readable_file(const std::filesystem::path& path) {
   if (size == 0) throw Error(path.string() + ": empty file");
 }
 
-// Runs a writer on the temporary file, naming the real destination if it fails.
-void write_via(const std::filesystem::path& path, const std::function<void(const std::filesystem::path&)>& write) {
+void require_output_directory(const std::filesystem::path& path) {
   std::error_code ec;
   auto parent = path.parent_path();
   if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
     throw Error(path.string() + ": cannot write: directory " + parent.string() + " does not exist");
+}
+
+// Runs a writer on the temporary file, naming the real destination if it fails.
+void write_via(const std::filesystem::path& path, const std::function<void(const std::filesystem::path&)>& write) {
+  require_output_directory(path);
   write_atomically(path, [&](const std::filesystem::path& tmp) {
     try {
       write(tmp);
@@ -83,7 +87,10 @@ void save_obj(const Model& model, const std::filesystem::path& path) {
 void save_gltf(const Model& model, const std::filesystem::path& path, const GltfTextures& textures) {
   const std::string ext = lower_extension(path);
   if (ext != ".gltf" && ext != ".glb") throw Error(path.string() + ": glTF output needs a .gltf or .glb extension");
-  write_via(path, [&](const std::filesystem::path& tmp) { detail::write_gltf(model, tmp, textures); });
+  require_output_directory(path);
+  // write_gltf is atomic itself: a .gltf comes with a .bin whose name the .gltf refers to, so it
+  // must see the final path, and writes each file through write_atomically.
+  detail::write_gltf(model, path, textures);
 }
 
 void save_mesh(const Model& model, const std::filesystem::path& path, const GltfTextures& textures) {

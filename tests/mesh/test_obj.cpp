@@ -1,6 +1,7 @@
 // OBJ reader and writer: syntax coverage, objects/materials, triangulation, errors, round trip.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -259,6 +260,31 @@ TEST(ObjWrite, RoundTripKeepsObjectsAndMaterials) {
   expect_same(m, again);
   ASSERT_EQ(again.materials.size(), 2u);
   EXPECT_EQ(again.materials[1].name, "b");
+}
+
+TEST(SaveMesh, DispatchesByExtensionAndLeavesNoTemporaries) {
+  Model woody = load_mesh(test::data_dir() / "meshes" / "woody.obj");
+  fs::path dir = test::temp_dir("save-mesh");
+  for (const char* name : {"w.obj", "w.gltf", "w.glb"}) {
+    SCOPED_TRACE(name);
+    save_mesh(woody, dir / name);
+    Model again = load_mesh(dir / name);
+    EXPECT_EQ(again.triangle_count(), woody.triangle_count());
+  }
+  std::vector<std::string> files;
+  for (const auto& entry : fs::directory_iterator(dir)) files.push_back(entry.path().filename().string());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"w.bin", "w.glb", "w.gltf", "w.obj"}));
+}
+
+TEST(SaveMesh, RefusesMissingDirectory) {
+  Model m = test::unit_square(1, 1);
+  try {
+    save_obj(m, test::temp_dir("save-missing") / "nodir" / "x.obj");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("x.obj"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ObjWrite, SaveMeshRefusesUnknownExtension) {
