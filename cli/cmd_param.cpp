@@ -171,6 +171,13 @@ int run_param(const ParamArgs& args, const GlobalOptions& global) {
     options.reparam = args.reparam;
     atlas = build_atlas(model, options, terminal_progress(global.quiet));
     end_progress();
+    // glTF's TEXCOORD_n must be contiguous from 0: an object that had no UV set 0 gets the
+    // lightmap there too, so its TEXCOORD_1 can be written.
+    if (args.lightmap)
+      for (Object& o : model.objects)
+        if (uv_set > 0 && o.has_uvs(uv_set))
+          for (int s = 0; s < uv_set; ++s)
+            if (!o.has_uvs(s)) o.uvs[s] = o.uvs[uv_set];
     metrics = atlas.metrics;
     kept = atlas.objects_kept;
     width = atlas.width;
