@@ -31,6 +31,7 @@
 #include <string>
 
 #include "kiln/mesh/error.h"
+#include "kiln/raster/sample_pattern.h"
 
 namespace kiln {
 
@@ -43,20 +44,6 @@ constexpr int kMaxSupersample = 256;
 
 // floor division for possibly negative numerators, positive denominators.
 int64_t floor_div(int64_t a, int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
-
-// Generator of the rank-1 lattice: the number coprime to n closest to n / golden ratio (a
-// Fibonacci lattice when n is a Fibonacci number; well spread in 2D for any n).
-int lattice_generator(int n) {
-  const double target = n / 1.6180339887498949;
-  int best = 1;
-  double best_dist = INFINITY;
-  for (int g = 1; g < n; ++g) {
-    if (std::gcd(g, n) != 1) continue;
-    double d = std::abs(g - target);
-    if (d < best_dist) best = g, best_dist = d;
-  }
-  return best;
-}
 
 // A triangle ready for rasterization: corners in local fixed point (translated by whole periods
 // so the minimum UV lies in [0,1)), in raster orientation (x right, y down), oriented positive.
@@ -162,8 +149,76 @@ void allocate_samples(std::vector<TexelSample>& samples, size_t count) {
 }
 
 struct TileStats {
-  size_t covered_texels = 0, overlapping_samples = 0;
+  size_t covered_texels = 0, overlapping_samples = 0, conservative_samples = 0;
 };
+
+// Edge functions of one translate of a setup: edge k runs from corner k to corner k+1,
+// E_k(p) = dx * (p.y - ay) - dy * (p.x - ax), positive inside; a sample is inside iff
+// E_k + bias_k >= 0 for all k (bias -1 on edges that are not top-left).
+struct Edges {
+  int64_t ax[3], ay[3], dx[3], dy[3], bias[3];
+};
+
+Edges make_edges(const Setup& s, const BinEntry& be, int64_t pu, int64_t pv) {
+  Edges ed;
+  const int64_t sx = -int64_t(be.shift_u) * pu, sy = int64_t(be.shift_v) * pv;
+  for (int k = 0; k < 3; ++k) {
+    ed.ax[k] = s.x[k] + sx;
+    ed.ay[k] = s.y[k] + sy;
+  }
+  for (int k = 0; k < 3; ++k) {
+    int k1 = (k + 1) % 3;
+    ed.dx[k] = ed.ax[k1] - ed.ax[k];
+    ed.dy[k] = ed.ay[k1] - ed.ay[k];
+    bool top_left = ed.dy[k] < 0 || (ed.dy[k] == 0 && ed.dx[k] > 0);
+    ed.bias[k] = top_left ? 0 : -1;
+  }
+  return ed;
+}
+
+// Whether the triangle's interior overlaps the open square of texel (x, y): separating axis
+// test with the two box axes and the three edge normals (Akenine-Moller & Aila, "Conservative
+// and Tiled Rasterization Using a Modified Triangle Setup", JGT 2005), exact in fixed point.
+// For each edge the square's corner with the largest edge function decides.
+bool overlaps_texel(const Edges& ed, const Setup& s, const BinEntry& be, int64_t pu, int64_t pv, int x, int y) {
+  const int64_t x0 = int64_t(x) * kSubTexel, y0 = int64_t(y) * kSubTexel;
+  const int64_t sx = -int64_t(be.shift_u) * pu, sy = int64_t(be.shift_v) * pv;
+  const int64_t xmin = std::min({s.x[0], s.x[1], s.x[2]}) + sx, xmax = std::max({s.x[0], s.x[1], s.x[2]}) + sx;
+  const int64_t ymin = std::min({s.y[0], s.y[1], s.y[2]}) + sy, ymax = std::max({s.y[0], s.y[1], s.y[2]}) + sy;
+  if (xmax <= x0 || xmin >= x0 + kSubTexel || ymax <= y0 || ymin >= y0 + kSubTexel) return false;
+  for (int k = 0; k < 3; ++k) {
+    const int64_t px = x0 + (ed.dy[k] < 0 ? kSubTexel : 0), py = y0 + (ed.dx[k] > 0 ? kSubTexel : 0);
+    if (ed.dx[k] * (py - ed.ay[k]) - ed.dy[k] * (px - ed.ax[k]) <= 0) return false;
+  }
+  return true;
+}
+
+// Replaces (b1, b2) by the barycentrics of the point of triangle (0, e1, e2) nearest q, with
+// distances in texels (u scaled by w, v by h), so conservative samples outside the triangle
+// read attributes from its nearest border instead of extrapolating.
+void nearest_barycentrics(Vec2 q, Vec2 e1, Vec2 e2, double w, double h, double& b1, double& b2) {
+  if (b1 >= 0 && b2 >= 0 && b1 + b2 <= 1) return;
+  auto scaled = [&](Vec2 a) { return Vec2{a.x * w, a.y * h}; };
+  const Vec2 Q = scaled(q), A{0, 0}, B = scaled(e1), C = scaled(e2);
+  double best = INFINITY;
+  // Segment from p0 to p1; the nearest point's barycentrics are lerps of those of the ends.
+  auto segment = [&](Vec2 p0, Vec2 p1, Vec2 bary0, Vec2 bary1) {
+    const Vec2 d = p1 - p0;
+    const double len2 = d.x * d.x + d.y * d.y;
+    double t = len2 > 0 ? ((Q.x - p0.x) * d.x + (Q.y - p0.y) * d.y) / len2 : 0.0;
+    t = std::clamp(t, 0.0, 1.0);
+    const Vec2 p = p0 + d * t, r = Q - p;
+    const double dist = r.x * r.x + r.y * r.y;
+    if (dist < best) {
+      best = dist;
+      b1 = bary0.x + (bary1.x - bary0.x) * t;
+      b2 = bary0.y + (bary1.y - bary0.y) * t;
+    }
+  };
+  segment(A, B, {0, 0}, {1, 0});
+  segment(A, C, {0, 0}, {0, 1});
+  segment(B, C, {1, 0}, {0, 1});
+}
 
 }  // namespace
 
@@ -192,15 +247,13 @@ GBuffer rasterize(const Model& model, const RasterOptions& options, const Progre
   g.height = h;
   g.samples_per_texel = n;
 
-  // Sample positions, snapped to the fixed-point grid so coverage is decided exactly where
-  // sample_offsets says. N = 1 is the center (2048/4096 exactly).
+  // Sample positions (sample_pattern.h), already on the fixed-point grid, so coverage is
+  // decided exactly where sample_offsets says. N = 1 is the center (2048/4096 exactly).
+  g.sample_offsets = texel_sample_pattern(n);
   std::vector<int64_t> off_x(n), off_y(n);
-  const int gen = n > 1 ? lattice_generator(n) : 0;
   for (int i = 0; i < n; ++i) {
-    int j = int((int64_t(i) * gen) % n);
-    off_x[i] = std::llround((i + 0.5) / n * kSubTexel);
-    off_y[i] = std::llround((j + 0.5) / n * kSubTexel);
-    g.sample_offsets.push_back({double(off_x[i]) / kSubTexel, double(off_y[i]) / kSubTexel});
+    off_x[i] = std::llround(g.sample_offsets[i].x * kSubTexel);
+    off_y[i] = std::llround(g.sample_offsets[i].y * kSubTexel);
   }
 
   const int64_t pu = int64_t(w) * kSubTexel, pv = int64_t(h) * kSubTexel;
@@ -272,65 +325,72 @@ GBuffer rasterize(const Model& model, const RasterOptions& options, const Progre
     const int tx = tile % tiles_x, ty = tile / tiles_x;
     const Rect tile_rect{tx * kTile, ty * kTile, std::min(w, (tx + 1) * kTile) - 1, std::min(h, (ty + 1) * kTile) - 1};
     TileStats& st = tile_stats[tile];
-    for (size_t e = bin_start[tile]; e < bin_start[tile + 1]; ++e) {
-      const BinEntry& be = bins[e];
-      const Setup& s = setups[be.setup];
-      Rect r;
-      texel_rect(s, be.shift_u, be.shift_v, pu, pv, w, h, r);
-      r.x0 = std::max(r.x0, tile_rect.x0), r.x1 = std::min(r.x1, tile_rect.x1);
-      r.y0 = std::max(r.y0, tile_rect.y0), r.y1 = std::min(r.y1, tile_rect.y1);
-      if (r.x0 > r.x1 || r.y0 > r.y1) continue;
+    // Pass 0: exact coverage. Pass 1 (conservative mode): every still uncovered sample of a
+    // texel whose open square the triangle's interior overlaps. Running it after the exact pass
+    // of the whole tile keeps every exact claim, whatever the triangle order.
+    for (int pass = 0; pass < (options.conservative ? 2 : 1); ++pass)
+      for (size_t e = bin_start[tile]; e < bin_start[tile + 1]; ++e) {
+        const BinEntry& be = bins[e];
+        const Setup& s = setups[be.setup];
+        Rect r;
+        texel_rect(s, be.shift_u, be.shift_v, pu, pv, w, h, r);
+        r.x0 = std::max(r.x0, tile_rect.x0), r.x1 = std::min(r.x1, tile_rect.x1);
+        r.y0 = std::max(r.y0, tile_rect.y0), r.y1 = std::min(r.y1, tile_rect.y1);
+        if (r.x0 > r.x1 || r.y0 > r.y1) continue;
+        const Edges ed = make_edges(s, be, pu, pv);
 
-      // Edge i runs from corner i to corner i+1: E_i(p) = d.x * (p.y - a.y) - d.y * (p.x - a.x).
-      const int64_t sx = -int64_t(be.shift_u) * pu, sy = int64_t(be.shift_v) * pv;
-      int64_t ax[3], ay[3], dx[3], dy[3], bias[3];
-      for (int k = 0; k < 3; ++k) {
-        ax[k] = s.x[k] + sx;
-        ay[k] = s.y[k] + sy;
-      }
-      for (int k = 0; k < 3; ++k) {
-        int k1 = (k + 1) % 3;
-        dx[k] = ax[k1] - ax[k];
-        dy[k] = ay[k1] - ay[k];
-        bool top_left = dy[k] < 0 || (dy[k] == 0 && dx[k] > 0);
-        bias[k] = top_left ? 0 : -1;  // inside iff E + bias >= 0
-      }
+        // Barycentrics in double from the original UVs, in the frame of this translate.
+        const Object& obj = model.objects[s.object];
+        const CornerAttribute<Vec2>& uv = obj.uvs[options.uv_set];
+        const Vec2 shift{s.period_u + be.shift_u, s.period_v + be.shift_v};
+        const Vec2 c0 = uv.at(s.triangle, 0) - shift, e1 = uv.at(s.triangle, 1) - uv.at(s.triangle, 0),
+                   e2 = uv.at(s.triangle, 2) - uv.at(s.triangle, 0);
+        const double inv_area = 1.0 / cross(e1, e2);
+        auto sample_at = [&](int x, int y, int si, bool clamp) {
+          const Vec2 q = Vec2{double(int64_t(x) * kSubTexel + off_x[si]) / double(pu),
+                              1.0 - double(int64_t(y) * kSubTexel + off_y[si]) / double(pv)} - c0;
+          double b1 = cross(q, e2) * inv_area, b2 = cross(e1, q) * inv_area;
+          if (clamp) nearest_barycentrics(q, e1, e2, w, h, b1, b2);
+          // A sliver with a tiny double area can overflow; never store non-finite values.
+          if (!std::isfinite(b1) || !std::isfinite(b2)) b1 = b2 = 1.0 / 3.0;
+          return TexelSample{s.object, s.triangle, float(b1), float(b2)};
+        };
 
-      // Barycentrics in double from the original UVs, in the frame of this translate.
-      const Object& obj = model.objects[s.object];
-      const CornerAttribute<Vec2>& uv = obj.uvs[options.uv_set];
-      const Vec2 shift{s.period_u + be.shift_u, s.period_v + be.shift_v};
-      const Vec2 c0 = uv.at(s.triangle, 0) - shift, e1 = uv.at(s.triangle, 1) - uv.at(s.triangle, 0),
-                 e2 = uv.at(s.triangle, 2) - uv.at(s.triangle, 0);
-      const double inv_area = 1.0 / cross(e1, e2);
-
-      for (int y = r.y0; y <= r.y1; ++y) {
-        for (int si = 0; si < n; ++si) {
-          const int64_t py = y * kSubTexel + off_y[si], px0 = r.x0 * kSubTexel + off_x[si];
-          int64_t ev[3], step[3];
-          for (int k = 0; k < 3; ++k) {
-            ev[k] = dx[k] * (py - ay[k]) - dy[k] * (px0 - ax[k]) + bias[k];
-            step[k] = -dy[k] * kSubTexel;
-          }
-          const double v = 1.0 - double(py) / double(pv);
-          TexelSample* out = &g.samples[(size_t(y) * w + r.x0) * n + si];
-          for (int x = r.x0; x <= r.x1; ++x, out += n) {
-            if ((ev[0] | ev[1] | ev[2]) >= 0) {
-              if (out->covered()) {
-                ++st.overlapping_samples;
-              } else {
-                const Vec2 q = Vec2{double(int64_t(x) * kSubTexel + off_x[si]) / double(pu), v} - c0;
-                double b1 = cross(q, e2) * inv_area, b2 = cross(e1, q) * inv_area;
-                // A sliver with a tiny double area can overflow; never store non-finite values.
-                if (!std::isfinite(b1) || !std::isfinite(b2)) b1 = b2 = 1.0 / 3.0;
-                *out = {s.object, s.triangle, float(b1), float(b2)};
-              }
+        if (pass == 1) {
+          for (int y = r.y0; y <= r.y1; ++y)
+            for (int x = r.x0; x <= r.x1; ++x) {
+              if (!overlaps_texel(ed, s, be, pu, pv, x, y)) continue;
+              TexelSample* out = &g.samples[(size_t(y) * w + x) * n];
+              for (int si = 0; si < n; ++si)
+                if (!out[si].covered()) {
+                  out[si] = sample_at(x, y, si, true);
+                  ++st.conservative_samples;
+                }
             }
-            ev[0] += step[0], ev[1] += step[1], ev[2] += step[2];
+          continue;
+        }
+
+        for (int y = r.y0; y <= r.y1; ++y) {
+          for (int si = 0; si < n; ++si) {
+            const int64_t py = y * kSubTexel + off_y[si], px0 = r.x0 * kSubTexel + off_x[si];
+            int64_t ev[3], step[3];
+            for (int k = 0; k < 3; ++k) {
+              ev[k] = ed.dx[k] * (py - ed.ay[k]) - ed.dy[k] * (px0 - ed.ax[k]) + ed.bias[k];
+              step[k] = -ed.dy[k] * kSubTexel;
+            }
+            TexelSample* out = &g.samples[(size_t(y) * w + r.x0) * n + si];
+            for (int x = r.x0; x <= r.x1; ++x, out += n) {
+              if ((ev[0] | ev[1] | ev[2]) >= 0) {
+                if (out->covered())
+                  ++st.overlapping_samples;
+                else
+                  *out = sample_at(x, y, si, false);
+              }
+              ev[0] += step[0], ev[1] += step[1], ev[2] += step[2];
+            }
           }
         }
       }
-    }
     for (int y = tile_rect.y0; y <= tile_rect.y1; ++y)
       for (int x = tile_rect.x0; x <= tile_rect.x1; ++x) {
         const TexelSample* t = &g.samples[(size_t(y) * w + x) * n];
@@ -353,6 +413,7 @@ GBuffer rasterize(const Model& model, const RasterOptions& options, const Progre
   for (const TileStats& st : tile_stats) {
     g.stats.covered_texels += st.covered_texels;
     g.stats.overlapping_samples += st.overlapping_samples;
+    g.stats.conservative_samples += st.conservative_samples;
   }
   return g;
 }

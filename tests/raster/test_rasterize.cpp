@@ -9,6 +9,7 @@
 
 #include "kiln/mesh/error.h"
 #include "kiln/raster/rasterize.h"
+#include "kiln/raster/sample_pattern.h"
 #include "test_support.h"
 
 namespace kiln {
@@ -223,21 +224,27 @@ TEST(Rasterize, CoverageOfTriangleMatchesAreaWithinPerimeterOverN) {
   }
 }
 
-TEST(Rasterize, SampleOffsetsAreRooksLattice) {
-  for (int n : {1, 2, 3, 8, 13, 100}) {
+TEST(Rasterize, SampleOffsetsAreRooksLatticeOffDiagonal) {
+  for (int n : {1, 2, 3, 8, 13, 100, 256}) {
     RasterOptions opt;
     opt.width = 2;
     opt.height = 2;
     opt.supersample = n;
     GBuffer g = rasterize(Model{}, opt);
     ASSERT_EQ(g.sample_offsets.size(), size_t(n));
+    EXPECT_EQ(g.sample_offsets, texel_sample_pattern(n));
     std::set<int> rows;
     for (int i = 0; i < n; ++i) {
       const Vec2 o = g.sample_offsets[i];
       EXPECT_NEAR(o.x, (i + 0.5) / n, 0.5 / 4096);
-      double j = o.y * n - 0.5;  // a permutation of 0..n-1 (to the fixed-point snap)
-      EXPECT_NEAR(j, std::round(j), 0.5 * n / 4096);
-      rows.insert(int(std::round(j)));
+      rows.insert(int(std::floor(o.y * n)));  // the row stratum
+      EXPECT_EQ(o.x * 4096, std::round(o.x * 4096));  // on the fixed-point grid
+      EXPECT_EQ(o.y * 4096, std::round(o.y * 4096));
+      if (n > 1) {
+        // A quarter stratum off the grid: never on either diagonal.
+        EXPECT_GE(std::abs(o.y - o.x), 0.2 / n) << "n " << n << " i " << i;
+        EXPECT_GE(std::abs(o.x + o.y - 1), 0.2 / n) << "n " << n << " i " << i;
+      }
     }
     EXPECT_EQ(rows.size(), size_t(n));
     EXPECT_EQ(*rows.begin(), 0);
@@ -250,6 +257,73 @@ TEST(Rasterize, SampleOffsetsAreRooksLattice) {
   EXPECT_EQ(g.sample_offsets[0].y, 0.5);
   EXPECT_EQ(g.sample_uv(0, 0, 0).x, 0.5);
   EXPECT_EQ(g.sample_uv(0, 0, 0).y, 0.5);
+}
+
+TEST(Rasterize, SamplePatternSplitsEvenlyAcrossBothDiagonalsForEveryN) {
+  for (int n = 2; n <= 256; ++n) {
+    int below_main = 0, below_anti = 0;
+    for (const Vec2& o : texel_sample_pattern(n)) {
+      below_main += o.y > o.x;
+      below_anti += o.x + o.y > 1;
+    }
+    EXPECT_LE(std::abs(2 * below_main - n), n % 2) << "n " << n;
+    EXPECT_LE(std::abs(2 * below_anti - n), n % 2) << "n " << n;
+  }
+}
+
+// Sum of the coverage of every texel.
+double coverage_sum(const GBuffer& g) {
+  double sum = 0;
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) sum += g.coverage(x, y);
+  return sum;
+}
+
+TEST(Rasterize, FortyFiveDegreeEdgesThroughTexelCornersAreUnbiased) {
+  // Half squares whose hypotenuse runs through texel corners along either diagonal, and whose
+  // legs lie on texel borders: the coverage sum is the exact area for even N, within half a
+  // sample per diagonal texel for odd N, and the error shrinks with N.
+  const int w = 50;
+  struct Tri {
+    std::vector<Vec2> p;
+    double area, diagonal_texels;
+  };
+  const std::vector<Tri> tris = {
+      {{{0, 0}, {1, 0}, {0, 1}}, 1250, 50},          // hypotenuse u + v = 1 (raster main diagonal)
+      {{{0, 0}, {1, 0}, {1, 1}}, 1250, 50},          // u = v (raster anti-diagonal)
+      {{{0.2, 0.2}, {0.8, 0.2}, {0.2, 0.8}}, 450, 30},  // corners on texel corners, inside the image
+      {{{0.9, 0.1}, {0.9, 0.7}, {0.3, 0.7}}, 450, 30},
+  };
+  for (const Tri& t : tris) {
+    double last_odd_error = INFINITY;
+    for (int n : {2, 3, 4, 5, 8, 9, 16, 25, 64, 81, 256}) {
+      RasterOptions opt;
+      opt.width = opt.height = w;
+      opt.supersample = n;
+      const double error = std::abs(coverage_sum(rasterize(uv_model(t.p, {{0, 1, 2}}), opt)) - t.area);
+      if (n % 2 == 0) {
+        EXPECT_LE(error, 1e-4) << "N=" << n << " corner " << t.p[0].x << "," << t.p[0].y;
+      } else {
+        EXPECT_LE(error, t.diagonal_texels / (2.0 * n) + 1e-4) << "N=" << n;  // float coverage
+        EXPECT_LT(error, last_odd_error) << "N=" << n;
+        last_odd_error = error;
+      }
+    }
+  }
+}
+
+TEST(Rasterize, QuadGridSplitAlongDiagonalsHasExactCoverage) {
+  // Quads of 5x5 texels split along random diagonals, inside a margin: every supersampled
+  // texel is covered exactly once (partition) and the total equals the area for even N.
+  std::vector<double> c;
+  for (int k = 2; k <= 8; ++k) c.push_back(k * 5 / 50.0);
+  Model m = grid_model(c, c, 5);
+  for (int n : {4, 16}) {
+    RasterOptions opt;
+    opt.width = opt.height = 50;
+    opt.supersample = n;
+    EXPECT_NEAR(coverage_sum(rasterize(m, opt)), 30.0 * 30.0, 1e-4) << "N=" << n;
+  }
 }
 
 TEST(Rasterize, TexelCenterConvention) {

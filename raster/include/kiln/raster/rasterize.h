@@ -41,13 +41,20 @@ struct TexelSample {
 
 struct RasterOptions {
   int width = 1024, height = 1024;
-  // Samples per texel. 1 = the texel center exactly. N > 1: a rank-1 lattice of N points in the
-  // texel, (i + 1/2)/N in x and a permutation of (j + 1/2)/N in y (N-rooks: any axis-aligned
-  // edge is resolved to 1/N of a texel): y_i = ((i * g mod N) + 1/2)/N with g the integer
-  // coprime to N nearest N/golden ratio. Positions are snapped to the 1/4096-texel grid, so
+  // Samples per texel. 1 = the texel center exactly. N > 1: the shifted rank-1 lattice of
+  // sample_pattern.h (N-rooks, so axis-aligned edges are resolved to 1/N of a texel; no sample
+  // on either texel diagonal and the samples split evenly across both, so 45-degree edges
+  // through texel corners are unbiased). Positions lie on the 1/4096-texel grid, so
   // GBuffer::sample_offsets gives them exactly.
   int supersample = 1;
   int uv_set = 0;
+  // Conservative coverage: after the exact pass, every still uncovered sample of every texel
+  // whose open square a triangle's interior overlaps is given to that triangle (first in
+  // (object, triangle) order), with the barycentrics of the triangle's point nearest the
+  // sample (so they lie in [0,1]). Exact claims are never changed, so conservative is a
+  // superset of exact, and a triangle smaller than a texel still owns the texels it touches
+  // (unless its UVs snap to zero area on the 1/4096-texel grid: counted as degenerate).
+  bool conservative = false;
 };
 
 struct RasterStats {
@@ -57,6 +64,7 @@ struct RasterStats {
   size_t too_large = 0;            // UVs spanning more than 2 texture periods: skipped
   size_t covered_texels = 0;       // texels with at least one covered sample
   size_t overlapping_samples = 0;  // samples claimed by more than one triangle (overlapping UVs); first wins by (object, triangle) order
+  size_t conservative_samples = 0;  // samples covered only by the conservative pass
 };
 
 struct GBuffer {
