@@ -505,6 +505,132 @@ TEST(Rasterize, ObjectsWithoutTheUvSetAreSkipped) {
   EXPECT_EQ(rasterize(m, opt).stats.covered_texels, 0u);
 }
 
+// Area of triangle p (texel units, y down) inside the square [x, x+1] x [y, y+1], by
+// Sutherland-Hodgman clipping: an independent reference for the conservative test.
+double clipped_area(std::vector<Vec2> poly, int x, int y) {
+  auto clip = [&](auto inside, auto cut) {
+    std::vector<Vec2> out;
+    for (size_t i = 0; i < poly.size(); ++i) {
+      Vec2 a = poly[i], b = poly[(i + 1) % poly.size()];
+      if (inside(a)) out.push_back(a);
+      if (inside(a) != inside(b)) out.push_back(cut(a, b));
+    }
+    poly = out;
+  };
+  auto at_x = [](double c) {
+    return [c](Vec2 a, Vec2 b) { return Vec2{c, a.y + (b.y - a.y) * (c - a.x) / (b.x - a.x)}; };
+  };
+  auto at_y = [](double c) {
+    return [c](Vec2 a, Vec2 b) { return Vec2{a.x + (b.x - a.x) * (c - a.y) / (b.y - a.y), c}; };
+  };
+  clip([&](Vec2 a) { return a.x >= x; }, at_x(x));
+  clip([&](Vec2 a) { return a.x <= x + 1; }, at_x(x + 1));
+  clip([&](Vec2 a) { return a.y >= y; }, at_y(y));
+  clip([&](Vec2 a) { return a.y <= y + 1; }, at_y(y + 1));
+  double area = 0;
+  for (size_t i = 0; i < poly.size(); ++i) area += cross(poly[i], poly[(i + 1) % poly.size()]);
+  return std::abs(area) / 2;
+}
+
+TEST(Rasterize, ConservativeCoversExactlyTheTexelsATriangleOverlaps) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> d(0.05, 0.95);
+  const int w = 40, h = 30;
+  for (int k = 0; k < 30; ++k) {
+    // Dyadic corners (1/1024 texel) so the fixed-point snap is exact and the reference agrees.
+    std::vector<Vec2> p;
+    for (int c = 0; c < 3; ++c) p.push_back({std::round(d(rng) * w * 1024) / (w * 1024.0), std::round(d(rng) * h * 1024) / (h * 1024.0)});
+    if (k % 3 == 0) p[1] = p[0] + Vec2{0.3 / w, 0.1 / h}, p[2] = p[0] + Vec2{0.1 / w, 0.4 / h};  // sub-texel
+    RasterOptions opt;
+    opt.width = w;
+    opt.height = h;
+    opt.supersample = k % 2 ? 1 : 4;
+    opt.conservative = true;
+    GBuffer g = rasterize(uv_model(p, {{0, 1, 2}}), opt);
+    std::vector<Vec2> texel;
+    for (Vec2 a : p) texel.push_back({a.x * w, (1 - a.y) * h});
+    size_t expected = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const bool touched = clipped_area(texel, x, y) > 1e-9;
+        expected += touched;
+        EXPECT_EQ(g.coverage(x, y), touched ? 1.0f : 0.0f) << "triangle " << k << " texel " << x << "," << y;
+      }
+    EXPECT_EQ(g.stats.covered_texels, expected);
+    EXPECT_GE(expected, 1u);
+  }
+}
+
+TEST(Rasterize, ConservativeKeepsEveryExactSampleAndAddsOnlyTouchedOnes) {
+  // Two objects of random triangles in a sub-square, so borders cut texels everywhere.
+  Model m;
+  for (Model& sq : random_squares(7, 2)) {
+    for (Vec2& uv : sq.objects[0].uvs[0].values) uv = Vec2{0.13, 0.21} + uv * 0.6;
+    m.objects.push_back(sq.objects[0]);
+  }
+  for (int n : {1, 5}) {
+    RasterOptions opt;
+    opt.width = 37;
+    opt.height = 29;
+    opt.supersample = n;
+    GBuffer exact = rasterize(m, opt);
+    opt.conservative = true;
+    GBuffer cons = rasterize(m, opt);
+    size_t added = 0;
+    for (size_t i = 0; i < exact.samples.size(); ++i) {
+      const TexelSample &e = exact.samples[i], &c = cons.samples[i];
+      ASSERT_TRUE(c.covered() || !e.covered());
+      if (e.covered()) {
+        EXPECT_EQ(c.object, e.object);
+        EXPECT_EQ(c.triangle, e.triangle);
+        EXPECT_EQ(c.b1, e.b1);
+        EXPECT_EQ(c.b2, e.b2);
+      } else if (c.covered()) {
+        ++added;
+        // Nearest point of the triangle: barycentrics in [0, 1].
+        EXPECT_GE(std::min({c.b0(), c.b1, c.b2}), -1e-6f);
+        EXPECT_LE(std::max({c.b0(), c.b1, c.b2}), 1.0f + 1e-6f);
+      }
+    }
+    EXPECT_GT(added, 0u);
+    EXPECT_EQ(cons.stats.conservative_samples, added);
+    EXPECT_EQ(cons.stats.overlapping_samples, exact.stats.overlapping_samples);
+    EXPECT_GT(cons.stats.covered_texels, exact.stats.covered_texels);
+  }
+}
+
+TEST(Rasterize, SubTexelTriangleIsCoveredOnlyInConservativeMode) {
+  // A triangle a fifth of a texel wide, inside texel (3, 4) of 8x8 but away from its center.
+  const double x = 3.1 / 8, y = 1.0 - 4.1 / 8;
+  Model m = uv_model({{x, y}, {x + 0.2 / 8, y}, {x, y - 0.2 / 8}}, {{0, 1, 2}});
+  RasterOptions opt;
+  opt.width = opt.height = 8;
+  EXPECT_EQ(rasterize(m, opt).stats.covered_texels, 0u);
+  opt.conservative = true;
+  GBuffer g = rasterize(m, opt);
+  EXPECT_EQ(g.stats.covered_texels, 1u);
+  ASSERT_TRUE(g.sample(3, 4, 0).covered());
+  // The texel center (3.5, 4.5) is nearest the hypotenuse's midpoint: b1 = b2 = 1/2.
+  EXPECT_NEAR(g.sample(3, 4, 0).b1, 0.5, 1e-6);
+  EXPECT_NEAR(g.sample(3, 4, 0).b2, 0.5, 1e-6);
+}
+
+TEST(Rasterize, ConservativeIgnoresTexelsTouchedOnlyAlongTheirBorder) {
+  // A triangle with its legs on texel borders owns no texel beyond them.
+  Model m = uv_model({{0.25, 0.25}, {0.75, 0.25}, {0.25, 0.75}}, {{0, 1, 2}});
+  RasterOptions opt;
+  opt.width = opt.height = 8;
+  opt.conservative = true;
+  GBuffer g = rasterize(m, opt);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      // In raster terms (y down) the triangle is {x >= 2, y <= 6, (x - 2) + (6 - y) <= 4}; texel
+      // (x, y) overlaps it iff x in [2, 5], y in [2, 5] and its corner (x, y + 1) is strictly inside.
+      const bool inside = x >= 2 && y <= 5 && x <= 5 && y >= 2 && (x - 2) + (5 - y) <= 3;
+      EXPECT_EQ(g.coverage(x, y), inside ? 1.0f : 0.0f) << x << "," << y;
+    }
+}
+
 TEST(Rasterize, RejectsBadSizes) {
   for (auto [w, h, n] : {std::array<int, 3>{0, 8, 1}, {8, 16385, 1}, {-3, 8, 1}, {8, 8, 0}, {8, 8, 257}}) {
     RasterOptions opt;
