@@ -81,7 +81,7 @@ class KilnImporter final : public OpenMesh::IO::BaseImporter {
       }
     }
     face_start.push_back(uint32_t(corners.size()));
-    face_colors.emplace_back(1, 1, 1, 1);
+    face_colors.push_back(Vec4{1, 1, 1, 1});
     face_texcoords.resize(corners.size());
     return FaceHandle(int(faces() - 1));
   }
@@ -145,7 +145,7 @@ class KilnImporter final : public OpenMesh::IO::BaseImporter {
   VertexHandle push(Vec3 p) {
     positions.push_back(p);
     normals.emplace_back();
-    colors.emplace_back(1, 1, 1, 1);
+    colors.push_back(Vec4{1, 1, 1, 1});
     texcoords.emplace_back();
     return VertexHandle(int(positions.size() - 1));
   }
