@@ -7,10 +7,12 @@
 // j mod m with Sobol index j div m, so every point gets a stratified prefix of its own sequence
 // (seeded by hash(texel, point), sampling.h). Rays are traced 16 at a time with rtcOccluded16.
 //
-// Adaptive sampling (target_error > 0): after each packet (from min_samples on) the texel's
-// standard error sqrt(s^2 / n), s^2 the sample variance of the visibilities, is compared with the
-// target; the texel stops when below it, or at max_samples. For scrambled low-discrepancy points
-// s^2/n over-estimates the true error, so the stopping rule errs on the safe side.
+// Adaptive sampling (target_error > 0): at each power-of-two ray count from min_samples on, the
+// texel's standard error sqrt(s^2 / n) is compared with the target; the texel stops when below
+// it, or at max_samples. s^2 is the sample variance of the visibilities, floored by a smoothed
+// binomial variance (see standard_error) so texels whose first rays agree are not stopped
+// early with a biased value. For scrambled low-discrepancy points s^2/n over-estimates the true
+// error, so the rule errs on the safe side. The error map and the report use the same estimate.
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -45,6 +47,18 @@ void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffe
     if (first_covered < 0) first_covered = s;
     if (tr.hits[base + s].hit()) out.push_back(surface_at(surface, scene, tr.hits[base + s]));
   }
+}
+
+// Standard error of the mean of n visibilities in [0, 1]. The sample variance is floored by the
+// binomial variance of a smoothed estimate p' = (sum + 1/2) / (n + 1): a texel whose first rays
+// all agree (all open, all blocked) has a zero sample variance but is not known exactly, and
+// stopping it there would bias AO toward 0 and 1.
+double standard_error(double sum, double sum2, int n) {
+  double mean = sum / n;
+  double var = n > 1 ? std::max(0.0, (sum2 - n * mean * mean) / (n - 1)) : 0.0;
+  double p = (sum + 0.5) / (n + 1);
+  var = std::max(var, p * (1 - p) / (n + 1));
+  return std::sqrt(var / n);
 }
 
 void encode_unit(const Vec3& v, float* out) {
@@ -112,10 +126,10 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
           if (!occ[k]) bent += dirs[k];
         }
         n += batch;
-        double mean = sum / n;
-        double var = n > 1 ? std::max(0.0, (sum2 - n * mean * mean) / (n - 1)) : 0.0;
-        se = std::sqrt(var / n);
-        if (adaptive && n >= min_n && se < st.target_error) break;
+        se = standard_error(sum, sum2, n);
+        // Judge only at powers of two: those prefixes of the scrambled Sobol sequence are fully
+        // stratified, so the texel's estimate is at its best where it is judged.
+        if (adaptive && n >= min_n && (n & (n - 1)) == 0 && se < st.target_error) break;
       }
       *om.ao.map.image.at(x, y) = float(sum / n);
       *om.error.image.at(x, y) = float(se);

@@ -30,7 +30,7 @@ RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, cons
   RayMap rm;
   rm.map.image = Image(g.width, g.height, channels);
   rm.filled.assign(size_t(g.width) * g.height, 0);
-  std::vector<size_t> row_misses(g.height, 0);
+  std::vector<size_t> row_misses(g.height, 0), row_covered(g.height, 0);
   tbb::parallel_for(0, g.height, [&](int y) {
     double sum[4], v[4] = {0, 0, 0, 0};
     for (int x = 0; x < g.width; ++x) {
@@ -47,6 +47,7 @@ RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, cons
         ++n;
       }
       if (!covered) continue;
+      ++row_covered[y];
       if (n == 0) {
         ++row_misses[y];
         continue;
@@ -58,8 +59,10 @@ RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, cons
       for (int c = 0; c < channels; ++c) out[c] = float(sum[c]);
     }
   });
-  for (size_t m : row_misses) rm.stats.misses += m;
+  size_t texels = 0;
+  for (int y = 0; y < g.height; ++y) rm.stats.misses += row_misses[y], texels += row_covered[y];
   rm.stats.rays = tr.rays;
+  rm.stats.samples_mean = texels ? double(tr.rays) / texels : 0;
   rm.stats.samples_max = tr.covered_samples ? g.samples_per_texel * (tr.rays > tr.covered_samples ? 2 : 1) : 0;
   rm.stats.seconds = tr.seconds + seconds_since(t0);
   return rm;

@@ -22,7 +22,7 @@ TEST(Occlusion, OpenPlaneHasAoOneEverywhere) {
         ASSERT_LT(test::angle_deg(test::decode(r.maps[1].image.at(x, y)), {0, 0, 1}), 12.0) << x << "," << y;
       }
     EXPECT_EQ(r.stats[0].rays, 48u * 48u * 64u);
-    EXPECT_EQ(r.stats[0].rms_error, 0.0);
+    EXPECT_LT(r.stats[0].rms_error, 0.002);  // all rays agree: only the smoothed binomial floor
   }
 }
 
