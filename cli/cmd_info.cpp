@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "kiln/mesh/io.h"
+#include "load.h"
 #include "kiln/mesh/validate.h"
 
 namespace kiln::cli {
@@ -16,7 +17,7 @@ struct InfoArgs {
 };
 
 int run_info(const InfoArgs& args) {
-  Model model = load_mesh(args.mesh);
+  Model model = load_mesh_reporting(args.mesh);
   MeshProblems problems = inspect(model);
   Bounds3 b = model.bounds();
 
