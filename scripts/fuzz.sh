@@ -10,7 +10,7 @@ for fmt in obj ply off stl gltf glb; do
   mkdir -p "$corpus" "$crashes"
   cp -n tests/fuzz/corpus/$fmt/* "$corpus/" 2>/dev/null || true
   echo "fuzz $fmt: ${seconds}s"
-  if ! "$build/tests/fuzz/fuzz_$fmt" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 \
+  if ! "$build/bin/fuzz_$fmt" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 \
        -artifact_prefix="$crashes/" "$corpus" > "$build/fuzz_$fmt.log" 2>&1; then
     echo "fuzz $fmt: FAILED, see $build/fuzz_$fmt.log and $crashes/" >&2
     status=1
