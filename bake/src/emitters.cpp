@@ -29,9 +29,12 @@ EmitterSampler::EmitterSampler(const Scene& scene, const std::vector<ObjectGeome
   for (double& c : cdf_) c /= total;
 }
 
-EmitterSample EmitterSampler::sample(double u, Vec2 v) const {
-  size_t i = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin());
+EmitterSample EmitterSampler::sample(Vec2 v) const {
+  // The first coordinate picks the triangle and is stretched back to [0,1) within its bin, so
+  // one stratified 2D point places both the choice and the point.
+  size_t i = size_t(std::upper_bound(cdf_.begin(), cdf_.end(), v.x) - cdf_.begin());
   i = std::clamp<size_t>(i == 0 ? 0 : i - 1, 0, tris_.size() - 1);
+  v.x = std::clamp((v.x - cdf_[i]) / std::max(cdf_[i + 1] - cdf_[i], 1e-300), 0.0, 1.0 - 1e-16);
   const auto& [o, t] = tris_[i];
   const auto& tri = scene_.model.objects[o].triangles[t];
   double su = std::sqrt(v.x);

@@ -20,7 +20,7 @@ class EmitterSampler {
  public:
   EmitterSampler(const Scene& scene, const std::vector<ObjectGeometry>& geo, const std::vector<EmissiveTriangle>& tris);
   bool empty() const { return tris_.empty(); }
-  EmitterSample sample(double u_pick, Vec2 u_point) const;
+  EmitterSample sample(Vec2 u) const;
   // Area density of a point on (object, triangle); 0 when it does not emit.
   double pdf_area(uint32_t object, uint32_t triangle) const;
 

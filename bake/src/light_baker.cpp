@@ -178,7 +178,7 @@ class Baker {
       const bool env_by_bsdf = record && env_reach == Reach::Shadowed;
       const bool emit_by_bsdf = record && emit_reach == Reach::Shadowed;
       // Next-event estimation.
-      Vec2 u_env = next2(), u_emit = next2(), u_pick = next2();
+      Vec2 u_env = next2(), u_emit = next2();
       if (record && depth > 0) {
         for (size_t s : lights_) {
           const Light& l = scene_.lights[plan_.sources[s].light];
@@ -206,7 +206,7 @@ class Baker {
         }
       }
       if (record && emit_reach != Reach::None) {
-        detail::EmitterSample e = emit_->sample(u_pick.x, u_emit);
+        detail::EmitterSample e = emit_->sample(u_emit);
         Vec3 d = e.p - x.p;
         double dist = length(d);
         if (dist > eps_) {
