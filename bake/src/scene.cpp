@@ -124,9 +124,13 @@ void apply_scene_options(Scene& scene, const SceneOptions& o) {
   if (o.env_intensity) scene.env.intensity = *o.env_intensity;
   if (o.env_rotation_deg) scene.env.rotation_deg = *o.env_rotation_deg;
   if (scene.env.present && !scene.env.uniform() && scene.env.image.empty()) {
-    const std::string what = scene.env.file.string();
+    const std::string what = (scene.source.empty() ? std::string() : scene.source.string() + ": env: ") + scene.env.file.string();
     if (!std::filesystem::exists(scene.env.file)) throw Error(what + ": environment file not found");
-    scene.env.image = read_image(scene.env.file);
+    try {
+      scene.env.image = read_image(scene.env.file);
+    } catch (const Error& e) {
+      throw Error(scene.source.empty() ? std::string(e.what()) : scene.source.string() + ": env: " + e.what());
+    }
     check_environment_image(scene.env.image, what);
   }
   validate_scene(scene);
