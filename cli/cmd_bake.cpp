@@ -152,7 +152,9 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
                    args.out_gltf.c_str());
     // The maps attach to every material; a low without any gets one, on every triangle.
     if (low.materials.empty()) {
-      low.materials.push_back(Material{"baked"});
+      Material baked;
+      baked.name = "baked";
+      low.materials.push_back(baked);
       for (Object& o : low.objects) o.materials.assign(o.triangles.size(), 0);
     }
     save_gltf(low, args.out_gltf, textures);

@@ -7,12 +7,13 @@
 // j mod m with Sobol index j div m, so every point gets a stratified prefix of its own sequence
 // (seeded by hash(texel, point), sampling.h). Rays are traced 16 at a time with rtcOccluded16.
 //
-// Adaptive sampling (target_error > 0): at each power-of-two ray count from min_samples on, the
-// texel's standard error sqrt(s^2 / n) is compared with the target; the texel stops when below
-// it, or at max_samples. s^2 is the sample variance of the visibilities, floored by a smoothed
-// binomial variance (see standard_error) so texels whose first rays agree are not stopped
-// early with a biased value. For scrambled low-discrepancy points s^2/n over-estimates the true
-// error, so the rule errs on the safe side. The error map and the report use the same estimate.
+// Adaptive sampling (target_error > 0), in two passes: every texel first gets min_samples rays;
+// then each texel takes the smallest power of two n (up to max_samples) with sqrt(s^2 / n) below
+// the target, s^2 the largest pilot variance in its 3x3 neighbourhood (see pass 2 for why). s^2
+// is the sample variance of the visibilities, floored by a smoothed binomial variance (see
+// standard_error). Powers of two are the fully stratified prefixes of the scrambled Sobol
+// sequence. For such points s^2/n over-estimates the true error, so the rule errs on the safe
+// side. The error map and the report give sqrt(s^2 / n) of the texel's own rays.
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -53,6 +54,8 @@ void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffe
 // binomial variance of a smoothed estimate p' = (sum + 1/2) / (n + 1): a texel whose first rays
 // all agree (all open, all blocked) has a zero sample variance but is not known exactly, and
 // stopping it there would bias AO toward 0 and 1.
+double sq(double x) { return x * x; }
+
 double standard_error(double sum, double sum2, int n) {
   double mean = sum / n;
   double var = n > 1 ? std::max(0.0, (sum2 - n * mean * mean) / (n - 1)) : 0.0;
@@ -84,6 +87,85 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
   const int min_n = adaptive ? std::max(1, std::min(st.min_samples, st.max_samples)) : st.samples;
   const int max_n = adaptive ? std::max(1, st.max_samples) : st.samples;
 
+  // Per-texel running sums, so the adaptive pass can continue where the pilot pass stopped.
+  struct TexelState {
+    float sum = 0, sum2 = 0;
+    int n = 0;
+    Vec3 bent{};
+  };
+  std::vector<TexelState> state(texels);
+  std::vector<uint8_t> has_points(texels, 0);
+
+  // Traces rays [from, to) of texel (x, y)'s sequence into its state.
+  auto trace = [&](int x, int y, int from, int to, std::vector<Surface>& pts, int& first) {
+    texel_surfaces(surface, scene, g, tr, x, y, pts, first);
+    if (pts.empty() || from >= to) return;
+    const size_t texel = size_t(y) * g.width + x;
+    const uint32_t m = uint32_t(pts.size());
+    const uint32_t texel_seed = hash32(uint32_t(texel) ^ 0x5bd1e995U);
+    Ray rays[16];
+    Vec3 dirs[16];
+    uint8_t occ[16];
+    TexelState& ts = state[texel];
+    double sum = ts.sum, sum2 = ts.sum2;
+    for (int n = from; n < to; n += 16) {
+      int batch = std::min(16, to - n);
+      for (int k = 0; k < batch; ++k) {
+        uint32_t j = uint32_t(n + k), p = j % m;
+        Vec2 u = sobol_owen_2d(j / m, hash_combine(texel_seed, p));
+        dirs[k] = to_world(cosine_hemisphere(u), pts[p].n);
+        rays[k] = {pts[p].p + pts[p].ng * eps, dirs[k], 0.0, tfar};
+      }
+      scene.occluded(rays, occ, size_t(batch));
+      for (int k = 0; k < batch; ++k)
+        if (!occ[k]) sum += 1, sum2 += 1, ts.bent += dirs[k];
+    }
+    ts.sum = float(sum), ts.sum2 = float(sum2), ts.n = to;
+  };
+
+  // Pass 1: every texel gets min_n rays (all of them without a target error).
+  tbb::parallel_for(0, g.height, [&](int y) {
+    std::vector<Surface> pts;
+    for (int x = 0; x < g.width; ++x) {
+      int first;
+      trace(x, y, 0, min_n, pts, first);
+      if (!pts.empty()) has_points[size_t(y) * g.width + x] = 1;
+    }
+  });
+  // Pass 2 (adaptive): a texel's ray count is the power of two that brings the largest pilot
+  // variance of its 3x3 neighbourhood below target_error^2 * n. Judging by the neighbourhood
+  // rather than by the texel's own rays alone keeps a texel whose few rays happened to agree
+  // from stopping with a value biased toward 0 or 1 (AO varies smoothly across texels).
+  if (adaptive && max_n > min_n) {
+    std::vector<float> pilot(texels, 0.0f);
+    tbb::parallel_for(0, g.height, [&](int y) {
+      for (int x = 0; x < g.width; ++x) {
+        size_t t = size_t(y) * g.width + x;
+        if (has_points[t]) pilot[t] = float(sq(standard_error(state[t].sum, state[t].sum2, state[t].n)) * state[t].n);
+      }
+    });
+    tbb::parallel_for(0, g.height, [&](int y) {
+      std::vector<Surface> pts;
+      for (int x = 0; x < g.width; ++x) {
+        size_t t = size_t(y) * g.width + x;
+        if (!has_points[t]) continue;
+        double var = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            int nx = x + dx, ny = y + dy;
+            if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+            size_t nt = size_t(ny) * g.width + nx;
+            if (has_points[nt]) var = std::max(var, double(pilot[nt]));
+          }
+        int n = min_n;
+        while (n < max_n && std::sqrt(var / n) >= st.target_error) n *= 2;
+        n = std::min(n, max_n);
+        int first;
+        trace(x, y, min_n, n, pts, first);
+      }
+    });
+  }
+
   struct RowStats {
     size_t rays = 0, texels = 0, misses = 0;
     int max_n = 0;
@@ -91,55 +173,35 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
   };
   std::vector<RowStats> rows(g.height);
   tbb::parallel_for(0, g.height, [&](int y) {
-    std::vector<Surface> pts;
-    Ray rays[16];
-    Vec3 dirs[16];
-    uint8_t occ[16];
     RowStats& rs = rows[y];
     for (int x = 0; x < g.width; ++x) {
-      int first;
-      texel_surfaces(surface, scene, g, tr, x, y, pts, first);
-      if (first < 0) continue;
       size_t texel = size_t(y) * g.width + x;
-      if (pts.empty()) {
+      size_t base = texel * g.samples_per_texel;
+      int first = -1;
+      for (int s = 0; s < g.samples_per_texel && first < 0; ++s)
+        if (g.samples[base + s].covered()) first = s;
+      if (first < 0) continue;
+      if (!has_points[texel]) {
         ++rs.misses;  // no high surface here: left to the padding (0 where it cannot reach)
         continue;
       }
-      const uint32_t m = uint32_t(pts.size());
-      const uint32_t texel_seed = hash32(uint32_t(texel) ^ 0x5bd1e995U);
-      double sum = 0, sum2 = 0;
-      Vec3 bent{};
-      int n = 0;
-      double se = 0;
-      while (n < max_n) {
-        int batch = std::min(16, max_n - n);
-        for (int k = 0; k < batch; ++k) {
-          uint32_t j = uint32_t(n + k), p = j % m;
-          Vec2 u = sobol_owen_2d(j / m, hash_combine(texel_seed, p));
-          dirs[k] = to_world(cosine_hemisphere(u), pts[p].n);
-          rays[k] = {pts[p].p + pts[p].ng * eps, dirs[k], 0.0, tfar};
-        }
-        scene.occluded(rays, occ, size_t(batch));
-        for (int k = 0; k < batch; ++k) {
-          double v = occ[k] ? 0.0 : 1.0;
-          sum += v, sum2 += v * v;
-          if (!occ[k]) bent += dirs[k];
-        }
-        n += batch;
-        se = standard_error(sum, sum2, n);
-        // Judge only at powers of two: those prefixes of the scrambled Sobol sequence are fully
-        // stratified, so the texel's estimate is at its best where it is judged.
-        if (adaptive && n >= min_n && (n & (n - 1)) == 0 && se < st.target_error) break;
-      }
-      *om.ao.map.image.at(x, y) = float(sum / n);
+      const TexelState& ts = state[texel];
+      double se = standard_error(ts.sum, ts.sum2, ts.n);
+      *om.ao.map.image.at(x, y) = float(ts.sum / ts.n);
       *om.error.image.at(x, y) = float(se);
-      const Object& lo = low.objects[g.samples[texel * g.samples_per_texel + first].object];
-      Vec3 b = bent == Vec3{} ? pts[0].n : bent;
+      const Object& lo = low.objects[g.samples[base + first].object];
+      Vec3 b = ts.bent;
+      if (b == Vec3{}) {
+        std::vector<Surface> pts;
+        int f;
+        texel_surfaces(surface, scene, g, tr, x, y, pts, f);
+        b = pts[0].n;
+      }
       encode_unit(world_to_object_normal(lo, b), om.bent.map.image.at(x, y));
       om.ao.filled[texel] = 1;
-      rs.rays += size_t(n);
+      rs.rays += size_t(ts.n);
       rs.texels += 1;
-      rs.max_n = std::max(rs.max_n, n);
+      rs.max_n = std::max(rs.max_n, ts.n);
       rs.se2 += se * se;
     }
   });
