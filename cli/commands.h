@@ -17,5 +17,8 @@ using Command = std::function<int()>;
 Command add_info(CLI::App& app, const GlobalOptions& global);
 Command add_param(CLI::App& app, const GlobalOptions& global);
 Command add_bake(CLI::App& app, const GlobalOptions& global);
+Command add_plan(CLI::App& app, const GlobalOptions& global);
+Command add_env_irradiance(CLI::App& app, const GlobalOptions& global);
+Command add_combine(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace kiln::cli

@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
   add("info", "Describe a mesh: objects, counts, UV sets, bounds and problems", add_info);
   add("param", "Give a mesh UVs by projection", add_param);
   add("bake", "Bake maps from a mesh into textures", add_bake);
+  add("plan", "Print the lighting bake plan of a scene without baking", add_plan);
+  add("env-irradiance", "SH irradiance coefficients and prefiltered map of an environment", add_env_irradiance);
+  add("combine", "Weighted sum of baked maps", add_combine);
 
   try {
     app.parse(argc, argv);

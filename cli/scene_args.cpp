@@ -1,0 +1,62 @@
+#include "scene_args.h"
+
+#include "parse.h"
+#include "terminal.h"
+
+namespace kiln::cli {
+
+void add_scene_flags(CLI::App& app, SceneArgs& a, bool scene_required) {
+  auto* s = app.add_option("--scene", a.scene, "Lit scene: .gltf/.glb (KHR_lights_punctual) or .json scene file");
+  if (scene_required) s->required();
+  app.add_option("--env", a.env, "Equirectangular environment (.hdr, .exr), radiance in cd/m²");
+  app.add_option("--env-color", a.env_color, "Uniform environment radiance R,G,B (cd/m²)");
+  a.env_intensity_opt = app.add_option("--env-intensity", a.env_intensity, "Environment multiplier")->check(CLI::NonNegativeNumber);
+  a.env_rotation_opt = app.add_option("--env-rotation", a.env_rotation, "Environment rotation about +Y, degrees");
+  app.add_option("--maps", a.maps, "Lighting maps: irradiance,lightmap")->capture_default_str();
+  app.add_option("--size", a.size, "Texture width and height")->check(CLI::Range(1, 16384))->capture_default_str();
+  app.add_option("--supersample", a.supersample, "Surface points per texel")->check(CLI::Range(1, 256))->capture_default_str();
+  app.add_option("--padding", a.padding, "Texels of padding")->check(CLI::Range(0, 16384))->capture_default_str();
+  app.add_option("--uv-set", a.uv_set, "Lightmap UV set (default: TEXCOORD_1 where every receiver has it, else 0)")->check(CLI::Range(0, 7));
+  app.add_option("--bounces", a.bounces, "Diffuse bounces of indirect light")->check(CLI::Range(0, 1024))->capture_default_str();
+  app.add_option("--samples", a.samples, "Samples per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
+  app.add_option("--target-error", a.target_error, "Adaptive: relative standard error per texel")->check(CLI::NonNegativeNumber);
+  app.add_option("--max-samples", a.max_samples, "Adaptive: most samples per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
+  app.add_flag("--direct-only", a.direct_only, "Direct light only");
+  app.add_flag("--indirect-only", a.indirect_only, "Indirect light only");
+  app.add_flag("--per-light", a.per_light, "Also one map per light source (<map>_<source>)");
+  app.add_flag("--error-map", a.error_map, "Also irradiance-error: per-texel standard error");
+}
+
+Scene load_scene_from(const SceneArgs& a) {
+  SceneOptions o;
+  if (!a.env.empty()) o.env = a.env;
+  if (!a.env_color.empty()) o.env_color = parse_vec3(a.env_color, "--env-color");
+  if (a.env_intensity_opt && a.env_intensity_opt->count()) o.env_intensity = a.env_intensity;
+  if (a.env_rotation_opt && a.env_rotation_opt->count()) o.env_rotation_deg = a.env_rotation;
+  if (o.env && o.env_color) throw UsageError{"--env and --env-color are two environments: give one"};
+  return load_scene(a.scene, o);
+}
+
+LightBakeSettings light_settings(const SceneArgs& a) {
+  if (a.direct_only && a.indirect_only) throw UsageError{"--direct-only and --indirect-only exclude each other"};
+  LightBakeSettings s;
+  s.maps = split_list(a.maps);
+  for (const std::string& m : s.maps)
+    if (m != "irradiance" && m != "lightmap") throw UsageError{"--maps: unknown lighting map '" + m + "' (irradiance, lightmap)"};
+  s.width = s.height = a.size;
+  s.supersample = a.supersample;
+  s.padding = a.padding;
+  s.uv_set = a.uv_set;
+  s.bounces = a.bounces;
+  s.samples = a.samples;
+  s.target_error = a.target_error;
+  s.max_samples = a.max_samples;
+  s.min_samples = std::min(s.min_samples, a.max_samples);
+  s.direct = !a.indirect_only;
+  s.indirect = !a.direct_only;
+  s.per_light = a.per_light;
+  s.error_map = a.error_map;
+  return s;
+}
+
+}  // namespace kiln::cli
