@@ -20,5 +20,6 @@ Command add_bake(CLI::App& app, const GlobalOptions& global);
 Command add_plan(CLI::App& app, const GlobalOptions& global);
 Command add_env_irradiance(CLI::App& app, const GlobalOptions& global);
 Command add_combine(CLI::App& app, const GlobalOptions& global);
+Command add_mip(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace kiln::cli

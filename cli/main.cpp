@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   add("plan", "Print the lighting bake plan of a scene without baking", add_plan);
   add("env-irradiance", "SH irradiance coefficients and prefiltered map of an environment", add_env_irradiance);
   add("combine", "Weighted sum of baked maps", add_combine);
+  add("mip", "Build the MIP levels of an image", add_mip);
 
   try {
     app.parse(argc, argv);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "kiln/mesh/atomic_file.h"
@@ -122,33 +123,24 @@ void write_image(const Image& image, const std::filesystem::path& path, const Im
   });
 }
 
-Image read_image(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(name + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) throw Error(name + ": is a directory, not an image");
+namespace {
 
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = OIIO::ImageInput::open(name, &config);
-  if (!in) throw Error(name + ": not a readable image: " + oiio_error(static_cast<OIIO::ImageInput*>(nullptr)));
-  const OIIO::ImageSpec& spec = in->spec();
+// Reads the current subimage/MIP level of `in` as linear floats.
+Image read_level(OIIO::ImageInput& in, const std::string& name, int level) {
+  const OIIO::ImageSpec& spec = in.spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1)
     throw Error(name + ": unsupported image layout (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
                 "x" + std::to_string(spec.nchannels) + ")");
-
   Image image(spec.width, spec.height, spec.nchannels);
-  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
-    throw Error(name + ": cannot read image: " + oiio_error(in.get()));
+  if (!in.read_image(0, level, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
+    throw Error(name + ": cannot read image: " + oiio_error(&in));
 
   // Integer files are sRGB-encoded when they say so, and PNG/JPEG also when they say nothing
   // (the web's default); float formats are linear by definition.
-  const std::string format = in->format_name();
+  const std::string format = in.format_name();
   const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
   const bool integer = !spec.format.is_floating_point();
   const bool srgb = integer && (is_srgb_name(cs) || (cs.empty() && (format == "png" || format == "jpeg")));
-  in->close();
-
   if (srgb) {
     image.color_space = ColorSpace::sRGB;
     const int c = image.channels;
@@ -160,6 +152,99 @@ Image read_image(const std::filesystem::path& path) {
   for (float& v : image.pixels)
     if (std::isnan(v)) v = 0.0f;  // NaN never leaves the reader (Inf may be real HDR data)
   return image;
+}
+
+std::unique_ptr<OIIO::ImageInput> open_input(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(name + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) throw Error(name + ": is a directory, not an image");
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(name, &config);
+  if (!in) throw Error(name + ": not a readable image: " + oiio_error(static_cast<OIIO::ImageInput*>(nullptr)));
+  return in;
+}
+
+}  // namespace
+
+Image read_image(const std::filesystem::path& path) {
+  auto in = open_input(path);
+  Image image = read_level(*in, path.string(), 0);
+  in->close();
+  return image;
+}
+
+std::vector<Image> read_image_levels(const std::filesystem::path& path) {
+  auto in = open_input(path);
+  std::vector<Image> levels;
+  for (int level = 0; level == 0 || in->seek_subimage(0, level); ++level) levels.push_back(read_level(*in, path.string(), level));
+  in->close();
+  return levels;
+}
+
+void write_mipmapped_image(const std::vector<Image>& levels, const std::filesystem::path& path,
+                           const ImageWriteOptions& options) {
+  const std::string name = path.string();
+  if (levels.empty()) throw Error(name + ": no MIP levels to write");
+  for (size_t k = 0; k < levels.size(); ++k) {
+    const Image& l = levels[k];
+    const int want_w = std::max(1, levels[0].width >> k), want_h = std::max(1, levels[0].height >> k);
+    if (l.width != want_w || l.height != want_h || l.channels != levels[0].channels || l.channels <= 0 ||
+        l.pixels.size() != size_t(l.width) * l.height * l.channels)
+      throw Error(name + ": MIP level " + std::to_string(k) + " is " + std::to_string(l.width) + "x" +
+                  std::to_string(l.height) + "x" + std::to_string(l.channels) + ", expected " + std::to_string(want_w) +
+                  "x" + std::to_string(want_h) + "x" + std::to_string(levels[0].channels));
+  }
+  const ColorSpace color_space = levels[0].color_space;
+
+  write_atomically(path, [&](const std::filesystem::path& tmp) {
+    auto out = OIIO::ImageOutput::create(name);
+    if (!out) throw Error(name + ": cannot write image: " + oiio_error(static_cast<OIIO::ImageOutput*>(nullptr)));
+    // OpenEXR has MIP levels proper; TIFF stores them as reduced-resolution subimages of a
+    // file tagged as a texture, which OpenImageIO reads back as MIP levels.
+    const bool mip_levels = out->supports("mipmap");
+    if (!out->supports("tiles") || !(mip_levels || out->supports("multiimage")))
+      throw Error(name + ": the " + std::string(out->format_name()) +
+                  " format cannot hold tiled MIP levels (use .exr or .tif)");
+    const auto append = mip_levels ? OIIO::ImageOutput::AppendMIPLevel : OIIO::ImageOutput::AppendSubimage;
+    const PixelType type = file_type(out->format_name(), options.type);
+    const bool integer = type == PixelType::UInt8 || type == PixelType::UInt16;
+    const bool srgb_file = integer && color_space == ColorSpace::sRGB;
+    OIIO::TypeDesc td = type == PixelType::UInt8    ? OIIO::TypeDesc::UINT8
+                        : type == PixelType::UInt16 ? OIIO::TypeDesc::UINT16
+                        : type == PixelType::Half   ? OIIO::TypeDesc::HALF
+                                                    : OIIO::TypeDesc::FLOAT;
+    for (size_t k = 0; k < levels.size(); ++k) {
+      const Image& image = levels[k];
+      OIIO::ImageSpec spec(image.width, image.height, image.channels, td);
+      spec.tile_width = spec.tile_height = 64;
+      spec.attribute("oiio:ColorSpace", srgb_file ? "sRGB" : "Linear");
+      spec.attribute("oiio:UnassociatedAlpha", 1);
+      spec.attribute("textureformat", "Plain Texture");
+      if (!out->open(tmp.string(), spec, k == 0 ? OIIO::ImageOutput::Create : append))
+        throw Error(name + ": cannot write MIP level " + std::to_string(k) + ": " + oiio_error(out.get()));
+      // libtiff reports a harmless EXIF directory failure on appended subimages; do not let it
+      // linger into the next error message.
+      (void)out->geterror();
+      bool ok;
+      if (type == PixelType::UInt8) {
+        auto data = quantize<uint8_t>(image, srgb_file);
+        ok = out->write_image(OIIO::TypeDesc::UINT8, data.data());
+      } else if (type == PixelType::UInt16) {
+        auto data = quantize<uint16_t>(image, srgb_file);
+        ok = out->write_image(OIIO::TypeDesc::UINT16, data.data());
+      } else {
+        ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
+      }
+      if (!ok) {
+        std::string e = oiio_error(out.get());
+        out->close();
+        throw Error(name + ": cannot write MIP level " + std::to_string(k) + ": " + e);
+      }
+    }
+    if (!out->close()) throw Error(name + ": cannot write image: " + oiio_error(out.get()));
+  });
 }
 
 }  // namespace kiln

@@ -43,4 +43,15 @@ void write_image(const Image& image, const std::filesystem::path& path, const Im
 // for a missing file or one that is not an image.
 Image read_image(const std::filesystem::path& path);
 
+// Every MIP level of a file (one entry for a file without levels), as read_image reads each.
+std::vector<Image> read_image_levels(const std::filesystem::path& path);
+
+// One tiled (64x64), mipmapped file of levels[0..]: a texture renderers read directly
+// (OpenImageIO's TextureSystem, RenderMan, Arnold .tx). Level k must be
+// max(1, W >> k) x max(1, H >> k) with the channels of level 0, whose color space applies to
+// all. Formats: those OpenImageIO writes with MIP levels and tiles (.exr, .tif); others throw.
+// Pixel types and sRGB encoding as write_image. Atomic.
+void write_mipmapped_image(const std::vector<Image>& levels, const std::filesystem::path& path,
+                           const ImageWriteOptions& options = {});
+
 }  // namespace kiln
