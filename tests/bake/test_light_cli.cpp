@@ -1,0 +1,44 @@
+// kiln plan, env-irradiance and combine through the executable.
+#include <gtest/gtest.h>
+
+#include "kiln/mesh/io.h"
+#include "kiln/raster/image.h"
+#include "light_fixtures.h"
+
+namespace kiln {
+namespace {
+
+TEST(LightCli, PlanPrintsCulledLightsWithoutBaking) {
+  auto dir = test::temp_dir("plan_cli");
+  save_obj(test::unit_square(2, 1), dir / "floor.obj");
+  test::write_file(dir / "s.json", R"({"objects": [{"file": "floor.obj", "name": "floor"}],
+    "lights": [{"type": "point", "name": "bulb", "intensity": 10, "position": [0.5, 0.5, 1]},
+               {"type": "point", "name": "off", "intensity": 0, "position": [0, 0, 1]}]})");
+  auto r = test::run_kiln("plan --scene '" + (dir / "s.json").string() + "' --size 64");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("culled: light 'off': zero power"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("estimate: 4096 surface points, 0 rays"), std::string::npos) << r.out;
+  r = test::run_kiln("plan --scene '" + (dir / "s.json").string() + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"unshadowed\""), std::string::npos) << r.out;
+}
+
+TEST(LightCli, EnvIrradianceOfAConstantMapAndCombine) {
+  auto dir = test::temp_dir("env_cli");
+  write_image(Image(32, 16, 3, 0.5f), dir / "c.exr");
+  auto r = test::run_kiln("env-irradiance '" + (dir / "c.exr").string() + "' --width 32 --map '" + (dir / "e.exr").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"irradiance\""), std::string::npos);
+  Image e = read_image(dir / "e.exr");
+  EXPECT_NEAR(e.at(3, 3)[0], M_PI * 0.5, 1e-3);
+  r = test::run_kiln("combine '" + (dir / "c.exr").string() + "' '" + (dir / "e.exr").string() +
+                     "' --weights 2,0.5 --out '" + (dir / "sum.exr").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  Image s = read_image(dir / "sum.exr");
+  EXPECT_NEAR(s.at(3, 3)[0], 1.0 + 0.5 * e.at(3, 3)[0], 1e-5);
+  r = test::run_kiln("combine '" + (dir / "c.exr").string() + "' --weights 1,2 --out '" + (dir / "x.exr").string() + "'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+}
+
+}  // namespace
+}  // namespace kiln
