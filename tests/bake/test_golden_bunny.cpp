@@ -1,0 +1,70 @@
+// The golden comparison with Blender 3.4 (tests/data/golden/README.md), at 512^2 against the
+// 2x2-downsampled references so the suite stays fast; bench/golden_compare runs it at 1024^2.
+#include <gtest/gtest.h>
+
+#include "golden_metrics.h"
+#include "kiln/bake/bake.h"
+#include "kiln/mesh/io.h"
+#include "test_support.h"
+
+namespace kiln {
+namespace {
+
+struct GoldenBunny : ::testing::Test {
+  static void SetUpTestSuite() {
+    const auto g = test::data_dir() / "golden";
+    low = new Model(load_mesh(g / "bunny_low.glb"));
+    high = new Model(load_mesh(test::data_dir() / "meshes/stanford-bunny.obj"));
+    mask = new Image(golden::downsample_mask2(golden::raw_values(read_image(g / "bunny_low_uvmask_1024.png"))));
+  }
+  static void TearDownTestSuite() {
+    delete low, delete high, delete mask;
+  }
+  static Image reference(const char* name) {
+    return golden::downsample2(golden::raw_values(read_image(test::data_dir() / "golden" / name)));
+  }
+  // Blender's settings; 4 samples per texel stand in for the 2x2 box of the reference.
+  static BakeSettings settings(std::vector<std::string> maps) {
+    BakeSettings s;
+    s.maps = std::move(maps);
+    s.width = s.height = 512;
+    s.supersample = 4;
+    s.high = high;
+    s.rays.mode = RayMode::Extrusion;
+    s.rays.extrusion = 0.005;
+    s.rays.max_distance = 0.01;
+    return s;
+  }
+  static inline Model *low = nullptr, *high = nullptr;
+  static inline Image* mask = nullptr;
+};
+
+TEST_F(GoldenBunny, NormalMapsMatchBlenderWithinOneDegreeMean) {
+  BakeResult r = bake(*low, settings({"normal", "normal-object"}));
+  auto tangent = golden::normal_angles(r.maps[0].image, reference("bunny_normal_tangent_1024.png"), *mask);
+  auto object = golden::normal_angles(r.maps[1].image, reference("bunny_normal_object_1024.png"), *mask);
+  EXPECT_GT(tangent.texels, 80000u);
+  EXPECT_LE(tangent.mean, 1.0);
+  EXPECT_LE(tangent.p99, 5.0);
+  EXPECT_LE(object.mean, 1.0);
+  EXPECT_LE(object.p99, 5.0);
+  RecordProperty("tangent_mean_deg", std::to_string(tangent.mean));
+  RecordProperty("tangent_p99_deg", std::to_string(tangent.p99));
+}
+
+TEST_F(GoldenBunny, AmbientOcclusionMatchesBlenderReference) {
+  // One point per texel: a texel's rays all serve one stratified sequence. Adaptive sampling
+  // (measured: about 380 rays per texel on average, RMSE 0.0058).
+  BakeSettings s = settings({"ao"});
+  s.supersample = 1;
+  s.occlusion.distance = 0.05;
+  s.occlusion.target_error = 0.012;
+  s.occlusion.max_samples = 512;
+  BakeResult r = bake(*low, s);
+  double e = golden::rmse(r.maps[0].image, reference("bunny_ao_high_to_low_1024spp_1024.png"), *mask);
+  EXPECT_LE(e, 0.006);
+  RecordProperty("ao_rmse", std::to_string(e));
+}
+
+}  // namespace
+}  // namespace kiln
