@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "kiln/mesh/io.h"
 #include "kiln/param/atlas.h"
@@ -76,19 +77,32 @@ kiln::Model bumpy_sphere(size_t triangles) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool big = argc > 1 && std::strcmp(argv[1], "--big") == 0;
+  // Arguments: --big adds the 1M-triangle sphere; other arguments are reference mesh names (or
+  // paths) to run instead of all of them, e.g. for `valgrind --tool=callgrind param_bench woody`.
+  bool big = false;
+  std::vector<std::string> names;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--big") == 0)
+      big = true;
+    else
+      names.push_back(argv[i]);
+  }
+  if (names.empty())
+    names = {"spot", "stanford-bunny", "fandisk", "rocker-arm", "cheburashka", "teapot", "suzanne", "woody"};
   utsname u{};
   uname(&u);
   std::printf("kiln param_bench: %s, %d threads, %s %s\n\n", cpu_model().c_str(), tbb::info::default_concurrency(),
               u.sysname, u.release);
   std::printf("| mesh | triangles | charts | utilization | L2 stretch | Linf stretch | angle | flipped | overlapping texels | seam ratio | seconds | peak MB |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const char* name : {"spot", "stanford-bunny", "fandisk", "rocker-arm", "cheburashka", "teapot", "suzanne", "woody"}) {
+  for (const std::string& name : names) {
     try {
-      kiln::Model m = kiln::load_mesh(std::filesystem::path(KILN_TEST_DATA) / "meshes" / (std::string(name) + ".obj"));
+      std::filesystem::path path = name;
+      if (!std::filesystem::exists(path)) path = std::filesystem::path(KILN_TEST_DATA) / "meshes" / (name + ".obj");
+      kiln::Model m = kiln::load_mesh(path);
       row(name, m);
     } catch (const std::exception& e) {
-      std::printf("| %s | failed: %s |\n", name, e.what());
+      std::printf("| %s | failed: %s |\n", name.c_str(), e.what());
     }
   }
   if (big) {

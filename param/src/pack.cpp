@@ -48,96 +48,169 @@ struct Mask {
   size_t texels = 0;
 };
 
-// Sorted, merged spans (touching spans join).
-void merge_spans(std::vector<std::array<int, 2>>& v) {
-  if (v.empty()) return;
-  std::sort(v.begin(), v.end());
-  size_t k = 0;
-  for (size_t i = 1; i < v.size(); ++i) {
-    if (v[i][0] <= v[k][1] + 1)
-      v[k][1] = std::max(v[k][1], v[i][1]);
-    else
-      v[++k] = v[i];
+// Rows of 64-bit words, bit x of row y at word y * words + x / 64.
+struct BitRows {
+  int w = 0, h = 0, words = 0;
+  std::vector<uint64_t> bits;
+  BitRows(int width, int height)
+      : w(width), h(height), words((width + 63) / 64), bits(size_t(words) * size_t(height), 0) {}
+  uint64_t* row(int y) { return bits.data() + size_t(y) * words; }
+  const uint64_t* row(int y) const { return bits.data() + size_t(y) * words; }
+  // Sets bits [a, b] of row y (inclusive, clipped to the row).
+  void set(int y, int a, int b) {
+    a = std::max(a, 0), b = std::min(b, w - 1);
+    if (a > b) return;
+    uint64_t* r = row(y);
+    int wa = a >> 6, wb = b >> 6;
+    uint64_t first = ~uint64_t(0) << (a & 63);
+    uint64_t last = (b & 63) == 63 ? ~uint64_t(0) : (uint64_t(1) << ((b & 63) + 1)) - 1;
+    if (wa == wb) {
+      r[wa] |= first & last;
+      return;
+    }
+    r[wa] |= first;
+    for (int i = wa + 1; i < wb; ++i) r[i] = ~uint64_t(0);
+    r[wb] |= last;
   }
-  v.resize(k + 1);
+  // Calls f(a, b) for every maximal run [a, b] of set bits of row y, left to right.
+  template <class F>
+  void runs(int y, F&& f) const {
+    const uint64_t* r = row(y);
+    int x = 0;
+    while (x < w) {
+      // Next set bit at or after x.
+      int wi = x >> 6;
+      uint64_t word = r[wi] & (~uint64_t(0) << (x & 63));
+      while (!word && ++wi < words) word = r[wi];
+      if (!word) return;
+      int a = wi * 64 + std::countr_zero(word);
+      // Next clear bit after a.
+      wi = a >> 6;
+      word = ~r[wi] & (~uint64_t(0) << (a & 63));
+      while (!word && ++wi < words) word = ~r[wi];
+      int b = word ? std::min(w, wi * 64 + std::countr_zero(word)) : w;
+      f(a, b - 1);
+      x = b;
+    }
+  }
+};
+
+// The mask of a bit raster's runs.
+Mask mask_of(const BitRows& bits, Vec2 origin) {
+  Mask m;
+  m.w = bits.w, m.h = bits.h, m.origin = origin;
+  m.row_start.assign(m.h + 1, 0);
+  m.widest.assign(m.h, 0);
+  for (int r = 0; r < m.h; ++r) {
+    m.row_start[r] = uint32_t(m.spans.size());
+    bits.runs(r, [&](int a, int b) {
+      m.spans.push_back({a, b});
+      m.texels += size_t(b - a + 1);
+      m.widest[r] = std::max(m.widest[r], b - a + 1);
+    });
+  }
+  m.row_start[m.h] = uint32_t(m.spans.size());
+  return m;
 }
 
-// Conservative rasterization into per-row spans, then (grow > 0) Chebyshev dilation by grow:
-// spans widened by grow, and each row the union of the 2 grow + 1 rows around it.
-Mask make_mask(const std::vector<Vec2>& pts, const std::vector<std::array<uint32_t, 3>>& tris, int grow) {
-  Mask m;
+// Conservative rasterization: every texel a triangle touches. Per triangle and texel row, the
+// x extent of the triangle within the slab [r, r + 1] is the extent of its edges clipped to
+// the slab.
+Mask make_mask(const std::vector<Vec2>& pts, const std::vector<std::array<uint32_t, 3>>& tris) {
   double lx = INFINITY, ly = INFINITY, hx = -INFINITY, hy = -INFINITY;
   for (Vec2 p : pts) lx = std::min(lx, p.x), ly = std::min(ly, p.y), hx = std::max(hx, p.x), hy = std::max(hy, p.y);
   Vec2 origin{std::floor(lx), std::floor(ly)};
   int w = int(std::floor(hx) - origin.x) + 1, h = int(std::floor(hy) - origin.y) + 1;
-  std::vector<std::vector<std::array<int, 2>>> rows(h);
+  BitRows core(w, h);
   for (const auto& t : tris) {
+    struct Edge {
+      double y0, y1, x0, x1, slope;  // y0 <= y1; x0, x1 at y0, y1
+    } edge[3];
     Vec2 v[3] = {pts[t[0]] - origin, pts[t[1]] - origin, pts[t[2]] - origin};
+    for (int e = 0; e < 3; ++e) {
+      Vec2 p = v[e], q = v[(e + 1) % 3];
+      if (q.y < p.y) std::swap(p, q);
+      edge[e] = {p.y, q.y, p.x, q.x, q.y > p.y ? (q.x - p.x) / (q.y - p.y) : 0.0};
+    }
     double y0 = std::min({v[0].y, v[1].y, v[2].y}), y1 = std::max({v[0].y, v[1].y, v[2].y});
     int r0 = std::max(0, int(std::floor(y0))), r1 = std::min(h - 1, int(std::floor(y1)));
     for (int r = r0; r <= r1; ++r) {
-      // x extent of the triangle within the slab [r, r + 1]: vertices inside it and the
-      // crossings of its edges with the slab's two lines.
       double xa = INFINITY, xb = -INFINITY;
-      for (int e = 0; e < 3; ++e) {
-        Vec2 p = v[e], q = v[(e + 1) % 3];
-        if (p.y >= r && p.y <= r + 1) xa = std::min(xa, p.x), xb = std::max(xb, p.x);
-        for (double line : {double(r), double(r + 1)})
-          if ((p.y - line) * (q.y - line) < 0) {
-            double x = p.x + (q.x - p.x) * (line - p.y) / (q.y - p.y);
-            xa = std::min(xa, x), xb = std::max(xb, x);
-          }
+      for (const Edge& e : edge) {
+        double a = std::max(e.y0, double(r)), b = std::min(e.y1, double(r + 1));
+        if (a > b) continue;
+        double xa_e, xb_e;
+        if (e.y1 > e.y0) {
+          xa_e = a == e.y0 ? e.x0 : e.x0 + (a - e.y0) * e.slope;
+          xb_e = b == e.y1 ? e.x1 : e.x0 + (b - e.y0) * e.slope;
+        } else {
+          xa_e = e.x0, xb_e = e.x1;  // horizontal edge inside the slab
+        }
+        xa = std::min({xa, xa_e, xb_e}), xb = std::max({xb, xa_e, xb_e});
       }
       if (!(xa <= xb)) continue;
-      int c0 = std::max(0, int(std::floor(xa))), c1 = std::min(w - 1, int(std::floor(xb)));
-      rows[r].push_back({c0 + grow, c1 + grow});
+      core.set(r, std::max(0, int(std::floor(xa))), std::min(w - 1, int(std::floor(xb))));
     }
   }
-  for (auto& r : rows) merge_spans(r);
-  m.origin = {origin.x - grow, origin.y - grow};
-  m.w = w + 2 * grow;
-  m.h = h + 2 * grow;
-  m.row_start.assign(m.h + 1, 0);
-  m.widest.assign(m.h, 0);
-  // Vertical dilation: out row r is the union of source rows r - 2 grow .. r, built by doubling
-  // windows (1, 2, 4, ... rows) with linear merges of sorted span lists.
-  std::vector<std::vector<std::array<int, 2>>> window(m.h);
-  for (int k = 0; k < h; ++k)
-    for (const auto& sp : rows[k]) window[k].push_back({sp[0] - grow, sp[1] + grow});
-  // window[r] holds the union of source rows at output rows (r - len, r], len growing to 2 grow + 1.
-  int len = 1, need = 2 * grow + 1;
-  std::vector<std::vector<std::array<int, 2>>> result(m.h);
-  std::vector<int> covered(m.h, 0);  // how many rows result[r] already holds, counting back from r
-  auto union_into = [](std::vector<std::array<int, 2>>& out, const std::vector<std::array<int, 2>>& add) {
-    if (add.empty()) return;
-    std::vector<std::array<int, 2>> merged;
-    merged.reserve(out.size() + add.size());
-    std::merge(out.begin(), out.end(), add.begin(), add.end(), std::back_inserter(merged));
-    merge_spans(merged);
-    out.swap(merged);
-  };
-  while (need > 0) {
-    if (need & 1)
-      for (int r = m.h - 1; r >= 0; --r) {
-        int from = r - covered[r];
-        if (from >= 0) union_into(result[r], window[from]);
-        covered[r] += len;
-      }
-    need >>= 1;
-    if (!need) break;
-    for (int r = m.h - 1; r >= len; --r) union_into(window[r], window[r - len]);
+  return mask_of(core, origin);
+}
+
+// The mask turned by a half turn: point p maps to -p, texel (x, y) to (w - 1 - x, h - 1 - y).
+Mask half_turn(const Mask& m) {
+  Mask o;
+  o.w = m.w, o.h = m.h, o.texels = m.texels;
+  o.origin = Vec2{-m.origin.x - m.w, -m.origin.y - m.h};
+  o.row_start.assign(m.h + 1, 0);
+  o.widest.assign(m.h, 0);
+  o.spans.reserve(m.spans.size());
+  for (int r = 0; r < m.h; ++r) {
+    int src = m.h - 1 - r;
+    o.row_start[r] = uint32_t(o.spans.size());
+    o.widest[r] = m.widest[src];
+    for (uint32_t s = m.row_start[src + 1]; s-- > m.row_start[src];)
+      o.spans.push_back({m.w - 1 - m.spans[s][1], m.w - 1 - m.spans[s][0]});
+  }
+  o.row_start[m.h] = uint32_t(o.spans.size());
+  return o;
+}
+
+// Chebyshev dilation by grow: spans widened by grow, and each row the union of the 2 grow + 1
+// rows around it (a sparse table of power-of-two row windows: log(grow) word passes).
+Mask grow_mask(const Mask& m, int grow) {
+  if (grow <= 0) return m;
+  int w = m.w + 2 * grow, h = m.h + 2 * grow;
+  BitRows wide(w, h);
+  for (int r = 0; r < m.h; ++r)
+    for (uint32_t s = m.row_start[r]; s < m.row_start[r + 1]; ++s)
+      wide.set(r + grow, m.spans[s][0], m.spans[s][1] + 2 * grow);
+  // table row r: the union of rows [r, r + len).
+  int n = 2 * grow + 1, len = 1;
+  BitRows table = wide;
+  while (2 * len <= n) {
+    for (int r = 0; r + len < h; ++r) {
+      uint64_t* a = table.row(r);
+      const uint64_t* b = table.row(r + len);
+      for (int i = 0; i < table.words; ++i) a[i] |= b[i];
+    }
     len *= 2;
   }
-  for (int r = 0; r < m.h; ++r) {
-    m.row_start[r] = uint32_t(m.spans.size());
-    for (const auto& sp : result[r]) {
-      m.spans.push_back(sp);
-      m.texels += size_t(sp[1] - sp[0] + 1);
-      m.widest[r] = std::max(m.widest[r], sp[1] - sp[0] + 1);
+  BitRows out(w, h);
+  for (int r = 0; r < h; ++r) {
+    int lo = std::max(0, r - grow), hi = std::min(h - 1, r + grow);  // the window [lo, hi]
+    uint64_t* o = out.row(r);
+    if (hi - lo + 1 >= len) {
+      // Two windows of len rows, from lo and ending at hi, overlap and cover [lo, hi].
+      const uint64_t *a = table.row(lo), *b = table.row(hi - len + 1);
+      for (int i = 0; i < out.words; ++i) o[i] = a[i] | b[i];
+    } else {
+      // Clipped at the top or bottom (rows there are empty but for few): directly.
+      for (int k = lo; k <= hi; ++k) {
+        const uint64_t* c = wide.row(k);
+        for (int i = 0; i < out.words; ++i) o[i] |= c[i];
+      }
     }
   }
-  m.row_start[m.h] = uint32_t(m.spans.size());
-  return m;
+  return mask_of(out, m.origin - Vec2{double(grow), double(grow)});
 }
 
 // The atlas occupancy as rows of 64-bit words.
@@ -245,20 +318,23 @@ struct Oriented {
 };
 
 // Masks of every chart at every orientation, made in parallel (they do not depend on the
-// placement); the placement itself is sequential.
+// placement); the placement itself is sequential. Orientations 0 and 1 are rasterized, 2 and 3
+// are their half turns (exact: the conservative footprint of -p is the mirrored footprint).
 std::vector<std::array<Oriented, 4>> make_masks(const std::vector<PackChart>& charts,
-                                                const std::vector<double>& base_angle, double scale, int padding) {
+                                                const std::vector<double>& base_angle, double scale) {
   std::vector<std::array<Oriented, 4>> out(charts.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, charts.size() * 4, 1), [&](const tbb::blocked_range<size_t>& r) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, charts.size() * 2, 1), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t n = r.begin(); n != r.end(); ++n) {
-      size_t i = n / 4;
-      int k = int(n % 4);
+      size_t i = n / 2;
+      int k = int(n % 2);
       Oriented& o = out[i][k];
       o.angle = base_angle[i] + k * M_PI / 2;
       double c = std::cos(o.angle), s = std::sin(o.angle);
       std::vector<Vec2> pts(charts[i].uv->size());
       for (size_t v = 0; v < pts.size(); ++v) pts[v] = rotate((*charts[i].uv)[v], c, s) * scale;
-      o.mask = make_mask(pts, *charts[i].tris, 0);
+      o.mask = make_mask(pts, *charts[i].tris);
+      out[i][k + 2].angle = o.angle + M_PI;
+      out[i][k + 2].mask = half_turn(o.mask);
     }
   });
   return out;
@@ -268,7 +344,7 @@ std::vector<std::array<Oriented, 4>> make_masks(const std::vector<PackChart>& ch
 bool pack_at(const std::vector<PackChart>& charts, const std::vector<double>& base_angle,
              const std::vector<uint32_t>& order, double scale, int width, int height, int padding,
              PackResult& result) {
-  std::vector<std::array<Oriented, 4>> masks = make_masks(charts, base_angle, scale, padding);
+  std::vector<std::array<Oriented, 4>> masks = make_masks(charts, base_angle, scale);
   Atlas atlas(width, height);
   result.angle.assign(charts.size(), 0);
   result.offset.assign(charts.size(), {});
@@ -287,12 +363,7 @@ bool pack_at(const std::vector<PackChart>& charts, const std::vector<double>& ba
     }
     if (best_k < 0) return false;
     Oriented& best = masks[i][best_k];
-    {
-      double c = std::cos(best.angle), sn = std::sin(best.angle);
-      std::vector<Vec2> pts(charts[i].uv->size());
-      for (size_t v = 0; v < pts.size(); ++v) pts[v] = rotate((*charts[i].uv)[v], c, sn) * scale;
-      best.grown = make_mask(pts, *charts[i].tris, padding);
-    }
+    best.grown = grow_mask(best.mask, padding);
     // The grown mask starts `padding` texels before the mask.
     atlas.place(best.grown, best_x - padding, best_y - padding);
     atlas.used_height = std::max(atlas.used_height, best_y + best.mask.h);
