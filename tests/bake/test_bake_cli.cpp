@@ -15,7 +15,7 @@ const char* kQuadWithUvs =
 const char* kQuadNoUvs = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n";
 const char* kTriangle = "v 0 0 0.01\nv 1 0 0.01\nv 1 1 0.01\nf 1 2 3\n";
 
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+std::string q(const std::filesystem::path& p) { return test::shell_quote(p); }
 
 TEST(BakeCli, MissingHighIsAClearError) {
   auto dir = test::temp_dir("bake_cli_high");
