@@ -293,7 +293,11 @@ Declared check_ply(const std::string& data, const std::string& file) {
       break;
     }
     if (key == "format") {
-      in >> format;
+      // PLY defines version 1.0 only; OpenMesh's header loop never ends on a version it cannot
+      // parse (found by fuzzing: "format ascii !.0" hung the reader).
+      std::string version;
+      in >> format >> version;
+      if (version != "1.0" && version != "1") throw fail("line " + std::to_string(number) + ": unsupported PLY version '" + version + "'");
     } else if (key == "element") {
       PlyElement e;
       long long count = -1;
