@@ -90,8 +90,11 @@ ChartCheck box_chart(const AtlasMesh& mesh, Chart& chart, double max_stretch) {
 
 // Normalized L2 stretch of one chart (metrics.h) and its parts S = sum A3 L2^2, a = sum A2.
 struct ChartStretch {
-  double s = 0, a2 = 0, a3 = 0;
+  double s = 0, a2 = 0, a3 = 0, sigma = 0;
   double l2() const { return a3 > 0 ? std::sqrt(s * a2) / a3 : 1.0; }
+  // Its worst triangle's L-inf stretch in the atlas: the density rule scales the chart by
+  // k = (S / a)^(1/4), dividing sigma by k (the global normalization is about 1).
+  double linf() const { return s > 0 && a2 > 0 ? sigma * std::sqrt(std::sqrt(a2 / s)) : 1.0; }
 };
 ChartStretch chart_stretch(const AtlasMesh& mesh, const Chart& c) {
   ChartStretch r;
@@ -103,22 +106,30 @@ ChartStretch chart_stretch(const AtlasMesh& mesh, const Chart& c) {
     r.s += st.area3d * st.l2_squared;
     r.a2 += st.area2d;
     r.a3 += st.area3d;
+    r.sigma = std::max(r.sigma, st.sigma_max);
   }
   return r;
 }
 
 // Merging by flattened distortion: neighbouring charts, most shared boundary first, are joined
-// when the union is a disk that flattens validly with L2 stretch within tolerance. With the
+// when the union is a disk that flattens validly with L2 stretch within tolerance and L-inf
+// stretch within linf_limit (or its parts' own). With the
 // density rule above, the atlas's L2 stretch is the area-weighted mean of its charts' L2, so a
 // per-chart bound is a bound for the atlas. Rounds of disjoint pairs, each round in parallel.
 size_t merge_charts(const AtlasMesh& mesh, std::vector<Chart>& charts, std::vector<uint32_t>& owner,
                     SolverMethod solver, double max_stretch, double tolerance) {
+  // Merges may not push a chart's L-inf stretch above this (or above its parts' own).
+  const double linf_limit = 2.0;
+  std::vector<double> linf(charts.size());
+  for (size_t i = 0; i < charts.size(); ++i) linf[i] = chart_stretch(mesh, charts[i]).linf();
   size_t merges = 0;
   std::vector<uint8_t> alive(charts.size(), 1);
   for (uint32_t i = 0; i < charts.size(); ++i)
     for (uint32_t f : charts[i].faces) owner[f] = i;
   std::vector<std::pair<uint32_t, uint32_t>> rejected;
-  for (int round = 0; round < 8; ++round) {
+  // Four rounds: later ones solve nearly the whole mesh again to accept a few merges (measured
+  // on the reference meshes: they cost up to half the flattening time and raised L-inf).
+  for (int round = 0; round < 4; ++round) {
     std::map<std::pair<uint32_t, uint32_t>, double> shared;
     std::vector<double> perimeter(charts.size(), 0);
     for (uint32_t f = 0; f < mesh.face_count(); ++f) {
@@ -161,7 +172,11 @@ size_t merge_charts(const AtlasMesh& mesh, std::vector<Chart>& charts, std::vect
         faces.insert(faces.end(), charts[chosen[i].b].faces.begin(), charts[chosen[i].b].faces.end());
         Chart c = make_chart(mesh, std::move(faces), owner, chosen[i].a);
         if (!c.is_disk() || !parametrize_chart(mesh, c, solver, max_stretch).ok) continue;
-        if (chart_stretch(mesh, c).l2() > 1 + tolerance) continue;
+        ChartStretch u = chart_stretch(mesh, c);
+        if (u.l2() > 1 + tolerance) continue;
+        // The worst triangle must not get much worse than either part's (L-inf of the atlas).
+        double linf_bound = std::max({linf_limit, linf[chosen[i].a], linf[chosen[i].b]});
+        if (u.linf() > linf_bound) continue;
         ok[i] = 1;
         merged[i] = std::move(c);
       }
@@ -171,6 +186,7 @@ size_t merge_charts(const AtlasMesh& mesh, std::vector<Chart>& charts, std::vect
       const Pair& p = chosen[i];
       if (ok[i]) {
         charts[p.a] = std::move(merged[i]);
+        linf[p.a] = chart_stretch(mesh, charts[p.a]).linf();
         charts[p.b] = Chart{};
         alive[p.b] = 0;
         ++accepted;
