@@ -24,6 +24,7 @@ struct BakeArgs {
   double ao_distance = 0, target_error = 0;
   int samples = 64, max_samples = 1024;
   bool error_map = false;
+  std::vector<std::string> pairs;
   CLI::Option *extrusion_opt = nullptr, *max_distance_opt = nullptr, *front_opt = nullptr, *back_opt = nullptr;
 };
 
@@ -87,6 +88,13 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   settings.occlusion.max_samples = args.max_samples;
   settings.occlusion.min_samples = std::min(settings.occlusion.min_samples, args.max_samples);
   settings.error_map = args.error_map;
+  for (const std::string& p : args.pairs) {
+    size_t eq = p.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == p.size())
+      throw UsageError{"--pair: expected LOWNAME=HIGHNAME, got '" + p + "'"};
+    settings.pairs.emplace_back(p.substr(0, eq), p.substr(eq + 1));
+  }
+  if (!settings.pairs.empty() && args.high.empty()) throw UsageError{"--pair needs --high"};
   settings.progress = terminal_progress(global.quiet);
 
   std::filesystem::path out = args.out;
@@ -105,6 +113,7 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   }
   BakeResult result = bake(low, settings);
   end_progress();
+  for (const auto& w : result.warnings) std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
   if (result.objects_without_uvs)
     std::fprintf(stderr, "kiln: warning: %s: %zu objects have no UV set %d and were not baked\n", args.low.c_str(),
                  result.objects_without_uvs, args.uv_set);
@@ -191,6 +200,7 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--target-error", args->target_error, "Adaptive AO: each texel stops once its standard error is below this")->check(CLI::NonNegativeNumber);
   app.add_option("--max-samples", args->max_samples, "Adaptive AO: most rays per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
   app.add_flag("--error-map", args->error_map, "Also write ao-error: the per-texel standard error of ao");
+  app.add_option("--pair", args->pairs, "LOWNAME=HIGHNAME: this low object bakes from that high object (repeatable; default: x_low from x_high)");
   app.add_option("--report", args->report, "Write a JSON report: per map samples, rays, seconds, rays/s, error, misses");
   app.add_option("--out-gltf", args->out_gltf, "Write the low mesh with the maps attached (normal, ao, color) as .glb/.gltf");
   return [args, &global] { return run_bake(*args, global); };

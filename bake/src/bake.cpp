@@ -11,6 +11,7 @@
 #include "kiln/mesh/normals.h"
 #include "kiln/mesh/tangents.h"
 #include "kiln/raster/dilate.h"
+#include "name_match.h"
 #include "primary_rays.h"
 #include "ray_maps.h"
 
@@ -121,7 +122,14 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   if (any_rays) {
     t0 = std::chrono::steady_clock::now();
     if (settings.progress) settings.progress("build ray scene", 0.0);
-    scene = std::make_unique<detail::EmbreeScene>(surface, name_of(surface, high ? "high mesh" : "low mesh"));
+    detail::ObjectMatch match;
+    if (high) {
+      match = detail::match_objects(low, *settings.high, settings.pairs);
+      result.warnings.insert(result.warnings.end(), match.warnings.begin(), match.warnings.end());
+      result.matched_pairs = match.matched_pairs;
+    }
+    scene = std::make_unique<detail::EmbreeScene>(surface, name_of(surface, high ? "high mesh" : "low mesh"),
+                                                  match.matched_pairs ? match.high_mask : std::vector<unsigned>{});
     result.seconds_scene = seconds_since(t0);
     if (high) {
       RaySettings rs = settings.rays;
@@ -130,7 +138,8 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
         rs.front *= d, rs.back *= d;
       }
       if (settings.progress) settings.progress("trace rays", 0.0);
-      trace = detail::trace_primary(low, g, *scene, rs, settings.cage);
+      trace = detail::trace_primary(low, g, *scene, rs, settings.cage,
+                                    match.matched_pairs ? match.low_mask : std::vector<unsigned>{});
     } else {
       trace = detail::self_trace(g);
     }

@@ -44,7 +44,7 @@ struct EmbreeScene::Impl {
   }
 };
 
-EmbreeScene::EmbreeScene(const Model& model, const std::string& what) : impl_(std::make_unique<Impl>()), model_(model) {
+EmbreeScene::EmbreeScene(const Model& model, const std::string& what, const std::vector<unsigned>& masks) : impl_(std::make_unique<Impl>()), model_(model) {
   world_.resize(model.objects.size());
   for (size_t o = 0; o < model.objects.size(); ++o) {
     const Object& obj = model.objects[o];
@@ -91,6 +91,7 @@ EmbreeScene::EmbreeScene(const Model& model, const std::string& what) : impl_(st
     }
     for (size_t t = 0; t < nt; ++t)
       for (int c = 0; c < 3; ++c) idx[3 * t + c] = obj.triangles[t][c];
+    if (o < masks.size()) rtcSetGeometryMask(geom, masks[o]);
     rtcCommitGeometry(geom);
     unsigned id = rtcAttachGeometry(impl_->scene, geom);
     rtcReleaseGeometry(geom);
@@ -143,7 +144,7 @@ Hit EmbreeScene::intersect(const Ray& ray) const {
   to_float(ray, offset_, o, d, rh.ray.tnear, rh.ray.tfar);
   rh.ray.org_x = o[0], rh.ray.org_y = o[1], rh.ray.org_z = o[2];
   rh.ray.dir_x = d[0], rh.ray.dir_y = d[1], rh.ray.dir_z = d[2];
-  rh.ray.mask = 0xFFFFFFFFU;
+  rh.ray.mask = ray.mask;
   rh.ray.flags = 0;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
@@ -169,7 +170,7 @@ void EmbreeScene::intersect(const Ray* rays, Hit* hits, size_t n, bool coherent)
       rh.ray.org_x[k] = o[0], rh.ray.org_y[k] = o[1], rh.ray.org_z[k] = o[2];
       rh.ray.dir_x[k] = d[0], rh.ray.dir_y[k] = d[1], rh.ray.dir_z[k] = d[2];
       rh.ray.time[k] = 0;
-      rh.ray.mask[k] = 0xFFFFFFFFU;
+      rh.ray.mask[k] = r.mask;
       rh.ray.id[k] = k;
       rh.ray.flags[k] = 0;
       rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
@@ -196,7 +197,7 @@ void EmbreeScene::occluded(const Ray* rays, uint8_t* out, size_t n) const {
       r16.org_x[k] = o[0], r16.org_y[k] = o[1], r16.org_z[k] = o[2];
       r16.dir_x[k] = d[0], r16.dir_y[k] = d[1], r16.dir_z[k] = d[2];
       r16.time[k] = 0;
-      r16.mask[k] = 0xFFFFFFFFU;
+      r16.mask[k] = r.mask;
       r16.id[k] = k;
       r16.flags[k] = 0;
     }

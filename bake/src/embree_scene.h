@@ -25,6 +25,7 @@ namespace kiln::detail {
 struct Ray {
   Vec3 origin, dir;
   double tnear = 0, tfar = INFINITY;
+  unsigned mask = ~0u;  // Embree ray mask: the ray sees objects whose mask shares a bit
 };
 
 struct Hit {
@@ -37,7 +38,8 @@ struct Hit {
 class EmbreeScene {
  public:
   // `what` names the mesh in error messages (its file). Throws kiln::Error when Embree fails.
-  EmbreeScene(const Model& model, const std::string& what);
+  // `masks`: per object, its Embree geometry mask (empty: all bits).
+  EmbreeScene(const Model& model, const std::string& what, const std::vector<unsigned>& masks = {});
   ~EmbreeScene();
   EmbreeScene(const EmbreeScene&) = delete;
   EmbreeScene& operator=(const EmbreeScene&) = delete;

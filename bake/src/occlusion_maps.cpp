@@ -108,13 +108,14 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
     uint8_t occ[16];
     TexelState& ts = state[texel];
     double sum = ts.sum, sum2 = ts.sum2;
+    const unsigned mask = tr.mask_of(g.samples[texel * g.samples_per_texel + first].object);
     for (int n = from; n < to; n += 16) {
       int batch = std::min(16, to - n);
       for (int k = 0; k < batch; ++k) {
         uint32_t j = uint32_t(n + k), p = j % m;
         Vec2 u = sobol_owen_2d(j / m, hash_combine(texel_seed, p));
         dirs[k] = to_world(cosine_hemisphere(u), pts[p].n);
-        rays[k] = {pts[p].p + pts[p].ng * eps, dirs[k], 0.0, tfar};
+        rays[k] = {pts[p].p + pts[p].ng * eps, dirs[k], 0.0, tfar, mask};
       }
       scene.occluded(rays, occ, size_t(batch));
       for (int k = 0; k < batch; ++k)
@@ -253,7 +254,7 @@ RayMap bake_thickness(const Model& surface, const EmbreeScene& scene, const GBuf
         for (int k = 0; k < batch; ++k) {
           uint32_t j = uint32_t(n + k), p = j % m;
           Vec3 d = to_world(cosine_hemisphere(sobol_owen_2d(j / m, hash_combine(seed, p))), -pts[p].n);
-          rays[k] = {pts[p].p - pts[p].ng * eps, d, 0.0, dist};
+          rays[k] = {pts[p].p - pts[p].ng * eps, d, 0.0, dist, tr.mask_of(g.samples[texel * g.samples_per_texel + first].object)};
         }
         scene.intersect(rays, hits, size_t(batch), false);
         for (int k = 0; k < batch; ++k) {

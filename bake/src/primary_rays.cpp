@@ -90,9 +90,10 @@ PrimaryTrace self_trace(const GBuffer& g) {
 }
 
 PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene& high, const RaySettings& rs,
-                           const Model* cage) {
+                           const Model* cage, const std::vector<unsigned>& object_mask) {
   auto t0 = std::chrono::steady_clock::now();
   PrimaryTrace tr;
+  tr.object_mask = object_mask;
   tr.hits.resize(g.samples.size());
   tr.height.assign(g.samples.size(), 0.0f);
   const double eps = high.epsilon();
@@ -140,6 +141,7 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
         }
       }
     }
+    for (size_t k = 0; k < r.size(); ++k) r[k].mask = tr.mask_of(g.samples[which[k]].object);
     h.resize(r.size());
     high.intersect(r.data(), h.data(), r.size(), true);
     size_t cov = 0, miss = 0;

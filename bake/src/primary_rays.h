@@ -26,6 +26,8 @@ struct PrimaryTrace {
   std::vector<float> height;  // per sample: signed distance from the low point along the ray, + = outward
   size_t rays = 0, covered_samples = 0, missed_samples = 0;
   double seconds = 0;
+  std::vector<unsigned> object_mask;  // per low object: the ray mask of its rays (empty: all)
+  unsigned mask_of(uint32_t low_object) const { return low_object < object_mask.size() ? object_mask[low_object] : ~0u; }
 };
 
 // The low surface at a covered sample, in world space: position and unit interpolated normal.
@@ -35,8 +37,9 @@ struct LowPoint {
 LowPoint low_point(const Model& low, const TexelSample& s);
 
 // Settings with relative distances resolved to world units (by the high's bbox diagonal).
+// object_mask: per low object, the Embree ray mask selecting its high objects (name_match.h).
 PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene& high, const RaySettings& rays,
-                           const Model* cage);
+                           const Model* cage, const std::vector<unsigned>& object_mask = {});
 
 // The low as its own surface (no --high): each covered sample "hits" the low where it lies.
 PrimaryTrace self_trace(const GBuffer& g);

@@ -58,6 +58,9 @@ struct BakeSettings {
   OcclusionSettings occlusion;
   std::optional<std::pair<double, double>> height_range;  // maps to [0,1]; default: the baked min..max
   bool error_map = false;         // also write "ao-error": per-texel standard error of ao
+  // Several objects: low object LOW bakes from high object HIGH. Without pairs, "x_low" bakes
+  // from "x_high" (or "x"); when nothing matches, every low object sees the whole high mesh.
+  std::vector<std::pair<std::string, std::string>> pairs;
 };
 
 // Cost and accuracy of one map, for --report.
@@ -82,6 +85,8 @@ struct BakeResult {
   // Primary rays (shared by the maps read off the high's hit points).
   size_t primary_rays = 0, covered_samples = 0, missed_samples = 0, missed_texels = 0;
   double seconds_primary = 0;
+  size_t matched_pairs = 0;           // low objects baked from name-matched high objects
+  std::vector<std::string> warnings;  // run-level (matching); map-level ones are in BakedMap
 };
 
 // The map names `kiln bake --maps` accepts.
