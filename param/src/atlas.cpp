@@ -372,13 +372,28 @@ AtlasReport build_atlas(Model& model, const AtlasOptions& options, const Progres
   pack_options.padding = options.padding;
   PackResult packed = pack_charts(pack_input, pack_options);
   // A few large charts can leave much of a fixed square empty (a long or star-shaped chart):
-  // splitting the largest one lets the pieces nest. Kept only when the packing improves.
-  {
+  // splitting the largest one lets the pieces nest. Kept only when the packing improves. The
+  // trials are compared on packings at half resolution (a quarter of the work each); only the
+  // chosen layout is packed again at full resolution.
+  if (options.texels_per_unit <= 0 && !charts.empty() && charts.size() <= 8 && packed_utilization(charts, packed) < 0.7) {
+    bool coarse = options.width >= 256 && options.height >= 256;
+    PackOptions trial_options = pack_options;
+    if (coarse) {
+      trial_options.width = options.width / 2, trial_options.height = options.height / 2;
+      trial_options.padding = (options.padding + 1) / 2;
+    }
+    auto pack_trial = [&](const std::vector<Chart>& cs, double initial_scale) {
+      std::vector<PackChart> in;
+      for (const Chart& c : cs) in.push_back({&c.uv, &c.tris});
+      PackOptions o = trial_options;
+      o.initial_scale = initial_scale;  // splitting changes the best scale little
+      return pack_charts(in, o);
+    };
+    PackResult base = coarse ? pack_trial(charts, packed.scale / 2) : packed;
+    double best = packed_utilization(charts, base);
     std::vector<Chart> trial = charts;
-    double best = packed_utilization(charts, packed);
-    for (int attempt = 0; attempt < 4 && options.texels_per_unit <= 0 && !trial.empty() && trial.size() <= 8 &&
-                          best < 0.7;
-         ++attempt) {
+    bool changed = false;
+    for (int attempt = 0; attempt < 4 && best < 0.7; ++attempt) {
       size_t largest = 0;
       for (size_t i = 1; i < trial.size(); ++i)
         if (trial[i].faces.size() > trial[largest].faces.size()) largest = i;
@@ -388,17 +403,23 @@ AtlasReport build_atlas(Model& model, const AtlasOptions& options, const Progres
       if (parts.size() < 2) break;
       trial.erase(trial.begin() + long(largest));
       for (Chart& p : parts) trial.push_back(std::move(p));
-      std::vector<PackChart> trial_input;
-      for (const Chart& c : trial) trial_input.push_back({&c.uv, &c.tris});
-      PackOptions warm = pack_options;
-      warm.initial_scale = packed.scale;  // splitting changes the best scale little
-      PackResult trial_packed = pack_charts(trial_input, warm);
+      PackResult trial_packed = pack_trial(trial, base.scale);
       double u = packed_utilization(trial, trial_packed);
       if (u > best * 1.01) {
         best = u;
         charts = trial;
-        packed = std::move(trial_packed);
+        base = std::move(trial_packed);
+        changed = true;
       }
+    }
+    if (changed && coarse) {
+      std::vector<PackChart> in;
+      for (const Chart& c : charts) in.push_back({&c.uv, &c.tris});
+      PackOptions o = pack_options;
+      o.initial_scale = 2 * base.scale;
+      packed = pack_charts(in, o);
+    } else if (changed) {
+      packed = std::move(base);
     }
   }
   for (uint32_t i = 0; i < charts.size(); ++i)

@@ -270,10 +270,13 @@ struct Atlas {
   // First position in scan order (y, then x) where the mask fits, or false.
   bool find(const Mask& m, int& out_x, int& out_y, int y_limit) const {
     int y_end = std::min(h, y_limit) - m.h;
+    int fail = 0;  // the mask row that failed the free-run test last is tested first
     for (int y = 0; y <= y_end; ++y) {
       // Rows without a free run as long as the mask's row cannot take it at any x.
+      if (m.widest[fail] > free_run[y + fail]) continue;
       bool possible = true;
-      for (int r = 0; r < m.h && possible; ++r) possible = m.widest[r] <= free_run[y + r];
+      for (int r = 0; r < m.h && possible; ++r)
+        if (m.widest[r] > free_run[y + r]) possible = false, fail = r;
       if (!possible) continue;
       int x = 0;
       int hint = 0;  // the row that failed last is tried first
