@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -5,9 +6,13 @@
 
 #include "commands.h"
 #include "kiln/bake/bake.h"
+#include "kiln/bake/lighting.h"
+#include "kiln/bake/plan.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/io.h"
+#include "load.h"
 #include "parse.h"
+#include "scene_args.h"
 #include "terminal.h"
 
 namespace kiln::cli {
@@ -26,7 +31,62 @@ struct BakeArgs {
   bool error_map = false;
   std::vector<std::string> pairs;
   CLI::Option *extrusion_opt = nullptr, *max_distance_opt = nullptr, *front_opt = nullptr, *back_opt = nullptr;
+  CLI::Option* uv_set_opt = nullptr;
+  // Lit scenes (irradiance, lightmap).
+  SceneArgs scene;
 };
+
+bool is_lighting_map(const std::string& m) { return m == "irradiance" || m == "lightmap"; }
+
+std::filesystem::path prepare_out_dir(const std::string& dir) {
+  std::filesystem::path out = dir;
+  if (std::filesystem::exists(out) && !std::filesystem::is_directory(out))
+    throw Error(out.string() + ": exists and is not a directory");
+  return out;
+}
+
+void create_out_dir(const std::filesystem::path& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw Error(out.string() + ": cannot create directory: " + ec.message());
+}
+
+// Irradiance and light maps of a lit scene (--scene, or the --low mesh alone under --env).
+int run_light_bake(const BakeArgs& args, const GlobalOptions& global) {
+  SceneArgs a = args.scene;  // the shape of the bake comes from bake's own flags
+  a.maps = args.maps;
+  a.size = args.size;
+  a.supersample = args.supersample;
+  a.padding = args.padding;
+  a.uv_set = args.uv_set_opt->count() ? args.uv_set : -1;
+  a.samples = args.samples;
+  a.target_error = args.target_error;
+  a.max_samples = args.max_samples;
+  a.error_map = args.error_map;
+  LightBakeSettings settings = light_settings(a);
+  settings.progress = terminal_progress(global.quiet);
+  std::filesystem::path out = prepare_out_dir(args.out);
+
+  Scene scene = load_scene_from(a, args.low);
+  for (const std::string& w : scene.warnings) std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
+  LightBakeResult result = bake_lighting(scene, settings);
+  end_progress();
+  for (const std::string& w : result.warnings) std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
+
+  create_out_dir(out);
+  std::optional<std::string> format;
+  if (!args.format.empty()) format = args.format;
+  for (const BakedMap& map : result.maps) std::printf("wrote %s\n", write_map(map, out, format).string().c_str());
+  std::fputs(plan_text(result.plan, scene).c_str(), stdout);
+  for (const LightPassStats& p : result.passes) std::printf("pass %-24s %12zu rays\n", p.name.c_str(), p.rays);
+  std::printf("%zu rays in %.3f s, %.1f samples/texel (max %d), estimated RMS relative error %.4f\n", result.rays,
+              result.seconds, result.samples_mean, result.samples_max, result.rms_relative_error);
+  if (!args.report.empty()) {
+    write_light_report(result, scene, args.report);
+    std::printf("wrote %s\n", args.report.c_str());
+  }
+  return 0;
+}
 
 std::pair<double, double> parse_range(const std::string& text) {
   auto items = split_list(text);
@@ -63,6 +123,12 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   BakeSettings settings;
   settings.maps = split_list(args.maps);
   if (settings.maps.empty()) throw UsageError{"--maps: no map named"};
+  size_t lighting = std::count_if(settings.maps.begin(), settings.maps.end(), is_lighting_map);
+  if (lighting && lighting < settings.maps.size())
+    throw UsageError{"--maps: bake lighting maps (irradiance, lightmap) and geometry maps in separate runs"};
+  if (lighting) return run_light_bake(args, global);
+  if (!args.scene.scene.empty()) throw UsageError{"--scene: only for the lighting maps irradiance and lightmap"};
+  if (args.low.empty()) throw UsageError{"--low: required for geometry maps"};
   for (const std::string& m : settings.maps)
     if (!is_known_map(m)) {
       std::string known;
@@ -97,18 +163,16 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   if (!settings.pairs.empty() && args.high.empty()) throw UsageError{"--pair needs --high"};
   settings.progress = terminal_progress(global.quiet);
 
-  std::filesystem::path out = args.out;
-  if (std::filesystem::exists(out) && !std::filesystem::is_directory(out))
-    throw Error(out.string() + ": exists and is not a directory");
+  std::filesystem::path out = prepare_out_dir(args.out);
 
-  Model low = load_mesh(args.low);
+  Model low = load_mesh_reporting(args.low);
   Model high, cage;
   if (!args.high.empty()) {
-    high = load_mesh(args.high);
+    high = load_mesh_reporting(args.high);
     settings.high = &high;
   }
   if (!args.cage.empty()) {
-    cage = load_mesh(args.cage);
+    cage = load_mesh_reporting(args.cage);
     settings.cage = &cage;
   }
   BakeResult result = bake(low, settings);
@@ -118,9 +182,7 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
     std::fprintf(stderr, "kiln: warning: %s: %zu objects have no UV set %d and were not baked\n", args.low.c_str(),
                  result.objects_without_uvs, args.uv_set);
 
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw Error(out.string() + ": cannot create directory: " + ec.message());
+  create_out_dir(out);
   std::optional<std::string> format;
   if (!args.format.empty()) format = args.format;
   GltfTextures textures;
@@ -175,16 +237,17 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
 
 Command add_bake(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<BakeArgs>();
-  app.add_option("--low", args->low, "The mesh to bake into (needs UVs)")->required();
+  auto* low = app.add_option("--low", args->low, "The mesh to bake into (needs UVs)");
   std::string known;
   for (const auto& k : known_maps()) known += (known.empty() ? "" : ",") + k;
+  known += "; lighting: irradiance,lightmap (with --scene, or --low and --env/--env-color)";
   app.add_option("--maps", args->maps, "Comma-separated maps: " + known)->required();
   app.add_option("--out", args->out, "Output directory; maps are written as <map>.<ext>")->required();
   app.add_option("--size", args->size, "Texture width and height in texels")->check(CLI::Range(1, 16384))->capture_default_str();
   app.add_option("--supersample", args->supersample, "Samples per texel (1 = texel center)")->check(CLI::Range(1, 256))->capture_default_str();
   app.add_option("--padding", args->padding, "Texels of padding grown around charts (0 = none)")->check(CLI::Range(0, 16384))->capture_default_str();
   app.add_option("--format", args->format, "Override every map's file format")->check(CLI::IsMember({"png", "exr", "tif"}));
-  app.add_option("--uv-set", args->uv_set, "UV set of the low mesh to bake into")->check(CLI::Range(0, 7))->capture_default_str();
+  args->uv_set_opt = app.add_option("--uv-set", args->uv_set, "UV set of the low mesh to bake into (lighting: default TEXCOORD_1 where present)")->check(CLI::Range(0, 7))->capture_default_str();
 
   app.add_option("--high", args->high, "High mesh to trace rays to (normal, height, miss; ao, position, normal-object, color then come from it)");
   app.add_option("--cage", args->cage, "Cage mesh with the low's topology: rays go from the cage toward the low");
@@ -203,7 +266,13 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--pair", args->pairs, "LOWNAME=HIGHNAME: this low object bakes from that high object (repeatable; default: x_low from x_high)");
   app.add_option("--report", args->report, "Write a JSON report: per map samples, rays, seconds, rays/s, error, misses");
   app.add_option("--out-gltf", args->out_gltf, "Write the low mesh with the maps attached (normal, ao, color) as .glb/.gltf");
-  return [args, &global] { return run_bake(*args, global); };
+  add_scene_flags(app, args->scene, false);
+  low->excludes(app.get_option("--scene"));
+  app.get_option("--scene")->excludes(low);
+  return [args, &global, low] {
+    if (!low->count() && args->scene.scene.empty()) throw UsageError{"--low or --scene is required"};
+    return run_bake(*args, global);
+  };
 }
 
 }  // namespace kiln::cli

@@ -17,6 +17,7 @@ struct PlanArgs {
 Command add_plan(CLI::App& app, const GlobalOptions&) {
   auto args = std::make_shared<PlanArgs>();
   add_scene_flags(app, args->scene, true);
+  add_light_bake_flags(app, args->scene);
   app.add_flag("--json", args->json, "Print the plan as JSON");
   return [args] {
     Scene scene = load_scene_from(args->scene);

@@ -1,5 +1,6 @@
 #include "scene_args.h"
 
+#include "kiln/mesh/io.h"
 #include "parse.h"
 #include "terminal.h"
 
@@ -12,29 +13,35 @@ void add_scene_flags(CLI::App& app, SceneArgs& a, bool scene_required) {
   app.add_option("--env-color", a.env_color, "Uniform environment radiance R,G,B (cd/m²)");
   a.env_intensity_opt = app.add_option("--env-intensity", a.env_intensity, "Environment multiplier")->check(CLI::NonNegativeNumber);
   a.env_rotation_opt = app.add_option("--env-rotation", a.env_rotation, "Environment rotation about +Y, degrees");
+  app.add_option("--bounces", a.bounces, "Diffuse bounces of indirect light")->check(CLI::Range(0, 1024))->capture_default_str();
+  app.add_flag("--direct-only", a.direct_only, "Direct light only");
+  app.add_flag("--indirect-only", a.indirect_only, "Indirect light only");
+  app.add_flag("--per-light", a.per_light, "Also one map per light source (<map>_<source>)");
+}
+
+void add_light_bake_flags(CLI::App& app, SceneArgs& a) {
   app.add_option("--maps", a.maps, "Lighting maps: irradiance,lightmap")->capture_default_str();
   app.add_option("--size", a.size, "Texture width and height")->check(CLI::Range(1, 16384))->capture_default_str();
   app.add_option("--supersample", a.supersample, "Surface points per texel")->check(CLI::Range(1, 256))->capture_default_str();
   app.add_option("--padding", a.padding, "Texels of padding")->check(CLI::Range(0, 16384))->capture_default_str();
   app.add_option("--uv-set", a.uv_set, "Lightmap UV set (default: TEXCOORD_1 where every receiver has it, else 0)")->check(CLI::Range(0, 7));
-  app.add_option("--bounces", a.bounces, "Diffuse bounces of indirect light")->check(CLI::Range(0, 1024))->capture_default_str();
   app.add_option("--samples", a.samples, "Samples per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
   app.add_option("--target-error", a.target_error, "Adaptive: relative standard error per texel")->check(CLI::NonNegativeNumber);
   app.add_option("--max-samples", a.max_samples, "Adaptive: most samples per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
-  app.add_flag("--direct-only", a.direct_only, "Direct light only");
-  app.add_flag("--indirect-only", a.indirect_only, "Indirect light only");
-  app.add_flag("--per-light", a.per_light, "Also one map per light source (<map>_<source>)");
   app.add_flag("--error-map", a.error_map, "Also irradiance-error: per-texel standard error");
 }
 
-Scene load_scene_from(const SceneArgs& a) {
+Scene load_scene_from(const SceneArgs& a, const std::string& low) {
   SceneOptions o;
   if (!a.env.empty()) o.env = a.env;
   if (!a.env_color.empty()) o.env_color = parse_vec3(a.env_color, "--env-color");
   if (a.env_intensity_opt && a.env_intensity_opt->count()) o.env_intensity = a.env_intensity;
   if (a.env_rotation_opt && a.env_rotation_opt->count()) o.env_rotation_deg = a.env_rotation;
   if (o.env && o.env_color) throw UsageError{"--env and --env-color are two environments: give one"};
-  return load_scene(a.scene, o);
+  if (!a.scene.empty()) return load_scene(a.scene, o);
+  Scene scene = scene_from_model(load_mesh(low));
+  apply_scene_options(scene, o);
+  return scene;
 }
 
 LightBakeSettings light_settings(const SceneArgs& a) {

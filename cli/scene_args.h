@@ -1,5 +1,4 @@
-// Flags that describe a lit scene and a lighting bake, shared by `kiln plan` and (for the lead
-// to wire) `kiln bake --scene`.
+// Flags that describe a lit scene and a lighting bake, shared by `kiln plan` and `kiln bake --scene`.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -22,11 +21,15 @@ struct SceneArgs {
   CLI::Option *env_intensity_opt = nullptr, *env_rotation_opt = nullptr;
 };
 
-// Registers --scene (required when `scene_required`), --env, --env-color, --env-intensity,
-// --env-rotation, --maps, --size, --supersample, --padding, --uv-set, --bounces, --samples,
-// --target-error, --max-samples, --direct-only, --indirect-only, --per-light, --error-map.
+// The flags that describe the scene and the light transport: --scene (required when
+// `scene_required`), --env, --env-color, --env-intensity, --env-rotation, --bounces,
+// --direct-only, --indirect-only, --per-light. `kiln bake` adds these beside its own.
 void add_scene_flags(CLI::App& app, SceneArgs& args, bool scene_required);
-Scene load_scene_from(const SceneArgs& args);
+// The flags that shape a bake (--maps, --size, --supersample, --padding, --uv-set, --samples,
+// --target-error, --max-samples, --error-map), for commands other than `kiln bake`, which has them.
+void add_light_bake_flags(CLI::App& app, SceneArgs& args);
+// The scene file, or when `low` is given instead, a scene of that one mesh and no lights.
+Scene load_scene_from(const SceneArgs& args, const std::string& low = {});
 LightBakeSettings light_settings(const SceneArgs& args);
 
 }  // namespace kiln::cli

@@ -14,6 +14,8 @@
 // does not change the paths: the per-light maps sum to the all-lights map to float precision.
 #pragma once
 
+#include <filesystem>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -47,6 +49,9 @@ struct LightBakeResult {
 // Bakes the maps of settings.maps ("irradiance", "lightmap") into one atlas of the receivers.
 // Throws kiln::Error for unknown maps, no receiver with the UV set, bad settings.
 LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& settings);
+
+// The JSON report of a lighting bake (--report): the plan, rays per pass, samples, error, time.
+void write_light_report(const LightBakeResult& result, const Scene& scene, const std::filesystem::path& path);
 
 // Weighted sum of images of one size and channel count (kiln combine). Throws kiln::Error
 // naming `names[i]` when sizes differ or a weight is not finite.

@@ -1,0 +1,33 @@
+// The --report of a lighting bake: the plan that ran, the rays each pass cost, the error reached.
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+#include "kiln/bake/lighting.h"
+#include "kiln/bake/plan.h"
+#include "kiln/mesh/atomic_file.h"
+#include "kiln/mesh/error.h"
+
+namespace kiln {
+
+void write_light_report(const LightBakeResult& result, const Scene& scene, const std::filesystem::path& path) {
+  nlohmann::ordered_json j;
+  j["plan"] = nlohmann::json::parse(plan_json(result.plan, scene));
+  j["passes"] = nlohmann::json::array();
+  for (const LightPassStats& p : result.passes) j["passes"].push_back({{"name", p.name}, {"rays", p.rays}});
+  j["rays"] = result.rays;
+  j["seconds"] = result.seconds;
+  j["rays_per_second"] = result.seconds > 0 ? double(result.rays) / result.seconds : 0.0;
+  j["samples_per_texel"] = {{"mean", result.samples_mean}, {"max", result.samples_max}};
+  j["rms_relative_error"] = result.rms_relative_error;
+  j["covered_texels"] = result.raster.covered_texels;
+  j["maps"] = nlohmann::json::array();
+  for (const BakedMap& m : result.maps) j["maps"].push_back(m.name);
+  write_atomically(path, [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp);
+    out << j.dump(2) << "\n";
+    if (!out) throw Error(path.string() + ": cannot write report");
+  });
+}
+
+}  // namespace kiln
