@@ -102,6 +102,9 @@ void write_image(const Image& image, const std::filesystem::path& path, const Im
     OIIO::ImageSpec spec(image.width, image.height, image.channels, td);
     spec.attribute("oiio:ColorSpace", srgb_file ? "sRGB" : "Linear");
     spec.attribute("oiio:UnassociatedAlpha", 1);
+    // OpenEXR output stamps the current time unless DateTime is set; empty writes none, so the
+    // same bake gives byte-identical files.
+    spec.attribute("DateTime", "");
     if (!out->open(tmp.string(), spec)) throw Error(name + ": cannot write image: " + oiio_error(out.get()));
 
     bool ok;
