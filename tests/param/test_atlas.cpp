@@ -107,6 +107,68 @@ TEST_P(ReferenceMesh, ChartsAreValidDisks) {
 
 INSTANTIATE_TEST_SUITE_P(Meshes, ReferenceMesh, testing::Values("spot", "teapot", "rocker-arm", "fandisk"));
 
+// Chart of the triangle covering each texel center of a width x height atlas (-1: none).
+std::vector<int> chart_per_texel(const Object& o, const std::vector<int>& chart_of, int width, int height) {
+  std::vector<int> out(size_t(width) * height, -1);
+  for (size_t t = 0; t < o.triangles.size(); ++t) {
+    if (chart_of[t] < 0) continue;
+    Vec2 p[3];
+    for (int c = 0; c < 3; ++c) p[c] = {o.uvs[0].at(t, c).x * width, o.uvs[0].at(t, c).y * height};
+    double area = cross(p[1] - p[0], p[2] - p[0]);
+    if (!(area > 0)) continue;
+    int x0 = std::max(0, int(std::floor(std::min({p[0].x, p[1].x, p[2].x}))));
+    int x1 = std::min(width - 1, int(std::floor(std::max({p[0].x, p[1].x, p[2].x}))));
+    int y0 = std::max(0, int(std::floor(std::min({p[0].y, p[1].y, p[2].y}))));
+    int y1 = std::min(height - 1, int(std::floor(std::max({p[0].y, p[1].y, p[2].y}))));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        Vec2 q{x + 0.5, y + 0.5};
+        bool inside = true;
+        for (int e = 0; e < 3; ++e) inside = inside && cross(p[(e + 1) % 3] - p[e], q - p[e]) >= 0;
+        if (inside) out[size_t(y) * width + x] = chart_of[t];
+      }
+  }
+  return out;
+}
+
+TEST(Atlas, ChartsKeepThePaddingBetweenThem) {
+  // Texels of different charts are more than `padding` texels apart (Chebyshev distance):
+  // the packer's footprints are conservative and dilated by the padding.
+  Model m = load_reference("suzanne");
+  AtlasOptions o;
+  o.width = o.height = 256;
+  o.padding = 3;
+  AtlasReport r = build_atlas(m, o);
+  ASSERT_GT(r.charts, 10u);
+  std::vector<int> chart = chart_per_texel(m.objects[0], r.chart_of_triangle[0], 256, 256);
+  size_t close = 0, covered = 0;
+  for (int y = 0; y < 256; ++y)
+    for (int x = 0; x < 256; ++x) {
+      int c = chart[size_t(y) * 256 + x];
+      if (c < 0) continue;
+      ++covered;
+      for (int dy = -3; dy <= 3; ++dy)
+        for (int dx = -3; dx <= 3; ++dx) {
+          int u = x + dx, v = y + dy;
+          if (u < 0 || v < 0 || u >= 256 || v >= 256) continue;
+          int d = chart[size_t(v) * 256 + u];
+          if (d >= 0 && d != c) ++close;
+        }
+    }
+  EXPECT_GT(covered, 256u * 256u / 3);
+  EXPECT_EQ(close, 0u);
+}
+
+TEST(Atlas, MergesDoNotCreateStretchedTriangles) {
+  // Merging charts is refused when the union's worst triangle would stretch beyond 2x (or its
+  // parts' own worst); on cheburashka unrestricted merging reached an L-inf stretch of 3.87.
+  Model m = load_reference("cheburashka");
+  AtlasReport r = build_atlas(m, {});
+  EXPECT_LE(r.metrics.stretch_linf, 2.0);
+  EXPECT_LT(r.metrics.stretch_l2, 1.005);
+  EXPECT_EQ(r.metrics.overlaps, 0u);
+}
+
 Model one_triangle() {
   Object o;
   o.positions = {{0, 0, 0}, {2, 0, 0}, {0.5, 1, 0.3}};
