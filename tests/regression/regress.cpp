@@ -59,8 +59,11 @@ std::vector<uint8_t> nonzero_mask(const kiln::Image& image) {
 json run_case(const json& c, const fs::path& kiln, const fs::path& data, const fs::path& scratch) {
   fs::path out = scratch / c["name"].get<std::string>();
   fs::remove_all(out);
+  // "{data}" in args stands for tests/data (e.g. a --high mesh).
+  std::string args = c["args"].get<std::string>();
+  for (size_t at; (at = args.find("{data}")) != std::string::npos;) args.replace(at, 6, data.string());
   std::string cmd = "'" + kiln.string() + "' bake --quiet --low '" + (data / c["mesh"].get<std::string>()).string() +
-                    "' " + c["args"].get<std::string>() + " --out '" + out.string() + "' >/dev/null";
+                    "' " + args + " --out '" + out.string() + "' >/dev/null";
   if (std::system(cmd.c_str()) != 0) throw kiln::Error(c["name"].get<std::string>() + ": kiln bake failed: " + cmd);
   std::vector<uint8_t> mask;
   for (auto& e : fs::directory_iterator(out))
