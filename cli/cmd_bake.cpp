@@ -19,8 +19,8 @@ namespace kiln::cli {
 
 namespace {
 struct BakeArgs {
-  std::string low, maps, out, format;
-  int size = 1024, supersample = 1, padding = 4, uv_set = 0;
+  std::string low, maps, out, format, padding_mode = "flood";
+  int size = 1024, supersample = 1, padding = kDefaultPadding, uv_set = 0;
   // Rays to a high mesh.
   std::string high, cage, normal_y = "+", height_range, report, out_gltf;
   double extrusion = 0, max_distance = 0, front = 0.02, back = 0.02;
@@ -144,6 +144,7 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   settings.width = settings.height = args.size;
   settings.supersample = args.supersample;
   settings.padding = args.padding;
+  settings.padding_mode = parse_padding_mode(args.padding_mode);
   settings.uv_set = args.uv_set;
   settings.rays = ray_settings(args);
   settings.normal_y_down = args.normal_y == "-";
@@ -246,6 +247,7 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--size", args->size, "Texture width and height in texels")->check(CLI::Range(1, 16384))->capture_default_str();
   app.add_option("--supersample", args->supersample, "Samples per texel (1 = texel center)")->check(CLI::Range(1, 256))->capture_default_str();
   app.add_option("--padding", args->padding, "Texels of padding grown around charts (0 = none)")->check(CLI::Range(0, 16384))->capture_default_str();
+  app.add_option("--padding-mode", args->padding_mode, "flood (nearest texel), jump (jump flooding, fast for large --padding) or push-pull (fills every empty texel smoothly)")->check(CLI::IsMember({"flood", "jump", "push-pull"}))->capture_default_str();
   app.add_option("--format", args->format, "Override every map's file format")->check(CLI::IsMember({"png", "exr", "tif"}));
   args->uv_set_opt = app.add_option("--uv-set", args->uv_set, "UV set of the low mesh to bake into (lighting: default TEXCOORD_1 where present)")->check(CLI::Range(0, 7))->capture_default_str();
 

@@ -10,7 +10,6 @@
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/normals.h"
 #include "kiln/mesh/tangents.h"
-#include "kiln/raster/dilate.h"
 #include "name_match.h"
 #include "primary_rays.h"
 #include "ray_maps.h"
@@ -197,7 +196,7 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
                                          : bake_vertex_color(low, g);
     }
     if (!ray_map) rm.filled = mask;
-    if (rm.map.pad && settings.padding > 0) dilate(rm.map.image, rm.filled, settings.padding);
+    if (rm.map.pad && settings.padding > 0) pad(rm.map.image, rm.filled, settings.padding, settings.padding_mode);
     rm.stats.name = name;
     if (!ray_map) rm.stats.seconds = seconds_since(tm);  // ray maps timed themselves
     if (rm.stats.seconds > 0) rm.stats.rays_per_second = double(rm.stats.rays) / rm.stats.seconds;

@@ -79,7 +79,9 @@ TEST(Padding, PushPullFillsEveryTexelWithinTheSeedRange) {
   for (size_t p = 0; p < s.filled.size(); ++p) {
     const float v = s.image.pixels[2 * p];
     EXPECT_TRUE(v >= lo - 1e-3f && v <= hi + 1e-3f) << v;  // convex blends of the seeds
-    if (before.filled[p]) EXPECT_EQ(v, before.image.pixels[2 * p]);
+    if (before.filled[p]) {
+      EXPECT_EQ(v, before.image.pixels[2 * p]);
+    }
   }
   // Smooth: a constant seed field fills as that constant, with no blockiness.
   Seeds c = random_seeds(40, 40, 6, 1);

@@ -12,6 +12,7 @@
 #include "kiln/bake/geometry_maps.h"
 #include "kiln/mesh/model.h"
 #include "kiln/mesh/progress.h"
+#include "kiln/raster/padding.h"
 #include "kiln/raster/rasterize.h"
 
 namespace kiln {
@@ -45,7 +46,8 @@ struct BakeSettings {
   std::vector<std::string> maps;  // names from known_maps(), in output order
   int width = 1024, height = 1024;
   int supersample = 1;            // samples per texel (raster/rasterize.h)
-  int padding = 4;                // texels of dilation into empty space; 0 = none
+  int padding = kDefaultPadding;  // texels grown into empty space; 0 = none (raster/padding.h: 4 keeps MIP levels 0..2 clean)
+  PaddingMode padding_mode = PaddingMode::Flood;
   int uv_set = 0;                 // the low mesh's UV set to bake into
   ProgressFn progress;
 

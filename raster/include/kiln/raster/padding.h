@@ -20,8 +20,8 @@
 // chart touches, for every l <= L, whatever the spacing of the charts (closer charts fill their
 // gaps with each other's values instead; charts at least 2 * (2^L - 1) texels apart stay clear
 // of each other's values at those levels too, for the flood and jump modes). kDefaultPadding =
-// 8 protects levels 0..3 (blocks of 8x8 texels), with one texel of slack for the bilinear
-// footprint at level 0. (A bilinear lookup at level l near a chart border also reads the
+// 4 (`kiln bake`'s default) protects levels 0..2 (blocks of 4x4 texels), with one texel of slack
+// for the bilinear footprint at level 0; --padding 8 protects levels 0..3. (A bilinear lookup at level l near a chart border also reads the
 // neighbouring level-l texel: protect L + 1 for that.)
 #pragma once
 
@@ -35,8 +35,8 @@ namespace kiln {
 
 enum class PaddingMode { Flood, Jump, PushPull };
 
-inline constexpr int kDefaultPadding = 8;
-inline constexpr int kDefaultProtectedMipLevel = 3;
+inline constexpr int kDefaultPadding = 4;
+inline constexpr int kDefaultProtectedMipLevel = 2;
 
 // 2^level - 1: the padding that keeps MIP levels 0..level free of background.
 constexpr int padding_for_mip_level(int level) { return (1 << level) - 1; }
