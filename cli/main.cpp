@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
     commands[sub] = adder(*sub, global);
   };
   add("info", "Describe a mesh: objects, counts, UV sets, bounds and problems", add_info);
-  add("param", "Give a mesh UVs by projection", add_param);
+  add("param", "Give a mesh UVs: an automatic chart atlas (CGAL) or a projection", add_param);
   add("bake", "Bake maps from a mesh into textures", add_bake);
   add("plan", "Print the lighting bake plan of a scene without baking", add_plan);
   add("env-irradiance", "SH irradiance coefficients and prefiltered map of an environment", add_env_irradiance);
