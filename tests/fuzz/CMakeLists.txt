@@ -6,3 +6,8 @@ foreach(ext obj ply off stl gltf glb)
   target_compile_options(fuzz_${ext} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${ext} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+add_executable(fuzz_scene fuzz_scene.cpp)
+target_link_libraries(fuzz_scene PRIVATE kiln_bake kiln_mesh kiln_options)
+target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer)

@@ -18,7 +18,8 @@ TEST(FuzzCorpus, EveryInputLoadsOrIsRefusedCleanly) {
   fs::path corpus = test::data_dir().parent_path() / "fuzz" / "corpus";
   fs::path scratch = test::temp_dir("fuzz-corpus");
   size_t inputs = 0, refused = 0;
-  for (auto& dir : fs::directory_iterator(corpus))
+  for (auto& dir : fs::directory_iterator(corpus)) {
+    if (dir.path().filename() == "scene") continue;  // scene files: bake's reader, not a mesh
     for (auto& file : fs::directory_iterator(dir.path())) {
       // The loader picks the reader by extension: give every input its directory's.
       fs::path copy = scratch / (file.path().stem().string() + "." + dir.path().filename().string());
@@ -32,6 +33,7 @@ TEST(FuzzCorpus, EveryInputLoadsOrIsRefusedCleanly) {
         EXPECT_NE(std::string(e.what()).find(copy.filename().string()), std::string::npos) << e.what();
       }
     }
+  }
   EXPECT_GE(inputs, 7u);
   EXPECT_GE(refused, 1u);  // the found hang is refused
 }
