@@ -19,7 +19,7 @@ namespace kiln::cli {
 
 namespace {
 struct BakeArgs {
-  std::string low, maps, out, format, padding_mode = "flood";
+  std::string low, maps, out, format, padding_mode = "flood", high_texture, filter = "bilinear";
   int size = 1024, supersample = 1, padding = kDefaultPadding, uv_set = 0;
   // Rays to a high mesh.
   std::string high, cage, normal_y = "+", height_range, report, out_gltf;
@@ -138,13 +138,16 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   if (args.padding > args.size) throw UsageError{"--padding " + std::to_string(args.padding) + " is larger than --size " + std::to_string(args.size)};
   if (args.high.empty()) {
     for (const std::string& m : settings.maps)
-      if (m == "normal" || m == "height" || m == "miss") throw UsageError{"--maps " + m + ": needs --high (the mesh to trace rays to)"};
+      if (m == "normal" || m == "height" || m == "miss" || m == "texture")
+        throw UsageError{"--maps " + m + ": needs --high (the mesh to trace rays to)"};
     if (!args.cage.empty()) throw UsageError{"--cage needs --high"};
   }
   settings.width = settings.height = args.size;
   settings.supersample = args.supersample;
   settings.padding = args.padding;
   settings.padding_mode = parse_padding_mode(args.padding_mode);
+  settings.high_texture = args.high_texture;
+  settings.texture_filter = args.filter == "nearest" ? Filter::Nearest : args.filter == "trilinear" ? Filter::Trilinear : Filter::Bilinear;
   settings.uv_set = args.uv_set;
   settings.rays = ray_settings(args);
   settings.normal_y_down = args.normal_y == "-";
@@ -265,6 +268,8 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--target-error", args->target_error, "Adaptive AO: each texel stops once its standard error is below this")->check(CLI::NonNegativeNumber);
   app.add_option("--max-samples", args->max_samples, "Adaptive AO: most rays per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
   app.add_flag("--error-map", args->error_map, "Also write ao-error: the per-texel standard error of ao");
+  app.add_option("--high-texture", args->high_texture, "texture map: the high's texture to re-lay onto the low (default: the high's baseColor texture)");
+  app.add_option("--filter", args->filter, "texture map: how the high's texture is sampled")->check(CLI::IsMember({"nearest", "bilinear", "trilinear"}))->capture_default_str();
   app.add_option("--pair", args->pairs, "LOWNAME=HIGHNAME: this low object bakes from that high object (repeatable; default: x_low from x_high)");
   app.add_option("--report", args->report, "Write a JSON report: per map samples, rays, seconds, rays/s, error, misses");
   app.add_option("--out-gltf", args->out_gltf, "Write the low mesh with the maps attached (normal, ao, color) as .glb/.gltf");

@@ -8,6 +8,8 @@
 
 #include "embree_scene.h"
 #include "kiln/mesh/error.h"
+#include "kiln/raster/mip.h"
+#include "kiln/raster/transfer.h"
 #include "kiln/mesh/normals.h"
 #include "kiln/mesh/tangents.h"
 #include "name_match.h"
@@ -34,7 +36,7 @@ std::vector<uint8_t> covered_mask(const GBuffer& g) {
   return mask;
 }
 
-bool needs_high(const std::string& m) { return m == "normal" || m == "height" || m == "miss"; }
+bool needs_high(const std::string& m) { return m == "normal" || m == "height" || m == "miss" || m == "texture"; }
 bool is_occlusion_map(const std::string& m) { return m == "ao" || m == "bent-normal" || m == "thickness"; }
 
 std::string name_of(const Model& m, const char* fallback) {
@@ -71,8 +73,9 @@ Model with_tangents(const Model& low, int uv_set) {
 }  // namespace
 
 const std::vector<std::string>& known_maps() {
-  static const std::vector<std::string> names{"position", "normal-object", "coverage", "color",     "normal",
-                                              "height",   "ao",            "bent-normal", "thickness", "miss"};
+  static const std::vector<std::string> names{"position", "normal-object", "coverage",  "color",
+                                              "normal",   "height",        "ao",        "bent-normal",
+                                              "thickness", "miss",         "texture"};
   return names;
 }
 
@@ -80,6 +83,42 @@ bool is_known_map(const std::string& name) {
   const auto& k = known_maps();
   return std::find(k.begin(), k.end(), name) != k.end();
 }
+
+namespace {
+// texture: the high's texture sampled at each sample's hit (raster/transfer.h), padded from the
+// texels whose rays hit. The image is --high-texture, else the high's first baseColor texture.
+detail::RayMap transfer_high_texture(const GBuffer& g, const detail::PrimaryTrace& trace, const Model& high,
+                                     const BakeSettings& settings) {
+  std::filesystem::path file = settings.high_texture;
+  if (file.empty()) {
+    for (const Material& m : high.materials)
+      if (!m.base_color_texture.empty()) {
+        file = m.base_color_texture;
+        break;
+      }
+    if (file.empty()) throw Error(name_of(high, "high mesh") + ": no baseColor texture to transfer (give --high-texture)");
+    if (file.string().rfind("embedded:", 0) == 0)
+      throw Error(name_of(high, "high mesh") + ": its baseColor texture is embedded in the file; give --high-texture");
+    if (file.is_relative()) file = high.source.parent_path() / file;
+  }
+  Image texture = read_image(file);
+  std::vector<Image> levels =
+      settings.texture_filter == Filter::Trilinear ? build_mip_chain(texture) : std::vector<Image>{texture};
+  std::vector<SurfaceHit> hits(trace.hits.size());
+  for (size_t i = 0; i < hits.size(); ++i)
+    if (trace.hits[i].hit())
+      hits[i] = {trace.hits[i].object, trace.hits[i].triangle, float(trace.hits[i].b1), float(trace.hits[i].b2)};
+  SampleOptions options;
+  options.filter = settings.texture_filter;
+  TransferResult r = transfer_texture(g, hits, high, 0, levels, options);
+  detail::RayMap rm;
+  rm.map = {"texture", std::move(r.image), PixelType::UInt8, ".png", true, {}};
+  if (rm.map.image.color_space == ColorSpace::Linear) rm.map.type = PixelType::UInt16;
+  rm.filled = std::move(r.filled);
+  rm.stats.misses = r.missed_samples;
+  return rm;
+}
+}  // namespace
 
 BakeResult bake(const Model& low, const BakeSettings& settings) {
   for (const std::string& m : settings.maps) {
@@ -182,6 +221,8 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
       rm.map = detail::bake_miss(g, trace);
       rm.stats.misses = result.missed_texels;
       ray_map = false;
+    } else if (name == "texture") {
+      rm = transfer_high_texture(g, trace, *settings.high, settings);
     } else if (high && name == "normal-object") {
       rm = detail::bake_high_normal_object(low, g, trace, *settings.high, *scene);
     } else if (high && name == "position") {

@@ -18,6 +18,8 @@
 // the result is the same for any thread count.
 #include "kiln/raster/rasterize.h"
 
+#include <unistd.h>
+
 #include <sys/mman.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -241,6 +243,14 @@ GBuffer rasterize(const Model& model, const RasterOptions& options, const Progre
   if (n < 1 || n > kMaxSupersample)
     throw Error("rasterize: supersample " + std::to_string(n) + " outside [1, " + std::to_string(kMaxSupersample) +
                 "]");
+
+  // Refuse, with the estimate, a G-buffer this machine cannot hold, rather than attempt it.
+  const double bytes = double(w) * h * n * sizeof(TexelSample);
+  const double physical = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
+  if (physical > 0 && bytes > 0.75 * physical)
+    throw Error("rasterize: a " + std::to_string(w) + "x" + std::to_string(h) + " G-buffer with " + std::to_string(n) +
+                " samples per texel needs " + std::to_string(int(bytes / (1 << 30) + 0.5)) + " GiB; this machine has " +
+                std::to_string(int(physical / (1 << 30) + 0.5)) + " GiB (lower --size or --supersample)");
 
   GBuffer g;
   g.width = w;

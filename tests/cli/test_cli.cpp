@@ -153,3 +153,19 @@ TEST(Cli, FailedRunKeepsTheGoodFile) {
 
 }  // namespace
 }  // namespace kiln
+
+namespace kiln {
+namespace {
+
+TEST(Cli, RequestTooLargeForTheMachineIsRefusedWithTheEstimate) {
+  // 16384^2 texels x 256 samples x 16 bytes = 1 TiB: refused before any allocation.
+  fs::path out = test::temp_dir("too-large");
+  test::Run r = test::run_kiln("bake --low " + test::shell_quote(test::data_dir() / "meshes" / "spot.obj") +
+                               " --maps position --size 16384 --supersample 256 --out " + test::shell_quote(out));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("GiB"), std::string::npos) << r.err;
+  EXPECT_EQ(count_files(out), 0u);
+}
+
+}  // namespace
+}  // namespace kiln

@@ -13,6 +13,7 @@
 #include "kiln/mesh/model.h"
 #include "kiln/mesh/progress.h"
 #include "kiln/raster/padding.h"
+#include "kiln/raster/sample.h"
 #include "kiln/raster/rasterize.h"
 
 namespace kiln {
@@ -60,6 +61,8 @@ struct BakeSettings {
   OcclusionSettings occlusion;
   std::optional<std::pair<double, double>> height_range;  // maps to [0,1]; default: the baked min..max
   bool error_map = false;         // also write "ao-error": per-texel standard error of ao
+  std::filesystem::path high_texture;         // texture: the image to transfer ("" = the high's baseColor texture)
+  Filter texture_filter = Filter::Bilinear;   // texture: how it is sampled at each hit
   // Several objects: low object LOW bakes from high object HIGH. Without pairs, "x_low" bakes
   // from "x_high" (or "x"); when nothing matches, every low object sees the whole high mesh.
   std::vector<std::pair<std::string, std::string>> pairs;
