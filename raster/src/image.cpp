@@ -73,6 +73,20 @@ std::vector<T> quantize(const Image& image, bool encode_srgb) {
   return out;
 }
 
+// Hands the pixels to an opened output: integer types quantized (sRGB-encoded when asked),
+// float as is (OpenImageIO converts to half where the spec says so).
+bool write_pixels(OIIO::ImageOutput* out, const Image& image, PixelType type, bool srgb_file) {
+  if (type == PixelType::UInt8) {
+    auto data = quantize<uint8_t>(image, srgb_file);
+    return out->write_image(OIIO::TypeDesc::UINT8, data.data());
+  }
+  if (type == PixelType::UInt16) {
+    auto data = quantize<uint16_t>(image, srgb_file);
+    return out->write_image(OIIO::TypeDesc::UINT16, data.data());
+  }
+  return out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
+}
+
 bool is_srgb_name(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
   return s == "srgb" || s.rfind("srgb_", 0) == 0 || s == "srgb_texture";
@@ -107,17 +121,7 @@ void write_image(const Image& image, const std::filesystem::path& path, const Im
     spec.attribute("DateTime", "");
     if (!out->open(tmp.string(), spec)) throw Error(name + ": cannot write image: " + oiio_error(out.get()));
 
-    bool ok;
-    if (type == PixelType::UInt8) {
-      auto data = quantize<uint8_t>(image, srgb_file);
-      ok = out->write_image(OIIO::TypeDesc::UINT8, data.data());
-    } else if (type == PixelType::UInt16) {
-      auto data = quantize<uint16_t>(image, srgb_file);
-      ok = out->write_image(OIIO::TypeDesc::UINT16, data.data());
-    } else {
-      ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
-    }
-    if (!ok) {
+    if (!write_pixels(out.get(), image, type, srgb_file)) {
       std::string e = oiio_error(out.get());
       out->close();
       throw Error(name + ": cannot write image: " + e);
@@ -230,17 +234,7 @@ void write_mipmapped_image(const std::vector<Image>& levels, const std::filesyst
       // libtiff reports a harmless EXIF directory failure on appended subimages; do not let it
       // linger into the next error message.
       (void)out->geterror();
-      bool ok;
-      if (type == PixelType::UInt8) {
-        auto data = quantize<uint8_t>(image, srgb_file);
-        ok = out->write_image(OIIO::TypeDesc::UINT8, data.data());
-      } else if (type == PixelType::UInt16) {
-        auto data = quantize<uint16_t>(image, srgb_file);
-        ok = out->write_image(OIIO::TypeDesc::UINT16, data.data());
-      } else {
-        ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
-      }
-      if (!ok) {
+      if (!write_pixels(out.get(), image, type, srgb_file)) {
         std::string e = oiio_error(out.get());
         out->close();
         throw Error(name + ": cannot write MIP level " + std::to_string(k) + ": " + e);
