@@ -20,7 +20,7 @@ namespace kiln::cli {
 namespace {
 struct BakeArgs {
   std::string low, maps, out, format, padding_mode = "flood", high_texture, filter = "bilinear";
-  int size = 1024, supersample = 1, padding = kDefaultPadding, uv_set = 0;
+  int size = 1024, supersample = 1, padding = kDefaultPadding, uv_set = 0, stitch_seams = 0;
   // Rays to a high mesh.
   std::string high, cage, normal_y = "+", height_range, report, out_gltf;
   double extrusion = 0, max_distance = 0, front = 0.02, back = 0.02;
@@ -147,6 +147,7 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   settings.padding = args.padding;
   settings.padding_mode = parse_padding_mode(args.padding_mode);
   settings.high_texture = args.high_texture;
+  settings.stitch_seams = args.stitch_seams;
   settings.texture_filter = args.filter == "nearest" ? Filter::Nearest : args.filter == "trilinear" ? Filter::Trilinear : Filter::Bilinear;
   settings.uv_set = args.uv_set;
   settings.rays = ray_settings(args);
@@ -209,6 +210,11 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
     std::printf("rays to %s: %zu primary rays, %zu of %zu covered samples missed (%zu texels), scene %.3f s, trace %.3f s\n",
                 args.high.c_str(), result.primary_rays, result.missed_samples, result.covered_samples,
                 result.missed_texels, result.seconds_scene, result.seconds_primary);
+  for (const MapStats& m : result.stats)
+    if (m.seams_before && m.seams_after)
+      std::printf("seams of %s: %zu edges, mean difference %.4g -> %.4g, max %.4g -> %.4g\n", m.name.c_str(),
+                  m.seams_before->edges, m.seams_before->mean, m.seams_after->mean, m.seams_before->max,
+                  m.seams_after->max);
   if (!result.stats.empty() && (settings.high || result.primary_rays || result.covered_samples))
     std::fputs(report_table(result).c_str(), stdout);
   if (r.overlapping_samples)
@@ -251,6 +257,7 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--supersample", args->supersample, "Samples per texel (1 = texel center)")->check(CLI::Range(1, 256))->capture_default_str();
   app.add_option("--padding", args->padding, "Texels of padding grown around charts (0 = none)")->check(CLI::Range(0, 16384))->capture_default_str();
   app.add_option("--padding-mode", args->padding_mode, "flood (nearest texel), jump (jump flooding, fast for large --padding) or push-pull (fills every empty texel smoothly)")->check(CLI::IsMember({"flood", "jump", "push-pull"}))->capture_default_str();
+  app.add_option("--stitch-seams", args->stitch_seams, "Iterations of the pass that makes the two sides of UV seams agree (0 = off); the report gives the seam difference before and after")->check(CLI::Range(0, 1000))->capture_default_str();
   app.add_option("--format", args->format, "Override every map's file format")->check(CLI::IsMember({"png", "exr", "tif"}));
   args->uv_set_opt = app.add_option("--uv-set", args->uv_set, "UV set of the low mesh to bake into (lighting: default TEXCOORD_1 where present)")->check(CLI::Range(0, 7))->capture_default_str();
 

@@ -199,6 +199,7 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   std::vector<uint8_t> mask = covered_mask(g);
   std::unique_ptr<Model> low_tangents;
   std::unique_ptr<detail::OcclusionMaps> occlusion;
+  std::unique_ptr<std::vector<SeamEdge>> seams;  // found once, for every map that stitches
   for (size_t i = 0; i < settings.maps.size(); ++i) {
     const std::string& name = settings.maps[i];
     if (settings.progress) settings.progress("bake " + name, double(i) / settings.maps.size());
@@ -238,6 +239,11 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
     }
     if (!ray_map) rm.filled = mask;
     if (rm.map.pad && settings.padding > 0) pad(rm.map.image, rm.filled, settings.padding, settings.padding_mode);
+    if (settings.stitch_seams > 0 && rm.map.pad && name != "normal") {
+      if (!seams) seams = std::make_unique<std::vector<SeamEdge>>(find_seams(low, settings.uv_set));
+      rm.stats.seams_before = measure_seams(rm.map.image, *seams);
+      rm.stats.seams_after = stitch_seams(rm.map.image, *seams, settings.stitch_seams);
+    }
     rm.stats.name = name;
     if (!ray_map) rm.stats.seconds = seconds_since(tm);  // ray maps timed themselves
     if (rm.stats.seconds > 0) rm.stats.rays_per_second = double(rm.stats.rays) / rm.stats.seconds;

@@ -21,6 +21,7 @@ void write_report(const BakeResult& r, const BakeSettings& s, const std::filesys
   j["size"] = {s.width, s.height};
   j["supersample"] = s.supersample;
   j["padding"] = s.padding;
+  j["stitch_seams"] = s.stitch_seams;
   j["raster"] = {{"triangles", r.raster.triangles},
                  {"covered_texels", r.raster.covered_texels},
                  {"degenerate_uv", r.raster.degenerate_uv},
@@ -51,6 +52,10 @@ void write_report(const BakeResult& r, const BakeSettings& s, const std::filesys
                      {"rms_error_estimate", m.rms_error},
                      {"misses", m.misses}};
     if (m.range) e["range"] = {m.range->first, m.range->second};
+    if (m.seams_before && m.seams_after)
+      e["seams"] = {{"edges", m.seams_before->edges},
+                    {"before", {{"mean", m.seams_before->mean}, {"max", m.seams_before->max}}},
+                    {"after", {{"mean", m.seams_after->mean}, {"max", m.seams_after->max}}}};
     maps.push_back(e);
   }
   j["maps"] = maps;

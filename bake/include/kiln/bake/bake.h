@@ -14,6 +14,7 @@
 #include "kiln/mesh/progress.h"
 #include "kiln/raster/padding.h"
 #include "kiln/raster/sample.h"
+#include "kiln/raster/seams.h"
 #include "kiln/raster/rasterize.h"
 
 namespace kiln {
@@ -61,6 +62,9 @@ struct BakeSettings {
   OcclusionSettings occlusion;
   std::optional<std::pair<double, double>> height_range;  // maps to [0,1]; default: the baked min..max
   bool error_map = false;         // also write "ao-error": per-texel standard error of ao
+  // Iterations of the seam stitching pass (raster/seams.h) after padding; 0 = off. Applied to
+  // maps whose values do not depend on the chart's frame (not the tangent-space normal map).
+  int stitch_seams = 0;
   std::filesystem::path high_texture;         // texture: the image to transfer ("" = the high's baseColor texture)
   Filter texture_filter = Filter::Bilinear;   // texture: how it is sampled at each hit
   // Several objects: low object LOW bakes from high object HIGH. Without pairs, "x_low" bakes
@@ -79,6 +83,9 @@ struct MapStats {
   double rms_error = 0;     // estimated RMS standard error over covered texels (sampled maps), else 0
   size_t misses = 0;        // covered texels whose rays all missed the high mesh
   std::optional<std::pair<double, double>> range;  // height: the distances mapped to 0 and 1
+  // With stitch_seams: the seams' mean and max difference of the two sides' bilinear samples,
+  // before and after stitching (raster/seams.h).
+  std::optional<SeamStats> seams_before, seams_after;
 };
 
 struct BakeResult {
