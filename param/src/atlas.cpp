@@ -130,39 +130,19 @@ size_t merge_charts(const AtlasMesh& mesh, std::vector<Chart>& charts, std::vect
   // Four rounds: later ones solve nearly the whole mesh again to accept a few merges (measured
   // on the reference meshes: they cost up to half the flattening time and raised L-inf).
   for (int round = 0; round < 4; ++round) {
-    std::map<std::pair<uint32_t, uint32_t>, double> shared;
-    std::vector<double> perimeter(charts.size(), 0);
-    for (uint32_t f = 0; f < mesh.face_count(); ++f) {
-      uint32_t a = owner[f];
-      if (a == kNone || mesh.degenerate[f]) continue;
-      for (int c = 0; c < 3; ++c) {
-        uint32_t g = mesh.neighbor[f][c];
-        uint32_t b = g == kNone ? kNone : owner[g];
-        if (b == a) continue;
-        double len = mesh.edge_length(f, c);
-        perimeter[a] += len;
-        if (b != kNone && a < b) shared[{a, b}] += len;
-      }
-    }
-    struct Pair {
-      double score;
-      uint32_t a, b;
-    };
-    std::vector<Pair> pairs;
-    for (const auto& [key, len] : shared) {
-      if (std::binary_search(rejected.begin(), rejected.end(), key)) continue;
-      double score = len / std::max(std::min(perimeter[key.first], perimeter[key.second]), 1e-300);
-      if (score >= 0.05) pairs.push_back({score, key.first, key.second});
-    }
-    std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
-      return x.score != y.score ? x.score > y.score : std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
-    });
+    // Degenerate faces add no perimeter of their own (they still bound their neighbours).
+    std::vector<ChartPair> pairs;
+    for (const ChartPair& p : neighbouring_chart_pairs(
+             mesh, charts.size(), [&](uint32_t f) { return owner[f]; },
+             [&](uint32_t f) { return !mesh.degenerate[f]; }))
+      if (p.score >= 0.05 && !std::binary_search(rejected.begin(), rejected.end(), std::make_pair(p.a, p.b)))
+        pairs.push_back(p);
     std::vector<uint8_t> busy(charts.size(), 0);
-    std::vector<Pair> chosen;
-    for (const Pair& p : pairs)
+    std::vector<ChartPair> chosen;
+    for (const ChartPair& p : pairs)
       if (!busy[p.a] && !busy[p.b]) busy[p.a] = busy[p.b] = 1, chosen.push_back(p);
     if (chosen.empty()) break;
-    for (const Pair& p : chosen)
+    for (const ChartPair& p : chosen)
       for (uint32_t f : charts[p.b].faces) owner[f] = p.a;
     std::vector<Chart> merged(chosen.size());
     std::vector<uint8_t> ok(chosen.size(), 0);
@@ -183,7 +163,7 @@ size_t merge_charts(const AtlasMesh& mesh, std::vector<Chart>& charts, std::vect
     });
     size_t accepted = 0;
     for (size_t i = 0; i < chosen.size(); ++i) {
-      const Pair& p = chosen[i];
+      const ChartPair& p = chosen[i];
       if (ok[i]) {
         charts[p.a] = std::move(merged[i]);
         linf[p.a] = chart_stretch(mesh, charts[p.a]).linf();

@@ -2,9 +2,12 @@
 // adjacency the segmentation may grow across. Private to kiln_param.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <map>
+#include <utility>
 #include <vector>
 
 #include "kiln/mesh/model.h"
@@ -41,5 +44,43 @@ struct AtlasMesh {
 // area is below 1e-10 of its longest edge squared (a needle or a repeated vertex): no solver can
 // flatten it stably, so it gets a zero-area UV later.
 AtlasMesh build_atlas_mesh(const Model& model, const std::vector<uint32_t>& objects);
+
+// Two neighbouring charts, scored by their shared boundary length over the smaller of their
+// perimeters: the merge candidates of segmentation and of the atlas's merge rounds.
+struct ChartPair {
+  double score;
+  uint32_t a, b;  // a < b
+};
+
+// All neighbouring chart pairs, best score first (ties by (a, b), so the order is deterministic).
+// chart_of(face) gives a face's chart or kNone; perimeters are summed over the faces for which
+// counts(face) holds, among `charts` charts.
+template <class ChartOf, class Counts>
+std::vector<ChartPair> neighbouring_chart_pairs(const AtlasMesh& mesh, size_t charts, const ChartOf& chart_of,
+                                                const Counts& counts) {
+  std::map<std::pair<uint32_t, uint32_t>, double> shared;
+  std::vector<double> perimeter(charts, 0);
+  for (uint32_t f = 0; f < mesh.face_count(); ++f) {
+    if (!counts(f)) continue;
+    uint32_t a = chart_of(f);
+    if (a == kNone) continue;
+    for (int c = 0; c < 3; ++c) {
+      uint32_t g = mesh.neighbor[f][c];
+      uint32_t b = g == kNone ? kNone : chart_of(g);
+      if (b == a) continue;
+      double len = mesh.edge_length(f, c);
+      perimeter[a] += len;
+      if (b != kNone && a < b) shared[{a, b}] += len;
+    }
+  }
+  std::vector<ChartPair> pairs;
+  for (const auto& [key, len] : shared)
+    pairs.push_back({len / std::max(std::min(perimeter[key.first], perimeter[key.second]), 1e-300), key.first,
+                     key.second});
+  std::sort(pairs.begin(), pairs.end(), [](const ChartPair& x, const ChartPair& y) {
+    return x.score != y.score ? x.score > y.score : std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
+  });
+  return pairs;
+}
 
 }  // namespace kiln::detail

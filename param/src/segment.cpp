@@ -185,35 +185,11 @@ std::vector<std::vector<uint32_t>> segment(const AtlasMesh& mesh, const SegmentO
   for (double a : area) total_area += a;
   double merge_limit = options.merge_cone_degrees * M_PI / 180;
   for (int pass = 0; pass < 8; ++pass) {
-    std::map<std::pair<uint32_t, uint32_t>, double> shared;
-    std::vector<double> perimeter(k, 0);
-    for (uint32_t f = 0; f < n; ++f) {
-      if (owner[f] == kNone) continue;
-      uint32_t a = find(owner[f]);
-      for (int c = 0; c < 3; ++c) {
-        uint32_t g = mesh.neighbor[f][c];
-        uint32_t b = g == kNone ? kNone : owner[g] == kNone ? kNone : find(owner[g]);
-        if (b == a) continue;
-        double len = mesh.edge_length(f, c);
-        perimeter[a] += len;
-        if (b != kNone && a < b) shared[{a, b}] += len;
-      }
-    }
-    struct Pair {
-      double score;
-      uint32_t a, b;
-    };
-    std::vector<Pair> pairs;
-    for (const auto& [key, len] : shared) {
-      double p = std::min(perimeter[key.first], perimeter[key.second]);
-      pairs.push_back({len / std::max(p, 1e-300), key.first, key.second});
-    }
-    std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
-      return x.score != y.score ? x.score > y.score : std::make_pair(x.a, x.b) < std::make_pair(y.a, y.b);
-    });
+    auto chart_of = [&](uint32_t f) { return owner[f] == kNone ? kNone : find(owner[f]); };
+    std::vector<ChartPair> pairs = neighbouring_chart_pairs(mesh, k, chart_of, [](uint32_t) { return true; });
     std::vector<uint8_t> busy(k, 0);
     size_t merged = 0;
-    for (const Pair& p : pairs) {
+    for (const ChartPair& p : pairs) {
       if (busy[p.a] || busy[p.b]) continue;
       Cone u = merge(cone[p.a], cone[p.b]);
       bool small = std::min(area[p.a], area[p.b]) < options.small_chart_fraction * total_area;
