@@ -103,9 +103,9 @@ Vec3 punctual_irradiance(const Light& l, Vec3 x, Vec3 n, Vec3 ng, double eps, Ve
 
 class Baker {
  public:
-  Baker(const Scene& scene, const LightBakeSettings& st, const BakePlan& plan, const std::vector<detail::ObjectGeometry>& geo,
-        const EmbreeScene* rays, const detail::EnvSampler* env, const detail::EmitterSampler* emit)
-      : scene_(scene), st_(st), plan_(plan), geo_(geo), rays_(rays), env_(env), emit_(emit) {
+  Baker(const Scene& scene, const LightBakeSettings& st, const BakePlan& plan, const EmbreeScene* rays,
+        const detail::EnvSampler* env, const detail::EmitterSampler* emit)
+      : scene_(scene), st_(st), plan_(plan), rays_(rays), env_(env), emit_(emit) {
     groups_ = plan.sources.size();
     for (size_t s = 0; s < groups_; ++s) {
       if (plan.sources[s].kind == SourceKind::Environment) env_group_ = int(s);
@@ -287,7 +287,6 @@ class Baker {
   const Scene& scene_;
   const LightBakeSettings& st_;
   const BakePlan& plan_;
-  const std::vector<detail::ObjectGeometry>& geo_;
   const EmbreeScene* rays_;
   const detail::EnvSampler* env_;
   const detail::EmitterSampler* emit_;
@@ -386,7 +385,7 @@ LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
   std::unique_ptr<detail::EmitterSampler> emit;
   if (plan.find(SourceKind::Emission)) emit = std::make_unique<detail::EmitterSampler>(scene, geo, emitters);
 
-  Baker baker(scene, st, plan, geo, rays.get(), env.get(), emit.get());
+  Baker baker(scene, st, plan, rays.get(), env.get(), emit.get());
   const size_t G = baker.groups();
   const size_t texels = size_t(g.width) * g.height;
   // Per texel and group: irradiance and lightmap (RGB, double until the end).

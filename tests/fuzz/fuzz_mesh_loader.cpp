@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 
+#include "fuzz_input.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/io.h"
 #include "kiln/mesh/validate.h"
@@ -22,12 +23,7 @@ std::filesystem::path scratch_path() {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto& path = scratch_path();
-  if (FILE* f = std::fopen(path.c_str(), "wb")) {
-    if (size) std::fwrite(data, 1, size, f);
-    std::fclose(f);
-  } else {
-    return 0;
-  }
+  if (!write_fuzz_input(path, data, size)) return 0;
   try {
     kiln::Model m = kiln::load_mesh(path);
     kiln::inspect(m);

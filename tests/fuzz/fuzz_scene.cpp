@@ -9,6 +9,7 @@
 #include <string>
 
 #include "kiln/bake/scene.h"
+#include "fuzz_input.h"
 #include "kiln/mesh/error.h"
 
 namespace {
@@ -25,12 +26,7 @@ const std::filesystem::path& scratch_dir() {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   auto path = scratch_dir() / "scene.json";
-  if (FILE* f = std::fopen(path.c_str(), "wb")) {
-    if (size) std::fwrite(data, 1, size, f);
-    std::fclose(f);
-  } else {
-    return 0;
-  }
+  if (!write_fuzz_input(path, data, size)) return 0;
   try {
     kiln::Scene scene = kiln::load_scene(path);
     (void)scene;
