@@ -17,6 +17,7 @@ void add_scene_flags(CLI::App& app, SceneArgs& a, bool scene_required) {
   app.add_flag("--direct-only", a.direct_only, "Direct light only");
   app.add_flag("--indirect-only", a.indirect_only, "Indirect light only");
   app.add_flag("--per-light", a.per_light, "Also one map per light source (<map>_<source>)");
+  app.add_flag("--per-object", a.per_object, "Each receiver into an image of its own, <object>_<map> (for objects with UV layouts of their own); default: one atlas of all receivers");
 }
 
 void add_light_bake_flags(CLI::App& app, SceneArgs& a) {
@@ -62,6 +63,7 @@ LightBakeSettings light_settings(const SceneArgs& a) {
   s.direct = !a.indirect_only;
   s.indirect = !a.direct_only;
   s.per_light = a.per_light;
+  s.per_object = a.per_object;
   s.error_map = a.error_map;
   return s;
 }

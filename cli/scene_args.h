@@ -17,13 +17,13 @@ struct SceneArgs {
   int size = 1024, supersample = 1, padding = 4, uv_set = -1, bounces = 2, samples = 64;
   double target_error = 0;
   int max_samples = 4096;
-  bool direct_only = false, indirect_only = false, per_light = false, error_map = false;
+  bool direct_only = false, indirect_only = false, per_light = false, error_map = false, per_object = false;
   CLI::Option *env_intensity_opt = nullptr, *env_rotation_opt = nullptr;
 };
 
 // The flags that describe the scene and the light transport: --scene (required when
 // `scene_required`), --env, --env-color, --env-intensity, --env-rotation, --bounces,
-// --direct-only, --indirect-only, --per-light. `kiln bake` adds these beside its own.
+// --direct-only, --indirect-only, --per-light, --per-object. `kiln bake` adds these beside its own.
 void add_scene_flags(CLI::App& app, SceneArgs& args, bool scene_required);
 // The flags that shape a bake (--maps, --size, --supersample, --padding, --uv-set, --samples,
 // --target-error, --max-samples, --error-map), for commands other than `kiln bake`, which has them.

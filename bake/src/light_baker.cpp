@@ -26,6 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <cfloat>
+#include <map>
 #include <memory>
 
 #include "embree_scene.h"
@@ -327,65 +328,85 @@ float to_float(double v, bool& clamped) {
   return float(v);
 }
 
-}  // namespace
 
-LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
-  auto t0 = std::chrono::steady_clock::now();
-  validate_scene(scene);
-  LightBakeResult result;
-  auto geo = detail::object_geometry(scene);
-  auto emitters = detail::emissive_triangles(scene, geo);
-  result.plan = detail::plan_lighting(scene, st, geo, emitters);
-  const BakePlan& plan = result.plan;
-  if (st.progress) st.progress("plan", 1.0);
+// What the images of one bake share: the plan, the ray scene and the samplers.
+struct BakeContext {
+  const Scene& scene;
+  const LightBakeSettings& st;
+  const BakePlan& plan;
+  const std::vector<detail::ObjectGeometry>& geo;
+  const Baker& baker;
+};
 
-  // Rasterize the receivers only: other objects lose their UVs in the raster's copy.
-  Model raster_model;
-  raster_model.source = scene.model.source;
-  raster_model.objects.resize(scene.model.objects.size());
-  for (uint32_t r : plan.receivers) {
+// A model with only `objects` of `scene` (others keep their index, empty): what one image rasterizes.
+Model receivers_model(const Scene& scene, const std::vector<uint32_t>& objects) {
+  Model m;
+  m.source = scene.model.source;
+  m.objects.resize(scene.model.objects.size());
+  for (uint32_t r : objects) {
     const Object& o = scene.model.objects[r];
-    Object& c = raster_model.objects[r];
+    Object& c = m.objects[r];
+    c.name = o.name;
     c.positions = o.positions;
     c.triangles = o.triangles;
     c.uvs = o.uvs;
     c.transform = o.transform;
   }
+  return m;
+}
+
+void add_stats(RasterStats& a, const RasterStats& b) {
+  a.triangles += b.triangles, a.degenerate_uv += b.degenerate_uv, a.wrapped += b.wrapped, a.too_large += b.too_large;
+  a.covered_texels += b.covered_texels, a.overlapping_samples += b.overlapping_samples;
+  a.conservative_samples += b.conservative_samples;
+}
+
+// Receivers of one atlas whose UVs claim the same samples: each receiver rasterized alone, the
+// samples' owners compared. Only called when the shared raster saw overlapping samples.
+std::vector<UvOverlap> cross_object_overlaps(const Scene& scene, const std::vector<uint32_t>& receivers,
+                                             const RasterOptions& ro) {
+  std::vector<uint32_t> owner;
+  std::map<std::pair<uint32_t, uint32_t>, size_t> pairs;
+  for (uint32_t r : receivers) {
+    GBuffer g = rasterize(receivers_model(scene, {r}), ro);
+    if (owner.empty()) owner.assign(g.samples.size(), kNoTriangle);
+    for (size_t i = 0; i < g.samples.size(); ++i) {
+      if (!g.samples[i].covered()) continue;
+      if (owner[i] != kNoTriangle && owner[i] != r) ++pairs[{owner[i], r}];
+      else owner[i] = r;
+    }
+  }
+  std::vector<UvOverlap> out;
+  for (const auto& [p, n] : pairs) out.push_back({scene.model.objects[p.first].name, scene.model.objects[p.second].name, n});
+  return out;
+}
+
+// Bakes `receivers` into one image; its maps are appended to result.maps as <prefix><map>.
+// Adds its rays per group (and paths at [groups]) to `totals`.
+void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, const std::string& prefix,
+                LightBakeResult& result, std::vector<size_t>& totals, double& samples_sum, double& rel_sum,
+                size_t& rel_n, size_t& covered) {
+  const Scene& scene = cx.scene;
+  const LightBakeSettings& st = cx.st;
+  const BakePlan& plan = cx.plan;
+  const Baker& baker = cx.baker;
   RasterOptions ro;
   ro.width = plan.width, ro.height = plan.height, ro.supersample = plan.supersample, ro.uv_set = plan.uv_set;
-  GBuffer g = rasterize(raster_model, ro, st.progress);
-  raster_model = Model();
-  result.raster = g.stats;
-  if (g.stats.overlapping_samples)
-    result.warnings.push_back(std::to_string(g.stats.overlapping_samples) +
-                              " samples are claimed by more than one triangle: receivers' lightmap UVs overlap");
-
-  // The ray scene: casters (and emitters) only; other objects keep their index but no triangles.
-  std::unique_ptr<Model> ray_model;
-  std::unique_ptr<EmbreeScene> rays;
-  if (plan.needs_ray_scene) {
-    ray_model = std::make_unique<Model>();
-    ray_model->source = scene.model.source;
-    std::vector<uint8_t> emitter(scene.model.objects.size(), 0);
-    for (const auto& e : emitters) emitter[e.object] = 1;
-    for (size_t o = 0; o < scene.model.objects.size(); ++o) {
-      const Object& src = scene.model.objects[o];
-      Object c;
-      c.name = src.name;
-      c.positions = src.positions;
-      c.transform = src.transform;
-      if ((o < scene.cast.size() && scene.cast[o]) || emitter[o]) c.triangles = src.triangles;
-      ray_model->objects.push_back(std::move(c));
-    }
-    if (st.progress) st.progress("build ray scene", 0.0);
-    rays = std::make_unique<EmbreeScene>(*ray_model, scene.source.string());
+  GBuffer g = rasterize(receivers_model(scene, receivers), ro, st.progress);
+  add_stats(result.raster, g.stats);
+  if (g.stats.overlapping_samples) {
+    result.warnings.push_back(std::to_string(g.stats.overlapping_samples) + " samples" +
+                              (prefix.empty() ? "" : " of '" + prefix.substr(0, prefix.size() - 1) + "'") +
+                              " are claimed by more than one triangle: receivers' lightmap UVs overlap");
+    if (receivers.size() > 1)
+      for (const UvOverlap& o : cross_object_overlaps(scene, receivers, ro)) {
+        result.overlaps.push_back(o);
+        result.warnings.push_back("the lightmap UVs of '" + o.a + "' and '" + o.b + "' overlap (" +
+                                  std::to_string(o.samples) + " texel samples): they share texels of the one atlas; " +
+                                  "give them separate lightmap UVs (kiln param --lightmap) or bake with --per-object");
+      }
   }
-  std::unique_ptr<detail::EnvSampler> env;
-  if (plan.find(SourceKind::Environment)) env = std::make_unique<detail::EnvSampler>(scene.env);
-  std::unique_ptr<detail::EmitterSampler> emit;
-  if (plan.find(SourceKind::Emission)) emit = std::make_unique<detail::EmitterSampler>(scene, geo, emitters);
 
-  Baker baker(scene, st, plan, rays.get(), env.get(), emit.get());
   const size_t G = baker.groups();
   const size_t texels = size_t(g.width) * g.height;
   // Per texel and group: irradiance and lightmap (RGB, double until the end).
@@ -407,7 +428,7 @@ LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
       pts.clear();
       for (int s = 0; s < g.samples_per_texel; ++s) {
         const TexelSample& ts = g.sample(x, y, s);
-        if (ts.covered()) pts.push_back(receiver_point(scene, geo, ts));
+        if (ts.covered()) pts.push_back(receiver_point(scene, cx.geo, ts));
       }
       if (pts.empty()) continue;
       filled[texel] = 1;
@@ -465,40 +486,26 @@ LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
   };
   // Blocks of rows so progress is reported from this thread only.
   const int block = std::max(1, g.height / 32);
+  const std::string stage = "bake lighting" + (prefix.empty() ? std::string() : " " + prefix.substr(0, prefix.size() - 1));
   for (int y0 = 0; y0 < g.height; y0 += block) {
-    if (st.progress) st.progress("bake lighting", double(y0) / g.height);
+    if (st.progress) st.progress(stage, double(y0) / g.height);
     tbb::parallel_for(y0, std::min(g.height, y0 + block), bake_row);
   }
-  if (st.progress) st.progress("bake lighting", 1.0);
+  if (st.progress) st.progress(stage, 1.0);
 
-  // Passes and their rays.
-  std::vector<size_t> totals(G + 1, 0);
   for (const auto& r : row_rays)
     for (size_t q = 0; q <= G; ++q) totals[q] += r[q];
-  for (size_t q = 0; q < G; ++q) {
-    const PlannedSource& s = plan.sources[q];
-    std::string label = s.kind == SourceKind::Light ? "light '" + s.name + "'" : s.name;
-    result.passes.push_back({label, totals[q]});
-  }
-  if (plan.indirect || totals[G]) result.passes.push_back({"indirect", totals[G]});
-  for (const auto& p : result.passes) result.rays += p.rays;
-
-  size_t covered = 0, sampled = 0;
-  double rel_sum = 0;
-  size_t rel_n = 0;
   for (size_t t = 0; t < texels; ++t) {
     if (!filled[t]) continue;
     ++covered;
-    if (used[t]) ++sampled, result.samples_mean += used[t], result.samples_max = std::max(result.samples_max, used[t]);
+    if (used[t]) samples_sum += used[t], result.samples_max = std::max(result.samples_max, used[t]);
     if (rel_error2[t] >= 0) rel_sum += rel_error2[t], ++rel_n;
   }
-  if (sampled) result.samples_mean /= double(covered);
-  result.rms_relative_error = rel_n ? std::sqrt(rel_sum / double(rel_n)) : 0.0;
 
   // Maps: the sum over sources, then per source.
   bool clamped = false;
   auto make = [&](const std::string& name, const std::vector<Vec3>& acc, int group) {
-    BakedMap m{name, Image(g.width, g.height, 3), PixelType::Float, ".exr", true, {}};
+    BakedMap m{prefix + name, Image(g.width, g.height, 3), PixelType::Float, ".exr", true, {}};
     for (size_t t = 0; t < texels; ++t) {
       if (!filled[t]) continue;
       Vec3 v{};
@@ -520,11 +527,73 @@ LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
       for (size_t q = 0; q < G; ++q) make(name + "_" + plan.sources[q].name, acc, int(q));
   }
   if (st.error_map) {
-    BakedMap m{"irradiance-error", Image(g.width, g.height, 1), PixelType::Float, ".exr", false, {}};
+    BakedMap m{prefix + "irradiance-error", Image(g.width, g.height, 1), PixelType::Float, ".exr", false, {}};
     for (size_t t = 0; t < texels; ++t) m.image.pixels[t] = error[t];
     result.maps.push_back(std::move(m));
   }
   if (clamped) result.warnings.push_back("irradiance beyond the float range was clamped to the largest float");
+}
+
+}  // namespace
+
+LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
+  auto t0 = std::chrono::steady_clock::now();
+  validate_scene(scene);
+  LightBakeResult result;
+  auto geo = detail::object_geometry(scene);
+  auto emitters = detail::emissive_triangles(scene, geo);
+  result.plan = detail::plan_lighting(scene, st, geo, emitters);
+  const BakePlan& plan = result.plan;
+  if (st.progress) st.progress("plan", 1.0);
+
+  // The ray scene: casters (and emitters) only; other objects keep their index but no triangles.
+  std::unique_ptr<Model> ray_model;
+  std::unique_ptr<EmbreeScene> rays;
+  if (plan.needs_ray_scene) {
+    ray_model = std::make_unique<Model>();
+    ray_model->source = scene.model.source;
+    std::vector<uint8_t> emitter(scene.model.objects.size(), 0);
+    for (const auto& e : emitters) emitter[e.object] = 1;
+    for (size_t o = 0; o < scene.model.objects.size(); ++o) {
+      const Object& src = scene.model.objects[o];
+      Object c;
+      c.name = src.name;
+      c.positions = src.positions;
+      c.transform = src.transform;
+      if ((o < scene.cast.size() && scene.cast[o]) || emitter[o]) c.triangles = src.triangles;
+      ray_model->objects.push_back(std::move(c));
+    }
+    if (st.progress) st.progress("build ray scene", 0.0);
+    rays = std::make_unique<EmbreeScene>(*ray_model, scene.source.string());
+  }
+  std::unique_ptr<detail::EnvSampler> env;
+  if (plan.find(SourceKind::Environment)) env = std::make_unique<detail::EnvSampler>(scene.env);
+  std::unique_ptr<detail::EmitterSampler> emit;
+  if (plan.find(SourceKind::Emission)) emit = std::make_unique<detail::EmitterSampler>(scene, geo, emitters);
+
+  Baker baker(scene, st, plan, rays.get(), env.get(), emit.get());
+  const size_t G = baker.groups();
+  BakeContext cx{scene, st, plan, geo, baker};
+  std::vector<size_t> totals(G + 1, 0);
+  double samples_sum = 0, rel_sum = 0;
+  size_t rel_n = 0, covered = 0;
+  if (plan.per_object) {
+    for (size_t i = 0; i < plan.receivers.size(); ++i)
+      bake_image(cx, {plan.receivers[i]}, plan.images[i] + "_", result, totals, samples_sum, rel_sum, rel_n, covered);
+  } else {
+    bake_image(cx, plan.receivers, "", result, totals, samples_sum, rel_sum, rel_n, covered);
+  }
+
+  // Passes and their rays.
+  for (size_t q = 0; q < G; ++q) {
+    const PlannedSource& s = plan.sources[q];
+    std::string label = s.kind == SourceKind::Light ? "light '" + s.name + "'" : s.name;
+    result.passes.push_back({label, totals[q]});
+  }
+  if (plan.indirect || totals[G]) result.passes.push_back({"indirect", totals[G]});
+  for (const auto& p : result.passes) result.rays += p.rays;
+  if (covered) result.samples_mean = samples_sum / double(covered);
+  result.rms_relative_error = rel_n ? std::sqrt(rel_sum / double(rel_n)) : 0.0;
   for (const auto& w : scene.warnings) result.warnings.push_back(w);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

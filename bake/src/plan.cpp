@@ -41,11 +41,7 @@ std::pair<double, double> box_extent_along(const Bounds3& b, Vec3 axis) {
   return {lo, hi};
 }
 
-std::string sanitize(const std::string& name) {
-  std::string out;
-  for (char c : name) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
-  return out.empty() ? "light" : out;
-}
+std::string sanitize(const std::string& name) { return file_safe_name(name, "light"); }
 
 const char* kind_name(SourceKind k) {
   return k == SourceKind::Light ? "light" : k == SourceKind::Environment ? "environment" : "emission";
@@ -111,6 +107,12 @@ Reach light_reach(const Context& c, const Light& l, size_t r, std::string& why) 
 
 }  // namespace
 
+std::string file_safe_name(const std::string& name, const std::string& fallback) {
+  std::string out;
+  for (char c : name) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  return out.empty() ? fallback : out;
+}
+
 bool environment_has_power(const Environment& env) {
   if (!env.present || !(env.intensity > 0)) return false;
   if (env.uniform()) return max_component(env.color) > 0;
@@ -170,6 +172,17 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
   if (plan.receivers.empty())
     throw Error(file + ": no receiving object has UV set " + std::to_string(plan.uv_set) +
                 " to bake into (give it lightmap UVs, e.g. kiln param --lightmap)");
+
+  plan.per_object = st.per_object;
+  if (st.per_object) {
+    std::set<std::string> used;
+    for (uint32_t r : plan.receivers) {
+      std::string base = file_safe_name(objects[r].name, "object" + std::to_string(r)), n = base;
+      for (int k = 2; used.count(n); ++k) n = base + "_" + std::to_string(k);
+      used.insert(n);
+      plan.images.push_back(n);
+    }
+  }
 
   Context c{scene, geo, std::vector<uint8_t>(objects.size(), 0)};
   std::vector<uint8_t> emitter_object(objects.size(), 0);
@@ -350,6 +363,8 @@ std::string plan_json(const BakePlan& p, const Scene& scene) {
   j["uv_set"] = p.uv_set;
   auto& rec = j["receivers"] = nlohmann::json::array();
   for (uint32_t r : p.receivers) rec.push_back(scene.model.objects[r].name);
+  j["per_object"] = p.per_object;
+  if (p.per_object) j["images"] = p.images;
   auto& src = j["sources"] = nlohmann::json::array();
   for (const PlannedSource& s : p.sources) {
     nlohmann::ordered_json e{{"name", s.name}, {"kind", kind_label(s.kind)}};
@@ -385,6 +400,13 @@ std::string plan_text(const BakePlan& p, const Scene& scene) {
   std::string names;
   for (uint32_t r : p.receivers) names += (names.empty() ? "" : ", ") + scene.model.objects[r].name;
   out += "  receivers: " + names + "\n";
+  if (p.per_object) {
+    std::string files;
+    for (const std::string& n : p.images) files += (files.empty() ? "" : ", ") + n + "_<map>";
+    out += "  per object: one " + std::to_string(p.width) + "x" + std::to_string(p.height) + " image each: " + files + "\n";
+  } else if (p.receivers.size() > 1) {
+    out += "  one atlas: the receivers' lightmap UVs must not overlap across objects\n";
+  }
   for (const PlannedSource& s : p.sources) {
     size_t shadowed = 0, unshadowed = 0;
     for (uint32_t r : p.receivers) shadowed += s.reach[r] == Reach::Shadowed, unshadowed += s.reach[r] == Reach::Unshadowed;

@@ -17,6 +17,9 @@ std::vector<EmissiveTriangle> emissive_triangles(const Scene& scene, const std::
 BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& settings, const std::vector<ObjectGeometry>& geometry,
                        const std::vector<EmissiveTriangle>& emitters);
 
+// `name` with every character other than [A-Za-z0-9_-] replaced by '_' ("light" when empty).
+std::string file_safe_name(const std::string& name, const std::string& fallback);
+
 // The light's illuminance factor of the environment or emission: zero means it adds nothing.
 bool environment_has_power(const Environment& env);
 

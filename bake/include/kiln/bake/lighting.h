@@ -33,6 +33,12 @@ struct LightPassStats {
   size_t rays = 0;    // rays this pass traced
 };
 
+// Two receivers of one atlas whose lightmap UVs claim the same texel samples.
+struct UvOverlap {
+  std::string a, b;     // object names
+  size_t samples = 0;   // texel samples both cover
+};
+
 struct LightBakeResult {
   BakePlan plan;                     // what ran
   std::vector<BakedMap> maps;        // irradiance, lightmap, their per-light versions, errors
@@ -41,12 +47,14 @@ struct LightBakeResult {
   double samples_mean = 0;           // stochastic samples per covered texel (0: nothing sampled)
   int samples_max = 0;
   double rms_relative_error = 0;     // estimated RMS relative standard error of irradiance over covered texels
-  RasterStats raster;
+  RasterStats raster;                // summed over the images (one atlas, or one per object)
+  std::vector<UvOverlap> overlaps;   // one atlas: receivers whose UVs overlap (each also a warning)
   double seconds = 0;
   std::vector<std::string> warnings;
 };
 
-// Bakes the maps of settings.maps ("irradiance", "lightmap") into one atlas of the receivers.
+// Bakes the maps of settings.maps ("irradiance", "lightmap") into one atlas of the receivers,
+// or with settings.per_object into one image per receiver (maps <object>_<map>).
 // Throws kiln::Error for unknown maps, no receiver with the UV set, bad settings.
 LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& settings);
 

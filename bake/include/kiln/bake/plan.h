@@ -44,6 +44,10 @@ struct LightBakeSettings {
   int min_samples = 16, max_samples = 4096;  // adaptive bounds
   bool direct = true, indirect = true;       // --indirect-only / --direct-only
   bool per_light = false;     // also one map per source: <map>_<source>
+  // Each receiver into an image of its own (width x height, its own UV layout): maps named
+  // <object>_<map>. Otherwise all receivers share one atlas, whose UVs must not overlap across
+  // objects (checked: LightBakeResult::overlaps).
+  bool per_object = false;
   bool error_map = false;     // also irradiance-error: per-texel standard error (lux, luminance)
   uint32_t seed = 0;
   double rays_per_second = 4e6;  // per thread, for the plan's time estimate
@@ -67,6 +71,8 @@ struct PlannedSource {
 struct BakePlan {
   std::vector<std::string> maps;          // map files the bake writes
   std::vector<uint32_t> receivers;        // objects baked into the atlas
+  bool per_object = false;                // each receiver into its own image
+  std::vector<std::string> images;        // per_object: per receiver, the file-name prefix of its maps
   int uv_set = 0;
   int width = 0, height = 0, supersample = 1;
   std::vector<PlannedSource> sources;     // evaluated, in per-light map order
