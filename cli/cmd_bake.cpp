@@ -69,6 +69,9 @@ int run_light_bake(const BakeArgs& args, const GlobalOptions& global) {
 
   Scene scene = load_scene_from(a, args.low);
   for (const std::string& w : scene.warnings) std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
+  LightmapUvs uvs = choose_lightmap_uvs(scene, a);
+  settings.uv_set = uvs.uv_set;
+  std::printf("%s\n", uvs.message.c_str());
   LightBakeResult result = bake_lighting(scene, settings);
   end_progress();
   for (const std::string& w : result.warnings) std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
@@ -77,6 +80,12 @@ int run_light_bake(const BakeArgs& args, const GlobalOptions& global) {
   std::optional<std::string> format;
   if (!args.format.empty()) format = args.format;
   for (const BakedMap& map : result.maps) std::printf("wrote %s\n", write_map(map, out, format).string().c_str());
+  if (uvs.generated) {
+    // The maps are only usable with the UVs they were baked into.
+    std::filesystem::path mesh = out / "lightmap-uvs.glb";
+    save_mesh(lightmap_uv_model(scene, result.plan.receivers), mesh);
+    std::printf("wrote %s (the receivers with the generated TEXCOORD_1)\n", mesh.string().c_str());
+  }
   std::fputs(plan_text(result.plan, scene).c_str(), stdout);
   for (const LightPassStats& p : result.passes) std::printf("pass %-24s %12zu rays\n", p.name.c_str(), p.rays);
   std::printf("%zu rays in %.3f s, %.1f samples/texel (max %d), estimated RMS relative error %.4f\n", result.rays,

@@ -22,6 +22,9 @@ Command add_plan(CLI::App& app, const GlobalOptions&) {
   return [args] {
     Scene scene = load_scene_from(args->scene);
     LightBakeSettings settings = light_settings(args->scene);
+    LightmapUvs uvs = choose_lightmap_uvs(scene, args->scene);  // as kiln bake chooses them
+    settings.uv_set = uvs.uv_set;
+    std::fprintf(args->json ? stderr : stdout, "%s\n", uvs.message.c_str());
     BakePlan plan = plan_lighting(scene, settings);
     for (const std::string& w : scene.warnings) std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
     std::fputs((args->json ? plan_json(plan, scene) : plan_text(plan, scene)).c_str(), stdout);

@@ -1,6 +1,10 @@
 #include "scene_args.h"
 
+#include <algorithm>
+
+#include "kiln/mesh/error.h"
 #include "kiln/mesh/io.h"
+#include "kiln/param/atlas.h"
 #include "parse.h"
 #include "terminal.h"
 
@@ -66,6 +70,109 @@ LightBakeSettings light_settings(const SceneArgs& a) {
   s.per_object = a.per_object;
   s.error_map = a.error_map;
   return s;
+}
+
+namespace {
+
+std::string quoted_list(const std::vector<std::string>& names) {
+  std::string out;
+  for (size_t i = 0; i < names.size() && i < 8; ++i) out += (i ? ", '" : "'") + names[i] + "'";
+  if (names.size() > 8) out += ", ... (" + std::to_string(names.size()) + " objects)";
+  return out;
+}
+
+// Builds UV set 1 of scene objects `which` as one atlas (param's lightmap mode).
+AtlasReport generate_uv1(Scene& scene, const std::vector<uint32_t>& which, const SceneArgs& a) {
+  Model work;
+  for (uint32_t o : which) {
+    const Object& src = scene.model.objects[o];
+    Object c;
+    c.name = src.name;
+    c.positions = src.positions;
+    c.triangles = src.triangles;
+    c.normals = src.normals;
+    c.transform = src.transform;
+    work.objects.push_back(std::move(c));
+  }
+  AtlasOptions options;
+  options.uv_set = 1;
+  options.width = options.height = a.size;
+  // Texels between charts: the bake's padding, but not more than 1/32 of the map.
+  options.padding = std::max(1, std::min(a.padding, a.size / 32));
+  options.reparam = true;
+  AtlasReport report = build_atlas(work, options);
+  for (size_t k = 0; k < which.size(); ++k) {
+    Object& dst = scene.model.objects[which[k]];
+    if (dst.uvs.size() < 2) dst.uvs.resize(2);
+    dst.uvs[1] = std::move(work.objects[k].uvs[1]);
+  }
+  return report;
+}
+
+}  // namespace
+
+Model lightmap_uv_model(const Scene& scene, const std::vector<uint32_t>& receivers) {
+  Model m;
+  m.source = scene.model.source;
+  for (uint32_t r : receivers) {
+    const Object& src = scene.model.objects[r];
+    Object c;
+    c.name = src.name;
+    c.positions = src.positions;
+    c.triangles = src.triangles;
+    c.normals = src.normals;
+    c.uvs = src.uvs;
+    c.transform = src.transform;
+    c.source_faces = src.source_faces;
+    for (size_t s = 1; s < c.uvs.size(); ++s)
+      for (size_t k = 0; k < s; ++k)
+        if (c.uvs[k].empty()) c.uvs[k] = c.uvs[s];
+    m.objects.push_back(std::move(c));
+  }
+  return m;
+}
+
+LightmapUvs choose_lightmap_uvs(Scene& scene, const SceneArgs& a) {
+  LightmapUvs out;
+  std::vector<uint32_t> receivers, missing;
+  for (uint32_t o = 0; o < scene.model.objects.size(); ++o)
+    if (o < scene.receive.size() && scene.receive[o] && !scene.model.objects[o].triangles.empty()) {
+      receivers.push_back(o);
+      if (!scene.model.objects[o].has_uvs(1)) missing.push_back(o);
+    }
+  if (a.uv_set >= 0) {
+    out.uv_set = a.uv_set;
+    out.message = "lightmap UVs: UV set " + std::to_string(a.uv_set) + " (--uv-set), not generated";
+    return out;
+  }
+  if (missing.empty()) {
+    out.uv_set = 1;
+    out.message = "lightmap UVs: UV set 1 (TEXCOORD_1) of every receiver, not generated";
+    return out;
+  }
+  // One atlas must be one layout: when some receivers lack TEXCOORD_1, all are laid out anew
+  // (their own TEXCOORD_1 would overlap the new charts). Per object, each keeps its own.
+  const std::vector<uint32_t>& which = a.per_object ? missing : receivers;
+  std::vector<std::string> names;
+  for (uint32_t o : which) names.push_back(scene.model.objects[o].name);
+  try {
+    size_t charts = 0;
+    if (a.per_object)
+      for (uint32_t o : which) charts += generate_uv1(scene, {o}, a).charts;
+    else
+      charts = generate_uv1(scene, which, a).charts;
+    out.uv_set = 1;
+    out.generated = true;
+    out.objects = names;
+    out.message = "lightmap UVs: UV set 1 generated (param's lightmap mode: LSCM atlas, " + std::to_string(charts) +
+                  " charts" + (a.per_object ? ", one per object" : "") + ") for " + quoted_list(names);
+    if (which.size() > missing.size())
+      out.message += " (one atlas for all receivers: the TEXCOORD_1 of the others is not used; --per-object keeps it)";
+  } catch (const Error& e) {
+    out.uv_set = 0;
+    out.message = std::string("lightmap UVs: UV set 0 (TEXCOORD_0), not generated: generating UV set 1 failed: ") + e.what();
+  }
+  return out;
 }
 
 }  // namespace kiln::cli

@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "kiln/bake/lighting.h"
 #include "kiln/bake/scene.h"
@@ -31,5 +32,21 @@ void add_light_bake_flags(CLI::App& app, SceneArgs& args);
 // The scene file, or when `low` is given instead, a scene of that one mesh and no lights.
 Scene load_scene_from(const SceneArgs& args, const std::string& low = {});
 LightBakeSettings light_settings(const SceneArgs& args);
+
+// The lightmap UV set of the receivers (objects that receive and have triangles):
+// --uv-set when given (used as is); else TEXCOORD_1 when every receiver has it; else UV set 1
+// generated into the scene with param's lightmap mode (kiln param --lightmap: an LSCM atlas of
+// all receivers at one density, --size square; with --per-object one atlas per receiver that
+// lacks TEXCOORD_1, the others keep theirs); else, when generation fails, TEXCOORD_0.
+struct LightmapUvs {
+  int uv_set = 0;
+  bool generated = false;
+  std::vector<std::string> objects;  // generated for these
+  std::string message;               // one line: which set, and whether it was generated
+};
+LightmapUvs choose_lightmap_uvs(Scene& scene, const SceneArgs& args);
+// The receivers' geometry with their UV sets (set 0 filled from set 1 where absent, as glTF's
+// TEXCOORD_n must be contiguous), for writing the lightmap UVs the maps were baked into.
+Model lightmap_uv_model(const Scene& scene, const std::vector<uint32_t>& receivers);
 
 }  // namespace kiln::cli

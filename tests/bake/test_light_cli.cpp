@@ -14,7 +14,8 @@ TEST(LightCli, PlanPrintsCulledLightsWithoutBaking) {
   test::write_file(dir / "s.json", R"({"objects": [{"file": "floor.obj", "name": "floor"}],
     "lights": [{"type": "point", "name": "bulb", "intensity": 10, "position": [0.5, 0.5, 1]},
                {"type": "point", "name": "off", "intensity": 0, "position": [0, 0, 1]}]})");
-  auto r = test::run_kiln("plan --scene '" + (dir / "s.json").string() + "' --size 64");
+  // --uv-set 0: the square's own UVs (generated lightmap UVs would cover less than all 4096 texels).
+  auto r = test::run_kiln("plan --scene '" + (dir / "s.json").string() + "' --size 64 --uv-set 0");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("culled: light 'off': zero power"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("estimate: 4096 surface points, 0 rays"), std::string::npos) << r.out;
