@@ -64,6 +64,7 @@ int run_light_bake(const BakeArgs& args, const GlobalOptions& global) {
   a.max_samples = args.max_samples;
   a.error_map = args.error_map;
   LightBakeSettings settings = light_settings(a);
+  settings.stitch_seams = args.stitch_seams;
   settings.progress = terminal_progress(global.quiet);
   std::filesystem::path out = prepare_out_dir(args.out);
 
@@ -88,6 +89,9 @@ int run_light_bake(const BakeArgs& args, const GlobalOptions& global) {
   }
   std::fputs(plan_text(result.plan, scene).c_str(), stdout);
   for (const LightPassStats& p : result.passes) std::printf("pass %-24s %12zu rays\n", p.name.c_str(), p.rays);
+  for (const LightSeamStats& s : result.seams)
+    std::printf("seams of %s: %zu edges, mean difference %.4g -> %.4g, max %.4g -> %.4g\n", s.map.c_str(),
+                s.before.edges, s.before.mean, s.after.mean, s.before.max, s.after.max);
   std::printf("%zu rays in %.3f s, %.1f samples/texel (max %d), estimated RMS relative error %.4f\n", result.rays,
               result.seconds, result.samples_mean, result.samples_max, result.rms_relative_error);
   if (!args.report.empty()) {

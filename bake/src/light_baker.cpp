@@ -502,6 +502,17 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
     if (rel_error2[t] >= 0) rel_sum += rel_error2[t], ++rel_n;
   }
 
+  // Seams of this image's charts, found once for every map (after padding, as bake.cpp does:
+  // the bilinear footprints along a seam reach into the padding).
+  std::unique_ptr<std::vector<SeamEdge>> seams;
+  auto stitch = [&](BakedMap& m) {
+    if (st.stitch_seams <= 0) return;
+    if (!seams) seams = std::make_unique<std::vector<SeamEdge>>(find_seams(receivers_model(scene, receivers), plan.uv_set));
+    LightSeamStats s{m.name, measure_seams(m.image, *seams), {}};
+    s.after = stitch_seams(m.image, *seams, st.stitch_seams);
+    result.seams.push_back(s);
+  };
+
   // Maps: the sum over sources, then per source.
   bool clamped = false;
   auto make = [&](const std::string& name, const std::vector<Vec3>& acc, int group) {
@@ -518,6 +529,7 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
     }
     std::vector<uint8_t> f = filled;
     if (st.padding > 0) dilate(m.image, f, st.padding);
+    stitch(m);
     result.maps.push_back(std::move(m));
   };
   for (const std::string& name : plan.maps) {

@@ -21,6 +21,12 @@ void write_light_report(const LightBakeResult& result, const Scene& scene, const
   j["samples_per_texel"] = {{"mean", result.samples_mean}, {"max", result.samples_max}};
   j["rms_relative_error"] = result.rms_relative_error;
   j["covered_texels"] = result.raster.covered_texels;
+  if (!result.seams.empty()) {
+    auto& seams = j["seams"] = nlohmann::json::array();
+    for (const LightSeamStats& s : result.seams)
+      seams.push_back({{"map", s.map}, {"edges", s.before.edges}, {"mean_before", s.before.mean},
+                       {"mean_after", s.after.mean}, {"max_before", s.before.max}, {"max_after", s.after.max}});
+  }
   j["maps"] = nlohmann::json::array();
   for (const BakedMap& m : result.maps) j["maps"].push_back(m.name);
   write_atomically(path, [&](const std::filesystem::path& tmp) {

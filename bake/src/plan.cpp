@@ -145,6 +145,7 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
   if (st.bounces < 0 || st.bounces > 1024) throw Error("bounces must be 0..1024");
   if (!std::isfinite(st.target_error) || st.target_error < 0) throw Error("target error must be finite and >= 0");
   if (!st.direct && !st.indirect) throw Error("--direct-only and --indirect-only exclude each other");
+  if (st.stitch_seams < 0 || st.stitch_seams > 1000) throw Error("seam stitching iterations must be 0..1000");
 
   const auto& objects = scene.model.objects;
   const std::string file = scene.source.empty() ? std::string("scene") : scene.source.string();

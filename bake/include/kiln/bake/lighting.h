@@ -25,6 +25,7 @@
 #include "kiln/bake/scene.h"
 #include "kiln/mesh/progress.h"
 #include "kiln/raster/rasterize.h"
+#include "kiln/raster/seams.h"
 
 namespace kiln {
 
@@ -39,6 +40,12 @@ struct UvOverlap {
   size_t samples = 0;   // texel samples both cover
 };
 
+// With stitch_seams: a map's seam difference before and after the pass.
+struct LightSeamStats {
+  std::string map;
+  SeamStats before, after;
+};
+
 struct LightBakeResult {
   BakePlan plan;                     // what ran
   std::vector<BakedMap> maps;        // irradiance, lightmap, their per-light versions, errors
@@ -49,6 +56,7 @@ struct LightBakeResult {
   double rms_relative_error = 0;     // estimated RMS relative standard error of irradiance over covered texels
   RasterStats raster;                // summed over the images (one atlas, or one per object)
   std::vector<UvOverlap> overlaps;   // one atlas: receivers whose UVs overlap (each also a warning)
+  std::vector<LightSeamStats> seams; // with stitch_seams, per stitched map
   double seconds = 0;
   std::vector<std::string> warnings;
 };

@@ -48,6 +48,9 @@ struct LightBakeSettings {
   // <object>_<map>. Otherwise all receivers share one atlas, whose UVs must not overlap across
   // objects (checked: LightBakeResult::overlaps).
   bool per_object = false;
+  // Iterations of raster's seam stitching pass (raster/seams.h) on every lit map after padding,
+  // as `kiln bake --stitch-seams` does for geometry maps; 0 = off.
+  int stitch_seams = 0;
   bool error_map = false;     // also irradiance-error: per-texel standard error (lux, luminance)
   uint32_t seed = 0;
   double rays_per_second = 4e6;  // per thread, for the plan's time estimate
