@@ -79,7 +79,9 @@ MeshProblems inspect(const Object& object) {
     const double uv_eps = 1e-12 * bounds_diagonal_sq(uv.values);
     for (size_t t = 0; t < tris.size(); ++t) {
       Vec2 a = uv.at(t, 0), b = uv.at(t, 1), c = uv.at(t, 2);
-      if (0.5 * std::fabs(cross(b - a, c - a)) <= uv_eps) ++p.zero_area_uv_triangles;
+      double area = 0.5 * cross(b - a, c - a);
+      if (std::fabs(area) <= uv_eps) ++p.zero_area_uv_triangles;
+      else if (area < 0) ++p.flipped_uv_triangles;
     }
   }
   return p;
@@ -95,6 +97,7 @@ MeshProblems inspect(const Model& model) {
     total.boundary_edges += p.boundary_edges;
     total.unreferenced_vertices += p.unreferenced_vertices;
     total.zero_area_uv_triangles += p.zero_area_uv_triangles;
+    total.flipped_uv_triangles += p.flipped_uv_triangles;
   }
   total.objects_with_computed_normals = model.objects_with_computed_normals;
   return total;
@@ -111,6 +114,7 @@ std::vector<std::string> describe(const MeshProblems& p) {
   add(p.boundary_edges, "boundary edge", "boundary edges");
   add(p.unreferenced_vertices, "unreferenced vertex", "unreferenced vertices");
   add(p.zero_area_uv_triangles, "zero-area UV triangle", "zero-area UV triangles");
+  add(p.flipped_uv_triangles, "flipped (mirrored) UV triangle", "flipped (mirrored) UV triangles");
   if (p.objects_with_computed_normals)
     lines.push_back(count_line(p.objects_with_computed_normals, "object", "objects") + " with computed normals");
   return lines;

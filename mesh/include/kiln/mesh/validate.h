@@ -17,6 +17,10 @@ struct MeshProblems {
   size_t boundary_edges = 0;         // edges of exactly one triangle (holes, open meshes)
   size_t unreferenced_vertices = 0;  // positions no triangle uses
   size_t zero_area_uv_triangles = 0; // in UV set 0, for objects that have it
+  // In UV set 0: negative signed UV area (clockwise in UV while the triangle is counter-clockwise
+  // about its normal), i.e. mirrored. Legitimate for mirrored halves of symmetric models, so not
+  // in total(), but reported: a mirrored triangle flips its tangent frame's sign.
+  size_t flipped_uv_triangles = 0;
   size_t objects_with_computed_normals = 0;  // set by load_mesh
   size_t total() const {
     return zero_area_triangles + duplicate_triangles + nonmanifold_edges + unreferenced_vertices +
