@@ -75,7 +75,7 @@ Model with_tangents(const Model& low, int uv_set) {
 const std::vector<std::string>& known_maps() {
   static const std::vector<std::string> names{"position", "normal-object", "coverage",  "color",
                                               "normal",   "height",        "ao",        "bent-normal",
-                                              "thickness", "miss",         "texture"};
+                                              "thickness", "miss",         "texture",   "curvature"};
   return names;
 }
 
@@ -153,7 +153,7 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   bool any_rays = false;
   for (const std::string& m : settings.maps)
     any_rays = any_rays || needs_high(m) || is_occlusion_map(m) ||
-               (high && (m == "position" || m == "normal-object" || m == "color"));
+               (high && (m == "position" || m == "normal-object" || m == "color" || m == "curvature"));
   std::unique_ptr<detail::EmbreeScene> scene;
   detail::PrimaryTrace trace;
   const Model& surface = high ? *settings.high : low;
@@ -200,6 +200,19 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   std::unique_ptr<Model> low_tangents;
   std::unique_ptr<detail::OcclusionMaps> occlusion;
   std::unique_ptr<std::vector<SeamEdge>> seams;  // found once, for every map that stitches
+  // curvature: where each sample lands on the surface (the high's hit, or the low's sample).
+  std::unique_ptr<std::vector<TexelSample>> surface_hits;
+  auto hits_on_surface = [&]() -> const std::vector<TexelSample>& {
+    if (!high) return g.samples;
+    if (!surface_hits) {
+      surface_hits = std::make_unique<std::vector<TexelSample>>(trace.hits.size());
+      for (size_t i = 0; i < trace.hits.size(); ++i)
+        if (trace.hits[i].hit())
+          (*surface_hits)[i] = {trace.hits[i].object, trace.hits[i].triangle, float(trace.hits[i].b1),
+                                float(trace.hits[i].b2)};
+    }
+    return *surface_hits;
+  };
   for (size_t i = 0; i < settings.maps.size(); ++i) {
     const std::string& name = settings.maps[i];
     if (settings.progress) settings.progress("bake " + name, double(i) / settings.maps.size());
@@ -224,6 +237,19 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
       ray_map = false;
     } else if (name == "texture") {
       rm = transfer_high_texture(g, trace, *settings.high, settings);
+    } else if (name == "curvature") {
+      SurfaceMap sm;
+      CurvatureMap cm = bake_curvature(surface, g, hits_on_surface(), settings.curvature_scale);
+      rm.stats.range = std::pair{-0.5 / cm.scale, 0.5 / cm.scale};
+      sm = std::move(cm);
+      rm.map = std::move(sm.map);
+      rm.map.warnings.insert(rm.map.warnings.end(), sm.warnings.begin(), sm.warnings.end());
+      rm.filled = std::move(sm.filled);
+      rm.stats.misses = sm.misses;
+      size_t texels = std::count(mask.begin(), mask.end(), uint8_t(1));
+      rm.stats.rays = high ? trace.rays : 0;  // the primary rays it reads
+      rm.stats.samples_mean = texels ? double(rm.stats.rays) / texels : 0;
+      rm.stats.seconds = (high ? trace.seconds : 0) + seconds_since(tm);
     } else if (high && name == "normal-object") {
       rm = detail::bake_high_normal_object(low, g, trace, *settings.high, *scene);
     } else if (high && name == "position") {

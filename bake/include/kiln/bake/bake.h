@@ -70,6 +70,10 @@ struct BakeSettings {
   // Several objects: low object LOW bakes from high object HIGH. Without pairs, "x_low" bakes
   // from "x_high" (or "x"); when nothing matches, every low object sees the whole high mesh.
   std::vector<std::pair<std::string, std::string>> pairs;
+  // curvature: encoded 0.5 + H * curvature_scale (H the mean curvature, 1/length); 0 = automatic
+  // (the 99th percentile of |H| over covered texels maps to 0 and 1). The scale used is in
+  // MapStats::range as the curvatures mapped to 0 and 1 (-0.5 / scale, 0.5 / scale).
+  double curvature_scale = 0;
 };
 
 // Cost and accuracy of one map, for --report.
@@ -82,7 +86,7 @@ struct MapStats {
   double rays_per_second = 0;
   double rms_error = 0;     // estimated RMS standard error over covered texels (sampled maps), else 0
   size_t misses = 0;        // covered texels whose rays all missed the high mesh
-  std::optional<std::pair<double, double>> range;  // height: the distances mapped to 0 and 1
+  std::optional<std::pair<double, double>> range;  // height: the distances mapped to 0 and 1; curvature: the curvatures
   // With stitch_seams: the seams' mean and max difference of the two sides' bilinear samples,
   // before and after stitching (raster/seams.h).
   std::optional<SeamStats> seams_before, seams_after;

@@ -1,6 +1,8 @@
 // Maps computed from the low mesh's own attributes through the G-buffer (no rays).
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,5 +30,36 @@ BakedMap bake_normal_object(const Model& low, const GBuffer& gbuffer);
 BakedMap bake_coverage(const GBuffer& gbuffer);
 // color: interpolated vertex color, RGBA (sRGB PNG). Objects without colors bake white, with a warning.
 BakedMap bake_vertex_color(const Model& low, const GBuffer& gbuffer);
+
+// A map evaluated at each G-buffer sample's point on a surface (the high's hit, or the low's own
+// sample): hits[i] belongs to gbuffer.samples[i], triangle == kNoTriangle for uncovered or missed.
+// `filled`: texels with at least one hit (padding grows from them); `misses`: covered texels
+// without any.
+struct SurfaceMap {
+  BakedMap map;
+  std::vector<uint8_t> filled;
+  size_t misses = 0;
+  std::vector<std::string> warnings;
+};
+
+// Signed mean curvature H = (k1 + k2) / 2 of every vertex of every object of `model`, in world
+// space (each object's transform applied), per object and position index (bake/src/curvature.cpp:
+// Meyer, Desbrun, Schroeder & Barr 2003, cotangent Laplacian over mixed Voronoi areas). Positive
+// where the surface is convex about its normals (a sphere of radius r with outward normals:
+// 1/r). Positions equal in all coordinates are welded first, so split seams are not boundaries.
+// Always finite: boundary, non-manifold and degenerate vertices take the mean of their regular
+// neighbours (0 without any); zero-area triangles contribute nothing; |H| * (object's bbox
+// diagonal) below 1e-9 is snapped to 0, so a plane is exactly 0.
+std::vector<std::vector<double>> vertex_mean_curvature(const Model& model);
+
+// curvature: H interpolated at each hit, averaged over the texel's hits, stored 0.5 + H * scale
+// clamped to [0,1] (1 channel, 16-bit PNG, 0.5 = flat, also outside the charts). scale <= 0: automatic, 0.5 / the 99th
+// percentile of |H| over the filled texels (so 99% of them are unclamped; 1 when they are all
+// flat). The scale used is returned in `scale`.
+struct CurvatureMap : SurfaceMap {
+  double scale = 0;
+};
+CurvatureMap bake_curvature(const Model& surface, const GBuffer& gbuffer, const std::vector<TexelSample>& hits,
+                            double scale = 0);
 
 }  // namespace kiln
