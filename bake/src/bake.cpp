@@ -75,7 +75,8 @@ Model with_tangents(const Model& low, int uv_set) {
 const std::vector<std::string>& known_maps() {
   static const std::vector<std::string> names{"position", "normal-object", "coverage",  "color",
                                               "normal",   "height",        "ao",        "bent-normal",
-                                              "thickness", "miss",         "texture",   "curvature"};
+                                              "thickness", "miss",         "texture",   "curvature",
+                                              "id"};
   return names;
 }
 
@@ -153,7 +154,7 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   bool any_rays = false;
   for (const std::string& m : settings.maps)
     any_rays = any_rays || needs_high(m) || is_occlusion_map(m) ||
-               (high && (m == "position" || m == "normal-object" || m == "color" || m == "curvature"));
+               (high && (m == "position" || m == "normal-object" || m == "color" || m == "curvature" || m == "id"));
   std::unique_ptr<detail::EmbreeScene> scene;
   detail::PrimaryTrace trace;
   const Model& surface = high ? *settings.high : low;
@@ -200,7 +201,7 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   std::unique_ptr<Model> low_tangents;
   std::unique_ptr<detail::OcclusionMaps> occlusion;
   std::unique_ptr<std::vector<SeamEdge>> seams;  // found once, for every map that stitches
-  // curvature: where each sample lands on the surface (the high's hit, or the low's sample).
+  // curvature, id: where each sample lands on the surface (the high's hit, or the low's sample).
   std::unique_ptr<std::vector<TexelSample>> surface_hits;
   auto hits_on_surface = [&]() -> const std::vector<TexelSample>& {
     if (!high) return g.samples;
@@ -237,11 +238,15 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
       ray_map = false;
     } else if (name == "texture") {
       rm = transfer_high_texture(g, trace, *settings.high, settings);
-    } else if (name == "curvature") {
+    } else if (name == "curvature" || name == "id") {
       SurfaceMap sm;
-      CurvatureMap cm = bake_curvature(surface, g, hits_on_surface(), settings.curvature_scale);
-      rm.stats.range = std::pair{-0.5 / cm.scale, 0.5 / cm.scale};
-      sm = std::move(cm);
+      if (name == "curvature") {
+        CurvatureMap cm = bake_curvature(surface, g, hits_on_surface(), settings.curvature_scale);
+        rm.stats.range = std::pair{-0.5 / cm.scale, 0.5 / cm.scale};
+        sm = std::move(cm);
+      } else {
+        sm = bake_id(surface, g, hits_on_surface(), settings.id_source);
+      }
       rm.map = std::move(sm.map);
       rm.map.warnings.insert(rm.map.warnings.end(), sm.warnings.begin(), sm.warnings.end());
       rm.filled = std::move(sm.filled);
@@ -264,8 +269,11 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
                                          : bake_vertex_color(low, g);
     }
     if (!ray_map) rm.filled = mask;
-    if (rm.map.pad && settings.padding > 0) pad(rm.map.image, rm.filled, settings.padding, settings.padding_mode);
-    if (settings.stitch_seams > 0 && rm.map.pad && name != "normal") {
+    // id values are labels: padding copies the nearest one (jump flooding), never a mean.
+    const PaddingMode mode = name == "id" ? PaddingMode::Jump : settings.padding_mode;
+    if (rm.map.pad && settings.padding > 0) pad(rm.map.image, rm.filled, settings.padding, mode);
+    // Stitching blends the two sides of a seam: not for labels.
+    if (settings.stitch_seams > 0 && rm.map.pad && name != "normal" && name != "id") {
       if (!seams) seams = std::make_unique<std::vector<SeamEdge>>(find_seams(low, settings.uv_set));
       rm.stats.seams_before = measure_seams(rm.map.image, *seams);
       rm.stats.seams_after = stitch_seams(rm.map.image, *seams, settings.stitch_seams);

@@ -186,16 +186,18 @@ TEST(Curvature, BrokenMeshesGiveFiniteValues) {
   EXPECT_EQ(H[0][7], 0.0);  // no triangle: no neighbours
 }
 
-TEST(Curvature, NamedThroughTheBakeCli) {
+TEST(Curvature, CurvatureAndIdThroughTheBakeCli) {
   auto dir = test::temp_dir("curvature_cli");
   Model m = sphere_with_uvs(24, 48, 1.0);
   save_mesh(m, dir / "sphere.obj");
   auto run = test::run_kiln("bake --low " + test::shell_quote(dir / "sphere.obj") +
-                            " --maps curvature --size 32 --out " + test::shell_quote(dir / "out"));
+                            " --maps curvature,id --size 32 --out " + test::shell_quote(dir / "out"));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   Image img = read_image(dir / "out" / "curvature.png");
   ASSERT_EQ(img.width, 32);
   ASSERT_EQ(img.channels, 1);
+  Image id = read_image(dir / "out" / "id.png");
+  ASSERT_EQ(id.channels, 3);
 }
 
 }  // namespace

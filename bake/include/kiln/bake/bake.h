@@ -74,6 +74,7 @@ struct BakeSettings {
   // (the 99th percentile of |H| over covered texels maps to 0 and 1). The scale used is in
   // MapStats::range as the curvatures mapped to 0 and 1 (-0.5 / scale, 0.5 / scale).
   double curvature_scale = 0;
+  IdSource id_source = IdSource::Object;  // id: what a colour stands for (geometry_maps.h)
 };
 
 // Cost and accuracy of one map, for --report.

@@ -62,4 +62,20 @@ struct CurvatureMap : SurfaceMap {
 CurvatureMap bake_curvature(const Model& surface, const GBuffer& gbuffer, const std::vector<TexelSample>& hits,
                             double scale = 0);
 
+// id: a flat colour per object or per material, never filtered.
+enum class IdSource { Object, Material };
+// "object" | "material"; throws kiln::Error otherwise.
+IdSource parse_id_source(const std::string& name);
+// The colour of a name (8-bit sRGB), fixed across runs, meshes and platforms: h = FNV-1a 32-bit
+// of the name's bytes; hue = (h mod 24) * 15 degrees, saturation = {0.85, 0.55}[(h / 24) mod 2],
+// value = {0.95, 0.7}[(h / 48) mod 2]: one of 96 colours at least 15 degrees of hue, or a clearly
+// different saturation or value, apart. Distinct names can share a colour (about 1 in 96 per
+// pair); bake_id warns when two in one map do.
+std::array<uint8_t, 3> id_color(const std::string& name);
+// id: each texel takes the id (object name, or material name; "" for a triangle without a
+// material) held by most of its hit samples (ties: the one met first in sample order), never a
+// blend, coloured by id_color (8-bit sRGB PNG). Pad it with PaddingMode::Jump (nearest value).
+SurfaceMap bake_id(const Model& surface, const GBuffer& gbuffer, const std::vector<TexelSample>& hits,
+                   IdSource source = IdSource::Object);
+
 }  // namespace kiln
