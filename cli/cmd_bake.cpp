@@ -89,6 +89,10 @@ int run_light_bake(const BakeArgs& args, const GlobalOptions& global) {
   }
   std::fputs(plan_text(result.plan, scene).c_str(), stdout);
   for (const LightPassStats& p : result.passes) std::printf("pass %-24s %12zu rays\n", p.name.c_str(), p.rays);
+  if (result.leaks.rays)
+    std::printf("leaks: %zu texels with points moved out of geometry, %zu discarded (%zu points moved, %zu discarded; %zu probe rays)\n",
+                result.leaks.texels_moved, result.leaks.texels_discarded, result.leaks.points_moved,
+                result.leaks.points_discarded, result.leaks.rays);
   for (const LightSeamStats& s : result.seams)
     std::printf("seams of %s: %zu edges, mean difference %.4g -> %.4g, max %.4g -> %.4g\n", s.map.c_str(),
                 s.before.edges, s.before.mean, s.after.mean, s.before.max, s.after.max);

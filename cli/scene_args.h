@@ -19,6 +19,8 @@ struct SceneArgs {
   double target_error = 0;
   int max_samples = 4096;
   bool direct_only = false, indirect_only = false, per_light = false, error_map = false, per_object = false;
+  std::string leaks = "move";
+  double leak_distance = 1.0;
   CLI::Option *env_intensity_opt = nullptr, *env_rotation_opt = nullptr;
 };
 

@@ -35,6 +35,7 @@
 #include "kiln/bake/lighting.h"
 #include "kiln/mesh/error.h"
 #include "kiln/raster/dilate.h"
+#include "light_leaks.h"
 #include "plan_internal.h"
 #include "primary_rays.h"
 #include "sampling.h"
@@ -336,7 +337,22 @@ struct BakeContext {
   const BakePlan& plan;
   const std::vector<detail::ObjectGeometry>& geo;
   const Baker& baker;
+  const EmbreeScene* rays;
 };
+
+// Per triangle of `o`: the world size of one texel there (sqrt(3D area / texel area)).
+std::vector<double> texel_world_sizes(const Object& o, const detail::ObjectGeometry& g, int set, int w, int h) {
+  std::vector<double> out(o.triangles.size(), 0.0);
+  if (!o.has_uvs(set)) return out;
+  for (size_t t = 0; t < o.triangles.size(); ++t) {
+    double a2 = std::abs(cross(o.uvs[set].at(t, 1) - o.uvs[set].at(t, 0), o.uvs[set].at(t, 2) - o.uvs[set].at(t, 0))) / 2;
+    const auto& tri = o.triangles[t];
+    double a3 = length(cross(g.world[tri[1]] - g.world[tri[0]], g.world[tri[2]] - g.world[tri[0]])) / 2;
+    double s = a2 > 0 ? std::sqrt(a3 / (a2 * double(w) * double(h))) : 0.0;
+    out[t] = std::isfinite(s) ? s : 0.0;
+  }
+  return out;
+}
 
 // A model with only `objects` of `scene` (others keep their index, empty): what one image rasterizes.
 Model receivers_model(const Scene& scene, const std::vector<uint32_t>& objects) {
@@ -415,6 +431,14 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
   std::vector<int> used(texels, 0);
   std::vector<uint8_t> filled(texels, 0);
   std::vector<std::vector<size_t>> row_rays(size_t(g.height), std::vector<size_t>(G + 1, 0));
+  std::vector<LeakStats> row_leaks(size_t(g.height));
+  std::vector<std::vector<double>> texel_size(scene.model.objects.size());
+  bool probes = false;
+  for (uint32_t r : receivers)
+    if (plan.leak_check[r] && cx.rays) {
+      probes = true;
+      texel_size[r] = texel_world_sizes(scene.model.objects[r], cx.geo[r], plan.uv_set, g.width, g.height);
+    }
   const bool adaptive = st.target_error > 0;
   const int min_n = adaptive ? st.min_samples : st.samples, max_n = adaptive ? st.max_samples : st.samples;
 
@@ -426,11 +450,27 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
     for (int x = 0; x < g.width; ++x) {
       const size_t texel = size_t(y) * g.width + x;
       pts.clear();
+      bool moved = false, any = false;
+      LeakStats& lk = row_leaks[size_t(y)];
       for (int s = 0; s < g.samples_per_texel; ++s) {
         const TexelSample& ts = g.sample(x, y, s);
-        if (ts.covered()) pts.push_back(receiver_point(scene, cx.geo, ts));
+        if (!ts.covered()) continue;
+        any = true;
+        SurfacePoint p = receiver_point(scene, cx.geo, ts);
+        if (probes && plan.leak_check[ts.object]) {
+          double d = plan.leak_distance * texel_size[ts.object][ts.triangle];
+          auto v = detail::fix_leak(*cx.rays, scene, p.p, p.ng, d, plan.leaks, plan.leak_rays, lk.rays);
+          if (v == detail::LeakVerdict::Discarded) {
+            ++lk.points_discarded;
+            continue;
+          }
+          if (v == detail::LeakVerdict::Moved) ++lk.points_moved, moved = true;
+        }
+        pts.push_back(p);
       }
+      if (any && pts.empty()) ++lk.texels_discarded;
       if (pts.empty()) continue;
+      if (moved) ++lk.texels_moved;
       filled[texel] = 1;
       std::fill(det.begin(), det.end(), Vec3{});
       std::fill(det_l.begin(), det_l.end(), Vec3{});
@@ -495,6 +535,11 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
 
   for (const auto& r : row_rays)
     for (size_t q = 0; q <= G; ++q) totals[q] += r[q];
+  for (const LeakStats& l : row_leaks) {
+    result.leaks.rays += l.rays, result.leaks.points_moved += l.points_moved;
+    result.leaks.points_discarded += l.points_discarded, result.leaks.texels_moved += l.texels_moved;
+    result.leaks.texels_discarded += l.texels_discarded;
+  }
   for (size_t t = 0; t < texels; ++t) {
     if (!filled[t]) continue;
     ++covered;
@@ -585,7 +630,7 @@ LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
 
   Baker baker(scene, st, plan, rays.get(), env.get(), emit.get());
   const size_t G = baker.groups();
-  BakeContext cx{scene, st, plan, geo, baker};
+  BakeContext cx{scene, st, plan, geo, baker, rays.get()};
   std::vector<size_t> totals(G + 1, 0);
   double samples_sum = 0, rel_sum = 0;
   size_t rel_n = 0, covered = 0;
@@ -603,6 +648,7 @@ LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
     result.passes.push_back({label, totals[q]});
   }
   if (plan.indirect || totals[G]) result.passes.push_back({"indirect", totals[G]});
+  if (result.leaks.rays) result.passes.push_back({"leak probes", result.leaks.rays});
   for (const auto& p : result.passes) result.rays += p.rays;
   if (covered) result.samples_mean = samples_sum / double(covered);
   result.rms_relative_error = rel_n ? std::sqrt(rel_sum / double(rel_n)) : 0.0;

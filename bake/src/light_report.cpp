@@ -15,6 +15,11 @@ void write_light_report(const LightBakeResult& result, const Scene& scene, const
   j["plan"] = nlohmann::json::parse(plan_json(result.plan, scene));
   j["passes"] = nlohmann::json::array();
   for (const LightPassStats& p : result.passes) j["passes"].push_back({{"name", p.name}, {"rays", p.rays}});
+  j["leaks"] = {{"rays", result.leaks.rays},
+                {"points_moved", result.leaks.points_moved},
+                {"points_discarded", result.leaks.points_discarded},
+                {"texels_moved", result.leaks.texels_moved},
+                {"texels_discarded", result.leaks.texels_discarded}};
   j["rays"] = result.rays;
   j["seconds"] = result.seconds;
   j["rays_per_second"] = result.seconds > 0 ? double(result.rays) / result.seconds : 0.0;

@@ -55,6 +55,21 @@ double uv_area(const Object& o, int set) {
   return std::isfinite(a) ? std::min(a, 1.0) : 0.0;
 }
 
+// The largest world size of one texel over the object's triangles: sqrt(3D area / texel area).
+double max_texel_world_size(const Object& o, const ObjectGeometry& g, int set, int width, int height) {
+  if (!o.has_uvs(set)) return 0;
+  double out = 0;
+  for (size_t t = 0; t < o.triangles.size(); ++t) {
+    double a2 = std::abs(cross(o.uvs[set].at(t, 1) - o.uvs[set].at(t, 0), o.uvs[set].at(t, 2) - o.uvs[set].at(t, 0))) / 2;
+    if (!(a2 > 0)) continue;
+    const auto& tri = o.triangles[t];
+    double a3 = length(cross(g.world[tri[1]] - g.world[tri[0]], g.world[tri[2]] - g.world[tri[0]])) / 2;
+    double s = std::sqrt(a3 / (a2 * double(width) * double(height)));
+    if (std::isfinite(s)) out = std::max(out, s);
+  }
+  return out;
+}
+
 struct Context {
   const Scene& scene;
   const std::vector<ObjectGeometry>& geo;
@@ -146,6 +161,9 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
   if (!std::isfinite(st.target_error) || st.target_error < 0) throw Error("target error must be finite and >= 0");
   if (!st.direct && !st.indirect) throw Error("--direct-only and --indirect-only exclude each other");
   if (st.stitch_seams < 0 || st.stitch_seams > 1000) throw Error("seam stitching iterations must be 0..1000");
+  if (!std::isfinite(st.leak_distance) || st.leak_distance < 0 || st.leak_distance > 1e6)
+    throw Error("leak distance must be finite and >= 0 (texels)");
+  if (st.leak_rays < 1 || st.leak_rays > 1024) throw Error("leak probe rays must be 1..1024");
 
   const auto& objects = scene.model.objects;
   const std::string file = scene.source.empty() ? std::string("scene") : scene.source.string();
@@ -292,6 +310,25 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
     }
   }
 
+  // Leak probes: receivers that geometry can stand on or enclose, within the probe distance.
+  plan.leaks = st.leak_distance > 0 ? st.leaks : LeakMode::Off;
+  plan.leak_check.assign(objects.size(), 0);
+  plan.leak_distance = st.leak_distance;
+  plan.leak_rays = st.leak_rays;
+  if (plan.leaks != LeakMode::Off)
+    for (uint32_t r : plan.receivers) {
+      double reach = st.leak_distance * max_texel_world_size(objects[r], geo[r], plan.uv_set, st.width, st.height);
+      Bounds3 grown = geo[r].bounds;
+      grown.lo = grown.lo - Vec3{reach, reach, reach}, grown.hi = grown.hi + Vec3{reach, reach, reach};
+      // Without a source reaching it, the receiver is black wherever its points lie.
+      bool lit = std::any_of(plan.sources.begin(), plan.sources.end(), [&](const PlannedSource& s) { return s.reach[r] != Reach::None; });
+      if (!lit) continue;
+      bool check = c.self_shadows(r);
+      for (size_t k = 0; k < objects.size() && !check; ++k)
+        check = k != r && c.caster[k] && boxes_overlap(geo[k].bounds, grown);
+      plan.leak_check[r] = check;
+    }
+
   // What is sampled and traced; estimates from the receivers' UV area.
   std::vector<double> points(objects.size(), 0.0);
   for (uint32_t r : plan.receivers) {
@@ -313,6 +350,12 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
     s.estimated_rays = size_t(rays);
     plan.estimated_rays += s.estimated_rays;
   }
+  for (uint32_t r : plan.receivers)
+    if (plan.leak_check[r]) {
+      plan.needs_ray_scene = true;
+      plan.estimated_leak_rays += size_t(points[r] * st.leak_rays);
+    }
+  plan.estimated_rays += plan.estimated_leak_rays;
   if (plan.indirect) {
     plan.sampled = plan.needs_ray_scene = true;
     double per_vertex = 1 + double(plan.sources.size());
@@ -349,6 +392,7 @@ const char* env_name(EnvStrategy e) {
   }
   return "none";
 }
+const char* leak_name(LeakMode m) { return m == LeakMode::Off ? "off" : m == LeakMode::Move ? "move" : "discard"; }
 const char* reach_name(Reach r) { return r == Reach::None ? "none" : r == Reach::Unshadowed ? "unshadowed" : "shadowed"; }
 const char* kind_label(SourceKind k) {
   return k == SourceKind::Light ? "light" : k == SourceKind::Environment ? "environment" : "emission";
@@ -382,6 +426,13 @@ std::string plan_json(const BakePlan& p, const Scene& scene) {
   j["direct"] = p.direct;
   j["indirect"] = {{"runs", p.indirect}, {"bounces", p.bounces}, {"reason", p.indirect_reason},
                    {"estimated_rays", p.estimated_indirect_rays}};
+  {
+    nlohmann::ordered_json probed = nlohmann::json::array();
+    for (uint32_t r : p.receivers)
+      if (p.leak_check[r]) probed.push_back(scene.model.objects[r].name);
+    j["leaks"] = {{"mode", leak_name(p.leaks)}, {"probed", probed}, {"distance_texels", p.leak_distance},
+                  {"rays_per_point", p.leak_rays}, {"estimated_rays", p.estimated_leak_rays}};
+  }
   j["sampled"] = p.sampled;
   j["samples"] = p.samples;
   j["target_error"] = p.target_error;
@@ -421,6 +472,20 @@ std::string plan_text(const BakePlan& p, const Scene& scene) {
   std::snprintf(line, sizeof line, "  indirect: %s (%s)%s\n", p.indirect ? "runs" : "none", p.indirect_reason.c_str(),
                 p.indirect ? (", " + std::to_string(p.bounces) + " bounces, ~" + std::to_string(p.estimated_indirect_rays) + " rays").c_str() : "");
   out += line;
+  {
+    size_t probed = 0;
+    for (uint32_t r : p.receivers) probed += p.leak_check[r];
+    if (p.leaks == LeakMode::Off)
+      out += "  leaks: not probed (off)\n";
+    else if (!probed)
+      out += "  leaks: not probed (no receiver can lie under or inside geometry)\n";
+    else {
+      std::snprintf(line, sizeof line, "  leaks: %zu receivers probed, %d rays per point within %g texels, then %s; ~%zu rays\n",
+                    probed, p.leak_rays, p.leak_distance, p.leaks == LeakMode::Move ? "moved out" : "discarded",
+                    p.estimated_leak_rays);
+      out += line;
+    }
+  }
   if (p.sampled) {
     if (p.target_error > 0) std::snprintf(line, sizeof line, "  sampling: adaptive to %g relative error\n", p.target_error);
     else std::snprintf(line, sizeof line, "  sampling: %d samples per texel\n", p.samples);

@@ -46,6 +46,14 @@ struct LightSeamStats {
   SeamStats before, after;
 };
 
+// Receiver points found inside or under geometry (LightBakeSettings::leaks).
+struct LeakStats {
+  size_t rays = 0;                 // probe rays
+  size_t points_moved = 0, points_discarded = 0;
+  size_t texels_moved = 0;         // texels with a moved point (and some point left)
+  size_t texels_discarded = 0;     // texels whose every point was discarded: uncovered, filled by padding
+};
+
 struct LightBakeResult {
   BakePlan plan;                     // what ran
   std::vector<BakedMap> maps;        // irradiance, lightmap, their per-light versions, errors
@@ -57,6 +65,7 @@ struct LightBakeResult {
   RasterStats raster;                // summed over the images (one atlas, or one per object)
   std::vector<UvOverlap> overlaps;   // one atlas: receivers whose UVs overlap (each also a warning)
   std::vector<LightSeamStats> seams; // with stitch_seams, per stitched map
+  LeakStats leaks;
   double seconds = 0;
   std::vector<std::string> warnings;
 };

@@ -32,6 +32,12 @@
 
 namespace kiln {
 
+// Light leaking: receiver points inside or under other geometry (the floor under a wall
+// standing on it) are found by probe rays that hit back faces close by (bake/src/light_leaks.cpp)
+// and moved out of the geometry, or discarded (their texel filled by padding when no point of
+// it is left).
+enum class LeakMode { Off, Move, Discard };
+
 struct LightBakeSettings {
   std::vector<std::string> maps{"irradiance"};  // "irradiance", "lightmap"
   int width = 1024, height = 1024;
@@ -51,6 +57,9 @@ struct LightBakeSettings {
   // Iterations of raster's seam stitching pass (raster/seams.h) on every lit map after padding,
   // as `kiln bake --stitch-seams` does for geometry maps; 0 = off.
   int stitch_seams = 0;
+  LeakMode leaks = LeakMode::Move;
+  double leak_distance = 1.0;  // probe length, in texels of the receiver triangle's world size
+  int leak_rays = 16;          // probe rays per surface point
   bool error_map = false;     // also irradiance-error: per-texel standard error (lux, luminance)
   uint32_t seed = 0;
   double rays_per_second = 4e6;  // per thread, for the plan's time estimate
@@ -86,6 +95,14 @@ struct BakePlan {
   bool indirect = false;                  // the indirect pass runs
   int bounces = 0;
   std::string indirect_reason;            // why it runs or does not
+  // Leak probes: per object, whether its points are probed (a receiver some source reaches
+  // that can lie under or inside geometry: another caster's bounds within the probe distance,
+  // or its own when it is not convex).
+  LeakMode leaks = LeakMode::Off;
+  std::vector<uint8_t> leak_check;
+  double leak_distance = 0;
+  int leak_rays = 0;
+  size_t estimated_leak_rays = 0;
   bool sampled = false;                   // any stochastic estimate (samples per texel apply)
   int samples = 0;
   double target_error = 0;
