@@ -23,6 +23,7 @@ void add_scene_flags(CLI::App& app, SceneArgs& a, bool scene_required) {
   app.add_flag("--per-light", a.per_light, "Also one map per light source (<map>_<source>)");
   app.add_option("--leaks", a.leaks, "Receiver points inside or under geometry (found by probe rays hitting back faces): move them out, discard them (padding fills their texels), or off")->check(CLI::IsMember({"move", "discard", "off"}))->capture_default_str();
   app.add_option("--leak-distance", a.leak_distance, "Length of the leak probe rays, in texels")->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  app.add_flag("--directional", a.directional, "Directional lightmaps for normal-mapped surfaces: also <map>_sh.exr (L1 spherical harmonics, 12 channels: L0 rgb, L1x rgb, L1y rgb, L1z rgb) and <map>_dir.exr (dominant direction xyz, directionality)");
   app.add_flag("--per-object", a.per_object, "Each receiver into an image of its own, <object>_<map> (for objects with UV layouts of their own); default: one atlas of all receivers");
 }
 
@@ -70,6 +71,7 @@ LightBakeSettings light_settings(const SceneArgs& a) {
   s.indirect = !a.direct_only;
   s.per_light = a.per_light;
   s.per_object = a.per_object;
+  s.directional = a.directional;
   s.leaks = a.leaks == "off" ? LeakMode::Off : a.leaks == "discard" ? LeakMode::Discard : LeakMode::Move;
   s.leak_distance = a.leak_distance;
   s.error_map = a.error_map;

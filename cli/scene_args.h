@@ -18,7 +18,7 @@ struct SceneArgs {
   int size = 1024, supersample = 1, padding = 4, uv_set = -1, bounces = 2, samples = 64;
   double target_error = 0;
   int max_samples = 4096;
-  bool direct_only = false, indirect_only = false, per_light = false, error_map = false, per_object = false;
+  bool direct_only = false, indirect_only = false, per_light = false, error_map = false, per_object = false, directional = false;
   std::string leaks = "move";
   double leak_distance = 1.0;
   CLI::Option *env_intensity_opt = nullptr, *env_rotation_opt = nullptr;

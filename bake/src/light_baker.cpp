@@ -56,6 +56,19 @@ struct SurfacePoint {
   Vec3 albedo;
 };
 
+// Accumulated L1 SH of cosine-weighted incident radiance (kiln/bake/lighting.h): a contribution
+// v (an irradiance estimate) arriving from `dir` adds v Y(dir).
+constexpr double kY00 = 0.28209479177387814, kY1 = 0.4886025119029199;
+struct Sh {
+  Vec3 c[4];
+  void add(Vec3 v, Vec3 dir) {
+    c[0] += v * kY00, c[1] += v * (kY1 * dir.x), c[2] += v * (kY1 * dir.y), c[3] += v * (kY1 * dir.z);
+  }
+  void add_scaled(const Sh& o, Vec3 s) {
+    for (int k = 0; k < 4; ++k) c[k] += mul(o.c[k], s);
+  }
+};
+
 double power_heuristic(double a, double b) { return a * a / (a * a + b * b); }
 
 Vec3 to_world(Vec3 local, Vec3 n) {
@@ -125,7 +138,7 @@ class Baker {
   };
 
   // The deterministic part at one point: punctual lights and the analytic environment.
-  void exact(const SurfacePoint& x, std::vector<Vec3>& acc, Counters& k) const {
+  void exact(const SurfacePoint& x, std::vector<Vec3>& acc, Counters& k, Sh* sh = nullptr) const {
     if (!st_.direct) return;
     for (size_t s : lights_) {
       Reach r = plan_.sources[s].reach[x.object];
@@ -140,9 +153,15 @@ class Baker {
         if (blocked(x, dir, dist)) continue;
       }
       acc[s] += e;
+      if (sh) sh->add(e, dir);
     }
-    if (env_group_ >= 0 && env_->uniform() && plan_.sources[size_t(env_group_)].reach[x.object] == Reach::Unshadowed)
-      acc[size_t(env_group_)] += env_->radiance(x.n) * (M_PI * (1 + std::clamp(dot(x.n, x.ng), -1.0, 1.0)) / 2);
+    if (env_group_ >= 0 && env_->uniform() && plan_.sources[size_t(env_group_)].reach[x.object] == Reach::Unshadowed) {
+      Vec3 e = env_->radiance(x.n) * (M_PI * (1 + std::clamp(dot(x.n, x.ng), -1.0, 1.0)) / 2);
+      acc[size_t(env_group_)] += e;
+      // ∫ L (n·ω) ω dω over the hemisphere = (2π/3) L n = (2/3) E n (exact where n = n_g).
+      if (sh) sh->c[0] += e * kY00, sh->c[1] += e * (kY1 * 2 / 3 * x.n.x), sh->c[2] += e * (kY1 * 2 / 3 * x.n.y),
+          sh->c[3] += e * (kY1 * 2 / 3 * x.n.z);
+    }
   }
 
   // Whether this receiver needs stochastic samples at all.
@@ -158,8 +177,11 @@ class Baker {
   }
 
   // One stochastic sample (index i of the point's sequence) of the remaining terms.
-  void sample(const SurfacePoint& x0, uint32_t i, uint32_t seed, std::vector<Vec3>& c, Counters& k) const {
+  // With `sh`, every contribution is also projected along the direction it arrives from at the
+  // receiver (for light reflected further along the path: the path's first direction).
+  void sample(const SurfacePoint& x0, uint32_t i, uint32_t seed, std::vector<Vec3>& c, Counters& k, Sh* sh = nullptr) const {
     SurfacePoint x = x0;
+    Vec3 w0;
     Vec3 gamma{1, 1, 1};
     uint32_t dim = 0;
     auto next2 = [&]() { return detail::sobol_owen_2d(i, detail::hash_combine(seed, dim++)); };
@@ -167,6 +189,10 @@ class Baker {
     for (int depth = 0;; ++depth) {
       const bool at_receiver = depth == 0;
       const bool record = at_receiver ? st_.direct : true;
+      auto put = [&](size_t g, Vec3 v, Vec3 dir) {
+        c[g] += v;
+        if (sh) sh->add(v, at_receiver ? dir : w0);
+      };
       auto reach = [&](int g) {
         if (g < 0) return Reach::None;
         return at_receiver ? plan_.sources[size_t(g)].reach[x.object] : Reach::Shadowed;
@@ -189,7 +215,7 @@ class Baker {
           Vec3 e = punctual_irradiance(l, x.p, x.n, x.ng, eps_, dir, dist);
           if (e == Vec3{}) continue;
           ++k.rays[path_counter];
-          if (!blocked(x, dir, dist)) c[s] += mul(gamma, e);
+          if (!blocked(x, dir, dist)) put(s, mul(gamma, e), dir);
         }
       }
       if (record && env_reach != Reach::None && !env_->uniform()) {
@@ -203,7 +229,7 @@ class Baker {
             // Without shadow rays (Unshadowed) the cosine direction below adds nothing that is
             // not already here, so it is the light sample alone: weight 1.
             double wmis = env_reach == Reach::Shadowed ? power_heuristic(pdf, cn / M_PI) : 1.0;
-            c[size_t(env_group_)] += mul(gamma, env_->radiance(w)) * (cn / pdf * wmis);
+            put(size_t(env_group_), mul(gamma, env_->radiance(w)) * (cn / pdf * wmis), w);
           }
         }
       }
@@ -223,7 +249,7 @@ class Baker {
             if (vis) {
               double wmis = emit_reach == Reach::Shadowed ? power_heuristic(pdf, cn / M_PI) : 1.0;
               Vec3 le = detail::surface_emission(scene_, e.object, e.triangle, e.b1, e.b2);
-              c[size_t(emit_group_)] += mul(gamma, le) * (cn / pdf * wmis);
+              put(size_t(emit_group_), mul(gamma, le) * (cn / pdf * wmis), w);
             }
           }
         }
@@ -236,6 +262,7 @@ class Baker {
       Vec3 w = to_world(detail::cosine_hemisphere(u_dir), x.n);
       double cn = dot(w, x.n);
       if (cn <= 0 || dot(w, x.ng) <= 0) break;  // into the surface it leaves
+      if (at_receiver) w0 = w;
       const double pdf_bsdf = cn / M_PI;
       size_t& counter = at_receiver && !continues ? (env_by_bsdf ? counter_env : counter_emit) : k.rays[path_counter];
       ++counter;
@@ -244,14 +271,14 @@ class Baker {
         // Only the environment is looked for: any hit blocks it.
         if (rays_->intersect(ray).hit()) break;
         double wmis = env_->uniform() ? 1.0 : power_heuristic(pdf_bsdf, env_->pdf(w));
-        c[size_t(env_group_)] += mul(gamma, env_->radiance(w)) * (M_PI * wmis);
+        put(size_t(env_group_), mul(gamma, env_->radiance(w)) * (M_PI * wmis), w);
         break;
       }
       Hit h = rays_->intersect(ray);
       if (!h.hit()) {
         if (env_by_bsdf) {
           double wmis = env_->uniform() ? 1.0 : power_heuristic(pdf_bsdf, env_->pdf(w));
-          c[size_t(env_group_)] += mul(gamma, env_->radiance(w)) * (M_PI * wmis);
+          put(size_t(env_group_), mul(gamma, env_->radiance(w)) * (M_PI * wmis), w);
         }
         break;
       }
@@ -264,7 +291,7 @@ class Baker {
           double dist = length(y.p - x.p), cl = std::abs(dot(y.ng, w));
           double wmis = emit_reach == Reach::Shadowed && cl > 0 ? power_heuristic(pdf_bsdf, pa * dist * dist / cl) : 0.0;
           // Unshadowed emission is the light sample alone (its weight is 1 there).
-          if (wmis > 0) c[size_t(emit_group_)] += mul(gamma, detail::surface_emission(scene_, h.object, h.triangle, h.b1, h.b2)) * (M_PI * wmis);
+          if (wmis > 0) put(size_t(emit_group_), mul(gamma, detail::surface_emission(scene_, h.object, h.triangle, h.b1, h.b2)) * (M_PI * wmis), w);
         }
       }
       if (!continues) break;
@@ -432,6 +459,8 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
   std::vector<uint8_t> filled(texels, 0);
   std::vector<std::vector<size_t>> row_rays(size_t(g.height), std::vector<size_t>(G + 1, 0));
   std::vector<LeakStats> row_leaks(size_t(g.height));
+  const bool directional = st.directional;
+  std::vector<Sh> sh_irr(directional ? texels : 0), sh_lit(directional ? texels : 0);
   std::vector<std::vector<double>> texel_size(scene.model.objects.size());
   bool probes = false;
   for (uint32_t r : receivers)
@@ -445,6 +474,8 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
   auto bake_row = [&](int y) {
     std::vector<SurfacePoint> pts;
     std::vector<Vec3> det(G), sto(G), c(G), det_l(G), sto_l(G);
+    Sh det_sh, det_sh_l, sto_sh, sto_sh_l, one;
+    Sh* shp = directional ? &one : nullptr;
     Baker::Counters k;
     k.rays.assign(G + 1, 0);
     for (int x = 0; x < g.width; ++x) {
@@ -477,10 +508,13 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
       std::fill(sto.begin(), sto.end(), Vec3{});
       std::fill(sto_l.begin(), sto_l.end(), Vec3{});
       const double m = double(pts.size());
+      det_sh = det_sh_l = sto_sh = sto_sh_l = Sh{};
       bool any_sampled = false;
       for (const SurfacePoint& p : pts) {
         std::fill(c.begin(), c.end(), Vec3{});
-        baker.exact(p, c, k);
+        one = Sh{};
+        baker.exact(p, c, k, shp);
+        if (shp) det_sh.add_scaled(one, Vec3{1, 1, 1} / m), det_sh_l.add_scaled(one, p.albedo / (M_PI * m));
         for (size_t q = 0; q < G; ++q) det[q] += c[q] / m, det_l[q] += mul(c[q], p.albedo) / (M_PI * m);
         any_sampled = any_sampled || baker.sampled(p.object);
       }
@@ -494,8 +528,10 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
           for (int b = 0; b < batch; ++b, ++n) {
             uint32_t j = uint32_t(n), pi = j % mm;
             std::fill(c.begin(), c.end(), Vec3{});
+            one = Sh{};
             if (baker.sampled(pts[pi].object))
-              baker.sample(pts[pi], j / mm, detail::hash_combine(texel_seed, pi), c, k);
+              baker.sample(pts[pi], j / mm, detail::hash_combine(texel_seed, pi), c, k, shp);
+            if (shp) sto_sh.add_scaled(one, Vec3{1, 1, 1}), sto_sh_l.add_scaled(one, pts[pi].albedo / M_PI);
             double lum = 0;
             for (size_t q = 0; q < G; ++q) {
               sto[q] += c[q];
@@ -517,6 +553,10 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
         if (total > 0) rel_error2[texel] = float(var / n / (total * total));
       }
       used[texel] = n;
+      if (directional) {
+        sh_irr[texel] = det_sh, sh_lit[texel] = det_sh_l;
+        if (n) sh_irr[texel].add_scaled(sto_sh, Vec3{1, 1, 1} / n), sh_lit[texel].add_scaled(sto_sh_l, Vec3{1, 1, 1} / n);
+      }
       for (size_t q = 0; q < G; ++q) {
         irr[texel * G + q] = det[q] + (n ? sto[q] / n : Vec3{});
         lit[texel * G + q] = det_l[q] + (n ? sto_l[q] / n : Vec3{});
@@ -577,11 +617,38 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
     stitch(m);
     result.maps.push_back(std::move(m));
   };
+  // Directional maps: M_sh (12 channels) and M_dir (RGBA), encoding in lighting.h.
+  auto make_directional = [&](const std::string& name, const std::vector<Sh>& acc) {
+    BakedMap sh{prefix + name + "_sh", Image(g.width, g.height, 12), PixelType::Float, ".exr", true, {}};
+    BakedMap dir{prefix + name + "_dir", Image(g.width, g.height, 4), PixelType::Float, ".exr", true, {}};
+    for (size_t t = 0; t < texels; ++t) {
+      if (!filled[t]) continue;
+      float* px = sh.image.pixels.data() + t * 12;
+      for (int k = 0; k < 4; ++k) {
+        const Vec3& v = acc[t].c[k];
+        px[3 * k] = to_float(v.x, clamped), px[3 * k + 1] = to_float(v.y, clamped), px[3 * k + 2] = to_float(v.z, clamped);
+      }
+      Vec3 l1{luminance(acc[t].c[1]), luminance(acc[t].c[2]), luminance(acc[t].c[3])};
+      double len = length(l1), l0 = luminance(acc[t].c[0]);
+      float* d = dir.image.pixels.data() + t * 4;
+      if (len > 0 && std::isfinite(len)) {
+        d[0] = float(l1.x / len), d[1] = float(l1.y / len), d[2] = float(l1.z / len);
+        d[3] = l0 > 0 ? float(std::clamp(len / (std::sqrt(3.0) * l0), 0.0, 1.0)) : 0.0f;
+      }
+    }
+    for (BakedMap* m : {&sh, &dir}) {
+      std::vector<uint8_t> f = filled;
+      if (st.padding > 0) dilate(m->image, f, st.padding);
+      stitch(*m);
+      result.maps.push_back(std::move(*m));
+    }
+  };
   for (const std::string& name : plan.maps) {
     const auto& acc = name == "irradiance" ? irr : lit;
     make(name, acc, -1);
     if (st.per_light)
       for (size_t q = 0; q < G; ++q) make(name + "_" + plan.sources[q].name, acc, int(q));
+    if (directional) make_directional(name, name == "irradiance" ? sh_irr : sh_lit);
   }
   if (st.error_map) {
     BakedMap m{prefix + "irradiance-error", Image(g.width, g.height, 1), PixelType::Float, ".exr", false, {}};

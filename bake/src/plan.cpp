@@ -193,6 +193,7 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
                 " to bake into (give it lightmap UVs, e.g. kiln param --lightmap)");
 
   plan.per_object = st.per_object;
+  plan.directional = st.directional;
   if (st.per_object) {
     std::set<std::string> used;
     for (uint32_t r : plan.receivers) {
@@ -409,6 +410,7 @@ std::string plan_json(const BakePlan& p, const Scene& scene) {
   auto& rec = j["receivers"] = nlohmann::json::array();
   for (uint32_t r : p.receivers) rec.push_back(scene.model.objects[r].name);
   j["per_object"] = p.per_object;
+  j["directional"] = p.directional;
   if (p.per_object) j["images"] = p.images;
   auto& src = j["sources"] = nlohmann::json::array();
   for (const PlannedSource& s : p.sources) {
@@ -452,6 +454,7 @@ std::string plan_text(const BakePlan& p, const Scene& scene) {
   std::string names;
   for (uint32_t r : p.receivers) names += (names.empty() ? "" : ", ") + scene.model.objects[r].name;
   out += "  receivers: " + names + "\n";
+  if (p.directional) out += "  directional: L1 SH per texel, <map>_sh (12 channels) and <map>_dir (dominant direction)\n";
   if (p.per_object) {
     std::string files;
     for (const std::string& n : p.images) files += (files.empty() ? "" : ", ") + n + "_<map>";

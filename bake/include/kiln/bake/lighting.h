@@ -9,6 +9,25 @@
 //   their albedo, `bounces` reflections at most, with Russian roulette from the second bounce on.
 // lightmap: the outgoing diffuse radiance E × albedo / π (cd/m²) of the receiver.
 //
+// Directional lightmaps (settings.directional), for normal-mapped surfaces. For each map M
+// (irradiance, lightmap) two more images:
+//   M_sh.exr  12 float channels, in this order: L0.r L0.g L0.b, L1x.r L1x.g L1x.b,
+//             L1y.r L1y.g L1y.b, L1z.r L1z.g L1z.b — the real L1 spherical-harmonic projection
+//             (Y00 = 1/(2√π), Y1(ω) = √(3/(4π)) (ω.x, ω.y, ω.z), world axes) of the cosine-weighted
+//             incident radiance f(ω) = L(ω) max(0, n·ω) over the surface's hemisphere, n the
+//             texel's shading normal: L0 = ∫ f Y00 dω, L1j = ∫ f Y1j dω. (lightmap: × albedo/π.)
+//   M_dir.exr RGBA: xyz the unit dominant direction d = L1 / |L1| of the luminance
+//             (0.2126 r + 0.7152 g + 0.0722 b) of the L1 vectors, world space (not biased to 0..1);
+//             a the directionality |L1| / (√3 L0) of luminance in [0, 1]: 1 for light from one
+//             direction, 2/3 for a uniform sky over a plane, 0 where nothing arrives.
+// What is exact: E(n) = 2√π L0 for any lighting (the same value as M.exr); for light from a
+// single direction ωl (a delta light), d = ωl and E(n') = E(n) max(0, d·n') / (d·n) for every
+// perturbed normal n' (the renderer's reconstruction; for wider lighting it is the usual
+// dominant-direction approximation). The cosine weighting is what makes the projection finite
+// under cosine sampling (the plain radiance projection ∫ L Y dω has infinite variance there);
+// and the textbook L1 irradiance formula applied to radiance SH, E(n) = π L00 Y00 + 2π/3 L1·Y1(n),
+// is not exact for a delta light: it gives E0 (1/4 + cos θ / 2) instead of E0 cos θ.
+//
 // Each texel's samples are seeded by a hash of (seed, texel, surface point) (bake/src/sampling.h),
 // so a bake is the same for any thread count, and which maps are requested (per-light or not)
 // does not change the paths: the per-light maps sum to the all-lights map to float precision.

@@ -57,6 +57,9 @@ struct LightBakeSettings {
   // Iterations of raster's seam stitching pass (raster/seams.h) on every lit map after padding,
   // as `kiln bake --stitch-seams` does for geometry maps; 0 = off.
   int stitch_seams = 0;
+  // Directional lightmaps: also <map>_sh (L1 spherical harmonics per texel, 12 channels) and
+  // <map>_dir (dominant direction) for each map; encoding in kiln/bake/lighting.h.
+  bool directional = false;
   LeakMode leaks = LeakMode::Move;
   double leak_distance = 1.0;  // probe length, in texels of the receiver triangle's world size
   int leak_rays = 16;          // probe rays per surface point
@@ -84,6 +87,7 @@ struct BakePlan {
   std::vector<std::string> maps;          // map files the bake writes
   std::vector<uint32_t> receivers;        // objects baked into the atlas
   bool per_object = false;                // each receiver into its own image
+  bool directional = false;               // also <map>_sh and <map>_dir
   std::vector<std::string> images;        // per_object: per receiver, the file-name prefix of its maps
   int uv_set = 0;
   int width = 0, height = 0, supersample = 1;
