@@ -88,7 +88,11 @@ int run_light_bake(const BakeArgs& args, const GlobalOptions& global) {
     std::printf("wrote %s (the receivers with the generated TEXCOORD_1)\n", mesh.string().c_str());
   }
   std::fputs(plan_text(result.plan, scene).c_str(), stdout);
-  for (const LightPassStats& p : result.passes) std::printf("pass %-24s %12zu rays\n", p.name.c_str(), p.rays);
+  for (const LightPassStats& p : result.passes) {
+    std::printf("pass %-24s %12zu rays", p.name.c_str(), p.rays);
+    if (p.shared_rays) std::printf(" (+%zu rays shared with %s, counted there)", p.shared_rays, p.shared_with.c_str());
+    std::printf("\n");
+  }
   if (result.leaks.rays)
     std::printf("leaks: %zu texels with points moved out of geometry, %zu discarded (%zu points moved, %zu discarded; %zu probe rays)\n",
                 result.leaks.texels_moved, result.leaks.texels_discarded, result.leaks.points_moved,

@@ -134,6 +134,7 @@ class Baker {
 
   struct Counters {
     std::vector<size_t> rays;  // per group (shadow and light rays at receivers), then [groups] = paths
+    std::vector<size_t> shared;  // per group: path rays (counted in [groups]) that also estimated it
     size_t samples = 0;
   };
 
@@ -266,6 +267,10 @@ class Baker {
       const double pdf_bsdf = cn / M_PI;
       size_t& counter = at_receiver && !continues ? (env_by_bsdf ? counter_env : counter_emit) : k.rays[path_counter];
       ++counter;
+      if (at_receiver && continues) {
+        if (env_by_bsdf) ++k.shared[size_t(env_group_)];
+        if (emit_by_bsdf) ++k.shared[size_t(emit_group_)];
+      }
       Ray ray{x.p + x.ng * eps_, w, 0.0, INFINITY};
       if (!continues && !emit_by_bsdf) {
         // Only the environment is looked for: any hit blocks it.
@@ -458,6 +463,7 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
   std::vector<int> used(texels, 0);
   std::vector<uint8_t> filled(texels, 0);
   std::vector<std::vector<size_t>> row_rays(size_t(g.height), std::vector<size_t>(G + 1, 0));
+  std::vector<std::vector<size_t>> row_shared(size_t(g.height), std::vector<size_t>(G, 0));
   std::vector<LeakStats> row_leaks(size_t(g.height));
   const bool directional = st.directional;
   std::vector<Sh> sh_irr(directional ? texels : 0), sh_lit(directional ? texels : 0);
@@ -478,6 +484,7 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
     Sh* shp = directional ? &one : nullptr;
     Baker::Counters k;
     k.rays.assign(G + 1, 0);
+    k.shared.assign(G, 0);
     for (int x = 0; x < g.width; ++x) {
       const size_t texel = size_t(y) * g.width + x;
       pts.clear();
@@ -563,6 +570,7 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
       }
     }
     row_rays[size_t(y)] = k.rays;
+    row_shared[size_t(y)] = k.shared;
   };
   // Blocks of rows so progress is reported from this thread only.
   const int block = std::max(1, g.height / 32);
@@ -575,6 +583,8 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
 
   for (const auto& r : row_rays)
     for (size_t q = 0; q <= G; ++q) totals[q] += r[q];
+  for (const auto& r : row_shared)
+    for (size_t q = 0; q < G; ++q) totals[G + 1 + q] += r[q];
   for (const LeakStats& l : row_leaks) {
     result.leaks.rays += l.rays, result.leaks.points_moved += l.points_moved;
     result.leaks.points_discarded += l.points_discarded, result.leaks.texels_moved += l.texels_moved;
@@ -698,7 +708,7 @@ LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
   Baker baker(scene, st, plan, rays.get(), env.get(), emit.get());
   const size_t G = baker.groups();
   BakeContext cx{scene, st, plan, geo, baker, rays.get()};
-  std::vector<size_t> totals(G + 1, 0);
+  std::vector<size_t> totals(2 * G + 1, 0);  // per group, paths, then shared per group
   double samples_sum = 0, rel_sum = 0;
   size_t rel_n = 0, covered = 0;
   if (plan.per_object) {
@@ -712,10 +722,12 @@ LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
   for (size_t q = 0; q < G; ++q) {
     const PlannedSource& s = plan.sources[q];
     std::string label = s.kind == SourceKind::Light ? "light '" + s.name + "'" : s.name;
-    result.passes.push_back({label, totals[q]});
+    LightPassStats p{label, totals[q], totals[G + 1 + q], {}};
+    if (p.shared_rays) p.shared_with = "indirect";
+    result.passes.push_back(p);
   }
-  if (plan.indirect || totals[G]) result.passes.push_back({"indirect", totals[G]});
-  if (result.leaks.rays) result.passes.push_back({"leak probes", result.leaks.rays});
+  if (plan.indirect || totals[G]) result.passes.push_back({"indirect", totals[G], 0, {}});
+  if (result.leaks.rays) result.passes.push_back({"leak probes", result.leaks.rays, 0, {}});
   for (const auto& p : result.passes) result.rays += p.rays;
   if (covered) result.samples_mean = samples_sum / double(covered);
   result.rms_relative_error = rel_n ? std::sqrt(rel_sum / double(rel_n)) : 0.0;

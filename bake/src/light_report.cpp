@@ -14,7 +14,16 @@ void write_light_report(const LightBakeResult& result, const Scene& scene, const
   nlohmann::ordered_json j;
   j["plan"] = nlohmann::json::parse(plan_json(result.plan, scene));
   j["passes"] = nlohmann::json::array();
-  for (const LightPassStats& p : result.passes) j["passes"].push_back({{"name", p.name}, {"rays", p.rays}});
+  for (const LightPassStats& p : result.passes) {
+    nlohmann::ordered_json e{{"name", p.name}, {"rays", p.rays}};
+    if (p.shared_rays) {
+      // Counted once, in the pass it is shared with; `rays` (the total) does not add them again.
+      e["shared_rays"] = p.shared_rays;
+      e["shared_with"] = p.shared_with;
+      e["note"] = "the receiver's cosine ray of each " + p.shared_with + " path also estimates this source (BSDF sampling); counted under " + p.shared_with;
+    }
+    j["passes"].push_back(e);
+  }
   j["leaks"] = {{"rays", result.leaks.rays},
                 {"points_moved", result.leaks.points_moved},
                 {"points_discarded", result.leaks.points_discarded},

@@ -50,7 +50,12 @@ namespace kiln {
 
 struct LightPassStats {
   std::string name;   // "light 'sun'", "environment", "emission", "indirect"
-  size_t rays = 0;    // rays this pass traced
+  size_t rays = 0;    // rays this pass traced (counted here only)
+  // Rays of another pass this one also used: when the indirect pass runs, the receiver's cosine
+  // ray that starts each path also estimates the environment and the emitters by BSDF sampling
+  // (the MIS partner of their light samples); it is counted once, under `shared_with`.
+  size_t shared_rays = 0;
+  std::string shared_with;
 };
 
 // Two receivers of one atlas whose lightmap UVs claim the same texel samples.
