@@ -77,5 +77,30 @@ TEST(LightUvs, ObjectWithoutUvSet1GetsGeneratedLightmapUvsAndTheMapFollowsThem) 
   EXPECT_NE(r.out.find("lightmap UVs: UV set 1 generated"), std::string::npos) << r.out;
 }
 
+TEST(LightUvs, PerObjectGeneratesOneAtlasPerObjectWithoutUvSet1) {
+  auto dir = test::temp_dir("light_uvs_per_object");
+  save_obj(test::unit_square(2, 1), dir / "a.obj");
+  save_obj(test::unit_square(3, 2), dir / "b.obj");
+  test::write_file(dir / "s.json", R"({"objects": [{"file": "a.obj", "name": "a"},
+      {"file": "b.obj", "name": "b", "translation": [2, 0, 0]}],
+    "lights": [{"type": "point", "name": "bulb", "intensity": 10, "position": [1.5, 0.5, 1]}]})");
+  auto r = test::run_kiln("bake --scene " + test::shell_quote(dir / "s.json") + " --maps irradiance --size 16 --padding 0 --per-object --out " +
+                          test::shell_quote(dir / "out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("charts, one per object) for 'a', 'b'"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err.find("overlap"), std::string::npos) << r.err;
+  Model uv = load_mesh(dir / "out" / "lightmap-uvs.glb");
+  ASSERT_EQ(uv.objects.size(), 2u);
+  // Each object's own atlas fills its image: more than half of it covered (two squares sharing
+  // one atlas would cover less than half each).
+  for (const std::string name : {"a", "b"}) {
+    Image e = read_image(dir / "out" / (name + "_irradiance.exr"));
+    size_t lit = 0;
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x) lit += e.at(x, y)[0] > 0;
+    EXPECT_GT(lit, 16u * 16 / 2) << name;
+  }
+}
+
 }  // namespace
 }  // namespace kiln
