@@ -9,6 +9,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(CGAL REQUIRED)
+find_package(PNG REQUIRED)
 # OpenImageIO's CMake config names a missing /usr/include/opencv4; its pkg-config file is sound.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)

@@ -1,2 +1,13 @@
 kiln_module(kiln_raster)
-target_link_libraries(kiln_raster PUBLIC kiln_mesh PRIVATE PkgConfig::OIIO TBB::tbb)
+target_link_libraries(kiln_raster PUBLIC kiln_mesh PRIVATE PNG::PNG ${CMAKE_DL_LIBS} TBB::tbb)
+
+# Every image format but PNG goes through OpenImageIO in a module loaded on first use
+# (src/image_module.h says why); the build's copy sits beside the executables.
+add_library(kiln_image_oiio MODULE oiio/image_oiio.cpp)
+target_include_directories(kiln_image_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src
+                           ${PROJECT_SOURCE_DIR}/mesh/include)
+target_link_libraries(kiln_image_oiio PRIVATE PkgConfig::OIIO kiln_options)
+set_target_properties(kiln_image_oiio PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+                      CXX_VISIBILITY_PRESET hidden)
+add_dependencies(kiln_raster kiln_image_oiio)
+target_compile_definitions(kiln_raster PRIVATE KILN_IMAGE_MODULE_PATH="$<TARGET_FILE:kiln_image_oiio>")

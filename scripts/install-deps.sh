@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config
-  libopenmesh-dev libcgal-dev libeigen3-dev libembree-dev libopenimageio-dev openimageio-tools
+  libopenmesh-dev libcgal-dev libeigen3-dev libembree-dev libopenimageio-dev openimageio-tools libpng-dev
   libtinygltf-dev libtbb-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

@@ -1,95 +1,95 @@
-// Image files through OpenImageIO. Memory is always linear float; the sRGB transfer function
-// (IEC 61966-2-1) is applied here, not by OpenImageIO, so the encoding is exact and the same
-// for every format. Alpha (the last channel of 2- and 4-channel images) is never encoded and
-// is kept unassociated (straight), as baked maps are.
+// Image files: PNG through libpng (image_png.cpp), every other format through OpenImageIO in a
+// module loaded on first use (image_module.h says why). Writes are atomic.
 #include "kiln/raster/image.h"
 
-#include <OpenImageIO/imageio.h>
+#include <dlfcn.h>
+#include <unistd.h>
 
-#include <algorithm>
-#include <cmath>
-#include <cstdint>
-#include <limits>
-#include <memory>
+#include <cstdlib>
+#include <mutex>
 #include <string>
 
+#include "image_module.h"
+#include "image_png.h"
 #include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
 
+#ifndef KILN_IMAGE_MODULE_PATH
+#define KILN_IMAGE_MODULE_PATH ""
+#endif
+
 namespace kiln {
+
+namespace detail {
 
 namespace {
 
-namespace OIIO = OIIO_NAMESPACE;
+constexpr const char* kModuleFile = "libkiln_image_oiio.so";
 
-double srgb_encode(double linear) {
-  return linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
-}
-double srgb_decode(double encoded) {
-  return encoded <= 0.04045 ? encoded / 12.92 : std::pow((encoded + 0.055) / 1.055, 2.4);
-}
-
-bool has_alpha(int channels) { return channels == 2 || channels == 4; }
-
-std::string oiio_error(const OIIO::ImageOutput* out) {
-  std::string e = out ? out->geterror() : std::string();
-  std::string global = OIIO::geterror();
-  if (e.empty()) e = global;
-  return e.empty() ? "unknown OpenImageIO error" : e;
-}
-std::string oiio_error(const OIIO::ImageInput* in) {
-  std::string e = in ? in->geterror() : std::string();
-  std::string global = OIIO::geterror();
-  if (e.empty()) e = global;
-  return e.empty() ? "unknown OpenImageIO error" : e;
+std::filesystem::path executable_dir() {
+  std::error_code ec;
+  std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path() : exe.parent_path();
 }
 
-// The pixel type the file gets: the requested one where the format can store it, else the
-// closest it can (PNG has no float: 16-bit; EXR has no integers worth using: half).
-PixelType file_type(const std::string& format, PixelType requested) {
-  bool is_float = requested == PixelType::Half || requested == PixelType::Float;
-  if (format == "png" || format == "pnm") return is_float ? PixelType::UInt16 : requested;
-  if (format == "jpeg" || format == "bmp" || format == "targa" || format == "webp" || format == "gif")
-    return PixelType::UInt8;
-  if (format == "openexr") return is_float ? requested : PixelType::Half;
-  if (format == "hdr") return PixelType::Float;
-  return requested;
+// Where the module is looked for, in order: $KILN_IMAGE_MODULE, beside the executable, where the
+// build put it, then the dynamic linker's search path.
+std::vector<std::string> module_candidates() {
+  std::vector<std::string> c;
+  if (const char* env = std::getenv("KILN_IMAGE_MODULE"); env && *env) c.push_back(env);
+  if (auto dir = executable_dir(); !dir.empty()) c.push_back((dir / kModuleFile).string());
+  if (*KILN_IMAGE_MODULE_PATH) c.push_back(KILN_IMAGE_MODULE_PATH);
+  c.push_back(kModuleFile);
+  return c;
 }
 
-// Quantizes linear floats to an integer type: clamp to [0,1] (NaN -> 0), sRGB-encode color
-// channels when asked, round to nearest.
-template <class T>
-std::vector<T> quantize(const Image& image, bool encode_srgb) {
-  const double scale = double(std::numeric_limits<T>::max());
-  std::vector<T> out(image.pixels.size());
-  const int c = image.channels;
-  for (size_t i = 0; i < out.size(); ++i) {
-    double v = image.pixels[i];
-    v = std::isnan(v) ? 0.0 : std::clamp(v, 0.0, 1.0);
-    bool alpha = has_alpha(c) && int(i % c) == c - 1;
-    if (encode_srgb && !alpha) v = srgb_encode(v);
-    out[i] = T(std::lround(v * scale));
-  }
-  return out;
+}  // namespace
+
+const ImageModuleApi& image_module() {
+  static std::once_flag once;
+  static const ImageModuleApi* api = nullptr;
+  static std::string failure;
+  std::call_once(once, [] {
+    std::string tried;
+    for (const std::string& path : module_candidates()) {
+      if (path.find('/') != std::string::npos && access(path.c_str(), F_OK) != 0) continue;
+      void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!handle) {
+        const char* e = dlerror();
+        tried += (tried.empty() ? "" : "; ") + std::string(e ? e : path);
+        continue;
+      }
+      auto entry = reinterpret_cast<const ImageModuleApi* (*)()>(dlsym(handle, "kiln_image_module_api"));
+      const ImageModuleApi* a = entry ? entry() : nullptr;
+      if (a && a->version == kImageModuleVersion) {
+        api = a;
+        return;
+      }
+      tried += (tried.empty() ? "" : "; ") + path + ": not a kiln image module of this version";
+    }
+    failure = "cannot load kiln's OpenImageIO module " + std::string(kModuleFile) +
+              " (set KILN_IMAGE_MODULE to its path): " + (tried.empty() ? "not found" : tried);
+  });
+  if (!api) throw Error(failure);
+  return *api;
 }
 
-// Hands the pixels to an opened output: integer types quantized (sRGB-encoded when asked),
-// float as is (OpenImageIO converts to half where the spec says so).
-bool write_pixels(OIIO::ImageOutput* out, const Image& image, PixelType type, bool srgb_file) {
-  if (type == PixelType::UInt8) {
-    auto data = quantize<uint8_t>(image, srgb_file);
-    return out->write_image(OIIO::TypeDesc::UINT8, data.data());
-  }
-  if (type == PixelType::UInt16) {
-    auto data = quantize<uint16_t>(image, srgb_file);
-    return out->write_image(OIIO::TypeDesc::UINT16, data.data());
-  }
-  return out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
+}  // namespace detail
+
+namespace {
+
+void check_readable(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(path.string() + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) throw Error(path.string() + ": is a directory, not an image");
 }
 
-bool is_srgb_name(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
-  return s == "srgb" || s.rfind("srgb_", 0) == 0 || s == "srgb_texture";
+std::vector<Image> read_with_module(const std::filesystem::path& path, bool all_levels) {
+  std::vector<Image> levels;
+  const detail::ImageModuleApi& m = detail::image_module();
+  std::string e = m.read(path.string(), all_levels, levels);
+  if (!e.empty()) throw Error(e);
+  return levels;
 }
 
 }  // namespace
@@ -100,94 +100,31 @@ void write_image(const Image& image, const std::filesystem::path& path, const Im
       image.pixels.size() != size_t(image.width) * image.height * image.channels)
     throw Error(name + ": cannot write an empty or inconsistent image (" + std::to_string(image.width) + "x" +
                 std::to_string(image.height) + "x" + std::to_string(image.channels) + ")");
-
+  // Find the module before creating the temporary, so a missing module leaves nothing behind.
+  const bool png = detail::has_png_extension(path);
+  const detail::ImageModuleApi* module = png ? nullptr : &detail::image_module();
   write_atomically(path, [&](const std::filesystem::path& tmp) {
-    // The format comes from the real name's extension (the temporary keeps it too).
-    auto out = OIIO::ImageOutput::create(name);
-    if (!out) throw Error(name + ": cannot write image: " + oiio_error(static_cast<OIIO::ImageOutput*>(nullptr)));
-    const PixelType type = file_type(out->format_name(), options.type);
-    const bool integer = type == PixelType::UInt8 || type == PixelType::UInt16;
-    const bool srgb_file = integer && image.color_space == ColorSpace::sRGB;
-
-    OIIO::TypeDesc td = type == PixelType::UInt8    ? OIIO::TypeDesc::UINT8
-                        : type == PixelType::UInt16 ? OIIO::TypeDesc::UINT16
-                        : type == PixelType::Half   ? OIIO::TypeDesc::HALF
-                                                    : OIIO::TypeDesc::FLOAT;
-    OIIO::ImageSpec spec(image.width, image.height, image.channels, td);
-    spec.attribute("oiio:ColorSpace", srgb_file ? "sRGB" : "Linear");
-    spec.attribute("oiio:UnassociatedAlpha", 1);
-    // OpenEXR output stamps the current time unless DateTime is set; empty writes none, so the
-    // same bake gives byte-identical files.
-    spec.attribute("DateTime", "");
-    if (!out->open(tmp.string(), spec)) throw Error(name + ": cannot write image: " + oiio_error(out.get()));
-
-    if (!write_pixels(out.get(), image, type, srgb_file)) {
-      std::string e = oiio_error(out.get());
-      out->close();
-      throw Error(name + ": cannot write image: " + e);
+    if (png) {
+      // PNG has no float: float types are written as 16-bit.
+      const PixelType type = options.type == PixelType::UInt8 ? PixelType::UInt8 : PixelType::UInt16;
+      detail::write_png(image, tmp, name, type);
+      return;
     }
-    if (!out->close()) throw Error(name + ": cannot write image: " + oiio_error(out.get()));
+    std::string e = module->write(image, tmp.string(), name, options.type);
+    if (!e.empty()) throw Error(e);
   });
 }
 
-namespace {
-
-// Reads the current subimage/MIP level of `in` as linear floats.
-Image read_level(OIIO::ImageInput& in, const std::string& name, int level) {
-  const OIIO::ImageSpec& spec = in.spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth > 1)
-    throw Error(name + ": unsupported image layout (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
-                "x" + std::to_string(spec.nchannels) + ")");
-  Image image(spec.width, spec.height, spec.nchannels);
-  if (!in.read_image(0, level, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
-    throw Error(name + ": cannot read image: " + oiio_error(&in));
-
-  // Integer files are sRGB-encoded when they say so, and PNG/JPEG also when they say nothing
-  // (the web's default); float formats are linear by definition.
-  const std::string format = in.format_name();
-  const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
-  const bool integer = !spec.format.is_floating_point();
-  const bool srgb = integer && (is_srgb_name(cs) || (cs.empty() && (format == "png" || format == "jpeg")));
-  if (srgb) {
-    image.color_space = ColorSpace::sRGB;
-    const int c = image.channels;
-    for (size_t i = 0; i < image.pixels.size(); ++i) {
-      if (has_alpha(c) && int(i % c) == c - 1) continue;
-      image.pixels[i] = float(srgb_decode(image.pixels[i]));
-    }
-  }
-  for (float& v : image.pixels)
-    if (std::isnan(v)) v = 0.0f;  // NaN never leaves the reader (Inf may be real HDR data)
-  return image;
-}
-
-std::unique_ptr<OIIO::ImageInput> open_input(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(name + ": no such file");
-  if (std::filesystem::is_directory(path, ec)) throw Error(name + ": is a directory, not an image");
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = OIIO::ImageInput::open(name, &config);
-  if (!in) throw Error(name + ": not a readable image: " + oiio_error(static_cast<OIIO::ImageInput*>(nullptr)));
-  return in;
-}
-
-}  // namespace
-
 Image read_image(const std::filesystem::path& path) {
-  auto in = open_input(path);
-  Image image = read_level(*in, path.string(), 0);
-  in->close();
-  return image;
+  check_readable(path);
+  if (detail::has_png_signature(path)) return detail::read_png(path);
+  return std::move(read_with_module(path, false).front());
 }
 
 std::vector<Image> read_image_levels(const std::filesystem::path& path) {
-  auto in = open_input(path);
-  std::vector<Image> levels;
-  for (int level = 0; level == 0 || in->seek_subimage(0, level); ++level) levels.push_back(read_level(*in, path.string(), level));
-  in->close();
-  return levels;
+  check_readable(path);
+  if (detail::has_png_signature(path)) return {detail::read_png(path)};
+  return read_with_module(path, true);
 }
 
 void write_mipmapped_image(const std::vector<Image>& levels, const std::filesystem::path& path,
@@ -203,44 +140,12 @@ void write_mipmapped_image(const std::vector<Image>& levels, const std::filesyst
                   std::to_string(l.height) + "x" + std::to_string(l.channels) + ", expected " + std::to_string(want_w) +
                   "x" + std::to_string(want_h) + "x" + std::to_string(levels[0].channels));
   }
-  const ColorSpace color_space = levels[0].color_space;
-
+  if (detail::has_png_extension(path))
+    throw Error(name + ": the png format cannot hold tiled MIP levels (use .exr or .tif)");
+  const detail::ImageModuleApi& module = detail::image_module();
   write_atomically(path, [&](const std::filesystem::path& tmp) {
-    auto out = OIIO::ImageOutput::create(name);
-    if (!out) throw Error(name + ": cannot write image: " + oiio_error(static_cast<OIIO::ImageOutput*>(nullptr)));
-    // OpenEXR has MIP levels proper; TIFF stores them as reduced-resolution subimages of a
-    // file tagged as a texture, which OpenImageIO reads back as MIP levels.
-    const bool mip_levels = out->supports("mipmap");
-    if (!out->supports("tiles") || !(mip_levels || out->supports("multiimage")))
-      throw Error(name + ": the " + std::string(out->format_name()) +
-                  " format cannot hold tiled MIP levels (use .exr or .tif)");
-    const auto append = mip_levels ? OIIO::ImageOutput::AppendMIPLevel : OIIO::ImageOutput::AppendSubimage;
-    const PixelType type = file_type(out->format_name(), options.type);
-    const bool integer = type == PixelType::UInt8 || type == PixelType::UInt16;
-    const bool srgb_file = integer && color_space == ColorSpace::sRGB;
-    OIIO::TypeDesc td = type == PixelType::UInt8    ? OIIO::TypeDesc::UINT8
-                        : type == PixelType::UInt16 ? OIIO::TypeDesc::UINT16
-                        : type == PixelType::Half   ? OIIO::TypeDesc::HALF
-                                                    : OIIO::TypeDesc::FLOAT;
-    for (size_t k = 0; k < levels.size(); ++k) {
-      const Image& image = levels[k];
-      OIIO::ImageSpec spec(image.width, image.height, image.channels, td);
-      spec.tile_width = spec.tile_height = 64;
-      spec.attribute("oiio:ColorSpace", srgb_file ? "sRGB" : "Linear");
-      spec.attribute("oiio:UnassociatedAlpha", 1);
-      spec.attribute("textureformat", "Plain Texture");
-      if (!out->open(tmp.string(), spec, k == 0 ? OIIO::ImageOutput::Create : append))
-        throw Error(name + ": cannot write MIP level " + std::to_string(k) + ": " + oiio_error(out.get()));
-      // libtiff reports a harmless EXIF directory failure on appended subimages; do not let it
-      // linger into the next error message.
-      (void)out->geterror();
-      if (!write_pixels(out.get(), image, type, srgb_file)) {
-        std::string e = oiio_error(out.get());
-        out->close();
-        throw Error(name + ": cannot write MIP level " + std::to_string(k) + ": " + e);
-      }
-    }
-    if (!out->close()) throw Error(name + ": cannot write image: " + oiio_error(out.get()));
+    std::string e = module.write_mipmapped(levels, tmp.string(), name, options.type);
+    if (!e.empty()) throw Error(e);
   });
 }
 

@@ -18,6 +18,8 @@
 // the result is the same for any thread count.
 #include "kiln/raster/rasterize.h"
 
+#include "kiln/mesh/memory.h"
+
 #include <unistd.h>
 
 #include <sys/mman.h>
@@ -134,21 +136,8 @@ int for_each_translate(const Setup& s, int64_t pu, int64_t pv, int w, int h, F&&
 }
 
 // The sample array is by far the largest allocation (16 bytes per sample: 268 MB at 4096^2) and
-// is first touched right here. Backing it with transparent huge pages where the kernel offers
-// them on request cuts the page faults by 512x, which otherwise dominate the rasterization time.
-void allocate_samples(std::vector<TexelSample>& samples, size_t count) {
-  samples.clear();
-  samples.reserve(count);
-#ifdef MADV_HUGEPAGE
-  constexpr uintptr_t kHuge = uintptr_t(2) << 20;
-  if (count * sizeof(TexelSample) >= 4 * kHuge) {
-    uintptr_t begin = (reinterpret_cast<uintptr_t>(samples.data()) + kHuge - 1) & ~(kHuge - 1);
-    uintptr_t end = (reinterpret_cast<uintptr_t>(samples.data() + count)) & ~(kHuge - 1);
-    if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint; failure is harmless
-  }
-#endif
-  samples.assign(count, TexelSample{});
-}
+// is first touched right here, so it gets huge pages (kiln/mesh/memory.h).
+void allocate_samples(std::vector<TexelSample>& samples, size_t count) { assign_large(samples, count, TexelSample{}); }
 
 struct TileStats {
   size_t covered_texels = 0, overlapping_samples = 0, conservative_samples = 0;

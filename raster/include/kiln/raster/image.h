@@ -1,9 +1,11 @@
-// Float images in memory and their files (OpenImageIO behind this header).
+// Float images in memory and their files (libpng and OpenImageIO behind this header).
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <vector>
+
+#include "kiln/mesh/memory.h"
 
 namespace kiln {
 
@@ -23,7 +25,9 @@ struct Image {
 
   Image() = default;
   Image(int w, int h, int c, float fill = 0.0f)
-      : width(w), height(h), channels(c), pixels(size_t(w) * h * c, fill) {}
+      : width(w), height(h), channels(c) {
+    assign_large(pixels, size_t(w) * h * c, fill);
+  }
   float* at(int x, int y) { return pixels.data() + (size_t(y) * width + x) * channels; }
   const float* at(int x, int y) const { return pixels.data() + (size_t(y) * width + x) * channels; }
   bool empty() const { return pixels.empty(); }

@@ -1,0 +1,58 @@
+// The encoding of linear float pixels into file values, shared by every image codec of raster/
+// (libpng here, OpenImageIO in the lazily loaded module). The sRGB transfer function
+// (IEC 61966-2-1) is applied by kiln, not by a codec, so the encoding is exact and the same for
+// every format. Alpha (the last channel of 2- and 4-channel images) is never encoded.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "kiln/raster/image.h"
+
+namespace kiln::detail {
+
+inline double srgb_encode(double linear) {
+  return linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
+}
+inline double srgb_decode(double encoded) {
+  return encoded <= 0.04045 ? encoded / 12.92 : std::pow((encoded + 0.055) / 1.055, 2.4);
+}
+
+inline bool has_alpha(int channels) { return channels == 2 || channels == 4; }
+
+// Linear floats -> integers: clamp to [0,1] (NaN -> 0), sRGB-encode colour channels when asked,
+// round to nearest.
+template <class T>
+std::vector<T> quantize(const Image& image, bool encode_srgb) {
+  const double scale = double(std::numeric_limits<T>::max());
+  std::vector<T> out(image.pixels.size());
+  const int c = image.channels;
+  for (size_t i = 0; i < out.size(); ++i) {
+    double v = image.pixels[i];
+    v = std::isnan(v) ? 0.0 : std::clamp(v, 0.0, 1.0);
+    bool alpha = has_alpha(c) && int(i % c) == c - 1;
+    if (encode_srgb && !alpha) v = srgb_encode(v);
+    out[i] = T(std::lround(v * scale));
+  }
+  return out;
+}
+
+// File values already scaled to [0,1] -> linear: sRGB-decodes colour channels of an sRGB file,
+// and never lets NaN through (Inf may be real HDR data).
+inline void finish_decoded(Image& image, bool srgb_file) {
+  if (srgb_file) {
+    image.color_space = ColorSpace::sRGB;
+    const int c = image.channels;
+    for (size_t i = 0; i < image.pixels.size(); ++i) {
+      if (has_alpha(c) && int(i % c) == c - 1) continue;
+      image.pixels[i] = float(srgb_decode(image.pixels[i]));
+    }
+  }
+  for (float& v : image.pixels)
+    if (std::isnan(v)) v = 0.0f;
+}
+
+}  // namespace kiln::detail

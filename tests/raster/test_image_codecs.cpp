@@ -1,0 +1,109 @@
+// PNG goes through libpng, other formats through the OpenImageIO module (raster/src/image_module.h):
+// both codecs must store and read the same values and colour tags, so a file means the same
+// whichever reads it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "../../raster/src/image_module.h"
+#include "kiln/mesh/error.h"
+#include "kiln/raster/image.h"
+#include "test_support.h"
+
+namespace kiln {
+namespace {
+
+namespace fs = std::filesystem;
+
+Image random_image(int w, int h, int c, unsigned seed, ColorSpace cs) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> d(0.0f, 1.0f);
+  Image img(w, h, c);
+  for (float& v : img.pixels) v = d(rng);
+  img.color_space = cs;
+  return img;
+}
+
+Image module_read(const fs::path& path) {
+  std::vector<Image> levels;
+  std::string e = detail::image_module().read(path.string(), false, levels);
+  EXPECT_EQ(e, "");
+  return levels.empty() ? Image() : levels[0];
+}
+
+void expect_same(const Image& a, const Image& b) {
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  ASSERT_EQ(a.channels, b.channels);
+  EXPECT_EQ(a.color_space, b.color_space);
+  double worst = 0;
+  for (size_t i = 0; i < a.pixels.size(); ++i) worst = std::max(worst, std::abs(double(a.pixels[i]) - b.pixels[i]));
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST(ImageCodecs, KilnPngsReadTheSameThroughOpenImageIO) {
+  const fs::path dir = test::temp_dir("codecs_kiln_png");
+  for (int c = 1; c <= 4; ++c)
+    for (PixelType type : {PixelType::UInt8, PixelType::UInt16})
+      for (ColorSpace cs : {ColorSpace::Linear, ColorSpace::sRGB}) {
+        SCOPED_TRACE("channels " + std::to_string(c) + (type == PixelType::UInt8 ? " 8" : " 16") + "-bit" +
+                     (cs == ColorSpace::sRGB ? " sRGB" : " linear"));
+        const fs::path f = dir / "a.png";
+        write_image(random_image(13, 7, c, unsigned(c), cs), f, {type});
+        expect_same(read_image(f), module_read(f));
+      }
+}
+
+TEST(ImageCodecs, OpenImageIOPngsReadTheSameThroughLibpng) {
+  const fs::path dir = test::temp_dir("codecs_oiio_png");
+  for (int c = 1; c <= 4; ++c)
+    for (ColorSpace cs : {ColorSpace::Linear, ColorSpace::sRGB}) {
+      const fs::path f = dir / "b.png";
+      const Image img = random_image(9, 11, c, 7u + unsigned(c), cs);
+      ASSERT_EQ(detail::image_module().write(img, f.string(), f.string(), PixelType::UInt16), "");
+      expect_same(read_image(f), module_read(f));
+    }
+}
+
+TEST(ImageCodecs, UntaggedPngIsSrgbForBothCodecs) {
+  // Blender's mask carries no gAMA, sRGB or text chunk: PNG's default, sRGB, applies.
+  const fs::path f = test::data_dir() / "golden" / "bunny_low_uvmask_1024.png";
+  Image a = read_image(f);
+  EXPECT_EQ(a.color_space, ColorSpace::sRGB);
+  expect_same(a, module_read(f));
+}
+
+TEST(ImageCodecs, ReaderFollowsTheContentNotTheName) {
+  const fs::path dir = test::temp_dir("codecs_sniff");
+  const Image img = random_image(5, 4, 3, 3, ColorSpace::Linear);
+  write_image(img, dir / "x.png", {PixelType::UInt16});
+  fs::copy_file(dir / "x.png", dir / "x.tif", fs::copy_options::overwrite_existing);
+  write_image(img, dir / "y.tif", {PixelType::UInt16});
+  fs::copy_file(dir / "y.tif", dir / "y.png", fs::copy_options::overwrite_existing);
+  expect_same(read_image(dir / "x.tif"), read_image(dir / "x.png"));
+  expect_same(read_image(dir / "y.png"), read_image(dir / "y.tif"));
+}
+
+TEST(ImageCodecs, TruncatedPngIsRefusedNamingTheFile) {
+  const fs::path dir = test::temp_dir("codecs_truncated");
+  const fs::path f = dir / "cut.png";
+  write_image(random_image(64, 64, 3, 5, ColorSpace::Linear), f, {PixelType::UInt16});
+  fs::resize_file(f, fs::file_size(f) / 2);
+  try {
+    read_image(f);
+    FAIL() << "a truncated PNG was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(f.string() + ": not a readable image"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ImageCodecs, PngHoldsAtMostFourChannels) {
+  const fs::path dir = test::temp_dir("codecs_channels");
+  EXPECT_THROW(write_image(Image(4, 4, 5), dir / "five.png"), Error);
+  EXPECT_FALSE(fs::exists(dir / "five.png"));
+}
+
+}  // namespace
+}  // namespace kiln
