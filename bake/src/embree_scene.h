@@ -28,11 +28,14 @@ struct Ray {
   unsigned mask = ~0u;  // Embree ray mask: the ray sees objects whose mask shares a bit
 };
 
+// Float, as Embree computes them: a hit per G-buffer sample is kept, 20 bytes each. Interpolate
+// with b0() (in double): 1 - b1 - b2 in float does not sum to 1 closely enough for corners at 1e6.
 struct Hit {
   uint32_t object = kNoTriangle, triangle = kNoTriangle;
-  double b1 = 0, b2 = 0;  // barycentrics of corners 1 and 2 (Embree's u, v)
-  double t = INFINITY;
+  float b1 = 0, b2 = 0;  // barycentrics of corners 1 and 2 (Embree's u, v)
+  float t = INFINITY;
   bool hit() const { return triangle != kNoTriangle; }
+  double b0() const { return 1.0 - double(b1) - double(b2); }
 };
 
 class EmbreeScene {

@@ -158,7 +158,7 @@ RayMap bake_high_color(const GBuffer& g, const PrimaryTrace& tr, const Model& hi
     const Object& o = high.objects[h.object];
     Vec4 c{1, 1, 1, 1};
     if (!o.colors.empty()) {
-      double b0 = 1 - h.b1 - h.b2;
+      double b0 = h.b0();
       const Vec4 &c0 = o.colors.at(h.triangle, 0), &c1 = o.colors.at(h.triangle, 1), &c2 = o.colors.at(h.triangle, 2);
       c = {c0.x * b0 + c1.x * h.b1 + c2.x * h.b2, c0.y * b0 + c1.y * h.b1 + c2.y * h.b2,
            c0.z * b0 + c1.z * h.b1 + c2.z * h.b2, c0.w * b0 + c1.w * h.b1 + c2.w * h.b2};
