@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "kiln/mesh/memory.h"
+
 namespace kiln::detail {
 
 namespace {
@@ -57,7 +59,7 @@ Vec3 world_to_object_normal(const Object& object, Vec3 n) {
 
 Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h) {
   const Object& o = model.objects[h.object];
-  double b0 = 1 - h.b1 - h.b2;
+  double b0 = h.b0();
   Surface s;
   s.p = scene.point(h);
   Vec3 a = scene.corner(h.object, h.triangle, 0), b = scene.corner(h.object, h.triangle, 1),
@@ -73,18 +75,36 @@ Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h) {
   if (s.n == Vec3{}) s.n = {0, 0, 1};
   if (dot(s.ng, s.n) < 0) s.ng = -s.ng;
   if (s.ng == Vec3{}) s.ng = s.n;
+  s.p_smooth = s.p;
+  if (!o.normals.empty()) {
+    // Hanika 2021, "Hacking the Shadow Terminator" (Ray Tracing Gems II, ch. 4): project p onto
+    // each corner's tangent plane (corner position, unit vertex normal) where that moves it
+    // outward, and interpolate the projections with the hit's barycentrics.
+    const Vec3 v[3] = {a, b, c};
+    const double w[3] = {b0, double(h.b1), double(h.b2)};
+    Vec3 q{};
+    for (int k = 0; k < 3; ++k) {
+      Vec3 nk = o.normals.at(h.triangle, k);
+      if (!o.transform.is_identity()) nk = transform_normal(o.transform, nk);
+      nk = normalize(nk);
+      Vec3 d = s.p - v[k];
+      double along = std::min(0.0, dot(d, nk));
+      q = q + (v[k] + d - nk * along) * w[k];
+    }
+    if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) s.p_smooth = q;
+  }
   return s;
 }
 
 PrimaryTrace self_trace(const GBuffer& g) {
   PrimaryTrace tr;
-  tr.hits.resize(g.samples.size());
-  tr.height.assign(g.samples.size(), 0.0f);
+  assign_large(tr.hits, g.samples.size());
+  assign_large(tr.height, g.samples.size(), 0.0f);
   for (size_t i = 0; i < g.samples.size(); ++i) {
     const TexelSample& s = g.samples[i];
     if (!s.covered()) continue;
     ++tr.covered_samples;
-    tr.hits[i] = {s.object, s.triangle, double(s.b1), double(s.b2), 0.0};
+    tr.hits[i] = {s.object, s.triangle, s.b1, s.b2, 0.0f};
   }
   return tr;
 }
@@ -94,8 +114,8 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
   auto t0 = std::chrono::steady_clock::now();
   PrimaryTrace tr;
   tr.object_mask = object_mask;
-  tr.hits.resize(g.samples.size());
-  tr.height.assign(g.samples.size(), 0.0f);
+  assign_large(tr.hits, g.samples.size());
+  assign_large(tr.height, g.samples.size(), 0.0f);
   const double eps = high.epsilon();
   const bool two_way = rs.mode == RayMode::FrontBack;
   std::atomic<size_t> rays{0}, covered{0}, missed{0};

@@ -48,6 +48,7 @@ PrimaryTrace self_trace(const GBuffer& g);
 // geometric normal turned to the shading normal's side.
 struct Surface {
   Vec3 p, n, ng;
+  Vec3 p_smooth;  // p lifted to the smooth surface the vertex normals describe (see surface_at)
 };
 Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h);
 
