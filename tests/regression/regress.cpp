@@ -74,7 +74,10 @@ json run_case(const json& c, const fs::path& kiln, const fs::path& data, const f
     }
   json maps;
   std::vector<fs::path> files;
-  for (auto& e : fs::directory_iterator(out)) files.push_back(e.path());
+  // Maps only: a bake may also write meshes (--out-gltf, generated lightmap UVs) and reports.
+  for (auto& e : fs::directory_iterator(out))
+    if (const std::string x = e.path().extension().string(); x == ".png" || x == ".exr" || x == ".tif")
+      files.push_back(e.path());
   std::sort(files.begin(), files.end());
   for (const fs::path& f : files) {
     kiln::Image image = kiln::read_image(f);
