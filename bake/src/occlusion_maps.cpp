@@ -81,6 +81,12 @@ Vec3 occlusion_ray_origin(const Surface& s, Vec3 dir, double eps) {
   return s.p + (s.p_smooth - s.p) * amount + s.ng * eps;
 }
 
+// A surface point's tangent frame and scrambling seeds, derived once for all its rays.
+struct PointFrame {
+  Vec3 t, b;
+  OwenSeeds seeds;
+};
+
 void encode_unit(const Vec3& v, float* out) {
   Vec3 n = normalize(v);
   if (n == Vec3{}) n = {0, 0, 1};
@@ -115,11 +121,18 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
 
   // Traces rays [from, to) of texel (x, y)'s sequence into its state.
   auto trace = [&](int x, int y, int from, int to, std::vector<Surface>& pts, int& first) {
+    thread_local std::vector<PointFrame> frames;
     texel_surfaces(surface, scene, g, tr, x, y, pts, first);
     if (pts.empty() || from >= to) return;
     const size_t texel = size_t(y) * g.width + x;
     const uint32_t m = uint32_t(pts.size());
     const uint32_t texel_seed = hash32(uint32_t(texel) ^ 0x5bd1e995U);
+    frames.clear();
+    for (uint32_t p = 0; p < m; ++p) {
+      PointFrame f{{}, {}, OwenSeeds(hash_combine(texel_seed, p))};
+      orthonormal_basis(pts[p].n, f.t, f.b);
+      frames.push_back(f);
+    }
     Ray rays[16];
     Vec3 dirs[16];
     uint8_t occ[16];
@@ -129,9 +142,10 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
     for (int n = from; n < to; n += 16) {
       int batch = std::min(16, to - n);
       for (int k = 0; k < batch; ++k) {
-        uint32_t j = uint32_t(n + k), p = j % m;
-        Vec2 u = sobol_owen_2d(j / m, hash_combine(texel_seed, p));
-        dirs[k] = to_world(cosine_hemisphere(u), pts[p].n);
+        uint32_t j = uint32_t(n + k), p = m == 1 ? 0 : j % m;
+        const PointFrame& f = frames[p];
+        Vec3 l = cosine_hemisphere(sobol_owen_2d(m == 1 ? j : j / m, f.seeds));
+        dirs[k] = f.t * l.x + f.b * l.y + pts[p].n * l.z;
         rays[k] = {occlusion_ray_origin(pts[p], dirs[k], eps), dirs[k], 0.0, tfar, mask};
       }
       scene.occluded(rays, occ, size_t(batch));

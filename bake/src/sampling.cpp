@@ -1,7 +1,6 @@
 // Owen-scrambled Sobol points and cosine-weighted directions; see sampling.h for the sources.
 #include "sampling.h"
 
-#include <array>
 #include <cmath>
 
 namespace kiln::detail {
@@ -32,34 +31,47 @@ uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
 }
 
 // Generator matrix columns of Sobol dimension 1 (polynomial x + 1, all m_k = 1):
-// v_0 = 2^31, v_k = v_{k-1} ^ (v_{k-1} >> 1).
-constexpr std::array<uint32_t, 32> sobol_dim1_directions() {
-  std::array<uint32_t, 32> v{};
-  v[0] = 1U << 31;
-  for (int k = 1; k < 32; ++k) v[k] = v[k - 1] ^ (v[k - 1] >> 1);
-  return v;
-}
-constexpr std::array<uint32_t, 32> kDim1 = sobol_dim1_directions();
+// v_0 = 2^31, v_k = v_{k-1} ^ (v_{k-1} >> 1). The point is the XOR of the columns of the index's
+// set bits; it is linear over GF(2), so it is tabulated per index byte (4 lookups, no branches:
+// the scrambled indices have random bits, and a loop over them mispredicts).
+struct SobolDim1Tables {
+  uint32_t byte[4][256];
+  constexpr SobolDim1Tables() : byte{} {
+    uint32_t v[32]{};
+    v[0] = 1U << 31;
+    for (int k = 1; k < 32; ++k) v[k] = v[k - 1] ^ (v[k - 1] >> 1);
+    for (int b = 0; b < 4; ++b)
+      for (int x = 0; x < 256; ++x) {
+        uint32_t r = 0;
+        for (int k = 0; k < 8; ++k)
+          if (x & (1 << k)) r ^= v[8 * b + k];
+        byte[b][x] = r;
+      }
+  }
+};
+constexpr SobolDim1Tables kDim1;
 
-uint32_t sobol_dim1(uint32_t index) {
-  uint32_t x = 0;
-  for (int k = 0; index; ++k, index >>= 1)
-    if (index & 1) x ^= kDim1[k];
-  return x;
+uint32_t sobol_dim1(uint32_t i) {
+  return kDim1.byte[0][i & 255] ^ kDim1.byte[1][(i >> 8) & 255] ^ kDim1.byte[2][(i >> 16) & 255] ^ kDim1.byte[3][i >> 24];
 }
 
 double to_unit(uint32_t x) { return double(x) * (1.0 / 4294967296.0); }
 
 }  // namespace
 
-Vec2 sobol_owen_2d(uint32_t index, uint32_t seed) {
-  uint32_t i = nested_uniform_scramble(index, seed);
+OwenSeeds::OwenSeeds(uint32_t seed)
+    : index(seed), x(hash_combine(seed, 0xa511e9b3U)), y(hash_combine(seed, 0x63d83595U)) {}
+
+Vec2 sobol_owen_2d(uint32_t index, const OwenSeeds& seeds) {
+  uint32_t i = nested_uniform_scramble(index, seeds.index);
   uint32_t x = reverse_bits(i);  // dimension 0: van der Corput
   uint32_t y = sobol_dim1(i);
-  x = nested_uniform_scramble(x, hash_combine(seed, 0xa511e9b3U));
-  y = nested_uniform_scramble(y, hash_combine(seed, 0x63d83595U));
+  x = nested_uniform_scramble(x, seeds.x);
+  y = nested_uniform_scramble(y, seeds.y);
   return {to_unit(x), to_unit(y)};
 }
+
+Vec2 sobol_owen_2d(uint32_t index, uint32_t seed) { return sobol_owen_2d(index, OwenSeeds(seed)); }
 
 Vec3 cosine_hemisphere(Vec2 u) {
   // Concentric map of the square onto the unit disk, then lift to the hemisphere.
@@ -73,7 +85,8 @@ Vec3 cosine_hemisphere(Vec2 u) {
     r = b;
     phi = M_PI / 2 - (M_PI / 4) * (a / b);
   }
-  double x = r * std::cos(phi), y = r * std::sin(phi);
+  // Float trigonometry: directions become float rays anyway, and it halves the cost.
+  double x = r * double(std::cos(float(phi))), y = r * double(std::sin(float(phi)));
   double z = std::sqrt(std::fmax(0.0, 1 - x * x - y * y));
   return {x, y, z};
 }

@@ -35,6 +35,12 @@ inline uint32_t hash_combine(uint32_t seed, uint32_t v) { return hash32(seed ^ (
 
 // Sample `index` of the Owen-scrambled 2D Sobol sequence for `seed`, in [0,1)^2.
 Vec2 sobol_owen_2d(uint32_t index, uint32_t seed);
+// The same with the seed's three scrambling seeds derived once, for many indices of one seed.
+struct OwenSeeds {
+  explicit OwenSeeds(uint32_t seed);
+  uint32_t index, x, y;
+};
+Vec2 sobol_owen_2d(uint32_t index, const OwenSeeds& seeds);
 
 // A unit direction, cosine-distributed about +z, from a point of [0,1)^2.
 Vec3 cosine_hemisphere(Vec2 u);

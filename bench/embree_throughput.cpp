@@ -1,0 +1,199 @@
+// The baker's ray throughput against raw Embree 3 on the same rays (issue 5: the baker's overhead
+// around Embree should stay under 30%).
+//
+//   embree_throughput [SIZE=1024] [AO_SAMPLES=32]
+//
+// On the golden bunny pair (tests/data/golden, Blender's ray settings): the primary rays of a
+// SIZE² bake (coherent closest hits, one per covered texel) and AO rays (incoherent occlusion,
+// cosine-distributed about the high's normal, 0.05 long). "raw" traces precomputed float rays
+// in a tight loop (rtcIntersect1 / rtcIntersect16, rtcOccluded1 / rtcOccluded16) on a scene
+// built like the baker's; "kiln" is the baker's own pass (detail::trace_primary,
+// detail::bake_occlusion) with its ray generation, hit decoding and accumulation. Each on one
+// thread and on every core.
+#include <embree3/rtcore.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "../bake/src/embree_scene.h"
+#include "../bake/src/primary_rays.h"
+#include "../bake/src/ray_maps.h"
+#include "../bake/src/sampling.h"
+#include "kiln/mesh/io.h"
+#include "kiln/mesh/tangents.h"
+#include "kiln/raster/rasterize.h"
+
+using namespace kiln;
+
+namespace {
+
+double seconds(const std::function<void()>& f) {
+  auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Rays in Embree's float layout, relative to the scene's centre.
+struct FloatRay {
+  float o[3], d[3], tfar;
+};
+
+struct RawScene {
+  RTCDevice device = rtcNewDevice(nullptr);
+  RTCScene scene = rtcNewScene(device);
+  Vec3 offset;
+  RawScene(const Model& m) {
+    Bounds3 b;
+    for (const Object& o : m.objects)
+      for (const Vec3& p : o.positions) b.extend(p);
+    offset = b.center();
+    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+    for (const Object& o : m.objects) {
+      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, o.positions.size()));
+      auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, o.triangles.size()));
+      for (size_t i = 0; i < o.positions.size(); ++i) {
+        Vec3 p = o.positions[i] - offset;
+        v[3 * i] = float(p.x), v[3 * i + 1] = float(p.y), v[3 * i + 2] = float(p.z);
+      }
+      for (size_t t = 0; t < o.triangles.size(); ++t)
+        for (int c = 0; c < 3; ++c) idx[3 * t + c] = o.triangles[t][c];
+      rtcCommitGeometry(g);
+      rtcAttachGeometry(scene, g);
+      rtcReleaseGeometry(g);
+    }
+    rtcCommitScene(scene);
+  }
+  ~RawScene() {
+    rtcReleaseScene(scene);
+    rtcReleaseDevice(device);
+  }
+  FloatRay ray(Vec3 o, Vec3 d, double tfar) const {
+    Vec3 p = o - offset;
+    return {{float(p.x), float(p.y), float(p.z)}, {float(d.x), float(d.y), float(d.z)}, float(tfar)};
+  }
+};
+
+// Traces rays [0, n) in blocks of 16; `packet` chooses rtc*16 over 16 single calls.
+void trace_raw(const RawScene& s, const std::vector<FloatRay>& rays, bool occlusion, bool packet, bool coherent) {
+  const size_t blocks = (rays.size() + 15) / 16;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks, 64), [&](const tbb::blocked_range<size_t>& r) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    for (size_t b = r.begin(); b != r.end(); ++b) {
+      const size_t first = b * 16, n = std::min<size_t>(16, rays.size() - first);
+      if (packet) {
+        alignas(64) RTCRayHit16 rh;
+        alignas(64) int valid[16];
+        for (size_t k = 0; k < 16; ++k) {
+          const FloatRay& fr = rays[first + std::min(k, n - 1)];
+          valid[k] = k < n ? -1 : 0;
+          rh.ray.org_x[k] = fr.o[0], rh.ray.org_y[k] = fr.o[1], rh.ray.org_z[k] = fr.o[2];
+          rh.ray.dir_x[k] = fr.d[0], rh.ray.dir_y[k] = fr.d[1], rh.ray.dir_z[k] = fr.d[2];
+          rh.ray.tnear[k] = 0, rh.ray.tfar[k] = fr.tfar, rh.ray.time[k] = 0;
+          rh.ray.mask[k] = ~0u, rh.ray.id[k] = unsigned(k), rh.ray.flags[k] = 0;
+          rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        if (occlusion)
+          rtcOccluded16(valid, s.scene, &ctx, &rh.ray);
+        else
+          rtcIntersect16(valid, s.scene, &ctx, &rh);
+      } else {
+        for (size_t k = 0; k < n; ++k) {
+          const FloatRay& fr = rays[first + k];
+          RTCRayHit rh;
+          rh.ray.org_x = fr.o[0], rh.ray.org_y = fr.o[1], rh.ray.org_z = fr.o[2];
+          rh.ray.dir_x = fr.d[0], rh.ray.dir_y = fr.d[1], rh.ray.dir_z = fr.d[2];
+          rh.ray.tnear = 0, rh.ray.tfar = fr.tfar, rh.ray.time = 0, rh.ray.mask = ~0u, rh.ray.id = 0, rh.ray.flags = 0;
+          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+          if (occlusion)
+            rtcOccluded1(s.scene, &ctx, &rh.ray);
+          else
+            rtcIntersect1(s.scene, &ctx, &rh);
+        }
+      }
+    }
+  });
+}
+
+void row(const char* what, int threads, size_t rays, double sec, double raw_best) {
+  double rate = rays / sec / 1e6;
+  std::printf("%-34s %7d %11zu %8.3f %9.2f", what, threads, rays, sec, rate);
+  if (raw_best > 0) std::printf("   %5.1f%%", 100.0 * (1.0 - rate / raw_best));
+  std::printf("\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int size = argc > 1 ? std::atoi(argv[1]) : 1024;
+  const int ao_samples = argc > 2 ? std::atoi(argv[2]) : 32;
+  const std::filesystem::path data = KILN_TEST_DATA;
+  Model low = load_mesh(data / "golden/bunny_low.obj");
+  Model high = load_mesh(data / "meshes/stanford-bunny.obj");
+  RasterOptions ro;
+  ro.width = ro.height = size;
+  GBuffer g = rasterize(low, ro);
+  detail::EmbreeScene scene(high, "high");
+  RawScene raw(high);
+  RaySettings rs;
+  rs.mode = RayMode::Extrusion;
+  rs.extrusion = 0.005;
+  rs.max_distance = 0.01;
+  OcclusionSettings os;
+  os.samples = ao_samples;
+  os.distance = 0.05;
+
+  // The rays the baker traces, precomputed (the same construction as primary_rays.cpp and
+  // occlusion_maps.cpp, without the terminator lift, which changes no ray's cost).
+  std::vector<FloatRay> primary, ao;
+  const double eps = scene.epsilon();
+  for (const TexelSample& s : g.samples) {
+    if (!s.covered()) continue;
+    detail::LowPoint lp = detail::low_point(low, s);
+    primary.push_back(raw.ray(lp.p + lp.n * (rs.extrusion + eps), -lp.n, rs.max_distance + eps));
+  }
+  detail::PrimaryTrace tr = detail::trace_primary(low, g, scene, rs, nullptr);
+  for (size_t i = 0; i < tr.hits.size(); ++i) {
+    if (!tr.hits[i].hit()) continue;
+    detail::Surface sf = detail::surface_at(high, scene, tr.hits[i]);
+    Vec3 t, b;
+    detail::orthonormal_basis(sf.n, t, b);
+    const uint32_t seed = detail::hash32(uint32_t(i) ^ 0x5bd1e995U);
+    for (int j = 0; j < ao_samples; ++j) {
+      Vec3 l = detail::cosine_hemisphere(detail::sobol_owen_2d(uint32_t(j), seed));
+      ao.push_back(raw.ray(sf.p + sf.ng * eps, t * l.x + b * l.y + sf.n * l.z, os.distance));
+    }
+  }
+
+  std::printf("golden bunny pair, %d², %zu primary rays, %d AO rays per texel (%zu); %u hardware threads\n", size,
+              primary.size(), ao_samples, ao.size(), std::thread::hardware_concurrency());
+  std::printf("%-34s %7s %11s %8s %9s   %s\n", "pass", "threads", "rays", "seconds", "Mrays/s", "overhead vs best raw");
+  for (int threads : {1, int(std::thread::hardware_concurrency())}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+    double r1 = primary.size() / seconds([&] { trace_raw(raw, primary, false, false, true); }) / 1e6;
+    double r16 = primary.size() / seconds([&] { trace_raw(raw, primary, false, true, true); }) / 1e6;
+    row("raw closest hit, rtcIntersect1", threads, primary.size(), primary.size() / r1 / 1e6, 0);
+    row("raw closest hit, rtcIntersect16", threads, primary.size(), primary.size() / r16 / 1e6, 0);
+    detail::PrimaryTrace t2;
+    double sec = seconds([&] { t2 = detail::trace_primary(low, g, scene, rs, nullptr); });
+    row("kiln primary rays (trace_primary)", threads, t2.rays, sec, std::max(r1, r16));
+
+    double o1 = ao.size() / seconds([&] { trace_raw(raw, ao, true, false, false); }) / 1e6;
+    double o16 = ao.size() / seconds([&] { trace_raw(raw, ao, true, true, false); }) / 1e6;
+    row("raw occlusion, rtcOccluded1", threads, ao.size(), ao.size() / o1 / 1e6, 0);
+    row("raw occlusion, rtcOccluded16", threads, ao.size(), ao.size() / o16 / 1e6, 0);
+    size_t rays = 0;
+    sec = seconds([&] { rays = detail::bake_occlusion(high, scene, low, g, tr, os).ao.stats.rays; });
+    row("kiln AO (bake_occlusion)", threads, rays, sec, std::max(o1, o16));
+  }
+}
