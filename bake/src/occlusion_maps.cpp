@@ -37,16 +37,25 @@ Vec3 to_world(Vec3 local, Vec3 n) {
   return t * local.x + b * local.y + n * local.z;
 }
 
+// A point rays leave from: the surface, and the point lifted to the smooth surface.
+struct SurfacePoint : Surface {
+  Vec3 p_smooth;
+};
+
 // The surface points of texel (x, y): surfaces of its covered samples that hit.
 void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr, int x,
-                    int y, std::vector<Surface>& out, int& first_covered) {
+                    int y, std::vector<SurfacePoint>& out, int& first_covered) {
   out.clear();
   first_covered = -1;
   size_t base = (size_t(y) * g.width + x) * g.samples_per_texel;
   for (int s = 0; s < g.samples_per_texel; ++s) {
     if (!g.samples[base + s].covered()) continue;
     if (first_covered < 0) first_covered = s;
-    if (tr.hits[base + s].hit()) out.push_back(surface_at(surface, scene, tr.hits[base + s]));
+    const Hit& h = tr.hits[base + s];
+    if (!h.hit()) continue;
+    SurfacePoint sp{surface_at(surface, scene, h), {}};
+    sp.p_smooth = smooth_point(surface, scene, h, sp.p);
+    out.push_back(sp);
   }
 }
 
@@ -73,7 +82,7 @@ double standard_error(double sum, double sum2, int n) {
 // out as the ray rises 0.1 in cosine above the plane; other rays start on the triangle. This is
 // the offset Cycles applies with its default terminator setting, so AO matches Blender's (mean
 // difference on the golden bunny -0.0012 before, -0.0001 after).
-Vec3 occlusion_ray_origin(const Surface& s, Vec3 dir, double eps) {
+Vec3 occlusion_ray_origin(const SurfacePoint& s, Vec3 dir, double eps) {
   constexpr double kCutoff = 0.1;
   const double ngl = dot(dir, s.ng), nl = dot(dir, s.n);
   const double amount = nl < kCutoff ? std::clamp(2 - (ngl + nl) / kCutoff, 0.0, 1.0)
@@ -120,7 +129,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
   std::vector<uint8_t> has_points(texels, 0);
 
   // Traces rays [from, to) of texel (x, y)'s sequence into its state.
-  auto trace = [&](int x, int y, int from, int to, std::vector<Surface>& pts, int& first) {
+  auto trace = [&](int x, int y, int from, int to, std::vector<SurfacePoint>& pts, int& first) {
     thread_local std::vector<PointFrame> frames;
     texel_surfaces(surface, scene, g, tr, x, y, pts, first);
     if (pts.empty() || from >= to) return;
@@ -157,7 +166,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
 
   // Pass 1: every texel gets min_n rays (all of them without a target error).
   tbb::parallel_for(0, g.height, [&](int y) {
-    std::vector<Surface> pts;
+    std::vector<SurfacePoint> pts;
     for (int x = 0; x < g.width; ++x) {
       int first;
       trace(x, y, 0, min_n, pts, first);
@@ -177,7 +186,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
       }
     });
     tbb::parallel_for(0, g.height, [&](int y) {
-      std::vector<Surface> pts;
+      std::vector<SurfacePoint> pts;
       for (int x = 0; x < g.width; ++x) {
         size_t t = size_t(y) * g.width + x;
         if (!has_points[t]) continue;
@@ -224,7 +233,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
       const Object& lo = low.objects[g.samples[base + first].object];
       Vec3 b = ts.bent;
       if (b == Vec3{}) {
-        std::vector<Surface> pts;
+        std::vector<SurfacePoint> pts;
         int f;
         texel_surfaces(surface, scene, g, tr, x, y, pts, f);
         b = pts[0].n;
@@ -265,7 +274,7 @@ RayMap bake_thickness(const Model& surface, const EmbreeScene& scene, const GBuf
   std::vector<size_t> row_rays(g.height, 0), row_texels(g.height, 0), row_misses(g.height, 0);
   std::vector<double> row_se2(g.height, 0);
   tbb::parallel_for(0, g.height, [&](int y) {
-    std::vector<Surface> pts;
+    std::vector<SurfacePoint> pts;
     Ray rays[16];
     Hit hits[16];
     for (int x = 0; x < g.width; ++x) {

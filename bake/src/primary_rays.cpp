@@ -75,25 +75,27 @@ Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h) {
   if (s.n == Vec3{}) s.n = {0, 0, 1};
   if (dot(s.ng, s.n) < 0) s.ng = -s.ng;
   if (s.ng == Vec3{}) s.ng = s.n;
-  s.p_smooth = s.p;
-  if (!o.normals.empty()) {
-    // Hanika 2021, "Hacking the Shadow Terminator" (Ray Tracing Gems II, ch. 4): project p onto
-    // each corner's tangent plane (corner position, unit vertex normal) where that moves it
-    // outward, and interpolate the projections with the hit's barycentrics.
-    const Vec3 v[3] = {a, b, c};
-    const double w[3] = {b0, double(h.b1), double(h.b2)};
-    Vec3 q{};
-    for (int k = 0; k < 3; ++k) {
-      Vec3 nk = o.normals.at(h.triangle, k);
-      if (!o.transform.is_identity()) nk = transform_normal(o.transform, nk);
-      nk = normalize(nk);
-      Vec3 d = s.p - v[k];
-      double along = std::min(0.0, dot(d, nk));
-      q = q + (v[k] + d - nk * along) * w[k];
-    }
-    if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) s.p_smooth = q;
-  }
   return s;
+}
+
+Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const Hit& h, Vec3 p) {
+  const Object& o = model.objects[h.object];
+  if (o.normals.empty()) return p;
+  // Hanika 2021, "Hacking the Shadow Terminator" (Ray Tracing Gems II, ch. 4): project p onto
+  // each corner's tangent plane (corner position, unit vertex normal) where that moves it
+  // outward, and interpolate the projections with the hit's barycentrics.
+  const double w[3] = {h.b0(), double(h.b1), double(h.b2)};
+  Vec3 q{};
+  for (int k = 0; k < 3; ++k) {
+    Vec3 v = scene.corner(h.object, h.triangle, k);
+    Vec3 nk = o.normals.at(h.triangle, k);
+    if (!o.transform.is_identity()) nk = transform_normal(o.transform, nk);
+    nk = normalize(nk);
+    Vec3 d = p - v;
+    double along = std::min(0.0, dot(d, nk));
+    q = q + (v + d - nk * along) * w[k];
+  }
+  return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) ? q : p;
 }
 
 PrimaryTrace self_trace(const GBuffer& g) {

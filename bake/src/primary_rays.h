@@ -48,9 +48,12 @@ PrimaryTrace self_trace(const GBuffer& g);
 // geometric normal turned to the shading normal's side.
 struct Surface {
   Vec3 p, n, ng;
-  Vec3 p_smooth;  // p lifted to the smooth surface the vertex normals describe (see surface_at)
 };
 Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h);
+
+// Point p of the hit's triangle lifted to the smooth surface its vertex normals describe
+// (Hanika 2021); p itself for a model without normals.
+Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const Hit& h, Vec3 p);
 
 // World-space normal -> the object space of `object` (n_obj ∝ M^T n_world), unit.
 Vec3 world_to_object_normal(const Object& object, Vec3 n_world);

@@ -2,15 +2,15 @@
 // ring per pass, as in the "edge padding" of texture bakers).
 //
 // Each pass reads only texels that were filled before the pass and writes only texels that
-// were empty, so the new values can go straight into the image: the pass is double-buffered in
-// effect (only the mask is copied) and the result does not depend on traversal order or on the
-// number of threads.
+// were empty, so new values go straight into the image and the result depends neither on
+// traversal order nor on the number of threads. A pass visits only its frontier (the empty
+// texels next to filled ones), not the whole image: at 2048² with 4 passes that is a few
+// hundred thousand texels instead of 16 million.
 #include "kiln/raster/dilate.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <atomic>
 #include <string>
 
 #include "kiln/mesh/error.h"
@@ -24,45 +24,76 @@ void dilate(Image& image, std::vector<uint8_t>& filled, int radius) {
                 std::to_string(h) + " image");
   if (radius <= 0 || w == 0 || h == 0) return;
 
-  std::vector<uint8_t> before;
-  for (int pass = 0; pass < radius; ++pass) {
-    before = filled;
-    std::atomic<bool> changed{false};
-    tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
+  // pass_of[t]: the pass that filled t (0: filled on entry), kEmpty while empty. A texel counts
+  // as filled in pass k when pass_of < k.
+  constexpr uint8_t kEmpty = 255;
+  const int passes = std::min(radius, int(kEmpty) - 1);
+  std::vector<uint8_t> pass_of(filled.size());
+  for (size_t t = 0; t < filled.size(); ++t) pass_of[t] = filled[t] ? 0 : kEmpty;
+
+  auto for_each_neighbour = [&](int x, int y, auto&& f) {
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        int nx = x + dx, ny = y + dy;
+        if ((dx || dy) && nx >= 0 && ny >= 0 && nx < w && ny < h) f(size_t(ny) * w + nx);
+      }
+  };
+  // The first frontier: empty texels with a filled 8-neighbour.
+  std::vector<size_t> frontier;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      size_t t = size_t(y) * w + x;
+      if (pass_of[t] != kEmpty) continue;
+      bool next_to_filled = false;
+      for_each_neighbour(x, y, [&](size_t n) { next_to_filled = next_to_filled || pass_of[n] != kEmpty; });
+      if (next_to_filled) frontier.push_back(t);
+    }
+
+  std::vector<uint8_t> took(0);
+  std::vector<size_t> next;
+  for (int pass = 1; pass <= passes && !frontier.empty(); ++pass) {
+    took.assign(frontier.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, frontier.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
       std::vector<double> sum(c);
-      bool any = false;
-      for (int y = rows.begin(); y != rows.end(); ++y)
-        for (int x = 0; x < w; ++x) {
-          if (before[size_t(y) * w + x]) continue;
-          auto is_filled = [&](int nx, int ny) {
-            return nx >= 0 && ny >= 0 && nx < w && ny < h && before[size_t(ny) * w + nx];
-          };
-          // Mean of the filled neighbours at offsets `d`; 0 when none.
-          auto mean_of = [&](const int (*d)[2]) {
-            int count = 0;
-            std::fill(sum.begin(), sum.end(), 0.0);
-            for (int k = 0; k < 4; ++k) {
-              int nx = x + d[k][0], ny = y + d[k][1];
-              if (!is_filled(nx, ny)) continue;
-              const float* p = image.at(nx, ny);
-              for (int ch = 0; ch < c; ++ch) sum[ch] += p[ch];
-              ++count;
-            }
-            return count;
-          };
-          static constexpr int kEdge[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
-          static constexpr int kDiagonal[4][2] = {{-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
-          int count = mean_of(kEdge);
-          if (count == 0) count = mean_of(kDiagonal);
-          if (count == 0) continue;
-          float* out = image.at(x, y);
-          for (int ch = 0; ch < c; ++ch) out[ch] = float(sum[ch] / count);
-          filled[size_t(y) * w + x] = 1;
-          any = true;
-        }
-      if (any) changed = true;
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        const size_t t = frontier[i];
+        const int x = int(t % w), y = int(t / w);
+        // Mean of the neighbours at offsets `d` filled before this pass; 0 when none.
+        auto mean_of = [&](const int (*d)[2]) {
+          int count = 0;
+          std::fill(sum.begin(), sum.end(), 0.0);
+          for (int k = 0; k < 4; ++k) {
+            int nx = x + d[k][0], ny = y + d[k][1];
+            if (nx < 0 || ny < 0 || nx >= w || ny >= h || pass_of[size_t(ny) * w + nx] >= pass) continue;
+            const float* p = image.at(nx, ny);
+            for (int ch = 0; ch < c; ++ch) sum[ch] += p[ch];
+            ++count;
+          }
+          return count;
+        };
+        static constexpr int kEdge[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+        static constexpr int kDiagonal[4][2] = {{-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
+        int count = mean_of(kEdge);
+        if (count == 0) count = mean_of(kDiagonal);
+        if (count == 0) continue;
+        float* out = image.at(x, y);
+        for (int ch = 0; ch < c; ++ch) out[ch] = float(sum[ch] / count);
+        took[i] = 1;
+      }
     });
-    if (!changed) break;  // nothing left to reach
+    // Mark this pass's texels, then gather the next frontier: their empty neighbours, once each.
+    for (size_t i = 0; i < frontier.size(); ++i)
+      if (took[i]) pass_of[frontier[i]] = uint8_t(pass), filled[frontier[i]] = 1;
+    next.clear();
+    for (size_t i = 0; i < frontier.size(); ++i) {
+      if (!took[i]) continue;
+      const size_t t = frontier[i];
+      for_each_neighbour(int(t % w), int(t / w), [&](size_t n) {
+        if (pass_of[n] == kEmpty) pass_of[n] = kEmpty - 1, next.push_back(n);  // queued
+      });
+    }
+    for (size_t n : next) pass_of[n] = kEmpty;
+    frontier.swap(next);
   }
 }
 

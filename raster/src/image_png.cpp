@@ -146,16 +146,15 @@ void write_png(const Image& image, const std::filesystem::path& tmp, const std::
   const bool srgb = image.color_space == ColorSpace::sRGB;
   const int depth = type == PixelType::UInt8 ? 8 : 16;
   std::vector<uint8_t> bytes;
-  if (depth == 8) {
+  std::vector<uint16_t> words;
+  if (depth == 8)
     bytes = quantize<uint8_t>(image, srgb);
-  } else {
-    std::vector<uint16_t> words = quantize<uint16_t>(image, srgb);
-    bytes.resize(words.size() * 2);
-    std::memcpy(bytes.data(), words.data(), bytes.size());
-  }
+  else
+    words = quantize<uint16_t>(image, srgb);
+  auto* data = depth == 8 ? bytes.data() : reinterpret_cast<uint8_t*>(words.data());
   const size_t stride = size_t(image.width) * image.channels * (depth / 8);
   std::vector<png_bytep> rows(image.height);
-  for (int y = 0; y < image.height; ++y) rows[y] = bytes.data() + y * stride;
+  for (int y = 0; y < image.height; ++y) rows[y] = data + y * stride;
   FileCloser f{std::fopen(tmp.c_str(), "wb")};
   if (!f.f) throw Error(name + ": cannot write image: " + std::strerror(errno));
   PngErrors errors;
