@@ -4,6 +4,7 @@
 //
 //   golden_compare [SIZE=1024] [AO_SAMPLES=256 | e<TARGET_ERROR>] [--max-samples N] [--no-ao]
 //                  [--supersample N] [--obj]
+//   golden_compare --ao-image AO.png     (RMSE of a 1024² AO bake, kiln's or Blender's, and exit)
 // Below 1024 the references are 2x2-box downsampled; --supersample 4 matches that filter.
 // The test suite runs the same comparison at 512^2 against 2x2-downsampled references.
 #include <chrono>
@@ -22,9 +23,11 @@ int main(int argc, char** argv) {
   double target = 0;
   bool ao = true;
   std::string low_file = "bunny_low.glb";
+  std::string ao_image;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--no-ao") ao = false;
+    else if (a == "--ao-image" && i + 1 < argc) ao_image = argv[++i];
     else if (a == "--max-samples" && i + 1 < argc) max_samples = std::atoi(argv[++i]);
     else if (a == "--obj") low_file = "bunny_low.obj";
     else if (a == "--supersample" && i + 1 < argc) supersample = std::atoi(argv[++i]);
@@ -34,6 +37,21 @@ int main(int argc, char** argv) {
   }
   const std::filesystem::path data = KILN_TEST_DATA;
   try {
+    if (!ao_image.empty()) {
+      // Blender's PNGs are untagged 16-bit data (read raw); kiln's say they are linear.
+      Image img = read_image(ao_image);
+      if (img.color_space == ColorSpace::sRGB) img = golden::raw_values(img);
+      Image mask = golden::raw_values(read_image(data / "golden/bunny_low_uvmask_1024.png"));
+      Image ref = golden::raw_values(read_image(data / "golden/bunny_ao_high_to_low_1024spp_1024.png"));
+      if (img.channels > 1) {  // Blender writes RGBA: keep the first channel
+        Image grey(img.width, img.height, 1);
+        for (size_t i = 0; i < grey.pixels.size(); ++i) grey.pixels[i] = img.pixels[i * img.channels];
+        img = grey;
+      }
+      std::printf("%s: RMSE %.5f (mean difference %+.5f) vs Blender 1024 spp\n", ao_image.c_str(),
+                  golden::rmse(img, ref, mask), golden::mean_difference(img, ref, mask));
+      return 0;
+    }
     auto t0 = std::chrono::steady_clock::now();
     Model low = load_mesh(data / "golden" / low_file);
     Model high = load_mesh(data / "meshes/stanford-bunny.obj");
