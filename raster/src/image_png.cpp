@@ -4,12 +4,14 @@
 // locals between setjmp and the last libpng call, so a longjmp skips no destructor; C++ objects
 // (pixel buffers, messages) live in the callers.
 //
-// Writing is tuned for speed: zlib level 1 with the Up filter writes a 2048² 16-bit normal map
-// in a third of the CPU time of libpng's defaults (level 6, adaptive filters) for a file 3 %
-// larger (measured: 0.24 s against 0.67 s, 7.5 MB against 7.3 MB).
+// Writing is tuned for speed: zlib level 1, run-length matching only, and the Up filter write a
+// 2048² 16-bit normal map in under a third of the CPU time of libpng's defaults (level 6,
+// adaptive filters) for a file 5 % larger (measured on the golden bunny's map: 7.66 MB against
+// 7.3 MB).
 #include "image_png.h"
 
 #include <png.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <csetjmp>
@@ -59,6 +61,7 @@ bool write_rows(FILE* f, png_bytep const* rows, int width, int height, int chann
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), depth, kColorType[channels], PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, 1);
+  png_set_compression_strategy(png, Z_RLE);
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
   if (srgb)
     png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
