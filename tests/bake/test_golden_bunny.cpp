@@ -2,6 +2,8 @@
 // 2x2-downsampled references so the suite stays fast; bench/golden_compare runs it at 1024^2.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "golden_metrics.h"
 #include "kiln/bake/bake.h"
 #include "kiln/mesh/io.h"
@@ -64,6 +66,30 @@ TEST_F(GoldenBunny, AmbientOcclusionMatchesBlenderReference) {
   double e = golden::rmse(r.maps[0].image, reference("bunny_ao_high_to_low_1024spp_1024.png"), *mask);
   EXPECT_LE(e, 0.006);
   RecordProperty("ao_rmse", std::to_string(e));
+}
+
+// Rays about the smooth normal that dip below their flat triangle start from the smooth surface
+// (occlusion_maps.cpp), as in Cycles: without it kiln's AO was darker than Blender's on average
+// (high to low by 0.0012, the faceted low on itself by 0.014, measured at 1024²).
+TEST_F(GoldenBunny, AmbientOcclusionHasNoBiasAgainstBlender) {
+  BakeSettings s = settings({"ao"});
+  s.supersample = 1;
+  s.occlusion.distance = 0.05;
+  s.occlusion.samples = 128;
+  BakeResult r = bake(*low, s);
+  double bias = golden::mean_difference(r.maps[0].image, reference("bunny_ao_high_to_low_1024spp_1024.png"), *mask);
+  EXPECT_LE(std::abs(bias), 0.0006);
+  RecordProperty("ao_mean_difference", std::to_string(bias));
+
+  s.high = nullptr;  // the low on itself
+  r = bake(*low, s);
+  Image self = reference("bunny_ao_self_1024spp_1024.png");
+  double self_bias = golden::mean_difference(r.maps[0].image, self, *mask);
+  double self_rmse = golden::rmse(r.maps[0].image, self, *mask);
+  EXPECT_LE(std::abs(self_bias), 0.004);
+  EXPECT_LE(self_rmse, 0.02);
+  RecordProperty("self_ao_mean_difference", std::to_string(self_bias));
+  RecordProperty("self_ao_rmse", std::to_string(self_rmse));
 }
 
 }  // namespace
