@@ -119,6 +119,13 @@ void to_float(const Ray& r, Vec3 offset, float* o, float* d, float& tnear, float
   Vec3 p = r.origin - offset;
   o[0] = float(p.x), o[1] = float(p.y), o[2] = float(p.z);
   d[0] = float(r.dir.x), d[1] = float(r.dir.y), d[2] = float(r.dir.z);
+  // A component far below float resolution of the others (a normal vertical to 1e-15) makes
+  // Embree's reciprocal direction huge, and slab tests of a ray starting on a box plane can then
+  // round the box away: such a ray through a shared edge found nothing. It changes no ray's
+  // path by more than 1e-9 of its length, so it is dropped.
+  const float big = std::max({std::abs(d[0]), std::abs(d[1]), std::abs(d[2])});
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(d[k]) < 1e-9f * big) d[k] = 0.0f;
   tnear = float(std::max(0.0, r.tnear));
   tfar = std::isfinite(r.tfar) ? float(r.tfar) : INFINITY;
 }

@@ -218,14 +218,9 @@ TEST(HardRays, RaysStartingOnHighEdgesAndVerticesFindTheSurfaceAtHeightZero) {
 TEST(HardRays, ExtrusionRaysAlongComputedNormalsThroughValleyEdgesNeverMiss) {
   // As above but the low keeps the angle-weighted vertex normals of compute_vertex_normals: they
   // are vertical to 1e-15 (by symmetry), so every ray still crosses the surface transversally,
-  // through the interior of a valley edge when dy is a quarter texel. Observed on 56ba263..e3bfc15:
-  // in Extrusion mode (extrusion 0, unbounded) the 14 valley texels of the border row
-  // (x odd, y = 31, except x = 1 and 17) miss; FrontBack finds them, and normals of exactly +z
-  // find them too (previous test).
-  if (!std::getenv("KILN_HARD_KNOWN_BUGS"))
-    GTEST_SKIP() << "bug: Extrusion rays from texel centres on the interior of a valley edge of an open zigzag "
-                    "(directions (~1e-15, 0, -1)) miss the high at 14 border-row texels; owner: bake/src/"
-                    "primary_rays.cpp / embree_scene.cpp (set KILN_HARD_KNOWN_BUGS=1 to run)";
+  // through the interior of a valley edge when dy is a quarter texel. Such directions once made
+  // 14 valley texels of the border row miss (Embree's huge reciprocal of the 1e-15 component);
+  // embree_scene.cpp now drops components below float resolution.
   const double dy = 0.25 / kSize;
   std::vector<double> xs{0}, zs{0.05};
   for (int i = 0; i < kSize; ++i) xs.push_back(center(i)), zs.push_back(i % 2 == 0 ? 0.1 : 0.0);
