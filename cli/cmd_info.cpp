@@ -46,6 +46,7 @@ int run_info(const InfoArgs& args) {
                    {"boundary_edges", problems.boundary_edges},
                    {"unreferenced_vertices", problems.unreferenced_vertices},
                    {"zero_area_uv_triangles", problems.zero_area_uv_triangles},
+                   {"flipped_uv_triangles", problems.flipped_uv_triangles},
                    {"objects_with_computed_normals", problems.objects_with_computed_normals}};
   if (args.json) {
     std::cout << j.dump(2) << "\n";
@@ -62,7 +63,6 @@ int run_info(const InfoArgs& args) {
                 o["uv_sets"].get<size_t>(), o["normals"].get<bool>() ? "yes" : "no",
                 o["tangents"].get<bool>() ? "yes" : "no", o["colors"].get<bool>() ? "yes" : "no");
   auto lines = describe(problems);
-  if (problems.boundary_edges) lines.push_back(std::to_string(problems.boundary_edges) + " boundary edges");
   std::printf("problems: %s\n", lines.empty() ? "none" : "");
   for (const auto& line : lines) std::printf("  %s\n", line.c_str());
   return 0;
