@@ -254,6 +254,8 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
       size_t texels = std::count(mask.begin(), mask.end(), uint8_t(1));
       rm.stats.rays = high ? trace.rays : 0;  // the primary rays it reads
       rm.stats.samples_mean = texels ? double(rm.stats.rays) / texels : 0;
+      rm.stats.samples_max =
+          high && trace.covered_samples ? g.samples_per_texel * (trace.rays > trace.covered_samples ? 2 : 1) : 0;
       rm.stats.seconds = (high ? trace.seconds : 0) + seconds_since(tm);
     } else if (high && name == "normal-object") {
       rm = detail::bake_high_normal_object(low, g, trace, *settings.high, *scene);
