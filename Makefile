@@ -36,7 +36,7 @@ bless: build
 FUZZ_SECONDS ?= 60
 fuzz: deps
 	@CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKILN_FUZZ=ON -DKILN_BUILD_TESTS=OFF -DKILN_BUILD_BENCH=OFF >/dev/null
-	@cmake --build build-fuzz -j $(JOBS) --target fuzz_obj fuzz_ply fuzz_off fuzz_stl fuzz_gltf fuzz_glb fuzz_scene
+	@cmake --build build-fuzz -j $(JOBS) --target fuzz_obj fuzz_ply fuzz_off fuzz_stl fuzz_gltf fuzz_glb fuzz_scene fuzz_png
 	@bash scripts/fuzz.sh build-fuzz $(FUZZ_SECONDS)
 
 bench: build

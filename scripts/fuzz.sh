@@ -4,7 +4,7 @@ set -uo pipefail
 build=${1:-build-fuzz}
 seconds=${2:-60}
 status=0
-for fmt in obj ply off stl gltf glb scene; do
+for fmt in obj ply off stl gltf glb scene png; do
   corpus="$build/corpus/$fmt"
   crashes="$build/crashes/$fmt"
   mkdir -p "$corpus" "$crashes"

@@ -102,6 +102,7 @@ bool read_file(FILE* f, PngLayout& layout, const Rows& rows_for, PngErrors& erro
   png_set_user_limits(png, 1u << 16, 1u << 16);
   png_read_info(png, info);
   png_set_expand(png);  // palette -> RGB, grey below 8 bits -> 8, tRNS -> alpha
+  png_set_interlace_handling(png);  // Adam7 files are deinterlaced by png_read_image
   if (png_get_bit_depth(png, info) == 16) png_set_swap(png);
   // What the file says of its values, in OpenImageIO's order: gAMA, then sRGB, then its text.
   double gamma = 0;

@@ -11,3 +11,8 @@ add_executable(fuzz_scene fuzz_scene.cpp)
 target_link_libraries(fuzz_scene PRIVATE kiln_bake kiln_mesh kiln_options)
 target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer)
+
+add_executable(fuzz_png fuzz_png.cpp)
+target_link_libraries(fuzz_png PRIVATE kiln_raster kiln_mesh kiln_options)
+target_compile_options(fuzz_png PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_png PRIVATE -fsanitize=fuzzer)

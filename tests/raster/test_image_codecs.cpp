@@ -75,6 +75,21 @@ TEST(ImageCodecs, UntaggedPngIsSrgbForBothCodecs) {
   expect_same(a, module_read(f));
 }
 
+TEST(ImageCodecs, PaletteLowBitDepthAndInterlacedPngsDecodeAsOpenImageIODoes) {
+  // Hand-made files of the fuzz corpus: a 2-bit palette with tRNS, 1-bit grey with gAMA 1/2.2
+  // (not sRGB, so read as is), Adam7-interlaced RGB.
+  const fs::path dir = fs::path(KILN_TEST_DATA).parent_path() / "fuzz/corpus/png";
+  for (const char* f : {"palette_2bit.png", "grey_1bit_gamma.png", "rgb_adam7.png"}) {
+    SCOPED_TRACE(f);
+    expect_same(read_image(dir / f), module_read(dir / f));
+  }
+  Image palette = read_image(dir / "palette_2bit.png");
+  ASSERT_EQ(palette.channels, 4);
+  EXPECT_FLOAT_EQ(palette.at(0, 0)[0], 1.0f);              // entry 0: red, opaque
+  EXPECT_NEAR(palette.at(1, 0)[3], 128 / 255.0, 1e-6);    // entry 1: half transparent
+  EXPECT_NEAR(read_image(dir / "grey_1bit_gamma.png").at(0, 0)[0], 1.0, 1e-6);  // bit 1 = white, not decoded
+}
+
 TEST(ImageCodecs, ReaderFollowsTheContentNotTheName) {
   const fs::path dir = test::temp_dir("codecs_sniff");
   const Image img = random_image(5, 4, 3, 3, ColorSpace::Linear);
