@@ -26,7 +26,8 @@ struct BakeArgs {
   double extrusion = 0, max_distance = 0, front = 0.02, back = 0.02;
   bool relative = false;
   // Hemisphere sampling.
-  double ao_distance = 0, target_error = 0;
+  double ao_distance = 0, target_error = 0, curvature_scale = 0;
+  std::string id_by = "object";
   int samples = 64, max_samples = 1024;
   bool error_map = false;
   std::vector<std::string> pairs;
@@ -180,6 +181,8 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   settings.occlusion.max_samples = args.max_samples;
   settings.occlusion.min_samples = std::min(settings.occlusion.min_samples, args.max_samples);
   settings.error_map = args.error_map;
+  settings.curvature_scale = args.curvature_scale;
+  settings.id_source = parse_id_source(args.id_by);
   for (const std::string& p : args.pairs) {
     size_t eq = p.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == p.size())
@@ -296,6 +299,11 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--target-error", args->target_error, "Adaptive AO: each texel stops once its standard error is below this")->check(CLI::NonNegativeNumber);
   app.add_option("--max-samples", args->max_samples, "Adaptive AO: most rays per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
   app.add_flag("--error-map", args->error_map, "Also write ao-error: the per-texel standard error of ao");
+  app.add_option("--curvature-scale", args->curvature_scale,
+                 "curvature: stored 0.5 + H * S for mean curvature H (1/length); 0 = the 99th percentile of |H| maps to 0 and 1")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--id-by", args->id_by, "id: one colour per object or per material")
+      ->check(CLI::IsMember({"object", "material"}))->capture_default_str();
   app.add_option("--high-texture", args->high_texture, "texture map: the high's texture to re-lay onto the low (default: the high's baseColor texture)");
   app.add_option("--filter", args->filter, "texture map: how the high's texture is sampled")->check(CLI::IsMember({"nearest", "bilinear", "trilinear"}))->capture_default_str();
   app.add_option("--pair", args->pairs, "LOWNAME=HIGHNAME: this low object bakes from that high object (repeatable; default: x_low from x_high)");

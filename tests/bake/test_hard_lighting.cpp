@@ -88,7 +88,9 @@ TEST(HardLighting, ZeroIntensityOrBlackLightsOfEveryKindBakeExactZero) {
   for (const LightPassStats& p : r.passes) passes += p.name + ": " + std::to_string(p.rays) + " rays; ";
   // No light pass traces anything (other passes, such as leak probes, may run regardless).
   for (const LightPassStats& p : r.passes) {
-    if (p.name.rfind("light", 0) == 0) EXPECT_EQ(p.rays, 0u) << passes;
+    if (p.name.rfind("light", 0) == 0) {
+      EXPECT_EQ(p.rays, 0u) << passes;
+    }
   }
   EXPECT_FALSE(r.plan.indirect) << r.plan.indirect_reason;
   for (const BakedMap& m : r.maps)
