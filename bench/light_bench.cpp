@@ -5,7 +5,7 @@
 //
 //   light_bench [--scene bench/data/light_scene.json] [--blender DIR] [--size 1024]
 //               [--samples 16,64,256,1024] [--targets 0.05,0.02,0.01] [--ref-samples 4096]
-//               [--ref FILE.exr] [--bounces 4] [--threads 2] [--out DIR]
+//               [--ref FILE.exr] [--bounces 4] [--threads 2] [--leaks move|off|discard] [--out DIR]
 //
 // DIR (--blender) holds blender_diffuse_<N>spp.exr and blender_times.csv; the largest N is
 // Blender's reference. Blender stores E/π, kiln E (lux): Blender's values are multiplied by π.
@@ -223,6 +223,7 @@ int main(int argc, char** argv) {
   std::filesystem::path scene_file = std::filesystem::path(KILN_TEST_DATA) / "../../bench/data/light_scene.json";
   std::filesystem::path blender_dir, out_dir = "bench/results", ref_file;
   int size = 1024, ref_samples = 4096, bounces = 4, threads = 2;
+  LeakMode leaks = LightBakeSettings{}.leaks;  // kiln's default (move)
   std::string samples_list = "16,64,256,1024", targets_list = "0.05,0.02,0.01";
   for (int i = 1; i + 1 < argc; i += 2) {
     std::string a = argv[i], v = argv[i + 1];
@@ -236,6 +237,8 @@ int main(int argc, char** argv) {
     else if (a == "--bounces") bounces = std::stoi(v);
     else if (a == "--threads") threads = std::stoi(v);
     else if (a == "--out") out_dir = v;
+    else if (a == "--leaks" && (v == "move" || v == "off" || v == "discard"))
+      leaks = v == "move" ? LeakMode::Move : v == "off" ? LeakMode::Off : LeakMode::Discard;
     else {
       std::fprintf(stderr, "light_bench: unknown option %s\n", a.c_str());
       return 2;
@@ -249,6 +252,7 @@ int main(int argc, char** argv) {
     base.width = base.height = size;
     base.padding = 0;
     base.bounces = bounces;
+    base.leaks = leaks;
 
     // Texels whose center kiln covers, and which object owns them.
     RasterOptions ro;
@@ -354,13 +358,13 @@ int main(int argc, char** argv) {
     }
 
     std::ostringstream csv;
-    csv << "tool,samples,target_error,wall_s,cpu_s,rays,samples_mean,est_rel_error,rmse_own,rel_rmse_own,"
+    csv << "tool,samples,target_error,wall_s,cpu_s,rays,samples_mean,est_rel_error,rmse_own,rel_rmse_own,rel_l1_own,"
            "rmse_other,rel_rmse_other,rel_l1_other,texel_rel_other,bias_other,texels_other,loadavg\n";
     for (const Row& r : rows) {
       char line[512];
-      std::snprintf(line, sizeof line, "%s,%d,%g,%.3f,%.3f,%zu,%.2f,%.5f,%.6g,%.5f,%.6g,%.5f,%.5f,%.5f,%+.5f,%zu,%s\n",
+      std::snprintf(line, sizeof line, "%s,%d,%g,%.3f,%.3f,%zu,%.2f,%.5f,%.6g,%.5f,%.5f,%.6g,%.5f,%.5f,%.5f,%+.5f,%zu,%s\n",
                     r.tool.c_str(), r.samples, r.target, r.wall, r.cpu, r.rays, r.samples_mean, r.est_error, r.own.rmse,
-                    r.own.rel_rmse, r.vs_blender.rmse, r.vs_blender.rel_rmse, r.vs_blender.rel_l1, r.vs_blender.texel_rel,
+                    r.own.rel_rmse, r.own.rel_l1, r.vs_blender.rmse, r.vs_blender.rel_rmse, r.vs_blender.rel_l1, r.vs_blender.texel_rel,
                     r.vs_blender.bias, r.vs_blender.texels, r.load.c_str());
       csv << line;
     }
