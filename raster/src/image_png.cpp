@@ -14,6 +14,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
@@ -100,6 +101,8 @@ bool read_file(FILE* f, PngLayout& layout, const Rows& rows_for, PngErrors& erro
   }
   png_init_io(png, f);
   png_set_user_limits(png, 1u << 16, 1u << 16);
+  png_set_chunk_cache_max(png, 256);
+  png_set_keep_unknown_chunks(png, PNG_HANDLE_CHUNK_NEVER, nullptr, 0);
   png_read_info(png, info);
   png_set_expand(png);  // palette -> RGB, grey below 8 bits -> 8, tRNS -> alpha
   png_set_interlace_handling(png);  // Adam7 files are deinterlaced by png_read_image
@@ -167,10 +170,38 @@ void write_png(const Image& image, const std::filesystem::path& tmp, const std::
   if (std::fflush(f.f) != 0 || std::ferror(f.f)) throw Error(name + ": cannot write image: " + std::strerror(errno));
 }
 
+namespace {
+
+// Every chunk before IEND must fit in what is left of the file. libpng allocates an ancillary
+// chunk whole before reading it: a 116-byte file whose text chunk claimed 1.9 GB made it
+// allocate and clear that much (found by fuzzing; Debian's libpng ignores the chunk size limit).
+void check_chunk_lengths(FILE* f, const std::string& name) {
+  if (std::fseek(f, 0, SEEK_END) != 0) throw Error(name + ": cannot read: " + std::strerror(errno));
+  const long size = std::ftell(f);
+  long at = 8;  // after the signature
+  while (at + 8 <= size) {
+    unsigned char header[8];
+    if (std::fseek(f, at, SEEK_SET) != 0 || std::fread(header, 1, 8, f) != 8) break;
+    const uint32_t length = png_get_uint_32(header);
+    if (length > uint32_t(PNG_UINT_31_MAX) || long(length) > size - at - 12) {
+      char type[5] = {0};
+      for (int k = 0; k < 4; ++k) type[k] = std::isalpha(header[4 + k]) ? char(header[4 + k]) : '?';
+      throw Error(name + ": not a readable image: PNG chunk '" + type + "' at byte " + std::to_string(at) + " claims " +
+                  std::to_string(length) + " bytes, past the end of the file");
+    }
+    if (std::memcmp(header + 4, "IEND", 4) == 0) break;
+    at += 12 + long(length);
+  }
+  std::rewind(f);
+}
+
+}  // namespace
+
 Image read_png(const std::filesystem::path& path) {
   const std::string name = path.string();
   FileCloser f{std::fopen(path.c_str(), "rb")};
   if (!f.f) throw Error(name + ": cannot open: " + std::strerror(errno));
+  check_chunk_lengths(f.f, name);
   std::vector<uint8_t> bytes;
   std::vector<png_bytep> rows;
   PngLayout layout;

@@ -114,6 +114,25 @@ TEST(ImageCodecs, TruncatedPngIsRefusedNamingTheFile) {
   }
 }
 
+TEST(ImageCodecs, EveryFuzzCorpusPngReadsOrIsRefusedCleanly) {
+  // Includes the inputs fuzzing found: chunks claiming gigabytes in a 116-byte file, which libpng
+  // would allocate before noticing the file ends.
+  const fs::path dir = fs::path(KILN_TEST_DATA).parent_path() / "fuzz/corpus/png";
+  size_t files = 0, refused = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++files;
+    try {
+      Image img = read_image(e.path());
+      for (float v : img.pixels) ASSERT_TRUE(v >= 0.0f && v <= 1.0f) << e.path();
+    } catch (const Error& err) {
+      ++refused;
+      EXPECT_EQ(std::string(err.what()).rfind(e.path().string() + ": ", 0), 0u) << err.what();
+    }
+  }
+  EXPECT_GE(files, 13u);
+  EXPECT_GE(refused, 2u);
+}
+
 TEST(ImageCodecs, PngHoldsAtMostFourChannels) {
   const fs::path dir = test::temp_dir("codecs_channels");
   EXPECT_THROW(write_image(Image(4, 4, 5), dir / "five.png"), Error);
