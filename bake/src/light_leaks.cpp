@@ -54,13 +54,27 @@ Probe probe(const EmbreeScene& rays, const Scene& scene, Vec3 p, Vec3 ng, double
   return out;
 }
 
+// Whether p lies inside a closed volume: the ray along the receiver's normal, unbounded, first
+// meets a single-sided back face. The short probes alone cannot tell a floor point under a solid
+// wall from one just behind a single-sided, zero-thickness wall plane (both see the back of a
+// face nearby), and moving the latter through the plane leaked the lit side's light into the
+// dark side (found by bench/light_bench against Blender).
+bool enclosed(const EmbreeScene& rays, const Scene& scene, Vec3 p, Vec3 ng, size_t& traced) {
+  ++traced;
+  Hit h = rays.intersect(Ray{p + ng * rays.epsilon(), ng, 0.0, INFINITY});
+  if (!h.hit() || triangle_double_sided(scene, h.object, h.triangle)) return false;
+  Vec3 a = rays.corner(h.object, h.triangle, 0);
+  Vec3 m = cross(rays.corner(h.object, h.triangle, 1) - a, rays.corner(h.object, h.triangle, 2) - a);
+  return dot(m, ng) > 0;
+}
+
 }  // namespace
 
 LeakVerdict fix_leak(const EmbreeScene& rays, const Scene& scene, Vec3& p, Vec3 ng, double distance, LeakMode mode,
                      int k, size_t& traced) {
   if (mode == LeakMode::Off || !(distance > 0)) return LeakVerdict::Valid;
   Probe pr = probe(rays, scene, p, ng, distance, k, traced);
-  if (!pr.inside()) return LeakVerdict::Valid;
+  if (!pr.inside() || !enclosed(rays, scene, p, ng, traced)) return LeakVerdict::Valid;
   if (mode == LeakMode::Discard) return LeakVerdict::Discarded;
   // Out through the nearest back face, staying in the receiver's tangent plane (a point moved
   // off its surface would be lit as if it floated or sank).

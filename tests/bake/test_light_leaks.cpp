@@ -70,6 +70,29 @@ TEST(LightLeaks, FloorTexelsUnderAWallAreMovedOutToTheNearerSide) {
   EXPECT_FALSE(off.plan.leak_check.at(0));
 }
 
+TEST(LightLeaks, FloorBehindASingleSidedWallPlaneIsNotInside) {
+  // A zero-thickness wall plane facing the sun (+x): the floor just behind it sees the plane's
+  // back within the probe distance, as a point under a solid wall does, but encloses nothing.
+  // Moving it through the plane would light the shaded side (found against Blender).
+  Model m;
+  m.objects.push_back(test::quad({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, "floor"));
+  const double x0 = 20.0 / 32;  // between the centres of columns 23 and 24
+  m.objects.push_back(test::quad({x0, -0.1, 0}, {0, 1.2, 0}, {0, 0, 0.7}, "plane"));
+  Scene scene = scene_from_model(std::move(m));
+  scene.receive = {1, 0};
+  Light sun;
+  sun.type = LightType::Directional;
+  sun.name = "sun";
+  sun.intensity = 100;
+  sun.direction = normalize(Vec3{-1, 0, -1});
+  scene.lights.push_back(sun);
+  LightBakeResult r = bake_lighting(scene, settings(LeakMode::Move, 0));
+  EXPECT_EQ(r.leaks.texels_moved, 0u);
+  EXPECT_EQ(r.leaks.texels_discarded, 0u);
+  const Image& e = test::map_named(r, "irradiance").image;
+  for (int y = kRow0; y < kRow0 + kRows; ++y) ASSERT_EQ(e.at(23, y)[0], 0.0f) << y;  // behind the plane: shadow
+}
+
 TEST(LightLeaks, WithBouncesTheDarkSideNextToTheWallStaysDark) {
   // Indirect light cannot reach the -x side (the wall hides every lit surface from it), so any
   // light there would be a leak through the wall. Bound: 1e-6 of the lit floor's irradiance.
