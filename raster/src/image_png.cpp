@@ -175,7 +175,7 @@ namespace {
 // Every chunk before IEND must fit in what is left of the file. libpng allocates an ancillary
 // chunk whole before reading it: a 116-byte file whose text chunk claimed 1.9 GB made it
 // allocate and clear that much (found by fuzzing; Debian's libpng ignores the chunk size limit).
-void check_chunk_lengths(FILE* f, const std::string& name) {
+long check_chunk_lengths(FILE* f, const std::string& name) {
   if (std::fseek(f, 0, SEEK_END) != 0) throw Error(name + ": cannot read: " + std::strerror(errno));
   const long size = std::ftell(f);
   long at = 8;  // after the signature
@@ -193,6 +193,7 @@ void check_chunk_lengths(FILE* f, const std::string& name) {
     at += 12 + long(length);
   }
   std::rewind(f);
+  return size;
 }
 
 }  // namespace
@@ -201,7 +202,7 @@ Image read_png(const std::filesystem::path& path) {
   const std::string name = path.string();
   FileCloser f{std::fopen(path.c_str(), "rb")};
   if (!f.f) throw Error(name + ": cannot open: " + std::strerror(errno));
-  check_chunk_lengths(f.f, name);
+  const long file_size = check_chunk_lengths(f.f, name);
   std::vector<uint8_t> bytes;
   std::vector<png_bytep> rows;
   PngLayout layout;
@@ -216,6 +217,13 @@ Image read_png(const std::filesystem::path& path) {
     if (stride * l.height > (size_t(1) << 32)) {  // also keeps the float image below 16 GiB
       std::snprintf(errors.message, sizeof errors.message, "%ux%u pixels is more than kiln reads", unsigned(l.width),
                     unsigned(l.height));
+      return nullptr;
+    }
+    // Deflate expands at most 1032:1, so a file cannot hold more pixel bytes than this: a tiny
+    // file declaring a huge image is refused before its buffers are allocated.
+    if (stride * l.height > size_t(file_size) * 1100 + (size_t(1) << 20)) {
+      std::snprintf(errors.message, sizeof errors.message, "%ux%u pixels cannot fit in a %ld-byte file",
+                    unsigned(l.width), unsigned(l.height), file_size);
       return nullptr;
     }
     bytes.resize(stride * l.height);

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <random>
 
+#include <zlib.h>
+
 #include "../../raster/src/image_module.h"
 #include "kiln/mesh/error.h"
 #include "kiln/raster/image.h"
@@ -131,6 +133,33 @@ TEST(ImageCodecs, EveryFuzzCorpusPngReadsOrIsRefusedCleanly) {
   }
   EXPECT_GE(files, 13u);
   EXPECT_GE(refused, 2u);
+}
+
+TEST(ImageCodecs, TinyPngDeclaringAHugeImageIsRefusedBeforeAllocating) {
+  // IHDR of 8000 x 8000 16-bit RGBA (512 MB of pixels) and a 2-byte IDAT: a file of 59 bytes.
+  auto be32 = [](std::string& s, uint32_t v) {
+    for (int k = 3; k >= 0; --k) s += char((v >> (8 * k)) & 255);
+  };
+  std::string ihdr = "IHDR";
+  be32(ihdr, 8000), be32(ihdr, 8000);
+  ihdr += std::string("\x10\x06\x00\x00\x00", 5);
+  std::string file = "\x89PNG\r\n\x1a\n";
+  be32(file, 13);
+  file += ihdr;
+  be32(file, uint32_t(crc32(0, reinterpret_cast<const Bytef*>(ihdr.data()), uInt(ihdr.size()))));
+  std::string idat = std::string("IDAT\x78\x9c", 6);  // the start of a zlib stream, nothing more
+  be32(file, 2);
+  file += idat;
+  be32(file, uint32_t(crc32(0, reinterpret_cast<const Bytef*>(idat.data()), uInt(idat.size()))));
+  file += std::string("\0\0\0\0IEND\xae\x42\x60\x82", 12);
+  const fs::path f = test::temp_dir("codecs_huge") / "huge.png";
+  test::write_file(f, file);
+  try {
+    read_image(f);
+    FAIL() << "read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("8000x8000 pixels cannot fit"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ImageCodecs, PngHoldsAtMostFourChannels) {
