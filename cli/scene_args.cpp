@@ -87,19 +87,21 @@ std::string quoted_list(const std::vector<std::string>& names) {
   return out;
 }
 
+// An object's geometry (name, positions, triangles, normals, transform), without its attributes.
+Object geometry_of(const Object& src) {
+  Object c;
+  c.name = src.name;
+  c.positions = src.positions;
+  c.triangles = src.triangles;
+  c.normals = src.normals;
+  c.transform = src.transform;
+  return c;
+}
+
 // Builds UV set 1 of scene objects `which` as one atlas (param's lightmap mode).
 AtlasReport generate_uv1(Scene& scene, const std::vector<uint32_t>& which, const SceneArgs& a) {
   Model work;
-  for (uint32_t o : which) {
-    const Object& src = scene.model.objects[o];
-    Object c;
-    c.name = src.name;
-    c.positions = src.positions;
-    c.triangles = src.triangles;
-    c.normals = src.normals;
-    c.transform = src.transform;
-    work.objects.push_back(std::move(c));
-  }
+  for (uint32_t o : which) work.objects.push_back(geometry_of(scene.model.objects[o]));
   AtlasOptions options;
   options.uv_set = 1;
   options.width = options.height = a.size;
@@ -122,13 +124,8 @@ Model lightmap_uv_model(const Scene& scene, const std::vector<uint32_t>& receive
   m.source = scene.model.source;
   for (uint32_t r : receivers) {
     const Object& src = scene.model.objects[r];
-    Object c;
-    c.name = src.name;
-    c.positions = src.positions;
-    c.triangles = src.triangles;
-    c.normals = src.normals;
+    Object c = geometry_of(src);
     c.uvs = src.uvs;
-    c.transform = src.transform;
     c.source_faces = src.source_faces;
     for (size_t s = 1; s < c.uvs.size(); ++s)
       for (size_t k = 0; k < s; ++k)

@@ -13,6 +13,16 @@ namespace {
 // columns 20 and 22 lie 1/4 texel inside its -x and +x faces, column 21's 1.25 texels inside.
 constexpr int N = 40;
 
+// 100 lux from the +x side at 45 degrees.
+Light sun_from_plus_x() {
+  Light sun;
+  sun.type = LightType::Directional;
+  sun.name = "sun";
+  sun.intensity = 100;
+  sun.direction = normalize(Vec3{-1, 0, -1});
+  return sun;
+}
+
 Scene wall_on_floor() {
   Model m;
   m.objects.push_back(test::quad({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, "floor"));
@@ -20,12 +30,7 @@ Scene wall_on_floor() {
   Scene scene = scene_from_model(std::move(m));
   scene.receive = {1, 0};
   // Sun from the +x side at 45 degrees: the wall's shadow (0.7 long) covers the whole -x side.
-  Light sun;
-  sun.type = LightType::Directional;
-  sun.name = "sun";
-  sun.intensity = 100;
-  sun.direction = normalize(Vec3{-1, 0, -1});
-  scene.lights.push_back(sun);
+  scene.lights.push_back(sun_from_plus_x());
   return scene;
 }
 
@@ -80,12 +85,7 @@ TEST(LightLeaks, FloorBehindASingleSidedWallPlaneIsNotInside) {
   m.objects.push_back(test::quad({x0, -0.1, 0}, {0, 1.2, 0}, {0, 0, 0.7}, "plane"));
   Scene scene = scene_from_model(std::move(m));
   scene.receive = {1, 0};
-  Light sun;
-  sun.type = LightType::Directional;
-  sun.name = "sun";
-  sun.intensity = 100;
-  sun.direction = normalize(Vec3{-1, 0, -1});
-  scene.lights.push_back(sun);
+  scene.lights.push_back(sun_from_plus_x());
   LightBakeResult r = bake_lighting(scene, settings(LeakMode::Move, 0));
   EXPECT_EQ(r.leaks.texels_moved, 0u);
   EXPECT_EQ(r.leaks.texels_discarded, 0u);
