@@ -60,11 +60,7 @@ Model column_field(const std::vector<double>& xs, const std::vector<double>& zs,
       o.triangles.push_back({b0, t1, t0});
     }
   }
-  CornerAttribute<Vec2> uv;
-  for (const Vec3& p : o.positions) uv.values.push_back({p.x, p.y});
-  for (const auto& t : o.triangles)
-    for (uint32_t v : t) uv.index.push_back(v);
-  o.uvs.push_back(uv);
+  test::set_planar_uvs(o);
   Model m;
   m.objects.push_back(std::move(o));
   return m;
@@ -341,26 +337,9 @@ TEST(HardRays, HighPartlyBeyondMaxDistanceCountsMissesExactly) {
 // and three other triangles:
 //   a b m, b c m, a m c (the sliver: m is 1e-6 of a cell off the diagonal a-c), a c d.
 Model sliver_plane(double delta) {
-  Object o;
-  o.name = "slivers";
-  const int n = kSize;
-  auto z = [](double x, double y) { return 0.05 + 0.2 * x + 0.1 * y; };
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) o.positions.push_back({double(i) / n, double(j) / n, z(double(i) / n, double(j) / n)});
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
-      double x = (i + 0.5 + delta) / n, y = (j + 0.5 - delta) / n;
-      uint32_t m = uint32_t(o.positions.size());
-      o.positions.push_back({x, y, z(x, y)});
-      o.triangles.push_back({a, b, m});
-      o.triangles.push_back({b, c, m});
-      o.triangles.push_back({a, m, c});
-      o.triangles.push_back({a, c, d});
-    }
-  Model mm;
-  mm.objects.push_back(std::move(o));
-  return mm;
+  Model m;
+  m.objects.push_back(test::sliver_plane(kSize, delta, [](double x, double y) { return 0.05 + 0.2 * x + 0.1 * y; }));
+  return m;
 }
 
 TEST(HardRays, NeedleHighGivesAnalyticNormalWithoutMisses) {

@@ -7,35 +7,15 @@
 #include "kiln/mesh/normals.h"
 #include "kiln/mesh/tangents.h"
 #include "kiln/mesh/validate.h"
+#include "test_support.h"
 
 namespace kiln {
 namespace {
 
 double z_of(double x, double y) { return 0.05 + 0.2 * x + 0.1 * y; }
 
-// The plane z_of over the unit square, n x n cells, each split along its diagonal a-c into a
-// sliver a m c (m is `delta` of a cell off the diagonal: aspect ~ 1 / delta) and three others.
-// UVs = (x, y).
-Object sliver_plane(int n, double delta) {
-  Object o;
-  o.name = "slivers";
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) o.positions.push_back({double(i) / n, double(j) / n, z_of(double(i) / n, double(j) / n)});
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
-      double x = (i + 0.5 + delta) / n, y = (j + 0.5 - delta) / n;
-      uint32_t m = uint32_t(o.positions.size());
-      o.positions.push_back({x, y, z_of(x, y)});
-      o.triangles.insert(o.triangles.end(), {{a, b, m}, {b, c, m}, {a, m, c}, {a, c, d}});
-    }
-  CornerAttribute<Vec2> uv;
-  for (const Vec3& p : o.positions) uv.values.push_back({p.x, p.y});
-  for (const auto& t : o.triangles)
-    for (uint32_t v : t) uv.index.push_back(v);
-  o.uvs.push_back(uv);
-  return o;
-}
+// The plane z_of in slivers (test::sliver_plane).
+Object sliver_plane(int n, double delta) { return test::sliver_plane(n, delta, z_of); }
 
 double angle_deg(Vec3 a, Vec3 b) {
   return std::acos(std::fmin(1.0, dot(normalize(a), normalize(b)))) * 180.0 / M_PI;

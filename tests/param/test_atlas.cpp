@@ -10,6 +10,7 @@
 #include "kiln/mesh/io.h"
 #include "kiln/param/atlas.h"
 #include "kiln/param/metrics.h"
+#include "chart_topology.h"
 #include "test_support.h"
 
 namespace kiln {
@@ -24,44 +25,7 @@ Model load_reference(const std::string& name) {
   return without_uvs(load_mesh(test::data_dir() / "meshes" / (name + ".obj")));
 }
 
-// Topology of every chart from its UV indices (a chart's vertices share UV values): V - E + F
-// and the number of boundary loops.
-struct ChartTopology {
-  int euler = 0;
-  int loops = 0;
-};
-std::map<int, ChartTopology> chart_topology(const Object& o, const std::vector<int>& chart_of) {
-  std::map<int, std::vector<size_t>> tris;
-  for (size_t t = 0; t < chart_of.size(); ++t)
-    if (chart_of[t] >= 0) tris[chart_of[t]].push_back(t);
-  std::map<int, ChartTopology> out;
-  for (const auto& [chart, list] : tris) {
-    std::set<uint32_t> vertices;
-    std::map<std::pair<uint32_t, uint32_t>, int> directed;
-    for (size_t t : list)
-      for (int c = 0; c < 3; ++c) {
-        uint32_t a = o.uvs[0].index[3 * t + c], b = o.uvs[0].index[3 * t + (c + 1) % 3];
-        vertices.insert(a);
-        directed[{a, b}]++;
-      }
-    std::set<std::pair<uint32_t, uint32_t>> undirected;
-    std::map<uint32_t, uint32_t> next;
-    for (const auto& [e, n] : directed) {
-      undirected.insert({std::min(e.first, e.second), std::max(e.first, e.second)});
-      if (!directed.count({e.second, e.first})) next[e.first] = e.second;
-    }
-    ChartTopology top;
-    top.euler = int(vertices.size()) - int(undirected.size()) + int(list.size());
-    std::set<uint32_t> seen;
-    for (const auto& [v, w] : next) {
-      if (seen.count(v)) continue;
-      ++top.loops;
-      for (uint32_t x = v; !seen.count(x) && next.count(x); x = next[x]) seen.insert(x);
-    }
-    out[chart] = top;
-  }
-  return out;
-}
+using test::chart_topology;
 
 TEST(Atlas, PlanarPatchMapsIsometrically) {
   Model m = without_uvs(test::unit_square(12, 7));

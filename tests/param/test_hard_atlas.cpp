@@ -11,6 +11,7 @@
 
 #include "kiln/param/atlas.h"
 #include "kiln/param/metrics.h"
+#include "chart_topology.h"
 
 namespace kiln {
 namespace {
@@ -44,36 +45,11 @@ uint32_t add_fan(Object& o, Vec3 centre, Vec3 e1, Vec3 e2, double r, int n, uint
 // Every chart (triangles sharing a chart id) is a disk in UV: V - E + F = 1, one boundary loop,
 // and no UV vertex with two outgoing boundary edges (which a one-vertex bridge would leave).
 void expect_disk_charts(const Object& o, const std::vector<int>& chart_of) {
-  std::map<int, std::vector<size_t>> tris;
-  for (size_t t = 0; t < chart_of.size(); ++t)
-    if (chart_of[t] >= 0) tris[chart_of[t]].push_back(t);
-  for (const auto& [chart, list] : tris) {
-    std::set<uint32_t> vertices;
-    std::map<std::pair<uint32_t, uint32_t>, int> directed;
-    for (size_t t : list)
-      for (int c = 0; c < 3; ++c) {
-        uint32_t a = o.uvs[0].index[3 * t + c], b = o.uvs[0].index[3 * t + (c + 1) % 3];
-        vertices.insert(a);
-        directed[{a, b}]++;
-      }
-    std::set<std::pair<uint32_t, uint32_t>> undirected;
-    std::map<uint32_t, std::vector<uint32_t>> next;
-    for (const auto& [e, n] : directed) {
-      EXPECT_EQ(n, 1) << "chart " << chart << ": a directed UV edge used twice";
-      undirected.insert({std::min(e.first, e.second), std::max(e.first, e.second)});
-      if (!directed.count({e.second, e.first})) next[e.first].push_back(e.second);
-    }
-    int euler = int(vertices.size()) - int(undirected.size()) + int(list.size());
-    EXPECT_EQ(euler, 1) << "chart " << chart;
-    int loops = 0;
-    std::set<uint32_t> seen;
-    for (const auto& [v, w] : next) {
-      EXPECT_EQ(w.size(), 1u) << "chart " << chart << ": UV vertex " << v << " pinches the boundary";
-      if (seen.count(v)) continue;
-      ++loops;
-      for (uint32_t x = v; !seen.count(x) && next.count(x); x = next[x][0]) seen.insert(x);
-    }
-    EXPECT_EQ(loops, 1) << "chart " << chart;
+  for (const auto& [chart, top] : test::chart_topology(o, chart_of)) {
+    EXPECT_EQ(top.repeated_edges, 0) << "chart " << chart << ": a directed UV edge used twice";
+    EXPECT_EQ(top.euler, 1) << "chart " << chart;
+    EXPECT_EQ(top.pinched, 0) << "chart " << chart << ": a UV vertex pinches the boundary";
+    EXPECT_EQ(top.loops, 1) << "chart " << chart;
   }
 }
 
@@ -128,7 +104,9 @@ TEST(HardAtlas, TetrahedronFacesAreValidCharts) {
     AtlasReport r = build_atlas(m, opt);
     EXPECT_GE(r.charts, 2u) << int(method);  // a closed surface is cut
     // Flat faces unfold exactly; box projection maps each face onto a cube side (not isometric).
-    if (method != AtlasMethod::Box) EXPECT_NEAR(r.metrics.stretch_l2, 1.0, 1e-6) << int(method);
+    if (method != AtlasMethod::Box) {
+      EXPECT_NEAR(r.metrics.stretch_l2, 1.0, 1e-6) << int(method);
+    }
     expect_valid_atlas(m, r);
   }
 }

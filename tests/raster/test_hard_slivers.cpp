@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "kiln/raster/rasterize.h"
+#include "test_support.h"
 
 namespace kiln {
 namespace {
@@ -16,24 +17,8 @@ namespace {
 // n x n cells over the unit square (UV = position), each split into a b m, b c m, a m c (the
 // sliver along the diagonal a-c, m being `delta` of a cell below it) and a c d.
 Model sliver_grid(int n, double delta) {
-  Object o;
-  o.name = "slivers";
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) o.positions.push_back({double(i) / n, double(j) / n, 0});
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
-      uint32_t m = uint32_t(o.positions.size());
-      o.positions.push_back({(i + 0.5 + delta) / n, (j + 0.5 - delta) / n, 0});
-      o.triangles.insert(o.triangles.end(), {{a, b, m}, {b, c, m}, {a, m, c}, {a, c, d}});
-    }
-  CornerAttribute<Vec2> uv;
-  for (const Vec3& p : o.positions) uv.values.push_back({p.x, p.y});
-  for (const auto& t : o.triangles)
-    for (uint32_t v : t) uv.index.push_back(v);
-  o.uvs.push_back(uv);
   Model m;
-  m.objects.push_back(std::move(o));
+  m.objects.push_back(test::sliver_plane(n, delta, [](double, double) { return 0.0; }));
   return m;
 }
 
@@ -107,10 +92,7 @@ TEST(HardSlivers, NeedleBetweenTexelCentresCoversNothingExactlyButItsTexelsConse
   Object o;
   o.positions = {{0.1, 0.1, 0}, {0.9, 0.1 + 1e-3 / 64, 0}, {0.5, 0.1 + 1e-9, 0}};
   o.triangles = {{0, 1, 2}};
-  CornerAttribute<Vec2> uv;
-  for (const Vec3& p : o.positions) uv.values.push_back({p.x, p.y});
-  uv.index = {0, 1, 2};
-  o.uvs.push_back(uv);
+  test::set_planar_uvs(o);
   Model m;
   m.objects.push_back(o);
   RasterOptions opt;

@@ -145,4 +145,29 @@ Model uv_sphere(int rings, int segments, double radius) {
   return m;
 }
 
+void set_planar_uvs(Object& o) {
+  CornerAttribute<Vec2> uv;
+  for (const Vec3& p : o.positions) uv.values.push_back({p.x, p.y});
+  for (const auto& t : o.triangles)
+    for (uint32_t v : t) uv.index.push_back(v);
+  o.uvs.assign(1, uv);
+}
+
+Object sliver_plane(int n, double delta, const std::function<double(double, double)>& z) {
+  Object o;
+  o.name = "slivers";
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) o.positions.push_back({double(i) / n, double(j) / n, z(double(i) / n, double(j) / n)});
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
+      double x = (i + 0.5 + delta) / n, y = (j + 0.5 - delta) / n;
+      uint32_t m = uint32_t(o.positions.size());
+      o.positions.push_back({x, y, z(x, y)});
+      o.triangles.insert(o.triangles.end(), {{a, b, m}, {b, c, m}, {a, m, c}, {a, c, d}});
+    }
+  set_planar_uvs(o);
+  return o;
+}
+
 }  // namespace kiln::test

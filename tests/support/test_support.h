@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "kiln/mesh/model.h"
@@ -29,5 +30,11 @@ Run run_kiln(const std::string& args);
 // Builders for small analytic meshes.
 Model unit_square(int cuts, unsigned seed);  // unit square in z=0, randomly triangulated, UV = (x, y)
 Model uv_sphere(int rings, int segments, double radius = 1.0);  // poles on the z axis, no UVs
+// UV set 0 = the (x, y) of each corner's position.
+void set_planar_uvs(Object& o);
+// The height field z(x, y) over the unit square in n x n cells, each split along its diagonal a-c
+// into a sliver a m c (m is `delta` of a cell off the diagonal: aspect ~ 1 / delta) and the
+// triangles a b m, b c m, a c d. UV = (x, y).
+Object sliver_plane(int n, double delta, const std::function<double(double, double)>& z);
 
 }  // namespace kiln::test
