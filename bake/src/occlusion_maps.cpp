@@ -42,9 +42,10 @@ struct SurfacePoint : Surface {
   Vec3 p_smooth;
 };
 
-// The surface points of texel (x, y): surfaces of its covered samples that hit.
+// The surface points of texel (x, y): surfaces of its covered samples that hit. `lift`: also
+// their smooth-surface points (only AO's rays leave from there).
 void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr, int x,
-                    int y, std::vector<SurfacePoint>& out, int& first_covered) {
+                    int y, std::vector<SurfacePoint>& out, int& first_covered, bool lift = false) {
   out.clear();
   first_covered = -1;
   size_t base = (size_t(y) * g.width + x) * g.samples_per_texel;
@@ -54,7 +55,7 @@ void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffe
     const Hit& h = tr.hits[base + s];
     if (!h.hit()) continue;
     SurfacePoint sp{surface_at(surface, scene, h), {}};
-    sp.p_smooth = smooth_point(surface, scene, h, sp.p);
+    sp.p_smooth = lift ? smooth_point(surface, scene, h, sp.p) : sp.p;
     out.push_back(sp);
   }
 }
@@ -131,7 +132,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
   // Traces rays [from, to) of texel (x, y)'s sequence into its state.
   auto trace = [&](int x, int y, int from, int to, std::vector<SurfacePoint>& pts, int& first) {
     thread_local std::vector<PointFrame> frames;
-    texel_surfaces(surface, scene, g, tr, x, y, pts, first);
+    texel_surfaces(surface, scene, g, tr, x, y, pts, first, true);
     if (pts.empty() || from >= to) return;
     const size_t texel = size_t(y) * g.width + x;
     const uint32_t m = uint32_t(pts.size());

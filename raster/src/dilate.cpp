@@ -49,7 +49,7 @@ void dilate(Image& image, std::vector<uint8_t>& filled, int radius) {
       if (next_to_filled) frontier.push_back(t);
     }
 
-  std::vector<uint8_t> took(0);
+  std::vector<uint8_t> took;
   std::vector<size_t> next;
   for (int pass = 1; pass <= passes && !frontier.empty(); ++pass) {
     took.assign(frontier.size(), 0);

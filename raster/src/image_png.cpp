@@ -4,10 +4,10 @@
 // locals between setjmp and the last libpng call, so a longjmp skips no destructor; C++ objects
 // (pixel buffers, messages) live in the callers.
 //
-// Writing is tuned for speed: zlib level 1, run-length matching only, and the Up filter write a
-// 2048² 16-bit normal map in under a third of the CPU time of libpng's defaults (level 6,
-// adaptive filters) for a file 5 % larger (measured on the golden bunny's map: 7.66 MB against
-// 7.3 MB).
+// Writing is tuned for speed. On the golden bunny's 2048² 16-bit normal map, zlib level 1 with
+// the Up filter took 0.24 s of CPU against 0.67 s for libpng's defaults (level 6, adaptive
+// filters), for 7.5 MB against 7.3 MB; run-length matching then took another 0.09 s off the
+// whole bake, for 7.66 MB.
 #include "image_png.h"
 
 #include <png.h>
