@@ -37,7 +37,6 @@ AtlasMethod atlas_method(const std::string& m) {
   if (m == "arap") return AtlasMethod::ARAP;
   if (m == "conformal") return AtlasMethod::Conformal;
   if (m == "authalic") return AtlasMethod::Authalic;
-  if (m == "iterative-authalic") return AtlasMethod::IterativeAuthalic;
   if (m == "mvc") return AtlasMethod::MeanValue;
   if (m == "box") return AtlasMethod::Box;
   return AtlasMethod::LSCM;
@@ -238,9 +237,9 @@ Command add_param(CLI::App& app, const GlobalOptions& global) {
   app.add_option("input", args->inputs, "Mesh to parametrize (several with --lightmap)")->required();
   app.add_option("-o,--output", args->output, "Output mesh (.obj .gltf .glb)")->required();
   app.add_option("--method", args->method,
-                 "lscm (default), arap, conformal, authalic, iterative-authalic, mvc, box, or a projection: "
+                 "lscm (default), arap, conformal, authalic, mvc, box, or a projection: "
                  "spherical, cylindrical, planar")
-      ->check(CLI::IsMember({"lscm", "arap", "conformal", "authalic", "iterative-authalic", "mvc", "box", "spherical",
+      ->check(CLI::IsMember({"lscm", "arap", "conformal", "authalic", "mvc", "box", "spherical",
                              "cylindrical", "planar"}))
       ->capture_default_str();
   app.add_option("--center", args->center, "Projection center x,y,z (default: bounding-box center)");

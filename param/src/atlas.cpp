@@ -35,7 +35,6 @@ SolverMethod solver_of(AtlasMethod m) {
     case AtlasMethod::ARAP: return SolverMethod::ARAP;
     case AtlasMethod::Conformal: return SolverMethod::Conformal;
     case AtlasMethod::Authalic: return SolverMethod::Authalic;
-    case AtlasMethod::IterativeAuthalic: return SolverMethod::IterativeAuthalic;
     case AtlasMethod::MeanValue: return SolverMethod::MeanValue;
     default: return SolverMethod::LSCM;
   }

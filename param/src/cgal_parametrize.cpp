@@ -9,10 +9,11 @@
 #include <CGAL/Surface_mesh_parameterization/Discrete_authalic_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Discrete_conformal_map_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Error_code.h>
-#include <CGAL/Surface_mesh_parameterization/Iterative_authalic_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/LSCM_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Mean_value_coordinates_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/parameterize.h>
+// Not offered: CGAL 5.5's Iterative_authalic_parameterizer_3 hard-codes a debug switch that prints
+// every iteration to stdout and writes last_solve.off into the working directory.
 
 #include <cmath>
 
@@ -65,11 +66,6 @@ bool cgal_parametrize(const std::vector<Vec3>& positions, const std::vector<std:
     case SolverMethod::Authalic:
       status = SMP::parameterize(mesh, SMP::Discrete_authalic_parameterizer_3<Mesh>(), border, uvmap);
       break;
-    case SolverMethod::IterativeAuthalic: {
-      SMP::Iterative_authalic_parameterizer_3<Mesh> iterative;
-      status = iterative.parameterize(mesh, border, uvmap, 15u);
-      break;
-    }
     case SolverMethod::MeanValue:
       status = SMP::parameterize(mesh, SMP::Mean_value_coordinates_parameterizer_3<Mesh>(), border, uvmap);
       break;

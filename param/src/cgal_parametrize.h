@@ -16,7 +16,6 @@ enum class SolverMethod {
   ARAP,               // as-rigid-as-possible (Liu et al. 2008), free boundary
   Conformal,          // discrete conformal map (Eck et al. 1995), boundary on a circle
   Authalic,           // discrete authalic (Desbrun et al. 2002), boundary on a circle
-  IterativeAuthalic,  // iterative authalic (Jain 2021), boundary on a circle
   MeanValue,          // mean value coordinates (Floater 2003), boundary on a circle: always injective
 };
 

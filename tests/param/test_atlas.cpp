@@ -268,7 +268,7 @@ TEST_P(Method, HemisphereWithoutFlipsOrOverlaps) {
 
 INSTANTIATE_TEST_SUITE_P(All, Method,
                          testing::Values(AtlasMethod::LSCM, AtlasMethod::ARAP, AtlasMethod::Conformal,
-                                         AtlasMethod::Authalic, AtlasMethod::IterativeAuthalic, AtlasMethod::MeanValue,
+                                         AtlasMethod::Authalic, AtlasMethod::MeanValue,
                                          AtlasMethod::Box));
 
 TEST(Atlas, BoxProjectionOfACubeHasSixIsometricCharts) {

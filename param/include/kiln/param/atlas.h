@@ -18,7 +18,6 @@ enum class AtlasMethod {
   ARAP,               // as-rigid-as-possible
   Conformal,          // discrete conformal map, boundary fixed on a circle
   Authalic,           // discrete authalic, boundary fixed on a circle
-  IterativeAuthalic,  // iterative authalic, boundary fixed on a circle
   MeanValue,          // mean value coordinates (Tutte-like), boundary fixed on a circle
   Box,                // each triangle projected onto the cube face its normal points at
 };
