@@ -26,7 +26,7 @@ struct BakeArgs {
   double extrusion = 0, max_distance = 0, front = 0.02, back = 0.02;
   bool relative = false;
   // Hemisphere sampling.
-  double ao_distance = 0, target_error = 0, curvature_scale = 0;
+  double ao_distance = 0, target_error = 0, target_rmse = 0, curvature_scale = 0;
   std::string id_by = "object";
   int samples = 64, max_samples = 1024;
   bool error_map = false;
@@ -61,6 +61,7 @@ int run_light_bake(const BakeArgs& args, const GlobalOptions& global) {
   a.padding = args.padding;
   a.uv_set = args.uv_set_opt->count() ? args.uv_set : -1;
   a.samples = args.samples;
+  if (args.target_rmse > 0) throw UsageError{"--target-rmse applies to ao and bent-normal; lit maps take --target-error"};
   a.target_error = args.target_error;
   a.max_samples = args.max_samples;
   a.error_map = args.error_map;
@@ -178,6 +179,7 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   settings.occlusion.distance = args.ao_distance;
   settings.occlusion.samples = args.samples;
   settings.occlusion.target_error = args.target_error;
+  settings.occlusion.target_rmse = args.target_rmse;
   settings.occlusion.max_samples = args.max_samples;
   settings.occlusion.min_samples = std::min(settings.occlusion.min_samples, args.max_samples);
   settings.error_map = args.error_map;
@@ -296,7 +298,11 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--height-range", args->height_range, "LO,HI: the heights mapped to 0 and 1 (default: the baked min and max)");
   app.add_option("--ao-distance", args->ao_distance, "Length of AO and thickness rays (0 = unbounded for ao, the bbox diagonal for thickness)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--samples", args->samples, "Hemisphere rays per texel (ao, bent-normal, thickness)")->check(CLI::Range(1, 1 << 20))->capture_default_str();
-  app.add_option("--target-error", args->target_error, "Adaptive AO: each texel stops once its standard error is below this")->check(CLI::NonNegativeNumber);
+  auto* target_error = app.add_option("--target-error", args->target_error, "Adaptive AO: each texel stops once its standard error is below this")->check(CLI::NonNegativeNumber);
+  app.add_option("--target-rmse", args->target_rmse,
+                 "Adaptive AO: the map's RMS standard error below this, with rays where they lower it most")
+      ->check(CLI::NonNegativeNumber)
+      ->excludes(target_error);
   app.add_option("--max-samples", args->max_samples, "Adaptive AO: most rays per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
   app.add_flag("--error-map", args->error_map, "Also write ao-error: the per-texel standard error of ao");
   app.add_option("--curvature-scale", args->curvature_scale,

@@ -1,6 +1,10 @@
 # kiln_options: warnings on for our own code, sanitizers when asked; linked by every kiln target.
 add_library(kiln_options INTERFACE)
 target_compile_options(kiln_options INTERFACE -Wall -Wextra -Wpedantic)
+# Nothing reads errno after a math call or the floating-point exception flags. Without these,
+# every sqrt carries a branch to set errno, selects between float expressions count as control
+# flow, and the ray generators' lane loops do not vectorize. Neither changes a computed value.
+target_compile_options(kiln_options INTERFACE -fno-math-errno -fno-trapping-math)
 if(KILN_FUZZ)
   target_compile_options(kiln_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   target_link_options(kiln_options INTERFACE -fsanitize=address,undefined)

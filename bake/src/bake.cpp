@@ -2,8 +2,11 @@
 // self-occlusion), one set of primary rays shared by every map read off the high.
 #include "kiln/bake/bake.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <memory>
 
 #include "embree_scene.h"
@@ -132,6 +135,10 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   }
   if (settings.occlusion.samples < 1 || settings.occlusion.max_samples < 1)
     throw Error("occlusion samples must be at least 1");
+  for (double e : {settings.occlusion.target_error, settings.occlusion.target_rmse})
+    if (!std::isfinite(e) || e < 0) throw Error("occlusion target error must be finite and >= 0");
+  if (settings.occlusion.target_error > 0 && settings.occlusion.target_rmse > 0)
+    throw Error("occlusion takes a per-texel target error or a map RMS target, not both");
   BakeResult result;
   for (const Object& o : low.objects)
     if (!o.has_uvs(settings.uv_set)) ++result.objects_without_uvs;
@@ -177,8 +184,9 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
         rs.front *= d, rs.back *= d;
       }
       if (settings.progress) settings.progress("trace rays", 0.0);
+      const bool heights = std::find(settings.maps.begin(), settings.maps.end(), "height") != settings.maps.end();
       trace = detail::trace_primary(low, g, *scene, rs, settings.cage,
-                                    match.matched_pairs ? match.low_mask : std::vector<unsigned>{});
+                                    match.matched_pairs ? match.low_mask : std::vector<unsigned>{}, heights);
     } else {
       trace = detail::self_trace(g);
     }
@@ -186,14 +194,17 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
     result.covered_samples = trace.covered_samples;
     result.missed_samples = trace.missed_samples;
     result.seconds_primary = trace.seconds;
-    for (int y = 0; y < g.height; ++y)
+    std::vector<size_t> row_missed(g.height, 0);
+    tbb::parallel_for(0, g.height, [&](int y) {
       for (int x = 0; x < g.width; ++x) {
         size_t base = (size_t(y) * g.width + x) * g.samples_per_texel;
         bool covered = false, hit = false;
         for (int s = 0; s < g.samples_per_texel; ++s)
           covered = covered || g.samples[base + s].covered(), hit = hit || trace.hits[base + s].hit();
-        if (covered && !hit) ++result.missed_texels;
+        if (covered && !hit) ++row_missed[y];
       }
+    });
+    for (size_t m : row_missed) result.missed_texels += m;
   }
 
   t0 = std::chrono::steady_clock::now();

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <mutex>
 
 #include "kiln/mesh/error.h"
@@ -190,28 +192,63 @@ void EmbreeScene::intersect(const Ray* rays, Hit* hits, size_t n, bool coherent)
   for (; i < n; ++i) hits[i] = intersect(rays[i]);
 }
 
-void EmbreeScene::occluded(const Ray* rays, uint8_t* out, size_t n) const {
+namespace {
+
+static_assert(sizeof(RayPacket) == sizeof(RTCRay16) && alignof(RayPacket) >= alignof(RTCRay16));
+static_assert(offsetof(RayPacket, dir_x) == offsetof(RTCRay16, dir_x) &&
+              offsetof(RayPacket, tfar) == offsetof(RTCRay16, tfar) && offsetof(RayPacket, flags) == offsetof(RTCRay16, flags));
+
+// The lanes' fixed fields, and to_float's guard against direction components far below float
+// resolution of the others, for lanes [0, n). Unused lanes are masked off in `valid` and still
+// get a well-formed empty ray: Debian's Embree is built with assertions, and its coherent
+// packet path checks lanes outside `valid` too.
+void prepare(RayPacket& r, int n, int* valid) {
+  for (int k = n; k < 16; ++k) {
+    r.org_x[k] = r.org_y[k] = r.org_z[k] = 0.0f;
+    r.dir_x[k] = r.dir_y[k] = 0.0f, r.dir_z[k] = 1.0f;
+    r.tnear[k] = r.tfar[k] = 0.0f;
+    r.mask[k] = 0;
+  }
+  for (int k = 0; k < 16; ++k) {
+    const float ax = std::fabs(r.dir_x[k]), ay = std::fabs(r.dir_y[k]), az = std::fabs(r.dir_z[k]);
+    const float big = ax > ay ? (ax > az ? ax : az) : (ay > az ? ay : az);
+    const float tiny = 1e-9f * big;
+    r.dir_x[k] = std::fabs(r.dir_x[k]) < tiny ? 0.0f : r.dir_x[k];
+    r.dir_y[k] = std::fabs(r.dir_y[k]) < tiny ? 0.0f : r.dir_y[k];
+    r.dir_z[k] = std::fabs(r.dir_z[k]) < tiny ? 0.0f : r.dir_z[k];
+    r.time[k] = 0;
+    r.id[k] = unsigned(k);
+    r.flags[k] = 0;
+    valid[k] = k < n ? -1 : 0;
+  }
+}
+
+}  // namespace
+
+void EmbreeScene::intersect(RayPacket& rays, int n, Hit* hits, bool coherent) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  for (size_t i = 0; i < n; i += 16) {
-    alignas(64) RTCRay16 r16;
-    alignas(64) int valid[16];
-    for (int k = 0; k < 16; ++k) {
-      valid[k] = i + k < n ? -1 : 0;
-      const Ray& r = rays[std::min(i + k, n - 1)];
-      float o[3], d[3];
-      to_float(r, offset_, o, d, r16.tnear[k], r16.tfar[k]);
-      r16.org_x[k] = o[0], r16.org_y[k] = o[1], r16.org_z[k] = o[2];
-      r16.dir_x[k] = d[0], r16.dir_y[k] = d[1], r16.dir_z[k] = d[2];
-      r16.time[k] = 0;
-      r16.mask[k] = r.mask;
-      r16.id[k] = k;
-      r16.flags[k] = 0;
-    }
-    rtcOccluded16(valid, impl_->scene, &ctx, &r16);
-    // Embree marks a blocked ray by setting its tfar to -inf.
-    for (int k = 0; k < 16 && i + k < n; ++k) out[i + k] = r16.tfar[k] == -INFINITY ? 1 : 0;
-  }
+  if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[16];
+  prepare(rays, n, valid);
+  std::memcpy(&rh.ray, &rays, sizeof(RTCRay16));
+  for (int k = 0; k < 16; ++k) rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID, rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect16(valid, impl_->scene, &ctx, &rh);
+  for (int k = 0; k < n; ++k)
+    hits[k] = from_embree(rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k], rh.ray.tfar[k]);
+}
+
+uint32_t EmbreeScene::occluded(RayPacket& rays, int n) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  alignas(64) int valid[16];
+  prepare(rays, n, valid);
+  rtcOccluded16(valid, impl_->scene, &ctx, reinterpret_cast<RTCRay16*>(&rays));
+  // Embree marks a blocked ray by setting its tfar to -inf.
+  uint32_t blocked = 0;
+  for (int k = 0; k < n; ++k) blocked |= uint32_t(rays.tfar[k] == -INFINITY) << k;
+  return blocked;
 }
 
 }  // namespace kiln::detail

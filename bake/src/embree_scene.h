@@ -38,6 +38,17 @@ struct Hit {
   double b0() const { return 1.0 - double(b1) - double(b2); }
 };
 
+// Up to 16 rays in Embree's float layout and in the scene's local frame (EmbreeScene::local):
+// ray generators that fill it directly skip the double-precision Ray and its conversion. The
+// generator sets origin, direction, tnear, tfar and mask of the lanes it uses; the scene sets
+// the rest. Same layout as RTCRay16 (checked in embree_scene.cpp).
+struct alignas(64) RayPacket {
+  float org_x[16], org_y[16], org_z[16], tnear[16];
+  float dir_x[16], dir_y[16], dir_z[16], time[16];
+  float tfar[16];
+  unsigned mask[16], id[16], flags[16];
+};
+
 class EmbreeScene {
  public:
   // `what` names the mesh in error messages (its file). Throws kiln::Error when Embree fails.
@@ -50,9 +61,16 @@ class EmbreeScene {
   // Closest hits of n rays. Rays are traced in packets of 16 (rtcIntersect16) when n allows;
   // `coherent` tells Embree that neighbouring rays are alike (texel rows).
   void intersect(const Ray* rays, Hit* hits, size_t n, bool coherent) const;
-  // Any hit in [tnear, tfar]: out[i] = 1 when ray i is blocked.
-  void occluded(const Ray* rays, uint8_t* out, size_t n) const;
   Hit intersect(const Ray& ray) const;
+  // The same for the first n (<= 16) lanes of a packet. occluded: whether anything lies in
+  // [tnear, tfar], as bits (lane k blocked: bit k).
+  void intersect(RayPacket& rays, int n, Hit* hits, bool coherent) const;
+  uint32_t occluded(RayPacket& rays, int n) const;
+  // World point p in the float frame Embree traces in (p minus the scene's centre).
+  void local(Vec3 p, float out[3]) const {
+    const Vec3 q = p - offset_;
+    out[0] = float(q.x), out[1] = float(q.y), out[2] = float(q.z);
+  }
 
   // World-space geometry of the traced model, in double.
   const std::vector<std::vector<Vec3>>& world_positions() const { return world_; }

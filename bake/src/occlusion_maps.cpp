@@ -7,13 +7,14 @@
 // j mod m with Sobol index j div m, so every point gets a stratified prefix of its own sequence
 // (seeded by hash(texel, point), sampling.h). Rays are traced 16 at a time with rtcOccluded16.
 //
-// Adaptive sampling (target_error > 0), in two passes: every texel first gets min_samples rays;
-// then each texel takes the smallest power of two n (up to max_samples) with sqrt(s^2 / n) below
-// the target, s^2 the largest pilot variance in its 3x3 neighbourhood (see pass 2 for why). s^2
-// is the sample variance of the visibilities, floored by a smoothed binomial variance (see
-// standard_error). Powers of two are the fully stratified prefixes of the scrambled Sobol
-// sequence. For such points s^2/n over-estimates the true error, so the rule errs on the safe
-// side. The error map and the report give sqrt(s^2 / n) of the texel's own rays.
+// Adaptive sampling (target_error or target_rmse > 0), in two passes: every texel first gets
+// min_samples rays; then each texel's count n (up to max_samples) is chosen from s^2, the largest
+// pilot variance in its 3x3 neighbourhood (see pass 2 for why), so that its estimated error
+// sqrt(s^2 / n) is below target_error (the smallest power of two that does it), or so that the
+// map's estimated RMS error sqrt(mean(s^2 / n)) is below target_rmse with the fewest rays. s^2 is
+// the sample variance of the visibilities, floored by a smoothed binomial variance (see
+// standard_error). For stratified points s^2/n over-estimates the true error, so both rules err
+// on the safe side. The error map and the report give sqrt(s^2 / n) of the texel's own rays.
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -74,28 +75,114 @@ double standard_error(double sum, double sum2, int n) {
   return std::sqrt(var / n);
 }
 
-// Where a hemisphere ray about the shading normal leaves a flat triangle of a smooth-shaded
-// mesh. Directions about the interpolated normal can dip below the triangle's own plane (the
-// "shadow terminator"); traced from the flat triangle they hit it or its neighbours, and the
-// texel comes out dark in a band where the smooth surface is open (on the golden bunny up to
-// 0.3 darker than Blender). Such rays start from the point lifted to the smooth surface instead
-// (Surface::p_smooth, Hanika 2021): fully below the plane and near the shading horizon, fading
-// out as the ray rises 0.1 in cosine above the plane; other rays start on the triangle. This is
-// the offset Cycles applies with its default terminator setting, so AO matches Blender's (mean
-// difference on the golden bunny -0.0012 before, -0.0001 after).
-Vec3 occlusion_ray_origin(const SurfacePoint& s, Vec3 dir, double eps) {
-  constexpr double kCutoff = 0.1;
-  const double ngl = dot(dir, s.ng), nl = dot(dir, s.n);
-  const double amount = nl < kCutoff ? std::clamp(2 - (ngl + nl) / kCutoff, 0.0, 1.0)
-                                     : std::clamp(1 - ngl / kCutoff, 0.0, 1.0);
-  return s.p + (s.p_smooth - s.p) * amount + s.ng * eps;
-}
-
-// A surface point's tangent frame and scrambling seeds, derived once for all its rays.
-struct PointFrame {
-  Vec3 t, b;
+// A surface point prepared for its AO rays, in the scene's float frame (EmbreeScene::local): the
+// origin on the triangle moved off it by eps along ng, the way to the smooth surface
+// (p_smooth - p), the geometric normal, the tangent frame (t, b, n) about the shading normal, and
+// the point's scrambling seeds.
+struct RayOrigin {
+  float p[3], lift[3], ng[3], t[3], b[3], n[3];
   OwenSeeds seeds;
 };
+
+RayOrigin ray_origin(const EmbreeScene& scene, const SurfacePoint& s, double eps, uint32_t seed) {
+  RayOrigin o{{}, {}, {}, {}, {}, {}, OwenSeeds(seed)};
+  scene.local(s.p + s.ng * eps, o.p);
+  Vec3 t, b;
+  orthonormal_basis(s.n, t, b);
+  const Vec3 lift = s.p_smooth - s.p;
+  for (int c = 0; c < 3; ++c) {
+    o.lift[c] = float((&lift.x)[c]), o.ng[c] = float((&s.ng.x)[c]);
+    o.t[c] = float((&t.x)[c]), o.b[c] = float((&b.x)[c]), o.n[c] = float((&s.n.x)[c]);
+  }
+  return o;
+}
+
+// Lane k of an AO packet from point o: the cosine-weighted direction about its shading normal
+// for the Sobol point (ux, uy), and where the ray leaves the surface. Directions about the
+// interpolated normal can dip below the triangle's own plane (the "shadow terminator"); traced
+// from the flat triangle they hit it or its neighbours, and the texel comes out dark in a band
+// where the smooth surface is open (on the golden bunny up to 0.3 darker than Blender). Such rays
+// start from the point lifted to the smooth surface instead (Hanika 2021): fully below the plane
+// and near the shading horizon, fading out as the ray rises 0.1 in cosine above the plane; other
+// rays start on the triangle. This is the offset Cycles applies with its default terminator
+// setting, so AO matches Blender's (mean difference on the golden bunny -0.0012 before, -0.0001
+// after). Branch-free, so that a loop over lanes vectorizes.
+inline void ao_lane(const RayOrigin& o, uint32_t ux, uint32_t uy, RayPacket& r, int k) {
+  constexpr float kCutoff = 0.1f, kInvCutoff = 10.0f;
+  float lx, ly, lz;
+  cosine_hemisphere(ux, uy, lx, ly, lz);
+  const float dx = o.t[0] * lx + o.b[0] * ly + o.n[0] * lz;
+  const float dy = o.t[1] * lx + o.b[1] * ly + o.n[1] * lz;
+  const float dz = o.t[2] * lx + o.b[2] * ly + o.n[2] * lz;
+  const float ngl = dx * o.ng[0] + dy * o.ng[1] + dz * o.ng[2], nl = lz;
+  float amount = nl < kCutoff ? 2 - (ngl + nl) * kInvCutoff : 1 - ngl * kInvCutoff;
+  amount = amount < 0.0f ? 0.0f : amount > 1.0f ? 1.0f : amount;
+  r.org_x[k] = o.p[0] + o.lift[0] * amount, r.org_y[k] = o.p[1] + o.lift[1] * amount, r.org_z[k] = o.p[2] + o.lift[2] * amount;
+  r.dir_x[k] = dx, r.dir_y[k] = dy, r.dir_z[k] = dz;
+}
+
+// All 16 lanes from one point, Sobol indices first, first + 1, ... (lanes past the caller's count
+// are ignored). Also compiled for AVX2, chosen at load time where the CPU has it: the Owen
+// scrambling's 32-bit multiplies and table lookups vectorize only there.
+__attribute__((target_clones("avx2", "default"))) void ao_packet(const RayOrigin& origin, uint32_t first, RayPacket& r) {
+  const RayOrigin o = origin;  // a local copy, which the compiler can tell apart from r
+  alignas(64) uint32_t ux[16], uy[16];
+  for (int k = 0; k < 16; ++k) sobol_owen_2d_bits(first + uint32_t(k), o.seeds, ux[k], uy[k]);
+  for (int k = 0; k < 16; ++k) ao_lane(o, ux[k], uy[k], r, k);
+}
+
+// --target-error: the smallest power of two n (from min_n up to max_n) with sqrt(var / n) below
+// the target. Powers of two are the fully stratified prefixes of the scrambled Sobol sequence.
+std::vector<int> rays_for_texel_error(const std::vector<float>& var, const std::vector<uint8_t>& has_points,
+                                      double target, int min_n, int max_n) {
+  std::vector<int> counts(var.size(), min_n);
+  tbb::parallel_for(size_t(0), var.size(), [&](size_t t) {
+    if (!has_points[t]) return;
+    int n = min_n;
+    while (n < max_n && std::sqrt(var[t] / n) >= target) n *= 2;
+    counts[t] = std::min(n, max_n);
+  });
+  return counts;
+}
+
+// --target-rmse: the counts that bring the map's estimated RMS error, sqrt(mean(var / n)), below
+// the target with the fewest rays. With n_t rays a texel's error is var_t / n_t, so for a given
+// total the sum is least with n_t proportional to sqrt(var_t) (a Lagrange multiplier; Neyman
+// allocation in survey sampling): texels that are fully open or fully blocked take min_n rays,
+// those half in shadow take the most. n_t = c sqrt(var_t), rounded up to a whole packet of 16 and
+// clamped to [min_n, max_n]; c is the smallest that meets the target, found by bisection. Where
+// even max_n everywhere cannot meet it, every texel takes max_n.
+std::vector<int> rays_for_map_error(const std::vector<float>& var, const std::vector<uint8_t>& has_points,
+                                    double target, int min_n, int max_n) {
+  std::vector<float> sd;
+  std::vector<size_t> where;
+  for (size_t t = 0; t < var.size(); ++t)
+    if (has_points[t]) sd.push_back(std::sqrt(var[t])), where.push_back(t);
+  auto count = [&](double c, float s) {
+    double n = std::ceil(c * s / 16) * 16;
+    return int(std::clamp(n, double(min_n), double(max_n)));
+  };
+  auto mse = [&](double c) {
+    double sum = 0;
+    for (float s : sd) sum += double(s) * s / count(c, s);
+    return sd.empty() ? 0.0 : sum / double(sd.size());
+  };
+  const double goal = target * target;
+  float sd_min = INFINITY;
+  for (float s : sd)
+    if (s > 0) sd_min = std::min(sd_min, s);
+  double lo = 0, hi = std::isfinite(sd_min) ? double(max_n) / sd_min : 0;  // hi: every texel at max_n
+  if (mse(lo) > goal)
+    for (int i = 0; i < 60 && hi - lo > 1e-6 * hi; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (mse(mid) > goal ? lo : hi) = mid;
+    }
+  else
+    hi = lo;
+  std::vector<int> counts(var.size(), min_n);
+  for (size_t i = 0; i < sd.size(); ++i) counts[where[i]] = count(hi, sd[i]);
+  return counts;
+}
 
 void encode_unit(const Vec3& v, float* out) {
   Vec3 n = normalize(v);
@@ -116,7 +203,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
   om.ao.filled.assign(texels, 0);
   const double eps = scene.epsilon();
   const double tfar = st.distance > 0 ? st.distance : INFINITY;
-  const bool adaptive = st.target_error > 0;
+  const bool adaptive = st.target_error > 0 || st.target_rmse > 0;
   const int min_n = adaptive ? std::max(1, std::min(st.min_samples, st.max_samples)) : st.samples;
   const int max_n = adaptive ? std::max(1, st.max_samples) : st.samples;
 
@@ -131,38 +218,43 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
 
   // Traces rays [from, to) of texel (x, y)'s sequence into its state.
   auto trace = [&](int x, int y, int from, int to, std::vector<SurfacePoint>& pts, int& first) {
-    thread_local std::vector<PointFrame> frames;
+    thread_local std::vector<RayOrigin> origins;
     texel_surfaces(surface, scene, g, tr, x, y, pts, first, true);
     if (pts.empty() || from >= to) return;
     const size_t texel = size_t(y) * g.width + x;
     const uint32_t m = uint32_t(pts.size());
     const uint32_t texel_seed = hash32(uint32_t(texel) ^ 0x5bd1e995U);
-    frames.clear();
-    for (uint32_t p = 0; p < m; ++p) {
-      PointFrame f{{}, {}, OwenSeeds(hash_combine(texel_seed, p))};
-      orthonormal_basis(pts[p].n, f.t, f.b);
-      frames.push_back(f);
-    }
-    Ray rays[16];
-    Vec3 dirs[16];
-    uint8_t occ[16];
-    TexelState& ts = state[texel];
-    double sum = ts.sum, sum2 = ts.sum2;
+    origins.clear();
+    for (uint32_t p = 0; p < m; ++p) origins.push_back(ray_origin(scene, pts[p], eps, hash_combine(texel_seed, p)));
+    RayPacket rays;
     const unsigned mask = tr.mask_of(g.samples[texel * g.samples_per_texel + first].object);
+    for (int k = 0; k < 16; ++k) rays.tnear[k] = 0.0f, rays.mask[k] = mask;
+    TexelState& ts = state[texel];
+    uint32_t open = 0;
+    double bx = 0, by = 0, bz = 0;
     for (int n = from; n < to; n += 16) {
-      int batch = std::min(16, to - n);
-      for (int k = 0; k < batch; ++k) {
-        uint32_t j = uint32_t(n + k), p = m == 1 ? 0 : j % m;
-        const PointFrame& f = frames[p];
-        Vec3 l = cosine_hemisphere(sobol_owen_2d(m == 1 ? j : j / m, f.seeds));
-        dirs[k] = f.t * l.x + f.b * l.y + pts[p].n * l.z;
-        rays[k] = {occlusion_ray_origin(pts[p], dirs[k], eps), dirs[k], 0.0, tfar, mask};
+      const int batch = std::min(16, to - n);
+      if (m == 1) {
+        ao_packet(origins[0], uint32_t(n), rays);
+      } else {
+        // Several points (supersampling): ray j goes to point j mod m with index j div m.
+        for (int k = 0; k < batch; ++k) {
+          const uint32_t j = uint32_t(n + k);
+          uint32_t ux, uy;
+          sobol_owen_2d_bits(j / m, origins[j % m].seeds, ux, uy);
+          ao_lane(origins[j % m], ux, uy, rays, k);
+        }
       }
-      scene.occluded(rays, occ, size_t(batch));
-      for (int k = 0; k < batch; ++k)
-        if (!occ[k]) sum += 1, sum2 += 1, ts.bent += dirs[k];
+      for (int k = 0; k < batch; ++k) rays.tfar[k] = float(tfar);
+      const uint32_t blocked = scene.occluded(rays, batch);
+      for (int k = 0; k < batch; ++k) {
+        const bool o = !((blocked >> k) & 1U);
+        open += o;
+        bx += o ? rays.dir_x[k] : 0.0f, by += o ? rays.dir_y[k] : 0.0f, bz += o ? rays.dir_z[k] : 0.0f;
+      }
     }
-    ts.sum = float(sum), ts.sum2 = float(sum2), ts.n = to;
+    ts.sum += float(open), ts.sum2 += float(open), ts.n = to;
+    ts.bent += Vec3{bx, by, bz};
   };
 
   // Pass 1: every texel gets min_n rays (all of them without a target error).
@@ -174,12 +266,12 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
       if (!pts.empty()) has_points[size_t(y) * g.width + x] = 1;
     }
   });
-  // Pass 2 (adaptive): a texel's ray count is the power of two that brings the largest pilot
-  // variance of its 3x3 neighbourhood below target_error^2 * n. Judging by the neighbourhood
-  // rather than by the texel's own rays alone keeps a texel whose few rays happened to agree
-  // from stopping with a value biased toward 0 or 1 (AO varies smoothly across texels).
+  // Pass 2 (adaptive): each texel's ray count from the largest pilot variance of its 3x3
+  // neighbourhood. Judging by the neighbourhood rather than by the texel's own rays alone keeps
+  // a texel whose few rays happened to agree from stopping with a value biased toward 0 or 1 (AO
+  // varies smoothly across texels).
   if (adaptive && max_n > min_n) {
-    std::vector<float> pilot(texels, 0.0f);
+    std::vector<float> pilot(texels, 0.0f), var(texels, 0.0f);
     tbb::parallel_for(0, g.height, [&](int y) {
       for (int x = 0; x < g.width; ++x) {
         size_t t = size_t(y) * g.width + x;
@@ -187,23 +279,28 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
       }
     });
     tbb::parallel_for(0, g.height, [&](int y) {
-      std::vector<SurfacePoint> pts;
       for (int x = 0; x < g.width; ++x) {
         size_t t = size_t(y) * g.width + x;
         if (!has_points[t]) continue;
-        double var = 0;
+        float v = 0;
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             int nx = x + dx, ny = y + dy;
             if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
             size_t nt = size_t(ny) * g.width + nx;
-            if (has_points[nt]) var = std::max(var, double(pilot[nt]));
+            if (has_points[nt]) v = std::max(v, pilot[nt]);
           }
-        int n = min_n;
-        while (n < max_n && std::sqrt(var / n) >= st.target_error) n *= 2;
-        n = std::min(n, max_n);
+        var[t] = v;
+      }
+    });
+    const std::vector<int> counts = st.target_rmse > 0 ? rays_for_map_error(var, has_points, st.target_rmse, min_n, max_n)
+                                                       : rays_for_texel_error(var, has_points, st.target_error, min_n, max_n);
+    tbb::parallel_for(0, g.height, [&](int y) {
+      std::vector<SurfacePoint> pts;
+      for (int x = 0; x < g.width; ++x) {
+        size_t t = size_t(y) * g.width + x;
         int first;
-        trace(x, y, min_n, n, pts, first);
+        if (has_points[t]) trace(x, y, min_n, counts[t], pts, first);
       }
     });
   }

@@ -57,20 +57,38 @@ Vec3 world_to_object_normal(const Object& object, Vec3 n) {
   return normalize(r);
 }
 
-Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h) {
-  const Object& o = model.objects[h.object];
-  double b0 = h.b0();
-  Surface s;
-  s.p = scene.point(h);
+namespace {
+
+Vec3 geometric_normal(const EmbreeScene& scene, const Hit& h) {
   Vec3 a = scene.corner(h.object, h.triangle, 0), b = scene.corner(h.object, h.triangle, 1),
        c = scene.corner(h.object, h.triangle, 2);
-  s.ng = normalize(cross(b - a, c - a));
-  Vec3 n;
-  if (!o.normals.empty()) {
-    n = lerp3(o.normals.at(h.triangle, 0), o.normals.at(h.triangle, 1), o.normals.at(h.triangle, 2), b0, h.b1, h.b2);
-    if (!o.transform.is_identity()) n = transform_normal(o.transform, n);
-  }
-  s.n = normalize(n);
+  return normalize(cross(b - a, c - a));
+}
+
+// The interpolated vertex normal, unit; zero where the model has none or they cancel.
+Vec3 interpolated_normal(const Model& model, const Hit& h) {
+  const Object& o = model.objects[h.object];
+  if (o.normals.empty()) return {};
+  Vec3 n = lerp3(o.normals.at(h.triangle, 0), o.normals.at(h.triangle, 1), o.normals.at(h.triangle, 2), h.b0(),
+                 double(h.b1), double(h.b2));
+  if (!o.transform.is_identity()) n = transform_normal(o.transform, n);
+  return normalize(n);
+}
+
+}  // namespace
+
+Vec3 shading_normal(const Model& model, const EmbreeScene& scene, const Hit& h) {
+  Vec3 n = interpolated_normal(model, h);
+  if (n == Vec3{}) n = geometric_normal(scene, h);
+  if (n == Vec3{}) n = {0, 0, 1};
+  return n;
+}
+
+Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h) {
+  Surface s;
+  s.p = scene.point(h);
+  s.ng = geometric_normal(scene, h);
+  s.n = interpolated_normal(model, h);
   if (s.n == Vec3{}) s.n = s.ng;
   if (s.n == Vec3{}) s.n = {0, 0, 1};
   if (dot(s.ng, s.n) < 0) s.ng = -s.ng;
@@ -112,38 +130,73 @@ PrimaryTrace self_trace(const GBuffer& g) {
 }
 
 PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene& high, const RaySettings& rs,
-                           const Model* cage, const std::vector<unsigned>& object_mask) {
+                           const Model* cage, const std::vector<unsigned>& object_mask, bool keep_heights) {
   auto t0 = std::chrono::steady_clock::now();
   PrimaryTrace tr;
   tr.object_mask = object_mask;
   assign_large(tr.hits, g.samples.size());
-  assign_large(tr.height, g.samples.size(), 0.0f);
+  if (keep_heights) assign_large(tr.height, g.samples.size(), 0.0f);
   const double eps = high.epsilon();
   const bool two_way = rs.mode == RayMode::FrontBack;
   std::atomic<size_t> rays{0}, covered{0}, missed{0};
   const size_t row = size_t(g.width) * g.samples_per_texel;
 
   tbb::parallel_for(0, g.height, [&](int y) {
-    std::vector<Ray> r;
-    std::vector<Hit> h;
-    std::vector<size_t> which;     // G-buffer sample of each ray (two rays per sample when two-way)
-    std::vector<double> t_low;     // ray parameter at which the ray passes the low point
-    r.reserve(row * 2);
-    which.reserve(row * 2);
-    t_low.reserve(row * 2);
+    // Rays of a row go 16 at a time straight into a packet; a two-way sample's outward and
+    // inward rays take two neighbouring lanes.
+    RayPacket packet;
+    Hit hits[16];
+    size_t which[16];   // G-buffer sample of each lane
+    double t_low[16];   // ray parameter at which the lane's ray passes the low point
+    int lanes = 0;
+    size_t n_rays = 0, cov = 0, miss = 0;
+    auto add = [&](size_t i, Vec3 origin, Vec3 dir, double tfar, double tl) {
+      float o[3];
+      high.local(origin, o);
+      packet.org_x[lanes] = o[0], packet.org_y[lanes] = o[1], packet.org_z[lanes] = o[2];
+      packet.dir_x[lanes] = float(dir.x), packet.dir_y[lanes] = float(dir.y), packet.dir_z[lanes] = float(dir.z);
+      packet.tnear[lanes] = 0.0f;
+      packet.tfar[lanes] = std::isfinite(tfar) ? float(tfar) : INFINITY;
+      packet.mask[lanes] = tr.mask_of(g.samples[i].object);
+      which[lanes] = i, t_low[lanes] = tl;
+      ++lanes;
+    };
+    auto flush = [&] {
+      if (lanes == 0) return;
+      high.intersect(packet, lanes, hits, true);
+      const int n = two_way ? 2 : 1;
+      for (int k = 0; k < lanes; k += n) {
+        ++cov;
+        Hit best;
+        double best_height = 0;
+        for (int j = k; j < k + n; ++j) {
+          if (!hits[j].hit()) continue;
+          // Signed distance from the low point, outward positive: the outward ray of the
+          // two-way search starts below the low point, every other ray above it.
+          double height = two_way && j == k ? hits[j].t + t_low[j] : t_low[j] - hits[j].t;
+          if (!best.hit() || std::abs(height) < std::abs(best_height)) best = hits[j], best_height = height;
+        }
+        if (best.hit()) {
+          tr.hits[which[k]] = best;
+          if (keep_heights) tr.height[which[k]] = float(best_height);
+        } else {
+          ++miss;
+        }
+      }
+      n_rays += size_t(lanes);
+      lanes = 0;
+    };
     for (size_t i = y * row; i < (y + 1) * row; ++i) {
       const TexelSample& s = g.samples[i];
       if (!s.covered()) continue;
+      if (lanes > 14) flush();
       LowPoint lp = low_point(low, s);
       if (rs.mode == RayMode::Extrusion) {
         double start = rs.extrusion + eps;
-        r.push_back({lp.p + lp.n * start, -lp.n, 0.0, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY});
-        which.push_back(i), t_low.push_back(start);
+        add(i, lp.p + lp.n * start, -lp.n, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, start);
       } else if (two_way) {
-        r.push_back({lp.p - lp.n * eps, lp.n, 0.0, rs.front + eps});   // outward
-        which.push_back(i), t_low.push_back(-eps);                     // height = t - eps (negated below)
-        r.push_back({lp.p + lp.n * eps, -lp.n, 0.0, rs.back + eps});   // inward
-        which.push_back(i), t_low.push_back(eps);
+        add(i, lp.p - lp.n * eps, lp.n, rs.front + eps, -eps);  // outward: height = t - eps
+        add(i, lp.p + lp.n * eps, -lp.n, rs.back + eps, eps);   // inward
       } else {
         const Object& co = cage->objects[s.object];
         double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
@@ -154,41 +207,14 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
         double dist = length(d);
         if (dist <= eps || !std::isfinite(dist)) {
           // Cage on the low surface here: fall back to a ray along the low normal.
-          r.push_back({lp.p + lp.n * eps, -lp.n, 0.0, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY});
-          which.push_back(i), t_low.push_back(eps);
+          add(i, lp.p + lp.n * eps, -lp.n, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, eps);
         } else {
-          Vec3 dir = d / dist;
-          r.push_back({c, dir, 0.0, rs.max_distance > 0 ? rs.max_distance : 2 * dist + eps});
-          which.push_back(i), t_low.push_back(dist);
+          add(i, c, d / dist, rs.max_distance > 0 ? rs.max_distance : 2 * dist + eps, dist);
         }
       }
     }
-    for (size_t k = 0; k < r.size(); ++k) r[k].mask = tr.mask_of(g.samples[which[k]].object);
-    h.resize(r.size());
-    high.intersect(r.data(), h.data(), r.size(), true);
-    size_t cov = 0, miss = 0;
-    for (size_t k = 0; k < r.size();) {
-      size_t i = which[k];
-      ++cov;
-      Hit best;
-      double best_height = 0;
-      size_t n = two_way ? 2 : 1;
-      for (size_t j = k; j < k + n; ++j) {
-        if (!h[j].hit()) continue;
-        // Signed distance from the low point, outward positive: the outward ray of the
-        // two-way search starts below the low point, every other ray above it.
-        double height = two_way && j == k ? h[j].t + t_low[j] : t_low[j] - h[j].t;
-        if (!best.hit() || std::abs(height) < std::abs(best_height)) best = h[j], best_height = height;
-      }
-      if (best.hit()) {
-        tr.hits[i] = best;
-        tr.height[i] = float(best_height);
-      } else {
-        ++miss;
-      }
-      k += n;
-    }
-    rays += r.size();
+    flush();
+    rays += n_rays;
     covered += cov;
     missed += miss;
   });

@@ -23,7 +23,7 @@ namespace kiln::detail {
 
 struct PrimaryTrace {
   std::vector<Hit> hits;      // per G-buffer sample; !hit() when uncovered or missed
-  std::vector<float> height;  // per sample: signed distance from the low point along the ray, + = outward
+  std::vector<float> height;  // per sample (when asked for): signed distance from the low point along the ray, + = outward
   size_t rays = 0, covered_samples = 0, missed_samples = 0;
   double seconds = 0;
   std::vector<unsigned> object_mask;  // per low object: the ray mask of its rays (empty: all)
@@ -38,8 +38,9 @@ LowPoint low_point(const Model& low, const TexelSample& s);
 
 // Settings with relative distances resolved to world units (by the high's bbox diagonal).
 // object_mask: per low object, the Embree ray mask selecting its high objects (name_match.h).
+// keep_heights: fill PrimaryTrace::height (only the height map reads it).
 PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene& high, const RaySettings& rays,
-                           const Model* cage, const std::vector<unsigned>& object_mask = {});
+                           const Model* cage, const std::vector<unsigned>& object_mask = {}, bool keep_heights = true);
 
 // The low as its own surface (no --high): each covered sample "hits" the low where it lies.
 PrimaryTrace self_trace(const GBuffer& g);
@@ -50,6 +51,9 @@ struct Surface {
   Vec3 p, n, ng;
 };
 Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h);
+// Surface::n alone, for maps that need no more (cheaper: no hit point, no geometric normal
+// unless the model has no vertex normals).
+Vec3 shading_normal(const Model& model, const EmbreeScene& scene, const Hit& h);
 
 // Point p of the hit's triangle lifted to the smooth surface its vertex normals describe
 // (Hanika 2021); p itself for a model without normals.

@@ -76,7 +76,7 @@ void encode_unit(double* v) {
 
 void put(double* out, Vec3 v) { out[0] = v.x, out[1] = v.y, out[2] = v.z; }
 
-Vec3 high_normal(const Model& high, const EmbreeScene& scene, const Hit& h) { return surface_at(high, scene, h).n; }
+Vec3 high_normal(const Model& high, const EmbreeScene& scene, const Hit& h) { return shading_normal(high, scene, h); }
 
 }  // namespace
 

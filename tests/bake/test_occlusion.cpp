@@ -52,14 +52,21 @@ TEST(Occlusion, InsideOfClosedSphereHasAoZero) {
   EXPECT_GT(covered, 2000u);
 }
 
-TEST(Occlusion, AdaptiveSamplingStopsOpenTexelsEarlyAndMeetsTarget) {
-  // A plane crossed by a wall at x = 0.5: texels near it are partly occluded and need more rays.
+// A plane crossed by a wall at x = 0.5, as the high.
+Model plane_with_wall(Model& high) {
   Model low = test::unit_square(4, 9);
-  Model high = low;
+  high = low;
   Object wall;
   wall.positions = {{0.5, -1, 0}, {0.5, 2, 0}, {0.5, 2, 3}, {0.5, -1, 3}};
   wall.triangles = {{0, 1, 2}, {0, 2, 3}};
   high.objects.push_back(wall);
+  return low;
+}
+
+TEST(Occlusion, AdaptiveSamplingStopsOpenTexelsEarlyAndMeetsTarget) {
+  // Texels near the wall are partly occluded and need more rays.
+  Model high;
+  Model low = plane_with_wall(high);
   BakeSettings s;
   s.maps = {"ao", "ao"};
   s.width = s.height = 32;
@@ -88,6 +95,43 @@ TEST(Occlusion, AdaptiveSamplingStopsOpenTexelsEarlyAndMeetsTarget) {
   EXPECT_LT(r.stats[0].samples_mean, 0.75 * r.stats[0].samples_max);
   EXPECT_GT(open_texels, 0);
   EXPECT_GT(shaded, 100);
+}
+
+TEST(Occlusion, MapRmsTargetIsMetAndSpendsRaysNearTheWall) {
+  Model high;
+  Model low = plane_with_wall(high);
+  BakeSettings s;
+  s.maps = {"ao"};
+  s.width = s.height = 32;
+  s.padding = 0;
+  s.high = &high;
+  const double D = 0.2;
+  s.occlusion.distance = D;
+  s.occlusion.min_samples = 32;
+  s.occlusion.max_samples = 2048;
+  s.occlusion.target_rmse = 0.01;
+  s.error_map = true;
+  BakeResult r = bake(low, s);
+  EXPECT_LE(r.stats[0].rms_error, 0.01);
+  EXPECT_GT(r.stats[0].samples_max, 32);
+  // Rays went where AO is uncertain: the texels out of the wall's reach (about half of them) keep
+  // their 32 pilot rays, so the mean is far below the most any texel took.
+  EXPECT_LT(r.stats[0].samples_mean, 0.6 * r.stats[0].samples_max);
+  // Against the analytic visibility beside an infinite wall (the corner test below, on both
+  // sides): within 3 of the reported RMS error.
+  double err2 = 0;
+  int n = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      double a = std::abs((x + 0.5) / 32 - 0.5) / D;
+      double v = a >= 1 ? 1.0 : 1 - (std::acos(a) - a * std::sqrt(1 - a * a)) / M_PI;
+      const double d = r.maps[0].image.at(x, y)[0] - v;
+      err2 += d * d, ++n;
+    }
+  EXPECT_LT(std::sqrt(err2 / n), 3 * r.stats[0].rms_error);
+  // A target the pilot rays already meet: no texel takes more.
+  s.occlusion.target_rmse = 1.0;
+  EXPECT_EQ(bake(low, s).stats[0].samples_max, 32);
 }
 
 TEST(Occlusion, WallCornerMatchesAnalyticVisibility) {

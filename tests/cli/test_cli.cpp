@@ -115,6 +115,8 @@ TEST(Cli, UsageErrorsExitTwo) {
                            "bake --low " + q(spot) + " --maps position --size 0 --out " + q(out),
                            "bake --low " + q(spot) + " --maps position --size 8 --padding 9 --out " + q(out),
                            "bake --low " + q(spot) + " --maps position --supersample -1 --out " + q(out),
+                           "bake --low " + q(spot) + " --maps ao --target-error 0.02 --target-rmse 0.01 --out " + q(out),
+                           "bake --low " + q(spot) + " --maps ao --target-rmse -1 --out " + q(out),
                            std::string("frobnicate"), std::string("param in.obj -o x.obj --axis 1,2")}) {
     test::Run r = test::run_kiln(args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;

@@ -38,8 +38,9 @@ struct RaySettings {
 // Sobol points seeded by a hash of the texel, cosine-weighted directions).
 struct OcclusionSettings {
   double distance = 0;      // ray length in world units; 0 = unbounded (ao) / the bbox diagonal (thickness)
-  int samples = 64;         // rays per texel when target_error is 0
+  int samples = 64;         // rays per texel when neither target is set
   double target_error = 0;  // > 0: adaptive; a texel stops once its standard error is below this
+  double target_rmse = 0;   // > 0: adaptive; the map's RMS standard error below this with the fewest rays
   int min_samples = 32;     // adaptive: never judge a texel on fewer rays
   int max_samples = 1024;   // adaptive: upper bound per texel
 };

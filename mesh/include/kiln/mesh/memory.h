@@ -10,8 +10,10 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <thread>
 #include <vector>
 
 namespace kiln {
@@ -30,13 +32,36 @@ inline void advise_huge_pages(void* data, size_t bytes) {
 #endif
 }
 
-// v.assign(n, value), with v's storage hinted to huge pages before it is first touched.
+// Writes [data, data + bytes) once per page from every core, so that the kernel's faults (and,
+// on a virtual machine, the host's) and its zeroing of fresh pages run in parallel rather than
+// in the one thread that fills the buffer. The bytes written are zeros. Plain threads, not TBB:
+// this header also serves the image module, which links no TBB.
+inline void touch_pages(void* data, size_t bytes) {
+  constexpr size_t kPage = 4096, kMinPerThread = size_t(4) << 20;
+  const size_t threads =
+      std::max<size_t>(1, std::min<size_t>(std::thread::hardware_concurrency(), bytes / kMinPerThread));
+  auto* base = static_cast<volatile unsigned char*>(data);
+  auto touch = [&](size_t t) {
+    const size_t begin = bytes * t / threads / kPage * kPage, end = bytes * (t + 1) / threads;
+    for (size_t i = begin; i < end; i += kPage) base[i] = 0;
+  };
+  if (threads < 2) return touch(0);
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(touch, t);
+  touch(0);
+  for (std::thread& th : pool) th.join();
+}
+
+// v.assign(n, value), with v's storage hinted to huge pages and faulted in on every core before
+// it is filled. On this project's machine the fault-in of fresh memory runs at well under
+// 1 GB/s, so a 2048² bake's few hundred MB of buffers cost a third of a second in one thread.
 template <class T>
 void assign_large(std::vector<T>& v, size_t n, const T& value = T()) {
   if (n * sizeof(T) >= (size_t(4) << 20)) {
     std::vector<T>().swap(v);
     v.reserve(n);
     advise_huge_pages(v.data(), n * sizeof(T));
+    touch_pages(v.data(), n * sizeof(T));  // storage only: the elements are constructed below
   }
   v.assign(n, value);
 }
