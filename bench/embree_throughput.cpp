@@ -9,7 +9,7 @@
 // in a tight loop (rtcIntersect1 / rtcIntersect16, rtcOccluded1 / rtcOccluded16) on a scene
 // built like the baker's; "kiln" is the baker's own pass (detail::trace_primary,
 // detail::bake_occlusion) with its ray generation, hit decoding and accumulation. Each on one
-// thread and on every core; each figure is the fastest of three runs.
+// thread and on every core; each figure is the fastest of five runs.
 #include <embree3/rtcore.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -35,11 +35,11 @@ using namespace kiln;
 
 namespace {
 
-// The fastest of three runs: each pass is short (tens of milliseconds for primary rays), and the
+// The fastest of five runs: each pass is short (tens of milliseconds for primary rays), and the
 // first run of a pass also pays for cold caches and fresh pages.
 double seconds(const std::function<void()>& f) {
   double best = INFINITY;
-  for (int run = 0; run < 3; ++run) {
+  for (int run = 0; run < 5; ++run) {
     auto t0 = std::chrono::steady_clock::now();
     f();
     best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -28,14 +28,19 @@ struct Ray {
   unsigned mask = ~0u;  // Embree ray mask: the ray sees objects whose mask shares a bit
 };
 
-// Float, as Embree computes them: a hit per G-buffer sample is kept, 20 bytes each. Interpolate
-// with b0() (in double): 1 - b1 - b2 in float does not sum to 1 closely enough for corners at 1e6.
-struct Hit {
+// Where a ray met the traced model, in float as Embree computes it: the primary trace keeps one
+// per G-buffer sample, 16 bytes each. Interpolate with b0() (in double): 1 - b1 - b2 in float
+// does not sum to 1 closely enough for corners at 1e6.
+struct SurfaceHit {
   uint32_t object = kNoTriangle, triangle = kNoTriangle;
   float b1 = 0, b2 = 0;  // barycentrics of corners 1 and 2 (Embree's u, v)
-  float t = INFINITY;
   bool hit() const { return triangle != kNoTriangle; }
   double b0() const { return 1.0 - double(b1) - double(b2); }
+};
+
+// A hit with the ray parameter it was found at.
+struct Hit : SurfaceHit {
+  float t = INFINITY;
 };
 
 // Up to 16 rays in Embree's float layout and in the scene's local frame (EmbreeScene::local):
@@ -75,7 +80,7 @@ class EmbreeScene {
   // World-space geometry of the traced model, in double.
   const std::vector<std::vector<Vec3>>& world_positions() const { return world_; }
   Vec3 corner(uint32_t object, uint32_t triangle, int c) const;
-  Vec3 point(const Hit& hit) const;  // the hit point on the double-precision triangle
+  Vec3 point(const SurfaceHit& hit) const;  // the hit point on the double-precision triangle
   const Bounds3& bounds() const { return bounds_; }
   // A length well above float rounding of the scene's coordinates (1e-5 of its diagonal plus a
   // few float ulps of the largest offset coordinate): the offset that keeps a ray leaving a

@@ -53,7 +53,7 @@ void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffe
   for (int s = 0; s < g.samples_per_texel; ++s) {
     if (!g.samples[base + s].covered()) continue;
     if (first_covered < 0) first_covered = s;
-    const Hit& h = tr.hits[base + s];
+    const SurfaceHit& h = tr.hits[base + s];
     if (!h.hit()) continue;
     SurfacePoint sp{surface_at(surface, scene, h), {}};
     sp.p_smooth = lift ? smooth_point(surface, scene, h, sp.p) : sp.p;

@@ -59,14 +59,14 @@ Vec3 world_to_object_normal(const Object& object, Vec3 n) {
 
 namespace {
 
-Vec3 geometric_normal(const EmbreeScene& scene, const Hit& h) {
+Vec3 geometric_normal(const EmbreeScene& scene, const SurfaceHit& h) {
   Vec3 a = scene.corner(h.object, h.triangle, 0), b = scene.corner(h.object, h.triangle, 1),
        c = scene.corner(h.object, h.triangle, 2);
   return normalize(cross(b - a, c - a));
 }
 
 // The interpolated vertex normal, unit; zero where the model has none or they cancel.
-Vec3 interpolated_normal(const Model& model, const Hit& h) {
+Vec3 interpolated_normal(const Model& model, const SurfaceHit& h) {
   const Object& o = model.objects[h.object];
   if (o.normals.empty()) return {};
   Vec3 n = lerp3(o.normals.at(h.triangle, 0), o.normals.at(h.triangle, 1), o.normals.at(h.triangle, 2), h.b0(),
@@ -77,14 +77,14 @@ Vec3 interpolated_normal(const Model& model, const Hit& h) {
 
 }  // namespace
 
-Vec3 shading_normal(const Model& model, const EmbreeScene& scene, const Hit& h) {
+Vec3 shading_normal(const Model& model, const EmbreeScene& scene, const SurfaceHit& h) {
   Vec3 n = interpolated_normal(model, h);
   if (n == Vec3{}) n = geometric_normal(scene, h);
   if (n == Vec3{}) n = {0, 0, 1};
   return n;
 }
 
-Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h) {
+Surface surface_at(const Model& model, const EmbreeScene& scene, const SurfaceHit& h) {
   Surface s;
   s.p = scene.point(h);
   s.ng = geometric_normal(scene, h);
@@ -96,7 +96,7 @@ Surface surface_at(const Model& model, const EmbreeScene& scene, const Hit& h) {
   return s;
 }
 
-Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const Hit& h, Vec3 p) {
+Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const SurfaceHit& h, Vec3 p) {
   const Object& o = model.objects[h.object];
   if (o.normals.empty()) return p;
   // Hanika 2021, "Hacking the Shadow Terminator" (Ray Tracing Gems II, ch. 4): project p onto
@@ -118,14 +118,21 @@ Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const Hit& h, Ve
 
 PrimaryTrace self_trace(const GBuffer& g) {
   PrimaryTrace tr;
-  assign_large(tr.hits, g.samples.size());
-  assign_large(tr.height, g.samples.size(), 0.0f);
-  for (size_t i = 0; i < g.samples.size(); ++i) {
-    const TexelSample& s = g.samples[i];
-    if (!s.covered()) continue;
-    ++tr.covered_samples;
-    tr.hits[i] = {s.object, s.triangle, s.b1, s.b2, 0.0f};
-  }
+  resize_uninitialized(tr.hits, g.samples.size());
+  resize_uninitialized(tr.height, g.samples.size());
+  const size_t row = size_t(g.width) * g.samples_per_texel;
+  std::atomic<size_t> covered{0};
+  tbb::parallel_for(0, g.height, [&](int y) {
+    size_t cov = 0;
+    for (size_t i = y * row; i < (y + 1) * row; ++i) {
+      const TexelSample& s = g.samples[i];
+      tr.hits[i] = s.covered() ? SurfaceHit{s.object, s.triangle, s.b1, s.b2} : SurfaceHit{};
+      tr.height[i] = 0.0f;
+      cov += s.covered();
+    }
+    covered += cov;
+  });
+  tr.covered_samples = covered;
   return tr;
 }
 
@@ -134,8 +141,9 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
   auto t0 = std::chrono::steady_clock::now();
   PrimaryTrace tr;
   tr.object_mask = object_mask;
-  assign_large(tr.hits, g.samples.size());
-  if (keep_heights) assign_large(tr.height, g.samples.size(), 0.0f);
+  // Written below, every sample of every row, so that the pages are first touched in parallel.
+  resize_uninitialized(tr.hits, g.samples.size());
+  if (keep_heights) resize_uninitialized(tr.height, g.samples.size());
   const double eps = high.epsilon();
   const bool two_way = rs.mode == RayMode::FrontBack;
   std::atomic<size_t> rays{0}, covered{0}, missed{0};
@@ -176,19 +184,20 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
           double height = two_way && j == k ? hits[j].t + t_low[j] : t_low[j] - hits[j].t;
           if (!best.hit() || std::abs(height) < std::abs(best_height)) best = hits[j], best_height = height;
         }
-        if (best.hit()) {
-          tr.hits[which[k]] = best;
-          if (keep_heights) tr.height[which[k]] = float(best_height);
-        } else {
-          ++miss;
-        }
+        tr.hits[which[k]] = best;  // the surface hit (or none); its t is in the height
+        if (keep_heights) tr.height[which[k]] = best.hit() ? float(best_height) : 0.0f;
+        miss += !best.hit();
       }
       n_rays += size_t(lanes);
       lanes = 0;
     };
     for (size_t i = y * row; i < (y + 1) * row; ++i) {
       const TexelSample& s = g.samples[i];
-      if (!s.covered()) continue;
+      if (!s.covered()) {
+        tr.hits[i] = SurfaceHit{};
+        if (keep_heights) tr.height[i] = 0.0f;
+        continue;
+      }
       if (lanes > 14) flush();
       LowPoint lp = low_point(low, s);
       if (rs.mode == RayMode::Extrusion) {

@@ -13,7 +13,10 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <thread>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace kiln {
@@ -64,6 +67,40 @@ void assign_large(std::vector<T>& v, size_t n, const T& value = T()) {
     touch_pages(v.data(), n * sizeof(T));  // storage only: the elements are constructed below
   }
   v.assign(n, value);
+}
+
+// An allocator whose value-less construct() leaves the element as allocated, for buffers that a
+// parallel pass then writes completely: their pages are first touched there, on every core,
+// and written once. Only for implicit-lifetime types (trivially copyable and destructible),
+// whose objects the allocation itself creates.
+template <class T>
+struct UninitializedAllocator {
+  using value_type = T;
+  UninitializedAllocator() = default;
+  template <class U>
+  UninitializedAllocator(const UninitializedAllocator<U>&) {}
+  T* allocate(size_t n) { return std::allocator<T>().allocate(n); }
+  void deallocate(T* p, size_t n) { std::allocator<T>().deallocate(p, n); }
+  template <class U>
+  void construct(U*) noexcept {
+    static_assert(std::is_trivially_copyable_v<U> && std::is_trivially_destructible_v<U>);
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+  bool operator==(const UninitializedAllocator&) const { return true; }
+};
+template <class T>
+using UninitializedVector = std::vector<T, UninitializedAllocator<T>>;
+
+// v.resize(n) without writing the elements, with v's storage hinted to huge pages.
+template <class T>
+void resize_uninitialized(UninitializedVector<T>& v, size_t n) {
+  UninitializedVector<T>().swap(v);
+  v.reserve(n);
+  advise_huge_pages(v.data(), n * sizeof(T));
+  v.resize(n);
 }
 
 }  // namespace kiln
