@@ -3,13 +3,14 @@
 # golden bunny pair (tests/data/golden) with the same ray settings.
 #   1. 2048² tangent-space normal map: the whole `kiln bake` process against Blender's bake call
 #      (and its whole process), median of 3 runs each.
-#   2. 1024² AO: kiln with AO_FLAGS (whole process, RMSE against Blender's 1024-sample
-#      reference printed) against Blender's 256-sample bake call, whose RMSE against the same
-#      reference is 0.0054 (tests/data/golden/README.md).
-# Usage: scripts/speed_vs_blender.sh [BUILD_DIR=build] [AO_FLAGS="--target-error 0.02"]   (needs `blender`)
+#   2. 1024² AO: kiln with each of AO_FLAGS (';'-separated flag sets; whole process, RMSE
+#      against Blender's 1024-sample reference printed) against Blender's 256-sample bake call,
+#      whose RMSE against the same reference is 0.0054 (tests/data/golden/README.md).
+# Usage: scripts/speed_vs_blender.sh [BUILD_DIR=build] [AO_FLAGS="--target-rmse 0.015;--target-error 0.02"]
+#        (needs `blender`)
 set -euo pipefail
 build=${1:-build}
-ao_flags=${2:---target-error 0.02}
+ao_flags=${2:---target-rmse 0.015;--target-error 0.02}
 kiln=$build/bin/kiln
 g=tests/data/golden
 high=tests/data/meshes/stanford-bunny.obj
@@ -37,10 +38,14 @@ kn=$(median3 "${k[@]}"); bn=$(median3 "${b[@]}"); bpn=$(median3 "${bp[@]}")
 echo "normal 2048²: kiln whole process ${kn} s; Blender bake call ${bn} s, whole process ${bpn} s;" \
      "kiln is $(ratio "$bn" "$kn")x faster than the bake call"
 
-ka=$(wall "$kiln" bake --quiet --low $g/bunny_low.obj --high $high --maps ao --size 1024 --extrusion 0.005 \
-        --max-distance 0.01 --ao-distance 0.05 $ao_flags --out "$tmp/kiln_ao")
-rmse=$("$build/bin/golden_compare" --ao-image "$tmp/kiln_ao/ao.png" | grep -o 'RMSE [0-9.]*' | cut -d' ' -f2)
 blender_run --type AO --size 1024 --samples 256 --out "$tmp/blender_ao.png" >"$tmp/log" 2>&1
 ba=$(grep -o 'bake_seconds [0-9.]*' "$tmp/log" | cut -d' ' -f2)
-echo "ao 1024²: kiln $ao_flags, whole process ${ka} s, RMSE $rmse; Blender 256 samples bake call ${ba} s" \
-     "(RMSE 0.0054); kiln takes $(ratio "$ka" "$ba") of Blender's time"
+IFS=';' read -ra flag_sets <<<"$ao_flags"
+for flags in "${flag_sets[@]}"; do
+  # shellcheck disable=SC2086  # a flag set is several words
+  ka=$(wall "$kiln" bake --quiet --low $g/bunny_low.obj --high $high --maps ao --size 1024 --extrusion 0.005 \
+          --max-distance 0.01 --ao-distance 0.05 $flags --out "$tmp/kiln_ao")
+  rmse=$("$build/bin/golden_compare" --ao-image "$tmp/kiln_ao/ao.png" | grep -o 'RMSE [0-9.]*' | cut -d' ' -f2)
+  echo "ao 1024²: kiln $flags, whole process ${ka} s, RMSE $rmse; Blender 256 samples bake call ${ba} s" \
+       "(RMSE 0.0054); kiln takes $(ratio "$ka" "$ba") of Blender's time"
+done

@@ -7,13 +7,18 @@
 // Writing is tuned for speed. On the golden bunny's 2048² 16-bit normal map, zlib level 1 with
 // the Up filter took 0.24 s of CPU against 0.67 s for libpng's defaults (level 6, adaptive
 // filters), for 7.5 MB against 7.3 MB; run-length matching then took another 0.09 s off the
-// whole bake, for 7.66 MB.
+// whole bake, for 7.66 MB. The image data is filtered and deflated here, in bands of rows on
+// every core (each band a deflate stream of its own, flushed to a byte boundary and
+// concatenated, as pigz does; the Adler-32 checksums combined), and libpng writes the chunks
+// around it: compression was then half of the whole 2048² normal-map bake, in one thread.
 #include "image_png.h"
 
 #include <png.h>
+#include <tbb/parallel_for.h>
 #include <zlib.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <csetjmp>
 #include <cstdio>
@@ -45,10 +50,66 @@ struct FileCloser {
   }
 };
 
-// Writes rows of `bytes_per_row` bytes (16-bit samples in host order). Returns false with
-// errors.message set on failure.
-bool write_rows(FILE* f, png_bytep const* rows, int width, int height, int channels, int depth, bool srgb,
-                PngErrors& errors) {
+// The zlib stream of the image data (PNG filter Up on every row, 16-bit samples big-endian),
+// as IDAT chunk payloads: one per band of rows, the zlib header before the first and the
+// Adler-32 after the last.
+std::vector<std::vector<uint8_t>> deflate_image(const uint8_t* data, size_t stride, int height, int depth) {
+  const size_t row_bytes = stride + 1;  // the filter byte
+  if (height < 1) return {};
+  const size_t target_band = size_t(1) << 20;  // raw bytes: bands of about 1 MiB balance well
+  const size_t bands = std::clamp<size_t>(row_bytes * height / target_band, 1, size_t(height));
+  const size_t rows_per_band = std::max<size_t>((size_t(height) + bands - 1) / bands, 1);
+  const size_t n = (size_t(height) + rows_per_band - 1) / rows_per_band;
+  std::vector<std::vector<uint8_t>> out(n);
+  std::vector<uLong> adler(n), length(n);
+  std::atomic<bool> failed{false};
+  tbb::parallel_for(size_t(0), n, [&](size_t b) {
+    const size_t y0 = b * rows_per_band, y1 = std::min(size_t(height), y0 + rows_per_band);
+    std::vector<uint8_t> filtered((y1 - y0) * row_bytes);
+    for (size_t y = y0; y < y1; ++y) {
+      uint8_t* dst = filtered.data() + (y - y0) * row_bytes;
+      const uint8_t* row = data + y * stride;
+      const uint8_t* above = y > 0 ? row - stride : nullptr;
+      dst[0] = 2;  // Up: each byte minus the byte above it
+      if (depth == 16)
+        for (size_t i = 0; i < stride; i += 2) {
+          const uint8_t hi = row[i + 1], lo = row[i];
+          dst[1 + i] = uint8_t(hi - (above ? above[i + 1] : 0));
+          dst[2 + i] = uint8_t(lo - (above ? above[i] : 0));
+        }
+      else
+        for (size_t i = 0; i < stride; ++i) dst[1 + i] = uint8_t(row[i] - (above ? above[i] : 0));
+    }
+    z_stream z{};
+    if (deflateInit2(&z, 1, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) return void(failed = true);
+    std::vector<uint8_t>& o = out[b];
+    const size_t head = b == 0 ? 2 : 0, tail = b + 1 == n ? 4 : 0;
+    o.resize(head + deflateBound(&z, uLong(filtered.size())) + 16 + tail);
+    z.next_in = filtered.data();
+    z.avail_in = uInt(filtered.size());
+    z.next_out = o.data() + head;
+    z.avail_out = uInt(o.size() - head - tail);
+    // The last band ends the stream; the others end on a byte boundary without a final block.
+    const int status = deflate(&z, b + 1 == n ? Z_FINISH : Z_SYNC_FLUSH);
+    if (status != (b + 1 == n ? Z_STREAM_END : Z_OK) || z.avail_in != 0) failed = true;
+    o.resize(head + z.total_out + tail);
+    deflateEnd(&z);
+    adler[b] = adler32(adler32(0, nullptr, 0), filtered.data(), uInt(filtered.size()));
+    length[b] = uLong(filtered.size());
+  });
+  if (failed) return {};
+  out[0][0] = 0x78, out[0][1] = 0x01;  // deflate, 32 KiB window, fastest level; (0x7801 % 31) == 0
+  uLong sum = adler[0];
+  for (size_t b = 1; b < n; ++b) sum = adler32_combine(sum, adler[b], z_off_t(length[b]));
+  std::vector<uint8_t>& last = out.back();
+  for (int k = 0; k < 4; ++k) last[last.size() - 4 + k] = uint8_t(sum >> (24 - 8 * k));
+  return out;
+}
+
+// Writes the PNG around IDAT payloads from deflate_image. Returns false with errors.message set
+// on failure.
+bool write_rows(FILE* f, const std::vector<uint8_t>* idat, size_t idat_chunks, int width, int height, int channels,
+                int depth, bool srgb, PngErrors& errors) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &errors, on_error, on_warning);
   if (!png) return std::snprintf(errors.message, sizeof errors.message, "out of memory"), false;
   png_infop info = png_create_info_struct(png);
@@ -61,9 +122,6 @@ bool write_rows(FILE* f, png_bytep const* rows, int width, int height, int chann
   png_init_io(png, f);
   png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), depth, kColorType[channels], PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(png, 1);
-  png_set_compression_strategy(png, Z_RLE);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
   if (srgb)
     png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   else
@@ -74,9 +132,9 @@ bool write_rows(FILE* f, png_bytep const* rows, int width, int height, int chann
   text.text = const_cast<png_charp>(srgb ? "sRGB" : "Linear");
   png_set_text(png, info, &text, 1);
   png_write_info(png, info);
-  if (depth == 16) png_set_swap(png);  // PNG is big-endian
-  png_write_image(png, const_cast<png_bytepp>(rows));
-  png_write_end(png, info);
+  for (size_t c = 0; c < idat_chunks; ++c) png_write_chunk(png, reinterpret_cast<png_const_bytep>("IDAT"), idat[c].data(), idat[c].size());
+  // png_write_end would refuse image data it did not compress itself.
+  png_write_chunk(png, reinterpret_cast<png_const_bytep>("IEND"), nullptr, 0);
   png_destroy_write_struct(&png, &info);
   return true;
 }
@@ -160,12 +218,12 @@ void write_png(const Image& image, const std::filesystem::path& tmp, const std::
     words = quantize<uint16_t>(image, srgb);
   auto* data = depth == 8 ? bytes.data() : reinterpret_cast<uint8_t*>(words.data());
   const size_t stride = size_t(image.width) * image.channels * (depth / 8);
-  std::vector<png_bytep> rows(image.height);
-  for (int y = 0; y < image.height; ++y) rows[y] = data + y * stride;
+  const std::vector<std::vector<uint8_t>> idat = deflate_image(data, stride, image.height, depth);
+  if (idat.empty()) throw Error(name + ": cannot write image: zlib failed");
   FileCloser f{std::fopen(tmp.c_str(), "wb")};
   if (!f.f) throw Error(name + ": cannot write image: " + std::strerror(errno));
   PngErrors errors;
-  if (!write_rows(f.f, rows.data(), image.width, image.height, image.channels, depth, srgb, errors))
+  if (!write_rows(f.f, idat.data(), idat.size(), image.width, image.height, image.channels, depth, srgb, errors))
     throw Error(name + ": cannot write image: " + errors.message);
   if (std::fflush(f.f) != 0 || std::ferror(f.f)) throw Error(name + ": cannot write image: " + std::strerror(errno));
 }

@@ -58,6 +58,24 @@ TEST(ImageCodecs, KilnPngsReadTheSameThroughOpenImageIO) {
       }
 }
 
+TEST(ImageCodecs, LargePngsDeflatedInBandsReadBackExactly) {
+  // Several MiB of image data: kiln deflates it in bands of rows on every core, one stream.
+  const fs::path dir = test::temp_dir("codecs_bands");
+  for (int c : {1, 3, 4})
+    for (PixelType type : {PixelType::UInt8, PixelType::UInt16}) {
+      SCOPED_TRACE("channels " + std::to_string(c) + (type == PixelType::UInt8 ? " 8" : " 16") + "-bit");
+      const Image img = random_image(700, 901, c, 40u + unsigned(c), ColorSpace::Linear);
+      const fs::path f = dir / "big.png";
+      write_image(img, f, {type});
+      const Image back = read_image(f);
+      expect_same(back, module_read(f));  // OpenImageIO's own libpng reading agrees
+      const double step = type == PixelType::UInt8 ? 1.0 / 255 : 1.0 / 65535;
+      double worst = 0;
+      for (size_t i = 0; i < img.pixels.size(); ++i) worst = std::max(worst, std::abs(double(back.pixels[i]) - img.pixels[i]));
+      EXPECT_LE(worst, 0.5 * step + 1e-7);
+    }
+}
+
 TEST(ImageCodecs, OpenImageIOPngsReadTheSameThroughLibpng) {
   const fs::path dir = test::temp_dir("codecs_oiio_png");
   for (int c = 1; c <= 4; ++c)
