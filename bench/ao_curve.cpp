@@ -1,13 +1,15 @@
 // AO error against time on the golden bunny pair (tests/data/golden: extrusion 0.005, max
 // distance 0.01, AO distance 0.05, 1024^2): kiln at fixed sample counts and adaptive target
-// errors, each compared with Blender 3.4's 1024-sample bake and with a high-sample kiln bake.
+// errors (per texel, --target-error, and of the map, --target-rmse), each compared with Blender
+// 3.4's 1024-sample bake and with a high-sample kiln bake.
 // Prints CSV and writes it, plus a log-log plot (RMSE vs seconds, SVG) with Blender's own
 // points from the golden README.
 //
-//   ao_curve [--quick] [--samples 16,32,...] [--targets 0.04,...] [--ref-samples 4096]
+//   ao_curve [--quick] [--samples 16,32,...] [--targets 0.04,...] [--rmse-targets 0.02,...] [--ref-samples 4096]
 //            [--ref-cache FILE] [--no-kiln-ref] [--size 1024] [--out DIR]
 //
-// --quick: samples 16,64,256 and target 0.02 (a few minutes once the reference is cached).
+// --quick: samples 16,64,256, target 0.02 and map target 0.015 (a few minutes once the
+// reference is cached).
 // The kiln reference (default 4096 samples) is cached as float EXR in /tmp, keyed by size and
 // sample count; delete it after changing the sampler. It uses the same per-texel scrambled Sobol
 // sequence as the points it judges, so rmse_vs_kiln_reference is the distance of each estimate
@@ -36,7 +38,7 @@ using namespace kiln;
 namespace {
 
 struct Point {
-  std::string mode;  // "samples" | "adaptive" | "blender"
+  std::string mode;  // "samples" | "adaptive" | "map-rms" | "blender"
   double param = 0;  // samples or target error
   double samples_mean = 0, seconds = 0, cpu_seconds = 0, est_error = 0, rmse_blender = 0, rmse_ref = NAN;
   double bias_blender = NAN;  // mean of (kiln - Blender): a systematic offset, as opposed to noise
@@ -62,7 +64,7 @@ struct Run {
   Point p;
 };
 
-Run bake_ao(const Model& low, const Model& high, int size, int samples, double target) {
+Run bake_ao(const Model& low, const Model& high, int size, int samples, double target, double target_rmse = 0) {
   BakeSettings st;
   st.width = st.height = size;
   st.high = &high;
@@ -73,6 +75,7 @@ Run bake_ao(const Model& low, const Model& high, int size, int samples, double t
   st.occlusion.distance = 0.05;
   st.occlusion.samples = samples;
   st.occlusion.target_error = target;
+  st.occlusion.target_rmse = target_rmse;
   st.occlusion.max_samples = 1024;
   double c0 = cpu_now();
   auto t0 = std::chrono::steady_clock::now();
@@ -148,6 +151,7 @@ std::string svg_plot(const std::vector<Point>& pts) {
     const char* label;
   } series[] = {{"samples", "#1f77b4", "kiln --samples N"},
                 {"adaptive", "#2ca02c", "kiln --target-error E"},
+                {"map-rms", "#ff7f0e", "kiln --target-rmse E"},
                 {"blender", "#d62728", "Blender 3.4 (README)"}};
   int row = 0;
   for (const Series& s : series) {
@@ -178,7 +182,7 @@ std::string svg_plot(const std::vector<Point>& pts) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<double> samples{16, 32, 64, 128, 256, 512}, targets{0.04, 0.02, 0.01};
+  std::vector<double> samples{16, 32, 64, 128, 256, 512}, targets{0.04, 0.02, 0.01}, rmse_targets{0.02, 0.015, 0.01};
   int ref_samples = 4096, size = 1024;
   bool kiln_ref = true;
   std::filesystem::path out_dir = std::filesystem::path(KILN_TEST_DATA) / "../../bench/results", ref_cache;
@@ -191,9 +195,10 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--quick") samples = {16, 64, 256}, targets = {0.02};
+    if (a == "--quick") samples = {16, 64, 256}, targets = {0.02}, rmse_targets = {0.015};
     else if (a == "--samples") samples = parse_list(next());
     else if (a == "--targets") targets = parse_list(next());
+    else if (a == "--rmse-targets") rmse_targets = parse_list(next());
     else if (a == "--ref-samples") ref_samples = std::atoi(next().c_str());
     else if (a == "--ref-cache") ref_cache = next();
     else if (a == "--no-kiln-ref") kiln_ref = false;
@@ -233,7 +238,9 @@ int main(int argc, char** argv) {
                    golden::rmse(ref, blender, mask), golden::mean_difference(ref, blender, mask));
     std::vector<Point> pts;
     auto run = [&](const std::string& mode, double param) {
-      Run r = mode == "samples" ? bake_ao(low, high, size, int(param), 0) : bake_ao(low, high, size, 32, param);
+      Run r = mode == "samples"   ? bake_ao(low, high, size, int(param), 0)
+              : mode == "map-rms" ? bake_ao(low, high, size, 32, 0, param)
+                                  : bake_ao(low, high, size, 32, param);
       r.p.mode = mode;
       r.p.param = param;
       r.p.rmse_blender = golden::rmse(r.ao, blender, mask);
@@ -244,6 +251,7 @@ int main(int argc, char** argv) {
     };
     for (double s : samples) run("samples", s);
     for (double t : targets) run("adaptive", t);
+    for (double t : rmse_targets) run("map-rms", t);
     // Blender 3.4 on this machine (tests/data/golden/README.md): samples, seconds, RMSE vs its 1024-spp bake.
     const double blender_pts[4][3] = {{4, 1.3, 0.103}, {16, 3.1, 0.038}, {64, 21, 0.014}, {256, 78, 0.0054}};
     for (const auto& b : blender_pts) {

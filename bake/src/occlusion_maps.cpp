@@ -121,14 +121,42 @@ inline void ao_lane(const RayOrigin& o, uint32_t ux, uint32_t uy, RayPacket& r, 
   r.dir_x[k] = dx, r.dir_y[k] = dy, r.dir_z[k] = dz;
 }
 
-// All 16 lanes from one point, Sobol indices first, first + 1, ... (lanes past the caller's count
-// are ignored). Also compiled for AVX2, chosen at load time where the CPU has it: the Owen
-// scrambling's 32-bit multiplies and table lookups vectorize only there.
-__attribute__((target_clones("avx2", "default"))) void ao_packet(const RayOrigin& origin, uint32_t first, RayPacket& r) {
+// The two loops below are also compiled for AVX2, chosen at load time where the CPU has it: the
+// Owen scrambling's 32-bit multiplies and table lookups vectorize only there.
+
+// The Sobol points of indices [first, first + count) of one point's sequence.
+__attribute__((target_clones("avx2", "default"))) void sobol_points(const OwenSeeds& seeds, uint32_t first, int count,
+                                                                   uint32_t* ux, uint32_t* uy) {
+  const OwenSeeds s = seeds;
+  for (int k = 0; k < count; ++k) sobol_owen_2d_bits(first + uint32_t(k), s, ux[k], uy[k]);
+}
+
+// All 16 lanes of a packet from one point.
+__attribute__((target_clones("avx2", "default"))) void ao_packet(const RayOrigin& origin, const uint32_t* ux,
+                                                                const uint32_t* uy, RayPacket& r) {
   const RayOrigin o = origin;  // a local copy, which the compiler can tell apart from r
-  alignas(64) uint32_t ux[16], uy[16];
-  for (int k = 0; k < 16; ++k) sobol_owen_2d_bits(first + uint32_t(k), o.seeds, ux[k], uy[k]);
   for (int k = 0; k < 16; ++k) ao_lane(o, ux[k], uy[k], r, k);
+}
+
+// The order a point's rays are traced in: by the Morton code of the top four bits of each
+// coordinate (a counting sort over 256 cells). A run of consecutive Sobol points is spread over
+// the whole square, so a packet of 16 of them points all over the hemisphere; sorted, a packet's
+// directions come from one patch of it, and Embree's packet traversal visits fewer nodes. The
+// estimate is a sum over the same rays, so the order changes no AO value.
+void coherent_order(const uint32_t* ux, const uint32_t* uy, int count, uint32_t* order) {
+  auto spread = [](uint32_t v) {  // 4 bits to the even bits of a byte
+    v = (v | (v << 2)) & 0x33U;
+    return (v | (v << 1)) & 0x55U;
+  };
+  uint32_t start[257] = {};
+  thread_local std::vector<uint8_t> key;
+  key.resize(size_t(count));
+  for (int k = 0; k < count; ++k) {
+    key[k] = uint8_t(spread(ux[k] >> 28) | (spread(uy[k] >> 28) << 1));
+    ++start[key[k] + 1];
+  }
+  for (int c = 0; c < 256; ++c) start[c + 1] += start[c];
+  for (int k = 0; k < count; ++k) order[start[key[k]]++] = uint32_t(k);
 }
 
 // --target-error: the smallest power of two n (from min_n up to max_n) with sqrt(var / n) below
@@ -232,14 +260,26 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
     TexelState& ts = state[texel];
     uint32_t open = 0;
     double bx = 0, by = 0, bz = 0;
-    for (int n = from; n < to; n += 16) {
-      const int batch = std::min(16, to - n);
+    thread_local std::vector<uint32_t> points_x, points_y, order;
+    const int count = to - from;
+    if (m == 1) {
+      points_x.resize(size_t(count)), points_y.resize(size_t(count)), order.resize(size_t(count));
+      sobol_points(origins[0].seeds, uint32_t(from), count, points_x.data(), points_y.data());
+      coherent_order(points_x.data(), points_y.data(), count, order.data());
+    }
+    for (int n = 0; n < count; n += 16) {
+      const int batch = std::min(16, count - n);
       if (m == 1) {
-        ao_packet(origins[0], uint32_t(n), rays);
+        alignas(64) uint32_t ux[16], uy[16];
+        for (int k = 0; k < 16; ++k) {
+          const uint32_t i = order[size_t(std::min(n + k, count - 1))];
+          ux[k] = points_x[i], uy[k] = points_y[i];
+        }
+        ao_packet(origins[0], ux, uy, rays);
       } else {
         // Several points (supersampling): ray j goes to point j mod m with index j div m.
         for (int k = 0; k < batch; ++k) {
-          const uint32_t j = uint32_t(n + k);
+          const uint32_t j = uint32_t(from + n + k);
           uint32_t ux, uy;
           sobol_owen_2d_bits(j / m, origins[j % m].seeds, ux, uy);
           ao_lane(origins[j % m], ux, uy, rays, k);
