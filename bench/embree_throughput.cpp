@@ -175,9 +175,13 @@ int main(int argc, char** argv) {
     detail::Surface sf = detail::surface_at(high, scene, tr.hits[i]);
     Vec3 t, b;
     detail::orthonormal_basis(sf.n, t, b);
-    const uint32_t seed = detail::hash32(uint32_t(i) ^ 0x5bd1e995U);
+    // The baker's points in the baker's order (Morton order of the points, sampling.h).
+    const detail::OwenSeeds seeds(detail::hash_combine(detail::hash32(uint32_t(i) ^ 0x5bd1e995U), 0));
+    std::vector<uint32_t> ux(ao_samples), uy(ao_samples), order(ao_samples);
+    for (int j = 0; j < ao_samples; ++j) detail::sobol_owen_2d_bits(uint32_t(j), seeds, ux[j], uy[j]);
+    detail::morton_order(ux.data(), uy.data(), ao_samples, order.data());
     for (int j = 0; j < ao_samples; ++j) {
-      Vec3 l = detail::cosine_hemisphere(detail::sobol_owen_2d(uint32_t(j), seed));
+      Vec3 l = detail::cosine_hemisphere(Vec2{ux[order[j]] / 4294967296.0, uy[order[j]] / 4294967296.0});
       ao.push_back(raw.ray(sf.p + sf.ng * eps, t * l.x + b * l.y + sf.n * l.z, os.distance));
     }
   }

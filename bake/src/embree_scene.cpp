@@ -110,7 +110,7 @@ Vec3 EmbreeScene::corner(uint32_t object, uint32_t triangle, int c) const {
   return world_[object][model_.objects[object].triangles[triangle][c]];
 }
 
-Vec3 EmbreeScene::point(const SurfaceHit& h) const {
+Vec3 EmbreeScene::point(const HitPoint& h) const {
   Vec3 a = corner(h.object, h.triangle, 0), b = corner(h.object, h.triangle, 1), c = corner(h.object, h.triangle, 2);
   return a * h.b0() + b * double(h.b1) + c * double(h.b2);
 }

@@ -31,7 +31,7 @@ struct Ray {
 // Where a ray met the traced model, in float as Embree computes it: the primary trace keeps one
 // per G-buffer sample, 16 bytes each. Interpolate with b0() (in double): 1 - b1 - b2 in float
 // does not sum to 1 closely enough for corners at 1e6.
-struct SurfaceHit {
+struct HitPoint {
   uint32_t object = kNoTriangle, triangle = kNoTriangle;
   float b1 = 0, b2 = 0;  // barycentrics of corners 1 and 2 (Embree's u, v)
   bool hit() const { return triangle != kNoTriangle; }
@@ -39,7 +39,7 @@ struct SurfaceHit {
 };
 
 // A hit with the ray parameter it was found at.
-struct Hit : SurfaceHit {
+struct Hit : HitPoint {
   float t = INFINITY;
 };
 
@@ -80,7 +80,7 @@ class EmbreeScene {
   // World-space geometry of the traced model, in double.
   const std::vector<std::vector<Vec3>>& world_positions() const { return world_; }
   Vec3 corner(uint32_t object, uint32_t triangle, int c) const;
-  Vec3 point(const SurfaceHit& hit) const;  // the hit point on the double-precision triangle
+  Vec3 point(const HitPoint& hit) const;  // the hit point on the double-precision triangle
   const Bounds3& bounds() const { return bounds_; }
   // A length well above float rounding of the scene's coordinates (1e-5 of its diagonal plus a
   // few float ulps of the largest offset coordinate): the offset that keeps a ray leaving a

@@ -53,7 +53,7 @@ void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffe
   for (int s = 0; s < g.samples_per_texel; ++s) {
     if (!g.samples[base + s].covered()) continue;
     if (first_covered < 0) first_covered = s;
-    const SurfaceHit& h = tr.hits[base + s];
+    const HitPoint& h = tr.hits[base + s];
     if (!h.hit()) continue;
     SurfacePoint sp{surface_at(surface, scene, h), {}};
     sp.p_smooth = lift ? smooth_point(surface, scene, h, sp.p) : sp.p;
@@ -138,26 +138,6 @@ __attribute__((target_clones("avx2", "default"))) void ao_packet(const RayOrigin
   for (int k = 0; k < 16; ++k) ao_lane(o, ux[k], uy[k], r, k);
 }
 
-// The order a point's rays are traced in: by the Morton code of the top four bits of each
-// coordinate (a counting sort over 256 cells). A run of consecutive Sobol points is spread over
-// the whole square, so a packet of 16 of them points all over the hemisphere; sorted, a packet's
-// directions come from one patch of it, and Embree's packet traversal visits fewer nodes. The
-// estimate is a sum over the same rays, so the order changes no AO value.
-void coherent_order(const uint32_t* ux, const uint32_t* uy, int count, uint32_t* order) {
-  auto spread = [](uint32_t v) {  // 4 bits to the even bits of a byte
-    v = (v | (v << 2)) & 0x33U;
-    return (v | (v << 1)) & 0x55U;
-  };
-  uint32_t start[257] = {};
-  thread_local std::vector<uint8_t> key;
-  key.resize(size_t(count));
-  for (int k = 0; k < count; ++k) {
-    key[k] = uint8_t(spread(ux[k] >> 28) | (spread(uy[k] >> 28) << 1));
-    ++start[key[k] + 1];
-  }
-  for (int c = 0; c < 256; ++c) start[c + 1] += start[c];
-  for (int k = 0; k < count; ++k) order[start[key[k]]++] = uint32_t(k);
-}
 
 // --target-error: the smallest power of two n (from min_n up to max_n) with sqrt(var / n) below
 // the target. Powers of two are the fully stratified prefixes of the scrambled Sobol sequence.
@@ -265,7 +245,10 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
     if (m == 1) {
       points_x.resize(size_t(count)), points_y.resize(size_t(count)), order.resize(size_t(count));
       sobol_points(origins[0].seeds, uint32_t(from), count, points_x.data(), points_y.data());
-      coherent_order(points_x.data(), points_y.data(), count, order.data());
+      // Traced in Morton order of their points: each packet of 16 then looks into one patch of
+      // the hemisphere, and Embree's packet traversal visits fewer nodes. The estimate is a sum
+      // over the same rays, so the order changes no AO value.
+      morton_order(points_x.data(), points_y.data(), count, order.data());
     }
     for (int n = 0; n < count; n += 16) {
       const int batch = std::min(16, count - n);

@@ -59,14 +59,14 @@ Vec3 world_to_object_normal(const Object& object, Vec3 n) {
 
 namespace {
 
-Vec3 geometric_normal(const EmbreeScene& scene, const SurfaceHit& h) {
+Vec3 geometric_normal(const EmbreeScene& scene, const HitPoint& h) {
   Vec3 a = scene.corner(h.object, h.triangle, 0), b = scene.corner(h.object, h.triangle, 1),
        c = scene.corner(h.object, h.triangle, 2);
   return normalize(cross(b - a, c - a));
 }
 
 // The interpolated vertex normal, unit; zero where the model has none or they cancel.
-Vec3 interpolated_normal(const Model& model, const SurfaceHit& h) {
+Vec3 interpolated_normal(const Model& model, const HitPoint& h) {
   const Object& o = model.objects[h.object];
   if (o.normals.empty()) return {};
   Vec3 n = lerp3(o.normals.at(h.triangle, 0), o.normals.at(h.triangle, 1), o.normals.at(h.triangle, 2), h.b0(),
@@ -77,14 +77,14 @@ Vec3 interpolated_normal(const Model& model, const SurfaceHit& h) {
 
 }  // namespace
 
-Vec3 shading_normal(const Model& model, const EmbreeScene& scene, const SurfaceHit& h) {
+Vec3 shading_normal(const Model& model, const EmbreeScene& scene, const HitPoint& h) {
   Vec3 n = interpolated_normal(model, h);
   if (n == Vec3{}) n = geometric_normal(scene, h);
   if (n == Vec3{}) n = {0, 0, 1};
   return n;
 }
 
-Surface surface_at(const Model& model, const EmbreeScene& scene, const SurfaceHit& h) {
+Surface surface_at(const Model& model, const EmbreeScene& scene, const HitPoint& h) {
   Surface s;
   s.p = scene.point(h);
   s.ng = geometric_normal(scene, h);
@@ -96,7 +96,7 @@ Surface surface_at(const Model& model, const EmbreeScene& scene, const SurfaceHi
   return s;
 }
 
-Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const SurfaceHit& h, Vec3 p) {
+Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const HitPoint& h, Vec3 p) {
   const Object& o = model.objects[h.object];
   if (o.normals.empty()) return p;
   // Hanika 2021, "Hacking the Shadow Terminator" (Ray Tracing Gems II, ch. 4): project p onto
@@ -126,7 +126,7 @@ PrimaryTrace self_trace(const GBuffer& g) {
     size_t cov = 0;
     for (size_t i = y * row; i < (y + 1) * row; ++i) {
       const TexelSample& s = g.samples[i];
-      tr.hits[i] = s.covered() ? SurfaceHit{s.object, s.triangle, s.b1, s.b2} : SurfaceHit{};
+      tr.hits[i] = s.covered() ? HitPoint{s.object, s.triangle, s.b1, s.b2} : HitPoint{};
       tr.height[i] = 0.0f;
       cov += s.covered();
     }
@@ -194,7 +194,7 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
     for (size_t i = y * row; i < (y + 1) * row; ++i) {
       const TexelSample& s = g.samples[i];
       if (!s.covered()) {
-        tr.hits[i] = SurfaceHit{};
+        tr.hits[i] = HitPoint{};
         if (keep_heights) tr.height[i] = 0.0f;
         continue;
       }

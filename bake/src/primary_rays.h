@@ -23,7 +23,7 @@
 namespace kiln::detail {
 
 struct PrimaryTrace {
-  UninitializedVector<SurfaceHit> hits;  // per G-buffer sample; !hit() when uncovered or missed
+  UninitializedVector<HitPoint> hits;  // per G-buffer sample; !hit() when uncovered or missed
   UninitializedVector<float> height;     // per sample (when asked for): signed distance from the low point along the ray, + = outward
   size_t rays = 0, covered_samples = 0, missed_samples = 0;
   double seconds = 0;
@@ -51,14 +51,14 @@ PrimaryTrace self_trace(const GBuffer& g);
 struct Surface {
   Vec3 p, n, ng;
 };
-Surface surface_at(const Model& model, const EmbreeScene& scene, const SurfaceHit& h);
+Surface surface_at(const Model& model, const EmbreeScene& scene, const HitPoint& h);
 // Surface::n alone, for maps that need no more (cheaper: no hit point, no geometric normal
 // unless the model has no vertex normals).
-Vec3 shading_normal(const Model& model, const EmbreeScene& scene, const SurfaceHit& h);
+Vec3 shading_normal(const Model& model, const EmbreeScene& scene, const HitPoint& h);
 
 // Point p of the hit's triangle lifted to the smooth surface its vertex normals describe
 // (Hanika 2021); p itself for a model without normals.
-Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const SurfaceHit& h, Vec3 p);
+Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const HitPoint& h, Vec3 p);
 
 // World-space normal -> the object space of `object` (n_obj ∝ M^T n_world), unit.
 Vec3 world_to_object_normal(const Object& object, Vec3 n_world);

@@ -76,7 +76,7 @@ void encode_unit(double* v) {
 
 void put(double* out, Vec3 v) { out[0] = v.x, out[1] = v.y, out[2] = v.z; }
 
-Vec3 high_normal(const Model& high, const EmbreeScene& scene, const SurfaceHit& h) { return shading_normal(high, scene, h); }
+Vec3 high_normal(const Model& high, const EmbreeScene& scene, const HitPoint& h) { return shading_normal(high, scene, h); }
 
 }  // namespace
 
@@ -154,7 +154,7 @@ RayMap bake_high_position(const GBuffer& g, const PrimaryTrace& tr, const Embree
 
 RayMap bake_high_color(const GBuffer& g, const PrimaryTrace& tr, const Model& high) {
   auto value = [&](size_t i, double* out) {
-    const SurfaceHit& h = tr.hits[i];
+    const HitPoint& h = tr.hits[i];
     const Object& o = high.objects[h.object];
     Vec4 c{1, 1, 1, 1};
     if (!o.colors.empty()) {

@@ -2,6 +2,7 @@
 #include "sampling.h"
 
 #include <cmath>
+#include <vector>
 
 namespace kiln::detail {
 
@@ -32,6 +33,22 @@ Vec3 cosine_hemisphere(Vec2 u) {
   double x = r * double(std::cos(float(phi))), y = r * double(std::sin(float(phi)));
   double z = std::sqrt(std::fmax(0.0, 1 - x * x - y * y));
   return {x, y, z};
+}
+
+void morton_order(const uint32_t* ux, const uint32_t* uy, int count, uint32_t* order) {
+  auto spread = [](uint32_t v) {  // 4 bits to the even bits of a byte
+    v = (v | (v << 2)) & 0x33U;
+    return (v | (v << 1)) & 0x55U;
+  };
+  uint32_t start[257] = {};
+  thread_local std::vector<uint8_t> key;
+  key.resize(size_t(count));
+  for (int k = 0; k < count; ++k) {
+    key[k] = uint8_t(spread(ux[k] >> 28) | (spread(uy[k] >> 28) << 1));
+    ++start[key[k] + 1];
+  }
+  for (int c = 0; c < 256; ++c) start[c + 1] += start[c];
+  for (int k = 0; k < count; ++k) order[start[key[k]]++] = uint32_t(k);
 }
 
 void orthonormal_basis(Vec3 n, Vec3& t, Vec3& b) {
