@@ -50,10 +50,14 @@ struct FileCloser {
   }
 };
 
-// The zlib stream of the image data (PNG filter Up on every row, 16-bit samples big-endian),
-// as IDAT chunk payloads: one per band of rows, the zlib header before the first and the
-// Adler-32 after the last.
-std::vector<std::vector<uint8_t>> deflate_image(const uint8_t* data, size_t stride, int height, int depth) {
+// The zlib stream of the image data (quantized, PNG filter Up on every row, 16-bit samples
+// big-endian), as IDAT chunk payloads: one per band of rows, the zlib header before the first
+// and the Adler-32 after the last. Each band quantizes its own rows (and the one above them).
+template <class T>
+std::vector<std::vector<uint8_t>> deflate_image(const Image& image, bool srgb) {
+  constexpr int depth = 8 * sizeof(T);
+  const int height = image.height;
+  const size_t values = size_t(image.width) * image.channels, stride = values * sizeof(T);
   const size_t row_bytes = stride + 1;  // the filter byte
   if (height < 1) return {};
   const size_t target_band = size_t(1) << 20;  // raw bytes: bands of about 1 MiB balance well
@@ -65,10 +69,14 @@ std::vector<std::vector<uint8_t>> deflate_image(const uint8_t* data, size_t stri
   std::atomic<bool> failed{false};
   tbb::parallel_for(size_t(0), n, [&](size_t b) {
     const size_t y0 = b * rows_per_band, y1 = std::min(size_t(height), y0 + rows_per_band);
+    const size_t first = y0 > 0 ? y0 - 1 : 0;  // the row above the band, for the filter
+    std::vector<T> quantized((y1 - first) * values);
+    quantize(image, srgb, first * values, y1 * values, quantized.data());
+    const auto* data = reinterpret_cast<const uint8_t*>(quantized.data());  // row `first`
     std::vector<uint8_t> filtered((y1 - y0) * row_bytes);
     for (size_t y = y0; y < y1; ++y) {
       uint8_t* dst = filtered.data() + (y - y0) * row_bytes;
-      const uint8_t* row = data + y * stride;
+      const uint8_t* row = data + (y - first) * stride;
       const uint8_t* above = y > 0 ? row - stride : nullptr;
       dst[0] = 2;  // Up: each byte minus the byte above it
       if (depth == 16)
@@ -210,15 +218,8 @@ void write_png(const Image& image, const std::filesystem::path& tmp, const std::
   if (image.channels > 4) throw Error(name + ": PNG holds at most 4 channels, the image has " + std::to_string(image.channels));
   const bool srgb = image.color_space == ColorSpace::sRGB;
   const int depth = type == PixelType::UInt8 ? 8 : 16;
-  std::vector<uint8_t> bytes;
-  std::vector<uint16_t> words;
-  if (depth == 8)
-    bytes = quantize<uint8_t>(image, srgb);
-  else
-    words = quantize<uint16_t>(image, srgb);
-  auto* data = depth == 8 ? bytes.data() : reinterpret_cast<uint8_t*>(words.data());
-  const size_t stride = size_t(image.width) * image.channels * (depth / 8);
-  const std::vector<std::vector<uint8_t>> idat = deflate_image(data, stride, image.height, depth);
+  const std::vector<std::vector<uint8_t>> idat =
+      depth == 8 ? deflate_image<uint8_t>(image, srgb) : deflate_image<uint16_t>(image, srgb);
   if (idat.empty()) throw Error(name + ": cannot write image: zlib failed");
   FileCloser f{std::fopen(tmp.c_str(), "wb")};
   if (!f.f) throw Error(name + ": cannot write image: " + std::strerror(errno));

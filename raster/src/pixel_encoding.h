@@ -25,18 +25,23 @@ inline bool has_alpha(int channels) { return channels == 2 || channels == 4; }
 
 // Linear floats -> integers: clamp to [0,1] (NaN -> 0), sRGB-encode colour channels when asked,
 // round to nearest.
+// Values [begin, end) of image.pixels into out[0, end - begin).
 template <class T>
-std::vector<T> quantize(const Image& image, bool encode_srgb) {
+void quantize(const Image& image, bool encode_srgb, size_t begin, size_t end, T* out) {
   const double scale = double(std::numeric_limits<T>::max());
-  std::vector<T> out(image.pixels.size());
   const int c = image.channels;
-  for (size_t i = 0; i < out.size(); ++i) {
+  for (size_t i = begin; i < end; ++i) {
     double v = image.pixels[i];
     v = std::isnan(v) ? 0.0 : std::clamp(v, 0.0, 1.0);
     bool alpha = has_alpha(c) && int(i % c) == c - 1;
     if (encode_srgb && !alpha) v = srgb_encode(v);
-    out[i] = T(std::lround(v * scale));
+    out[i - begin] = T(std::lround(v * scale));
   }
+}
+template <class T>
+std::vector<T> quantize(const Image& image, bool encode_srgb) {
+  std::vector<T> out(image.pixels.size());
+  quantize(image, encode_srgb, 0, out.size(), out.data());
   return out;
 }
 
