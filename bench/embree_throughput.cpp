@@ -9,7 +9,7 @@
 // in a tight loop (rtcIntersect1 / rtcIntersect16, rtcOccluded1 / rtcOccluded16) on a scene
 // built like the baker's; "kiln" is the baker's own pass (detail::trace_primary,
 // detail::bake_occlusion) with its ray generation, hit decoding and accumulation. Each on one
-// thread and on every core; each figure is the fastest of five runs.
+// thread and on every core; each figure is the fastest of five interleaved rounds.
 #include <embree3/rtcore.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -35,15 +35,17 @@ using namespace kiln;
 
 namespace {
 
-// The fastest of five runs: each pass is short (tens of milliseconds for primary rays), and the
-// first run of a pass also pays for cold caches and fresh pages.
-double seconds(const std::function<void()>& f) {
-  double best = INFINITY;
-  for (int run = 0; run < 5; ++run) {
-    auto t0 = std::chrono::steady_clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
+// The fastest of five rounds of each contender, the rounds interleaved: each pass is short (tens
+// of milliseconds for primary rays), the first run of a pass also pays for cold caches and fresh
+// pages, and this machine's speed drifts by tens of percent from minute to minute.
+std::vector<double> fastest(const std::vector<std::function<void()>>& contenders) {
+  std::vector<double> best(contenders.size(), INFINITY);
+  for (int round = 0; round < 5; ++round)
+    for (size_t c = 0; c < contenders.size(); ++c) {
+      auto t0 = std::chrono::steady_clock::now();
+      contenders[c]();
+      best[c] = std::min(best[c], std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
   return best;
 }
 
@@ -191,20 +193,21 @@ int main(int argc, char** argv) {
   std::printf("%-34s %7s %11s %8s %9s   %s\n", "pass", "threads", "rays", "seconds", "Mrays/s", "overhead vs best raw");
   for (int threads : {1, int(std::thread::hardware_concurrency())}) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
-    double r1 = primary.size() / seconds([&] { trace_raw(raw, primary, false, false, true); }) / 1e6;
-    double r16 = primary.size() / seconds([&] { trace_raw(raw, primary, false, true, true); }) / 1e6;
-    row("raw closest hit, rtcIntersect1", threads, primary.size(), primary.size() / r1 / 1e6, 0);
-    row("raw closest hit, rtcIntersect16", threads, primary.size(), primary.size() / r16 / 1e6, 0);
     detail::PrimaryTrace t2;
-    double sec = seconds([&] { t2 = detail::trace_primary(low, g, scene, rs, nullptr); });
-    row("kiln primary rays (trace_primary)", threads, t2.rays, sec, std::max(r1, r16));
+    std::vector<double> s = fastest({[&] { trace_raw(raw, primary, false, false, true); },
+                                     [&] { trace_raw(raw, primary, false, true, true); },
+                                     [&] { t2 = detail::trace_primary(low, g, scene, rs, nullptr); }});
+    const double r1 = primary.size() / s[0] / 1e6, r16 = primary.size() / s[1] / 1e6;
+    row("raw closest hit, rtcIntersect1", threads, primary.size(), s[0], 0);
+    row("raw closest hit, rtcIntersect16", threads, primary.size(), s[1], 0);
+    row("kiln primary rays (trace_primary)", threads, t2.rays, s[2], std::max(r1, r16));
 
-    double o1 = ao.size() / seconds([&] { trace_raw(raw, ao, true, false, false); }) / 1e6;
-    double o16 = ao.size() / seconds([&] { trace_raw(raw, ao, true, true, false); }) / 1e6;
-    row("raw occlusion, rtcOccluded1", threads, ao.size(), ao.size() / o1 / 1e6, 0);
-    row("raw occlusion, rtcOccluded16", threads, ao.size(), ao.size() / o16 / 1e6, 0);
     size_t rays = 0;
-    sec = seconds([&] { rays = detail::bake_occlusion(high, scene, low, g, tr, os).ao.stats.rays; });
-    row("kiln AO (bake_occlusion)", threads, rays, sec, std::max(o1, o16));
+    s = fastest({[&] { trace_raw(raw, ao, true, false, false); }, [&] { trace_raw(raw, ao, true, true, false); },
+                 [&] { rays = detail::bake_occlusion(high, scene, low, g, tr, os).ao.stats.rays; }});
+    const double o1 = ao.size() / s[0] / 1e6, o16 = ao.size() / s[1] / 1e6;
+    row("raw occlusion, rtcOccluded1", threads, ao.size(), s[0], 0);
+    row("raw occlusion, rtcOccluded16", threads, ao.size(), s[1], 0);
+    row("kiln AO (bake_occlusion)", threads, rays, s[2], std::max(o1, o16));
   }
 }
