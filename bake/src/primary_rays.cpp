@@ -116,19 +116,36 @@ Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const HitPoint& 
   return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) ? q : p;
 }
 
+void SampleHits::reset(const GBuffer& g, bool heights) {
+  samples_ = g.samples.size();
+  const size_t words = (samples_ + 63) / 64;
+  covered_.assign(words, 0);
+  before_.assign(words, 0);
+  tbb::parallel_for(size_t(0), words, [&](size_t w) {
+    uint64_t bits = 0;
+    for (size_t i = w * 64; i < std::min(samples_, w * 64 + 64); ++i) bits |= uint64_t(g.samples[i].covered()) << (i & 63);
+    covered_[w] = bits;
+  });
+  size_t count = 0;
+  for (size_t w = 0; w < words; ++w) before_[w] = count, count += size_t(std::popcount(covered_[w]));
+  // Written by the trace, every covered sample once, so the pages are first touched in parallel.
+  resize_uninitialized(hits_, count);
+  if (heights) resize_uninitialized(heights_, count);
+  else UninitializedVector<float>().swap(heights_);
+}
+
 PrimaryTrace self_trace(const GBuffer& g) {
   PrimaryTrace tr;
-  resize_uninitialized(tr.hits, g.samples.size());
-  resize_uninitialized(tr.height, g.samples.size());
+  tr.hits.reset(g, true);
   const size_t row = size_t(g.width) * g.samples_per_texel;
   std::atomic<size_t> covered{0};
   tbb::parallel_for(0, g.height, [&](int y) {
     size_t cov = 0;
     for (size_t i = y * row; i < (y + 1) * row; ++i) {
       const TexelSample& s = g.samples[i];
-      tr.hits[i] = s.covered() ? HitPoint{s.object, s.triangle, s.b1, s.b2} : HitPoint{};
-      tr.height[i] = 0.0f;
-      cov += s.covered();
+      if (!s.covered()) continue;
+      tr.hits.set(i, HitPoint{s.object, s.triangle, s.b1, s.b2}, 0.0f);
+      ++cov;
     }
     covered += cov;
   });
@@ -141,9 +158,7 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
   auto t0 = std::chrono::steady_clock::now();
   PrimaryTrace tr;
   tr.object_mask = object_mask;
-  // Written below, every sample of every row, so that the pages are first touched in parallel.
-  resize_uninitialized(tr.hits, g.samples.size());
-  if (keep_heights) resize_uninitialized(tr.height, g.samples.size());
+  tr.hits.reset(g, keep_heights);
   const double eps = high.epsilon();
   const bool two_way = rs.mode == RayMode::FrontBack;
   std::atomic<size_t> rays{0}, covered{0}, missed{0};
@@ -184,8 +199,7 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
           double height = two_way && j == k ? hits[j].t + t_low[j] : t_low[j] - hits[j].t;
           if (!best.hit() || std::abs(height) < std::abs(best_height)) best = hits[j], best_height = height;
         }
-        tr.hits[which[k]] = best;  // the surface hit (or none); its t is in the height
-        if (keep_heights) tr.height[which[k]] = best.hit() ? float(best_height) : 0.0f;
+        tr.hits.set(which[k], best, best.hit() ? float(best_height) : 0.0f);  // best's t is in the height
         miss += !best.hit();
       }
       n_rays += size_t(lanes);
@@ -193,11 +207,7 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
     };
     for (size_t i = y * row; i < (y + 1) * row; ++i) {
       const TexelSample& s = g.samples[i];
-      if (!s.covered()) {
-        tr.hits[i] = HitPoint{};
-        if (keep_heights) tr.height[i] = 0.0f;
-        continue;
-      }
+      if (!s.covered()) continue;
       if (lanes > 14) flush();
       LowPoint lp = low_point(low, s);
       if (rs.mode == RayMode::Extrusion) {

@@ -13,6 +13,8 @@
 // surface coincident with the low is found (exactly at height 0) and never missed or doubled.
 #pragma once
 
+#include <bit>
+#include <cstdint>
 #include <vector>
 
 #include "embree_scene.h"
@@ -22,9 +24,45 @@
 
 namespace kiln::detail {
 
+// Per G-buffer sample, the primary ray's hit and (when kept) its height: the signed distance from
+// the low point along the ray, + = outward. Only covered samples have storage (on the golden
+// bunny's atlas a third of them): a bit per sample says which, and a count per 64 samples of
+// the covered ones before finds a covered sample's slot. The fresh memory the trace first
+// touches is that much smaller, and touching it is slow on this project's machine.
+class SampleHits {
+ public:
+  void reset(const GBuffer& g, bool heights);
+  size_t size() const { return samples_; }
+  // !hit() where the sample is uncovered or its ray missed.
+  HitPoint operator[](size_t i) const {
+    const size_t k = slot(i);
+    return k == kNone ? HitPoint{} : hits_[k];
+  }
+  float height(size_t i) const {
+    const size_t k = slot(i);
+    return k == kNone || heights_.empty() ? 0.0f : heights_[k];
+  }
+  // Sample i must be covered; every covered sample is set once.
+  void set(size_t i, const HitPoint& h, float height) {
+    const size_t k = slot(i);
+    hits_[k] = h;
+    if (!heights_.empty()) heights_[k] = height;
+  }
+
+ private:
+  static constexpr size_t kNone = ~size_t(0);
+  size_t slot(size_t i) const {
+    const uint64_t word = covered_[i >> 6], bit = uint64_t(1) << (i & 63);
+    return word & bit ? size_t(before_[i >> 6]) + size_t(std::popcount(word & (bit - 1))) : kNone;
+  }
+  std::vector<uint64_t> covered_, before_;
+  UninitializedVector<HitPoint> hits_;
+  UninitializedVector<float> heights_;
+  size_t samples_ = 0;
+};
+
 struct PrimaryTrace {
-  UninitializedVector<HitPoint> hits;  // per G-buffer sample; !hit() when uncovered or missed
-  UninitializedVector<float> height;     // per sample (when asked for): signed distance from the low point along the ray, + = outward
+  SampleHits hits;
   size_t rays = 0, covered_samples = 0, missed_samples = 0;
   double seconds = 0;
   std::vector<unsigned> object_mask;  // per low object: the ray mask of its rays (empty: all)
@@ -39,7 +77,7 @@ LowPoint low_point(const Model& low, const TexelSample& s);
 
 // Settings with relative distances resolved to world units (by the high's bbox diagonal).
 // object_mask: per low object, the Embree ray mask selecting its high objects (name_match.h).
-// keep_heights: fill PrimaryTrace::height (only the height map reads it).
+// keep_heights: keep SampleHits::height (only the height map reads it).
 PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene& high, const RaySettings& rays,
                            const Model* cage, const std::vector<unsigned>& object_mask = {}, bool keep_heights = true);
 

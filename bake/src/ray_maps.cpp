@@ -126,14 +126,14 @@ RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::optional<std::
   if (!range) {
     double lo = INFINITY, hi = -INFINITY;
     for (size_t i = 0; i < tr.hits.size(); ++i)
-      if (tr.hits[i].hit()) lo = std::min(lo, double(tr.height[i])), hi = std::max(hi, double(tr.height[i]));
+      if (tr.hits[i].hit()) lo = std::min(lo, double(tr.hits.height(i))), hi = std::max(hi, double(tr.hits.height(i)));
     if (!(lo <= hi)) lo = hi = 0;
     // A flat result still needs a non-empty range; keep 0 at mid-grey then.
     if (hi - lo < 1e-12) lo -= 1e-6, hi += 1e-6;
     range = std::pair{lo, hi};
   }
   const double lo = range->first, scale = 1.0 / (range->second - range->first);
-  auto value = [&](size_t i, double* out) { out[0] = tr.height[i]; };
+  auto value = [&](size_t i, double* out) { out[0] = tr.hits.height(i); };
   auto finish = [&](double* v) { v[0] = std::clamp((v[0] - lo) * scale, 0.0, 1.0); };
   RayMap rm = average_hits(g, tr, 1, value, finish);
   rm.map.name = "height";
