@@ -127,7 +127,7 @@ void SampleHits::reset(const GBuffer& g, bool heights) {
     covered_[w] = bits;
   });
   size_t count = 0;
-  for (size_t w = 0; w < words; ++w) before_[w] = count, count += size_t(std::popcount(covered_[w]));
+  for (size_t w = 0; w < words; ++w) before_[w] = count, count += bits_set(covered_[w]);
   // Written by the trace, every covered sample once, so the pages are first touched in parallel.
   resize_uninitialized(hits_, count);
   if (heights) resize_uninitialized(heights_, count);
@@ -153,6 +153,58 @@ PrimaryTrace self_trace(const GBuffer& g) {
   return tr;
 }
 
+namespace {
+
+// A low triangle in the scene's float frame (EmbreeScene::local): its corners and its world-space
+// corner normals as stored (all zero without normals), so that a sample's point and normal are
+// float interpolations; the ray is float from there on anyway.
+struct LowTriangle {
+  float p[3][3], n[3][3];
+};
+
+std::vector<std::vector<LowTriangle>> low_triangles(const Model& low, const EmbreeScene& scene) {
+  std::vector<std::vector<LowTriangle>> out(low.objects.size());
+  for (size_t o = 0; o < low.objects.size(); ++o) {
+    const Object& obj = low.objects[o];
+    out[o].resize(obj.triangles.size());
+    tbb::parallel_for(size_t(0), obj.triangles.size(), [&](size_t t) {
+      LowTriangle& lt = out[o][t];
+      for (int c = 0; c < 3; ++c) {
+        Vec3 p = obj.corner_position(t, c), n{};
+        if (!obj.transform.is_identity()) p = transform_point(obj.transform, p);
+        if (!obj.normals.empty()) {
+          n = obj.normals.at(t, c);
+          if (!obj.transform.is_identity()) n = transform_normal(obj.transform, n);
+        }
+        scene.local(p, lt.p[c]);
+        lt.n[c][0] = float(n.x), lt.n[c][1] = float(n.y), lt.n[c][2] = float(n.z);
+      }
+    });
+  }
+  return out;
+}
+
+// low_point in float, in the scene's frame: the interpolated unit normal, else the face normal,
+// else +z.
+void low_point_local(const LowTriangle& t, float b1, float b2, float p[3], float n[3]) {
+  const float b0 = 1.0f - b1 - b2;
+  for (int k = 0; k < 3; ++k) {
+    p[k] = t.p[0][k] * b0 + t.p[1][k] * b1 + t.p[2][k] * b2;
+    n[k] = t.n[0][k] * b0 + t.n[1][k] * b1 + t.n[2][k] * b2;
+  }
+  float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (!(len > 0) || !std::isfinite(len)) {
+    float e1[3], e2[3];
+    for (int k = 0; k < 3; ++k) e1[k] = t.p[1][k] - t.p[0][k], e2[k] = t.p[2][k] - t.p[0][k];
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1], n[1] = e1[2] * e2[0] - e1[0] * e2[2], n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0) || !std::isfinite(len)) n[0] = 0, n[1] = 0, n[2] = 1, len = 1;
+  }
+  for (int k = 0; k < 3; ++k) n[k] /= len;
+}
+
+}  // namespace
+
 PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene& high, const RaySettings& rs,
                            const Model* cage, const std::vector<unsigned>& object_mask, bool keep_heights) {
   auto t0 = std::chrono::steady_clock::now();
@@ -163,6 +215,8 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
   const bool two_way = rs.mode == RayMode::FrontBack;
   std::atomic<size_t> rays{0}, covered{0}, missed{0};
   const size_t row = size_t(g.width) * g.samples_per_texel;
+  const std::vector<std::vector<LowTriangle>> triangles =
+      rs.mode == RayMode::Cage ? std::vector<std::vector<LowTriangle>>{} : low_triangles(low, high);
 
   tbb::parallel_for(0, g.height, [&](int y) {
     // Rays of a row go 16 at a time straight into a packet; a two-way sample's outward and
@@ -173,16 +227,26 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
     double t_low[16];   // ray parameter at which the lane's ray passes the low point
     int lanes = 0;
     size_t n_rays = 0, cov = 0, miss = 0;
-    auto add = [&](size_t i, Vec3 origin, Vec3 dir, double tfar, double tl) {
-      float o[3];
-      high.local(origin, o);
+    // A ray from o (scene frame) along d.
+    auto add_local = [&](size_t i, const float* o, const float* d, double tfar, double tl) {
       packet.org_x[lanes] = o[0], packet.org_y[lanes] = o[1], packet.org_z[lanes] = o[2];
-      packet.dir_x[lanes] = float(dir.x), packet.dir_y[lanes] = float(dir.y), packet.dir_z[lanes] = float(dir.z);
+      packet.dir_x[lanes] = d[0], packet.dir_y[lanes] = d[1], packet.dir_z[lanes] = d[2];
       packet.tnear[lanes] = 0.0f;
       packet.tfar[lanes] = std::isfinite(tfar) ? float(tfar) : INFINITY;
       packet.mask[lanes] = tr.mask_of(g.samples[i].object);
       which[lanes] = i, t_low[lanes] = tl;
       ++lanes;
+    };
+    auto add = [&](size_t i, Vec3 origin, Vec3 dir, double tfar, double tl) {
+      float o[3], d[3] = {float(dir.x), float(dir.y), float(dir.z)};
+      high.local(origin, o);
+      add_local(i, o, d, tfar, tl);
+    };
+    // A ray from the low point moved `along` its normal, in direction sign * normal.
+    auto add_along = [&](size_t i, const float* p, const float* n, double along, float sign, double tfar, double tl) {
+      const float o[3] = {p[0] + n[0] * float(along), p[1] + n[1] * float(along), p[2] + n[2] * float(along)};
+      const float d[3] = {sign * n[0], sign * n[1], sign * n[2]};
+      add_local(i, o, d, tfar, tl);
     };
     auto flush = [&] {
       if (lanes == 0) return;
@@ -209,14 +273,20 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
       const TexelSample& s = g.samples[i];
       if (!s.covered()) continue;
       if (lanes > 14) flush();
+      if (rs.mode != RayMode::Cage) {
+        float p[3], n[3];
+        low_point_local(triangles[s.object][s.triangle], s.b1, s.b2, p, n);
+        if (rs.mode == RayMode::Extrusion) {
+          double start = rs.extrusion + eps;
+          add_along(i, p, n, start, -1.0f, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, start);
+        } else {
+          add_along(i, p, n, -eps, 1.0f, rs.front + eps, -eps);  // outward: height = t - eps
+          add_along(i, p, n, eps, -1.0f, rs.back + eps, eps);    // inward
+        }
+        continue;
+      }
       LowPoint lp = low_point(low, s);
-      if (rs.mode == RayMode::Extrusion) {
-        double start = rs.extrusion + eps;
-        add(i, lp.p + lp.n * start, -lp.n, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, start);
-      } else if (two_way) {
-        add(i, lp.p - lp.n * eps, lp.n, rs.front + eps, -eps);  // outward: height = t - eps
-        add(i, lp.p + lp.n * eps, -lp.n, rs.back + eps, eps);   // inward
-      } else {
+      {
         const Object& co = cage->objects[s.object];
         double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
         Vec3 c = lerp3(co.corner_position(s.triangle, 0), co.corner_position(s.triangle, 1),

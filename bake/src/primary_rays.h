@@ -13,7 +13,6 @@
 // surface coincident with the low is found (exactly at height 0) and never missed or doubled.
 #pragma once
 
-#include <bit>
 #include <cstdint>
 #include <vector>
 
@@ -51,9 +50,16 @@ class SampleHits {
 
  private:
   static constexpr size_t kNone = ~size_t(0);
+  // std::popcount without a POPCNT target is a libgcc call; this is a few instructions.
+  static size_t bits_set(uint64_t x) {
+    x -= (x >> 1) & 0x5555555555555555ULL;
+    x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
+    x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0FULL;
+    return size_t((x * 0x0101010101010101ULL) >> 56);
+  }
   size_t slot(size_t i) const {
     const uint64_t word = covered_[i >> 6], bit = uint64_t(1) << (i & 63);
-    return word & bit ? size_t(before_[i >> 6]) + size_t(std::popcount(word & (bit - 1))) : kNone;
+    return word & bit ? size_t(before_[i >> 6]) + bits_set(word & (bit - 1)) : kNone;
   }
   std::vector<uint64_t> covered_, before_;
   UninitializedVector<HitPoint> hits_;

@@ -36,6 +36,12 @@ Vec3 cosine_hemisphere(Vec2 u) {
 }
 
 void morton_order(const uint32_t* ux, const uint32_t* uy, int count, uint32_t* order) {
+  // Up to 16 points fill one packet, in any order; up to 255, 16 cells (two bits each) suffice.
+  if (count <= 16) {
+    for (int k = 0; k < count; ++k) order[k] = uint32_t(k);
+    return;
+  }
+  const int bits = count < 256 ? 2 : 4, cells = 1 << (2 * bits);
   auto spread = [](uint32_t v) {  // 4 bits to the even bits of a byte
     v = (v | (v << 2)) & 0x33U;
     return (v | (v << 1)) & 0x55U;
@@ -44,10 +50,10 @@ void morton_order(const uint32_t* ux, const uint32_t* uy, int count, uint32_t* o
   thread_local std::vector<uint8_t> key;
   key.resize(size_t(count));
   for (int k = 0; k < count; ++k) {
-    key[k] = uint8_t(spread(ux[k] >> 28) | (spread(uy[k] >> 28) << 1));
+    key[k] = uint8_t(spread(ux[k] >> (32 - bits)) | (spread(uy[k] >> (32 - bits)) << 1));
     ++start[key[k] + 1];
   }
-  for (int c = 0; c < 256; ++c) start[c + 1] += start[c];
+  for (int c = 0; c < cells; ++c) start[c + 1] += start[c];
   for (int k = 0; k < count; ++k) order[start[key[k]]++] = uint32_t(k);
 }
 

@@ -54,7 +54,8 @@ Vec3 cosine_hemisphere(Vec2 u);
 inline void cosine_hemisphere(uint32_t ux, uint32_t uy, float& x, float& y, float& z);
 
 // The order of count points (32-bit fixed point) by the Morton code of the top four bits of each
-// coordinate (a counting sort over 256 cells): consecutive points in it lie close together. A run
+// coordinate (a counting sort over 256 cells; two bits for fewer than 256 points, none for a
+// packet's worth): consecutive points in it lie close together. A run
 // of consecutive Sobol points is spread over the whole square, so 16 of them point all over the
 // hemisphere; in this order a packet of 16 rays looks into one patch of it.
 void morton_order(const uint32_t* ux, const uint32_t* uy, int count, uint32_t* order);
