@@ -108,10 +108,7 @@ detail::RayMap transfer_high_texture(const GBuffer& g, const detail::PrimaryTrac
   Image texture = read_image(file);
   std::vector<Image> levels =
       settings.texture_filter == Filter::Trilinear ? build_mip_chain(texture) : std::vector<Image>{texture};
-  std::vector<SurfaceHit> hits(trace.hits.size());
-  for (size_t i = 0; i < hits.size(); ++i)
-    if (trace.hits[i].hit())
-      hits[i] = {trace.hits[i].object, trace.hits[i].triangle, float(trace.hits[i].b1), float(trace.hits[i].b2)};
+  const std::vector<SurfaceHit> hits = trace.hits.as_samples();
   SampleOptions options;
   options.filter = settings.texture_filter;
   TransferResult r = transfer_texture(g, hits, high, 0, levels, options);
@@ -216,13 +213,7 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   std::unique_ptr<std::vector<TexelSample>> surface_hits;
   auto hits_on_surface = [&]() -> const std::vector<TexelSample>& {
     if (!high) return g.samples;
-    if (!surface_hits) {
-      surface_hits = std::make_unique<std::vector<TexelSample>>(trace.hits.size());
-      for (size_t i = 0; i < trace.hits.size(); ++i)
-        if (trace.hits[i].hit())
-          (*surface_hits)[i] = {trace.hits[i].object, trace.hits[i].triangle, float(trace.hits[i].b1),
-                                float(trace.hits[i].b2)};
-    }
+    if (!surface_hits) surface_hits = std::make_unique<std::vector<TexelSample>>(trace.hits.as_samples());
     return *surface_hits;
   };
   for (size_t i = 0; i < settings.maps.size(); ++i) {

@@ -161,37 +161,6 @@ Hit EmbreeScene::intersect(const Ray& ray) const {
   return from_embree(rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar);
 }
 
-void EmbreeScene::intersect(const Ray* rays, Hit* hits, size_t n, bool coherent) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  size_t i = 0;
-  // Full packets, and a last partial one with the unused lanes masked off when it has more than
-  // four rays (fewer are cheaper one at a time).
-  for (; n - i > 4; i += std::min<size_t>(16, n - i)) {
-    alignas(64) RTCRayHit16 rh;
-    alignas(64) int valid[16];
-    for (int k = 0; k < 16; ++k) {
-      valid[k] = i + k < n ? -1 : 0;
-      const Ray& r = rays[std::min(i + k, n - 1)];
-      float o[3], d[3];
-      to_float(r, offset_, o, d, rh.ray.tnear[k], rh.ray.tfar[k]);
-      rh.ray.org_x[k] = o[0], rh.ray.org_y[k] = o[1], rh.ray.org_z[k] = o[2];
-      rh.ray.dir_x[k] = d[0], rh.ray.dir_y[k] = d[1], rh.ray.dir_z[k] = d[2];
-      rh.ray.time[k] = 0;
-      rh.ray.mask[k] = r.mask;
-      rh.ray.id[k] = k;
-      rh.ray.flags[k] = 0;
-      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-    }
-    rtcIntersect16(valid, impl_->scene, &ctx, &rh);
-    for (int k = 0; k < 16 && i + k < n; ++k)
-      hits[i + k] = from_embree(rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k], rh.ray.tfar[k]);
-  }
-  for (; i < n; ++i) hits[i] = intersect(rays[i]);
-}
-
 namespace {
 
 static_assert(sizeof(RayPacket) == sizeof(RTCRay16) && alignof(RayPacket) >= alignof(RTCRay16));
@@ -237,6 +206,26 @@ void EmbreeScene::intersect(RayPacket& rays, int n, Hit* hits, bool coherent) co
   rtcIntersect16(valid, impl_->scene, &ctx, &rh);
   for (int k = 0; k < n; ++k)
     hits[k] = from_embree(rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k], rh.ray.tfar[k]);
+}
+
+void EmbreeScene::intersect(const Ray* rays, Hit* hits, size_t n, bool coherent) const {
+  size_t i = 0;
+  // Full packets, and a last partial one with the unused lanes masked off when it has more than
+  // four rays (fewer are cheaper one at a time).
+  for (; n - i > 4; i += std::min<size_t>(16, n - i)) {
+    const int m = int(std::min<size_t>(16, n - i));
+    RayPacket packet;
+    for (int k = 0; k < m; ++k) {
+      const Ray& r = rays[i + k];
+      float o[3], d[3];
+      to_float(r, offset_, o, d, packet.tnear[k], packet.tfar[k]);
+      packet.org_x[k] = o[0], packet.org_y[k] = o[1], packet.org_z[k] = o[2];
+      packet.dir_x[k] = d[0], packet.dir_y[k] = d[1], packet.dir_z[k] = d[2];
+      packet.mask[k] = r.mask;
+    }
+    intersect(packet, m, hits + i, coherent);
+  }
+  for (; i < n; ++i) hits[i] = intersect(rays[i]);
 }
 
 uint32_t EmbreeScene::occluded(RayPacket& rays, int n) const {

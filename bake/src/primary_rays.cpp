@@ -134,22 +134,23 @@ void SampleHits::reset(const GBuffer& g, bool heights) {
   else UninitializedVector<float>().swap(heights_);
 }
 
+std::vector<TexelSample> SampleHits::as_samples() const {
+  std::vector<TexelSample> out(samples_);
+  tbb::parallel_for(size_t(0), samples_, [&](size_t i) {
+    const HitPoint h = (*this)[i];
+    if (h.hit()) out[i] = {h.object, h.triangle, h.b1, h.b2};
+  });
+  return out;
+}
+
 PrimaryTrace self_trace(const GBuffer& g) {
   PrimaryTrace tr;
   tr.hits.reset(g, true);
-  const size_t row = size_t(g.width) * g.samples_per_texel;
-  std::atomic<size_t> covered{0};
-  tbb::parallel_for(0, g.height, [&](int y) {
-    size_t cov = 0;
-    for (size_t i = y * row; i < (y + 1) * row; ++i) {
-      const TexelSample& s = g.samples[i];
-      if (!s.covered()) continue;
-      tr.hits.set(i, HitPoint{s.object, s.triangle, s.b1, s.b2}, 0.0f);
-      ++cov;
-    }
-    covered += cov;
+  tbb::parallel_for(size_t(0), g.samples.size(), [&](size_t i) {
+    const TexelSample& s = g.samples[i];
+    if (s.covered()) tr.hits.set(i, HitPoint{s.object, s.triangle, s.b1, s.b2}, 0.0f);
   });
-  tr.covered_samples = covered;
+  tr.covered_samples = tr.hits.covered();
   return tr;
 }
 
@@ -213,7 +214,7 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
   tr.hits.reset(g, keep_heights);
   const double eps = high.epsilon();
   const bool two_way = rs.mode == RayMode::FrontBack;
-  std::atomic<size_t> rays{0}, covered{0}, missed{0};
+  std::atomic<size_t> rays{0}, missed{0};
   const size_t row = size_t(g.width) * g.samples_per_texel;
   const std::vector<std::vector<LowTriangle>> triangles =
       rs.mode == RayMode::Cage ? std::vector<std::vector<LowTriangle>>{} : low_triangles(low, high);
@@ -226,7 +227,7 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
     size_t which[16];   // G-buffer sample of each lane
     double t_low[16];   // ray parameter at which the lane's ray passes the low point
     int lanes = 0;
-    size_t n_rays = 0, cov = 0, miss = 0;
+    size_t n_rays = 0, miss = 0;
     // A ray from o (scene frame) along d.
     auto add_local = [&](size_t i, const float* o, const float* d, double tfar, double tl) {
       packet.org_x[lanes] = o[0], packet.org_y[lanes] = o[1], packet.org_z[lanes] = o[2];
@@ -253,7 +254,6 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
       high.intersect(packet, lanes, hits, true);
       const int n = two_way ? 2 : 1;
       for (int k = 0; k < lanes; k += n) {
-        ++cov;
         Hit best;
         double best_height = 0;
         for (int j = k; j < k + n; ++j) {
@@ -286,29 +286,26 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
         continue;
       }
       LowPoint lp = low_point(low, s);
-      {
-        const Object& co = cage->objects[s.object];
-        double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
-        Vec3 c = lerp3(co.corner_position(s.triangle, 0), co.corner_position(s.triangle, 1),
-                       co.corner_position(s.triangle, 2), b0, b1, b2);
-        if (!co.transform.is_identity()) c = transform_point(co.transform, c);
-        Vec3 d = lp.p - c;
-        double dist = length(d);
-        if (dist <= eps || !std::isfinite(dist)) {
-          // Cage on the low surface here: fall back to a ray along the low normal.
-          add(i, lp.p + lp.n * eps, -lp.n, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, eps);
-        } else {
-          add(i, c, d / dist, rs.max_distance > 0 ? rs.max_distance : 2 * dist + eps, dist);
-        }
+      const Object& co = cage->objects[s.object];
+      double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
+      Vec3 c = lerp3(co.corner_position(s.triangle, 0), co.corner_position(s.triangle, 1),
+                     co.corner_position(s.triangle, 2), b0, b1, b2);
+      if (!co.transform.is_identity()) c = transform_point(co.transform, c);
+      Vec3 d = lp.p - c;
+      double dist = length(d);
+      if (dist <= eps || !std::isfinite(dist)) {
+        // Cage on the low surface here: fall back to a ray along the low normal.
+        add(i, lp.p + lp.n * eps, -lp.n, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, eps);
+      } else {
+        add(i, c, d / dist, rs.max_distance > 0 ? rs.max_distance : 2 * dist + eps, dist);
       }
     }
     flush();
     rays += n_rays;
-    covered += cov;
     missed += miss;
   });
   tr.rays = rays;
-  tr.covered_samples = covered;
+  tr.covered_samples = tr.hits.covered();
   tr.missed_samples = missed;
   tr.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return tr;

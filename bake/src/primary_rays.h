@@ -32,6 +32,7 @@ class SampleHits {
  public:
   void reset(const GBuffer& g, bool heights);
   size_t size() const { return samples_; }
+  size_t covered() const { return hits_.size(); }
   // !hit() where the sample is uncovered or its ray missed.
   HitPoint operator[](size_t i) const {
     const size_t k = slot(i);
@@ -41,6 +42,8 @@ class SampleHits {
     const size_t k = slot(i);
     return k == kNone || heights_.empty() ? 0.0f : heights_[k];
   }
+  // Every sample's hit as a TexelSample (raster's SurfaceHit), uncovered where it has none.
+  std::vector<TexelSample> as_samples() const;
   // Sample i must be covered; every covered sample is set once.
   void set(size_t i, const HitPoint& h, float height) {
     const size_t k = slot(i);

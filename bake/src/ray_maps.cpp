@@ -126,7 +126,10 @@ RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::optional<std::
   if (!range) {
     double lo = INFINITY, hi = -INFINITY;
     for (size_t i = 0; i < tr.hits.size(); ++i)
-      if (tr.hits[i].hit()) lo = std::min(lo, double(tr.hits.height(i))), hi = std::max(hi, double(tr.hits.height(i)));
+      if (tr.hits[i].hit()) {
+        const double h = tr.hits.height(i);
+        lo = std::min(lo, h), hi = std::max(hi, h);
+      }
     if (!(lo <= hi)) lo = hi = 0;
     // A flat result still needs a non-empty range; keep 0 at mid-grey then.
     if (hi - lo < 1e-12) lo -= 1e-6, hi += 1e-6;
