@@ -14,6 +14,7 @@
 #include "image_png.h"
 
 #include <png.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <zlib.h>
 
@@ -26,6 +27,7 @@
 #include <vector>
 
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/memory.h"
 #include "pixel_encoding.h"
 
 namespace kiln::detail {
@@ -50,12 +52,28 @@ struct FileCloser {
   }
 };
 
+// What one thread reuses from band to band: its deflate state and band buffers. Fresh buffers
+// per band cost more in page faults and zeroing than the filtering itself (at 2048² 16-bit,
+// three image-sized buffers were first-touched per write).
+template <class T>
+struct BandScratch {
+  z_stream z{};
+  bool z_ready = false;
+  std::vector<T> above, row;  // quantized rows
+  UninitializedVector<uint8_t> filtered, compressed;
+  BandScratch() = default;
+  BandScratch(const BandScratch&) = delete;
+  BandScratch& operator=(const BandScratch&) = delete;
+  ~BandScratch() {
+    if (z_ready) deflateEnd(&z);
+  }
+};
+
 // The zlib stream of the image data (quantized, PNG filter Up on every row, 16-bit samples
 // big-endian), as IDAT chunk payloads: one per band of rows, the zlib header before the first
 // and the Adler-32 after the last. Each band quantizes its own rows (and the one above them).
 template <class T>
 std::vector<std::vector<uint8_t>> deflate_image(const Image& image, bool srgb) {
-  constexpr int depth = 8 * sizeof(T);
   const int height = image.height;
   const size_t values = size_t(image.width) * image.channels, stride = values * sizeof(T);
   const size_t row_bytes = stride + 1;  // the filter byte
@@ -67,43 +85,50 @@ std::vector<std::vector<uint8_t>> deflate_image(const Image& image, bool srgb) {
   std::vector<std::vector<uint8_t>> out(n);
   std::vector<uLong> adler(n), length(n);
   std::atomic<bool> failed{false};
+  tbb::enumerable_thread_specific<BandScratch<T>> scratch;
   tbb::parallel_for(size_t(0), n, [&](size_t b) {
+    BandScratch<T>& s = scratch.local();
     const size_t y0 = b * rows_per_band, y1 = std::min(size_t(height), y0 + rows_per_band);
-    const size_t first = y0 > 0 ? y0 - 1 : 0;  // the row above the band, for the filter
-    std::vector<T> quantized((y1 - first) * values);
-    quantize(image, srgb, first * values, y1 * values, quantized.data());
-    const auto* data = reinterpret_cast<const uint8_t*>(quantized.data());  // row `first`
-    std::vector<uint8_t> filtered((y1 - y0) * row_bytes);
+    s.above.assign(values, T(0));  // the row above the image filters against zeros
+    s.row.resize(values);
+    if (y0 > 0) quantize(image, srgb, (y0 - 1) * values, y0 * values, s.above.data());
+    if (s.filtered.size() < rows_per_band * row_bytes) resize_uninitialized(s.filtered, rows_per_band * row_bytes);
+    const size_t band_bytes = (y1 - y0) * row_bytes;
     for (size_t y = y0; y < y1; ++y) {
-      uint8_t* dst = filtered.data() + (y - y0) * row_bytes;
-      const uint8_t* row = data + (y - first) * stride;
-      const uint8_t* above = y > 0 ? row - stride : nullptr;
+      quantize(image, srgb, y * values, (y + 1) * values, s.row.data());
+      uint8_t* dst = s.filtered.data() + (y - y0) * row_bytes;
       dst[0] = 2;  // Up: each byte minus the byte above it
-      if (depth == 16)
-        for (size_t i = 0; i < stride; i += 2) {
-          const uint8_t hi = row[i + 1], lo = row[i];
-          dst[1 + i] = uint8_t(hi - (above ? above[i + 1] : 0));
-          dst[2 + i] = uint8_t(lo - (above ? above[i] : 0));
+      // Bytewise modulo 256, the high byte first for 16-bit samples.
+      if constexpr (sizeof(T) == 2)
+        for (size_t i = 0; i < values; ++i) {
+          dst[1 + 2 * i] = uint8_t((s.row[i] >> 8) - (s.above[i] >> 8));
+          dst[2 + 2 * i] = uint8_t(s.row[i] - s.above[i]);
         }
       else
-        for (size_t i = 0; i < stride; ++i) dst[1 + i] = uint8_t(row[i] - (above ? above[i] : 0));
+        for (size_t i = 0; i < values; ++i) dst[1 + i] = uint8_t(s.row[i] - s.above[i]);
+      std::swap(s.row, s.above);
     }
-    z_stream z{};
-    if (deflateInit2(&z, 1, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) return void(failed = true);
-    std::vector<uint8_t>& o = out[b];
-    const size_t head = b == 0 ? 2 : 0, tail = b + 1 == n ? 4 : 0;
-    o.resize(head + deflateBound(&z, uLong(filtered.size())) + 16 + tail);
-    z.next_in = filtered.data();
-    z.avail_in = uInt(filtered.size());
-    z.next_out = o.data() + head;
-    z.avail_out = uInt(o.size() - head - tail);
+    if (!s.z_ready) {
+      if (deflateInit2(&s.z, 1, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) return void(failed = true);
+      s.z_ready = true;
+    } else if (deflateReset(&s.z) != Z_OK) {
+      return void(failed = true);
+    }
+    const size_t bound = deflateBound(&s.z, uLong(band_bytes)) + 16;
+    if (s.compressed.size() < bound) resize_uninitialized(s.compressed, bound);
+    s.z.next_in = s.filtered.data();
+    s.z.avail_in = uInt(band_bytes);
+    s.z.next_out = s.compressed.data();
+    s.z.avail_out = uInt(bound);
     // The last band ends the stream; the others end on a byte boundary without a final block.
-    const int status = deflate(&z, b + 1 == n ? Z_FINISH : Z_SYNC_FLUSH);
-    if (status != (b + 1 == n ? Z_STREAM_END : Z_OK) || z.avail_in != 0) failed = true;
-    o.resize(head + z.total_out + tail);
-    deflateEnd(&z);
-    adler[b] = adler32(adler32(0, nullptr, 0), filtered.data(), uInt(filtered.size()));
-    length[b] = uLong(filtered.size());
+    const int status = deflate(&s.z, b + 1 == n ? Z_FINISH : Z_SYNC_FLUSH);
+    if (status != (b + 1 == n ? Z_STREAM_END : Z_OK) || s.z.avail_in != 0) return void(failed = true);
+    const size_t head = b == 0 ? 2 : 0, tail = b + 1 == n ? 4 : 0;
+    std::vector<uint8_t>& o = out[b];
+    o.resize(head + s.z.total_out + tail);
+    std::memcpy(o.data() + head, s.compressed.data(), s.z.total_out);
+    adler[b] = adler32(adler32(0, nullptr, 0), s.filtered.data(), uInt(band_bytes));
+    length[b] = uLong(band_bytes);
   });
   if (failed) return {};
   out[0][0] = 0x78, out[0][1] = 0x01;  // deflate, 32 KiB window, fastest level; (0x7801 % 31) == 0

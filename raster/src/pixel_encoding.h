@@ -30,11 +30,22 @@ template <class T>
 void quantize(const Image& image, bool encode_srgb, size_t begin, size_t end, T* out) {
   const double scale = double(std::numeric_limits<T>::max());
   const int c = image.channels;
+  const float* in = image.pixels.data();
+  if (!encode_srgb) {
+    // v * scale is exact in double (a float times a 16-bit integer), so adding 0.5 and
+    // truncating rounds exactly as lround does for v >= 0; the loop vectorizes.
+    for (size_t i = begin; i < end; ++i) {
+      const float f = in[i];
+      const double v = f > 0.0f ? std::min(double(f), 1.0) : 0.0;  // NaN -> 0
+      out[i - begin] = T(v * scale + 0.5);
+    }
+    return;
+  }
   for (size_t i = begin; i < end; ++i) {
-    double v = image.pixels[i];
+    double v = in[i];
     v = std::isnan(v) ? 0.0 : std::clamp(v, 0.0, 1.0);
     bool alpha = has_alpha(c) && int(i % c) == c - 1;
-    if (encode_srgb && !alpha) v = srgb_encode(v);
+    if (!alpha) v = srgb_encode(v);
     out[i - begin] = T(std::lround(v * scale));
   }
 }
