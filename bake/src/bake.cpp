@@ -29,13 +29,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // Texels with at least one covered sample hold a value; padding grows from them.
 std::vector<uint8_t> covered_mask(const GBuffer& g) {
   std::vector<uint8_t> mask(size_t(g.width) * g.height, 0);
-  for (int y = 0; y < g.height; ++y)
+  tbb::parallel_for(0, g.height, [&](int y) {
     for (int x = 0; x < g.width; ++x)
       for (int s = 0; s < g.samples_per_texel; ++s)
         if (g.sample(x, y, s).covered()) {
           mask[size_t(y) * g.width + x] = 1;
           break;
         }
+  });
   return mask;
 }
 
@@ -192,12 +193,14 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
     result.missed_samples = trace.missed_samples;
     result.seconds_primary = trace.seconds;
     std::vector<size_t> row_missed(g.height, 0);
+    const int spp = g.samples_per_texel;
     tbb::parallel_for(0, g.height, [&](int y) {
+      const size_t row = size_t(y) * g.width * spp;
+      size_t slot = trace.hits.slot_from(row);
       for (int x = 0; x < g.width; ++x) {
-        size_t base = (size_t(y) * g.width + x) * g.samples_per_texel;
         bool covered = false, hit = false;
-        for (int s = 0; s < g.samples_per_texel; ++s)
-          covered = covered || g.samples[base + s].covered(), hit = hit || trace.hits[base + s].hit();
+        for (size_t i = row + size_t(x) * spp; i < row + size_t(x + 1) * spp; ++i)
+          if (trace.hits.is_covered(i)) covered = true, hit = trace.hits.hit_at(slot++).hit() || hit;
         if (covered && !hit) ++row_missed[y];
       }
     });
@@ -205,7 +208,11 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   }
 
   t0 = std::chrono::steady_clock::now();
-  std::vector<uint8_t> mask = covered_mask(g);
+  std::vector<uint8_t> mask;  // covered texels, for the maps that do not report their own
+  auto covered = [&]() -> const std::vector<uint8_t>& {
+    if (mask.empty()) mask = covered_mask(g);
+    return mask;
+  };
   std::unique_ptr<Model> low_tangents;
   std::unique_ptr<detail::OcclusionMaps> occlusion;
   std::unique_ptr<std::vector<SeamEdge>> seams;  // found once, for every map that stitches
@@ -253,7 +260,7 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
       rm.map.warnings.insert(rm.map.warnings.end(), sm.warnings.begin(), sm.warnings.end());
       rm.filled = std::move(sm.filled);
       rm.stats.misses = sm.misses;
-      size_t texels = std::count(mask.begin(), mask.end(), uint8_t(1));
+      size_t texels = std::count(covered().begin(), covered().end(), uint8_t(1));
       rm.stats.rays = high ? trace.rays : 0;  // the primary rays it reads
       rm.stats.samples_mean = texels ? double(rm.stats.rays) / texels : 0;
       rm.stats.samples_max =
@@ -272,7 +279,7 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
                : name == "coverage"      ? bake_coverage(g)
                                          : bake_vertex_color(low, g);
     }
-    if (!ray_map) rm.filled = mask;
+    if (!ray_map) rm.filled = covered();
     // id values are labels: padding copies the nearest one (jump flooding), never a mean.
     const PaddingMode mode = name == "id" ? PaddingMode::Jump : settings.padding_mode;
     if (rm.map.pad && settings.padding > 0) pad(rm.map.image, rm.filled, settings.padding, mode);

@@ -42,6 +42,15 @@ class SampleHits {
     const size_t k = slot(i);
     return k == kNone || heights_.empty() ? 0.0f : heights_[k];
   }
+  // In-order walks count slots instead of looking each sample up: slot_from(i) is the slot of
+  // the first covered sample at or after i, and each covered sample after it takes the next.
+  bool is_covered(size_t i) const { return covered_[i >> 6] >> (i & 63) & 1; }
+  size_t slot_from(size_t i) const {
+    const uint64_t below = (uint64_t(1) << (i & 63)) - 1;
+    return size_t(before_[i >> 6]) + bits_set(covered_[i >> 6] & below);
+  }
+  const HitPoint& hit_at(size_t slot) const { return hits_[slot]; }
+  float height_at(size_t slot) const { return heights_.empty() ? 0.0f : heights_[slot]; }
   // Every sample's hit as a TexelSample (raster's SurfaceHit), uncovered where it has none.
   std::vector<TexelSample> as_samples() const;
   // Sample i must be covered; every covered sample is set once.

@@ -22,8 +22,9 @@ T lerp3(const T& a, const T& b, const T& c, double b0, double b1, double b2) {
   return a * b0 + b * b1 + c * b2;
 }
 
-// value(sample index, out): a hit sample's value. finish(sum): post-processes a texel's mean
-// (renormalise, encode). A texel whose covered samples all missed stays 0 and unfilled.
+// value(sample index, its hit, out): a hit sample's value. finish(sum): post-processes a
+// texel's mean (renormalise, encode). A texel whose covered samples all missed stays 0 and
+// unfilled.
 template <class Value, class Finish>
 RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, const Value& value, const Finish& finish) {
   auto t0 = std::chrono::steady_clock::now();
@@ -31,18 +32,22 @@ RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, cons
   rm.map.image = Image(g.width, g.height, channels);
   rm.filled.assign(size_t(g.width) * g.height, 0);
   std::vector<size_t> row_misses(g.height, 0), row_covered(g.height, 0);
+  const int spp = g.samples_per_texel;
   tbb::parallel_for(0, g.height, [&](int y) {
     double sum[4], v[4] = {0, 0, 0, 0};
+    const size_t row = size_t(y) * g.width * spp;
+    size_t slot = tr.hits.slot_from(row);
     for (int x = 0; x < g.width; ++x) {
       int n = 0;
       bool covered = false;
       std::fill(sum, sum + 4, 0.0);
-      size_t base = (size_t(y) * g.width + x) * g.samples_per_texel;
-      for (int s = 0; s < g.samples_per_texel; ++s) {
-        if (!g.samples[base + s].covered()) continue;
+      const size_t base = row + size_t(x) * spp;
+      for (int s = 0; s < spp; ++s) {
+        if (!tr.hits.is_covered(base + s)) continue;
         covered = true;
-        if (!tr.hits[base + s].hit()) continue;
-        value(base + s, v);
+        const HitPoint& h = tr.hits.hit_at(slot++);
+        if (!h.hit()) continue;
+        value(base + s, h, v);
         for (int c = 0; c < channels; ++c) sum[c] += v[c];
         ++n;
       }
@@ -68,36 +73,78 @@ RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, cons
   return rm;
 }
 
+// v / |v| with one division; zero where v is zero or not finite.
+Vec3 unit_or_zero(Vec3 v) {
+  const double l = std::sqrt(dot(v, v));
+  return l > 0 && std::isfinite(l) ? v * (1 / l) : Vec3{};
+}
+
 void encode_unit(double* v) {
-  Vec3 n = normalize(Vec3{v[0], v[1], v[2]});
+  Vec3 n = unit_or_zero(Vec3{v[0], v[1], v[2]});
   if (n == Vec3{}) n = {0, 0, 1};  // opposite sample normals cancelled: keep a valid encoding
   v[0] = n.x * 0.5 + 0.5, v[1] = n.y * 0.5 + 0.5, v[2] = n.z * 0.5 + 0.5;
 }
 
 void put(double* out, Vec3 v) { out[0] = v.x, out[1] = v.y, out[2] = v.z; }
 
-Vec3 high_normal(const Model& high, const EmbreeScene& scene, const HitPoint& h) { return shading_normal(high, scene, h); }
+// The high's shading normal at a hit in the low object's space, as a direction of no particular
+// length: both normal maps normalise what they derive from it (the tangent-space solve is
+// linear in it), so the per-sample normalisations of shading_normal and world_to_object_normal
+// (a square root and three divisions each) would be wasted. Falls back as shading_normal does.
+class HighNormals {
+ public:
+  HighNormals(const Model& low, const Model& high, const EmbreeScene& scene) : low_(low), high_(high), scene_(scene) {
+    for (const Object& o : high.objects) high_moved_.push_back(!o.transform.is_identity());
+    for (const Object& o : low.objects) low_moved_.push_back(!o.transform.is_identity());
+  }
+  Vec3 in_low_object(uint32_t low_object, const HitPoint& h) const {
+    const Object& o = high_.objects[h.object];
+    Vec3 n;
+    if (!o.normals.empty()) {
+      n = lerp3(o.normals.at(h.triangle, 0), o.normals.at(h.triangle, 1), o.normals.at(h.triangle, 2), h.b0(),
+                double(h.b1), double(h.b2));
+      if (high_moved_[h.object]) n = transform_normal(o.transform, n);
+    }
+    if (!nonzero(n)) n = shading_normal(high_, scene_, h);  // the geometric normal, or +z
+    if (low_moved_[low_object]) {
+      const Mat4& m = low_.objects[low_object].transform;
+      n = {m(0, 0) * n.x + m(1, 0) * n.y + m(2, 0) * n.z, m(0, 1) * n.x + m(1, 1) * n.y + m(2, 1) * n.z,
+           m(0, 2) * n.x + m(1, 2) * n.y + m(2, 2) * n.z};  // M^T n, as world_to_object_normal
+    }
+    return n;
+  }
+
+ private:
+  static bool nonzero(Vec3 n) {
+    const double l2 = dot(n, n);
+    return l2 > 0 && std::isfinite(l2);
+  }
+  const Model &low_, &high_;
+  const EmbreeScene& scene_;
+  std::vector<char> high_moved_, low_moved_;
+};
 
 }  // namespace
 
 RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
                            const EmbreeScene& scene, bool y_down) {
-  auto value = [&](size_t i, double* out) {
+  const HighNormals normals(low, high, scene);
+  auto value = [&](size_t i, const HitPoint& h, double* out) {
     const TexelSample& s = g.samples[i];
     const Object& o = low.objects[s.object];
     double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
-    Vec3 n_obj = world_to_object_normal(o, high_normal(high, scene, tr.hits[i]));
+    const Vec3 n = normals.in_low_object(s.object, h);
     const Vec4 &t0 = o.tangents.at(s.triangle, 0), &t1 = o.tangents.at(s.triangle, 1), &t2 = o.tangents.at(s.triangle, 2);
     Vec3 T = lerp3(t0.xyz(), t1.xyz(), t2.xyz(), b0, b1, b2);
     Vec3 N = lerp3(o.normals.at(s.triangle, 0), o.normals.at(s.triangle, 1), o.normals.at(s.triangle, 2), b0, b1, b2);
     double sign = (t0.w * b0 + t1.w * b1 + t2.w * b2) < 0 ? -1.0 : 1.0;
     Vec3 B = cross(N, T) * sign;
-    // Solve [T B N] x = n by Cramer's rule.
-    double det = dot(T, cross(B, N));
+    // Solve [T B N] x = n by Cramer's rule; x is normalised, so the determinant enters by its sign.
+    const Vec3 BxN = cross(B, N);
+    const double det = dot(T, BxN);
     Vec3 x{0, 0, 1};
     if (std::abs(det) > 1e-12 && std::isfinite(det)) {
-      x = {dot(n_obj, cross(B, N)) / det, dot(T, cross(n_obj, N)) / det, dot(T, cross(B, n_obj)) / det};
-      x = normalize(x);
+      x = unit_or_zero(Vec3{dot(n, BxN), dot(T, cross(n, N)), dot(T, cross(B, n))} * std::copysign(1.0, det));
       if (x == Vec3{}) x = {0, 0, 1};
     }
     if (y_down) x.y = -x.y;
@@ -112,8 +159,9 @@ RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrac
 
 RayMap bake_high_normal_object(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
                                const EmbreeScene& scene) {
-  auto value = [&](size_t i, double* out) {
-    put(out, world_to_object_normal(low.objects[g.samples[i].object], high_normal(high, scene, tr.hits[i])));
+  const HighNormals normals(low, high, scene);
+  auto value = [&](size_t i, const HitPoint& h, double* out) {
+    put(out, unit_or_zero(normals.in_low_object(g.samples[i].object, h)));
   };
   RayMap rm = average_hits(g, tr, 3, value, encode_unit);
   rm.map.name = "normal-object";
@@ -136,7 +184,7 @@ RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::optional<std::
     range = std::pair{lo, hi};
   }
   const double lo = range->first, scale = 1.0 / (range->second - range->first);
-  auto value = [&](size_t i, double* out) { out[0] = tr.hits.height(i); };
+  auto value = [&](size_t i, const HitPoint&, double* out) { out[0] = tr.hits.height(i); };
   auto finish = [&](double* v) { v[0] = std::clamp((v[0] - lo) * scale, 0.0, 1.0); };
   RayMap rm = average_hits(g, tr, 1, value, finish);
   rm.map.name = "height";
@@ -147,7 +195,7 @@ RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::optional<std::
 }
 
 RayMap bake_high_position(const GBuffer& g, const PrimaryTrace& tr, const EmbreeScene& scene) {
-  auto value = [&](size_t i, double* out) { put(out, scene.point(tr.hits[i])); };
+  auto value = [&](size_t, const HitPoint& h, double* out) { put(out, scene.point(h)); };
   RayMap rm = average_hits(g, tr, 3, value, [](double*) {});
   rm.map.name = "position";
   rm.map.type = PixelType::Float;
@@ -156,8 +204,7 @@ RayMap bake_high_position(const GBuffer& g, const PrimaryTrace& tr, const Embree
 }
 
 RayMap bake_high_color(const GBuffer& g, const PrimaryTrace& tr, const Model& high) {
-  auto value = [&](size_t i, double* out) {
-    const HitPoint& h = tr.hits[i];
+  auto value = [&](size_t, const HitPoint& h, double* out) {
     const Object& o = high.objects[h.object];
     Vec4 c{1, 1, 1, 1};
     if (!o.colors.empty()) {

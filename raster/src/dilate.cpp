@@ -29,8 +29,6 @@ void dilate(Image& image, std::vector<uint8_t>& filled, int radius) {
   constexpr uint8_t kEmpty = 255;
   const int passes = std::min(radius, int(kEmpty) - 1);
   std::vector<uint8_t> pass_of(filled.size());
-  for (size_t t = 0; t < filled.size(); ++t) pass_of[t] = filled[t] ? 0 : kEmpty;
-
   auto for_each_neighbour = [&](int x, int y, auto&& f) {
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
@@ -38,16 +36,27 @@ void dilate(Image& image, std::vector<uint8_t>& filled, int radius) {
         if ((dx || dy) && nx >= 0 && ny >= 0 && nx < w && ny < h) f(size_t(ny) * w + nx);
       }
   };
-  // The first frontier: empty texels with a filled 8-neighbour.
-  std::vector<size_t> frontier;
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      size_t t = size_t(y) * w + x;
-      if (pass_of[t] != kEmpty) continue;
-      bool next_to_filled = false;
-      for_each_neighbour(x, y, [&](size_t n) { next_to_filled = next_to_filled || pass_of[n] != kEmpty; });
-      if (next_to_filled) frontier.push_back(t);
+  // The first frontier: empty texels with a filled 8-neighbour, in texel order. It reads the
+  // whole image, so blocks of rows find theirs in parallel.
+  constexpr int kBlockRows = 16;
+  const int blocks = (h + kBlockRows - 1) / kBlockRows;
+  std::vector<std::vector<size_t>> block_frontier(blocks);
+  tbb::parallel_for(0, blocks, [&](int b) {
+    const int y0 = b * kBlockRows, y1 = std::min(h, y0 + kBlockRows);
+    for (size_t t = size_t(y0) * w; t < size_t(y1) * w; ++t) pass_of[t] = filled[t] ? 0 : kEmpty;
+    // column[x + 1]: any filled texel at x in rows y-1..y+1; the 3x3 test is then three reads.
+    std::vector<uint8_t> column(size_t(w) + 2, 0);
+    for (int y = y0; y < y1; ++y) {
+      const uint8_t* row = &filled[size_t(y) * w];
+      const uint8_t* up = y > 0 ? row - w : row;
+      const uint8_t* down = y + 1 < h ? row + w : row;
+      for (int x = 0; x < w; ++x) column[x + 1] = uint8_t(up[x] | row[x] | down[x]);
+      for (int x = 0; x < w; ++x)
+        if (!row[x] && (column[x] | column[x + 1] | column[x + 2])) block_frontier[b].push_back(size_t(y) * w + x);
     }
+  });
+  std::vector<size_t> frontier;
+  for (const auto& f : block_frontier) frontier.insert(frontier.end(), f.begin(), f.end());
 
   std::vector<uint8_t> took;
   std::vector<size_t> next;
