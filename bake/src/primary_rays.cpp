@@ -224,30 +224,32 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
     // inward rays take two neighbouring lanes.
     RayPacket packet;
     Hit hits[16];
-    size_t which[16];   // G-buffer sample of each lane
+    size_t which[16];   // SampleHits slot of each lane's sample
     double t_low[16];   // ray parameter at which the lane's ray passes the low point
     int lanes = 0;
     size_t n_rays = 0, miss = 0;
     // A ray from o (scene frame) along d.
-    auto add_local = [&](size_t i, const float* o, const float* d, double tfar, double tl) {
+    size_t slot = 0;            // of the sample being added
+    unsigned mask = ~0u;        // its ray mask
+    auto add_local = [&](const float* o, const float* d, double tfar, double tl) {
       packet.org_x[lanes] = o[0], packet.org_y[lanes] = o[1], packet.org_z[lanes] = o[2];
       packet.dir_x[lanes] = d[0], packet.dir_y[lanes] = d[1], packet.dir_z[lanes] = d[2];
       packet.tnear[lanes] = 0.0f;
       packet.tfar[lanes] = std::isfinite(tfar) ? float(tfar) : INFINITY;
-      packet.mask[lanes] = tr.mask_of(g.samples[i].object);
-      which[lanes] = i, t_low[lanes] = tl;
+      packet.mask[lanes] = mask;
+      which[lanes] = slot, t_low[lanes] = tl;
       ++lanes;
     };
-    auto add = [&](size_t i, Vec3 origin, Vec3 dir, double tfar, double tl) {
+    auto add = [&](Vec3 origin, Vec3 dir, double tfar, double tl) {
       float o[3], d[3] = {float(dir.x), float(dir.y), float(dir.z)};
       high.local(origin, o);
-      add_local(i, o, d, tfar, tl);
+      add_local(o, d, tfar, tl);
     };
     // A ray from the low point moved `along` its normal, in direction sign * normal.
-    auto add_along = [&](size_t i, const float* p, const float* n, double along, float sign, double tfar, double tl) {
+    auto add_along = [&](const float* p, const float* n, double along, float sign, double tfar, double tl) {
       const float o[3] = {p[0] + n[0] * float(along), p[1] + n[1] * float(along), p[2] + n[2] * float(along)};
       const float d[3] = {sign * n[0], sign * n[1], sign * n[2]};
-      add_local(i, o, d, tfar, tl);
+      add_local(o, d, tfar, tl);
     };
     auto flush = [&] {
       if (lanes == 0) return;
@@ -263,25 +265,30 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
           double height = two_way && j == k ? hits[j].t + t_low[j] : t_low[j] - hits[j].t;
           if (!best.hit() || std::abs(height) < std::abs(best_height)) best = hits[j], best_height = height;
         }
-        tr.hits.set(which[k], best, best.hit() ? float(best_height) : 0.0f);  // best's t is in the height
+        tr.hits.set_at(which[k], best, best.hit() ? float(best_height) : 0.0f);  // best's t is in the height
         miss += !best.hit();
       }
       n_rays += size_t(lanes);
       lanes = 0;
     };
-    for (size_t i = y * row; i < (y + 1) * row; ++i) {
+    // Only covered samples are read (a third of the G-buffer on the golden atlas), in order, so
+    // their slots count up.
+    const size_t end = (y + 1) * row;
+    size_t i = tr.hits.next_covered(y * row, end);
+    slot = tr.hits.slot_from(i);
+    for (; i < end; i = tr.hits.next_covered(i + 1, end), ++slot) {
       const TexelSample& s = g.samples[i];
-      if (!s.covered()) continue;
+      mask = tr.mask_of(s.object);
       if (lanes > 14) flush();
       if (rs.mode != RayMode::Cage) {
         float p[3], n[3];
         low_point_local(triangles[s.object][s.triangle], s.b1, s.b2, p, n);
         if (rs.mode == RayMode::Extrusion) {
           double start = rs.extrusion + eps;
-          add_along(i, p, n, start, -1.0f, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, start);
+          add_along(p, n, start, -1.0f, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, start);
         } else {
-          add_along(i, p, n, -eps, 1.0f, rs.front + eps, -eps);  // outward: height = t - eps
-          add_along(i, p, n, eps, -1.0f, rs.back + eps, eps);    // inward
+          add_along(p, n, -eps, 1.0f, rs.front + eps, -eps);  // outward: height = t - eps
+          add_along(p, n, eps, -1.0f, rs.back + eps, eps);    // inward
         }
         continue;
       }
@@ -295,9 +302,9 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
       double dist = length(d);
       if (dist <= eps || !std::isfinite(dist)) {
         // Cage on the low surface here: fall back to a ray along the low normal.
-        add(i, lp.p + lp.n * eps, -lp.n, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, eps);
+        add(lp.p + lp.n * eps, -lp.n, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, eps);
       } else {
-        add(i, c, d / dist, rs.max_distance > 0 ? rs.max_distance : 2 * dist + eps, dist);
+        add(c, d / dist, rs.max_distance > 0 ? rs.max_distance : 2 * dist + eps, dist);
       }
     }
     flush();

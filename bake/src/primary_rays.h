@@ -13,6 +13,8 @@
 // surface coincident with the low is found (exactly at height 0) and never missed or doubled.
 #pragma once
 
+#include <algorithm>
+
 #include <cstdint>
 #include <vector>
 
@@ -50,6 +52,19 @@ class SampleHits {
     return size_t(before_[i >> 6]) + bits_set(covered_[i >> 6] & below);
   }
   const HitPoint& hit_at(size_t slot) const { return hits_[slot]; }
+  // The first covered sample in [i, end), or end.
+  size_t next_covered(size_t i, size_t end) const {
+    while (i < end) {
+      const uint64_t rest = covered_[i >> 6] & (~uint64_t(0) << (i & 63));
+      if (rest) return std::min(end, (i & ~size_t(63)) + size_t(__builtin_ctzll(rest)));
+      i = (i | 63) + 1;
+    }
+    return end;
+  }
+  void set_at(size_t slot, const HitPoint& h, float height) {
+    hits_[slot] = h;
+    if (!heights_.empty()) heights_[slot] = height;
+  }
   float height_at(size_t slot) const { return heights_.empty() ? 0.0f : heights_[slot]; }
   // Every sample's hit as a TexelSample (raster's SurfaceHit), uncovered where it has none.
   std::vector<TexelSample> as_samples() const;

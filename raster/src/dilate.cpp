@@ -11,9 +11,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <atomic>
 #include <string>
 
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/memory.h"
 
 namespace kiln {
 
@@ -28,19 +30,22 @@ void dilate(Image& image, std::vector<uint8_t>& filled, int radius) {
   // as filled in pass k when pass_of < k.
   constexpr uint8_t kEmpty = 255;
   const int passes = std::min(radius, int(kEmpty) - 1);
-  std::vector<uint8_t> pass_of(filled.size());
+  UninitializedVector<uint8_t> pass_of;  // written below, block by block, in parallel
+  resize_uninitialized(pass_of, filled.size());
   auto for_each_neighbour = [&](int x, int y, auto&& f) {
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         int nx = x + dx, ny = y + dy;
-        if ((dx || dy) && nx >= 0 && ny >= 0 && nx < w && ny < h) f(size_t(ny) * w + nx);
+        if ((dx || dy) && nx >= 0 && ny >= 0 && nx < w && ny < h) f(nx, ny);
       }
   };
   // The first frontier: empty texels with a filled 8-neighbour, in texel order. It reads the
   // whole image, so blocks of rows find theirs in parallel.
   constexpr int kBlockRows = 16;
   const int blocks = (h + kBlockRows - 1) / kBlockRows;
-  std::vector<std::vector<size_t>> block_frontier(blocks);
+  // Frontier texels as (y << 16) | x (sizes are at most 16384): no division to find x and y.
+  auto pack = [](int x, int y) { return uint32_t(y) << 16 | uint32_t(x); };
+  std::vector<std::vector<uint32_t>> block_frontier(blocks);
   tbb::parallel_for(0, blocks, [&](int b) {
     const int y0 = b * kBlockRows, y1 = std::min(h, y0 + kBlockRows);
     for (size_t t = size_t(y0) * w; t < size_t(y1) * w; ++t) pass_of[t] = filled[t] ? 0 : kEmpty;
@@ -52,21 +57,27 @@ void dilate(Image& image, std::vector<uint8_t>& filled, int radius) {
       const uint8_t* down = y + 1 < h ? row + w : row;
       for (int x = 0; x < w; ++x) column[x + 1] = uint8_t(up[x] | row[x] | down[x]);
       for (int x = 0; x < w; ++x)
-        if (!row[x] && (column[x] | column[x + 1] | column[x + 2])) block_frontier[b].push_back(size_t(y) * w + x);
+        if (!row[x] && (column[x] | column[x + 1] | column[x + 2])) block_frontier[b].push_back(pack(x, y));
     }
   });
-  std::vector<size_t> frontier;
+  std::vector<uint32_t> frontier;
   for (const auto& f : block_frontier) frontier.insert(frontier.end(), f.begin(), f.end());
 
   std::vector<uint8_t> took;
-  std::vector<size_t> next;
+  std::vector<uint32_t> next;
   for (int pass = 1; pass <= passes && !frontier.empty(); ++pass) {
     took.assign(frontier.size(), 0);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, frontier.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
       std::vector<double> sum(c);
       for (size_t i = r.begin(); i != r.end(); ++i) {
-        const size_t t = frontier[i];
-        const int x = int(t % w), y = int(t / w);
+        if (i + 16 < r.end()) {
+          // Frontier texels are sparse along their rows: each reads image lines no other did, so
+          // their loads are issued ahead (the image is far larger than the caches).
+          const int px = int(frontier[i + 16] & 0xFFFF), py = int(frontier[i + 16] >> 16);
+          for (int dy = -1; dy <= 1; ++dy)
+            if (py + dy >= 0 && py + dy < h) __builtin_prefetch(image.at(px, py + dy));
+        }
+        const int x = int(frontier[i] & 0xFFFF), y = int(frontier[i] >> 16);
         // Mean of the neighbours at offsets `d` filled before this pass; 0 when none.
         auto mean_of = [&](const int (*d)[2]) {
           int count = 0;
@@ -90,18 +101,36 @@ void dilate(Image& image, std::vector<uint8_t>& filled, int radius) {
         took[i] = 1;
       }
     });
-    // Mark this pass's texels, then gather the next frontier: their empty neighbours, once each.
-    for (size_t i = 0; i < frontier.size(); ++i)
-      if (took[i]) pass_of[frontier[i]] = uint8_t(pass), filled[frontier[i]] = 1;
+    // Mark this pass's texels, then gather the next frontier: their empty neighbours, each
+    // claimed once (atomically: chunks of the frontier gather in parallel). Which chunk claims a
+    // shared neighbour varies from run to run, and so may the frontier's order, but no value
+    // depends on it: a pass reads only texels filled before it.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, frontier.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i)
+        if (took[i]) {
+          const size_t t = size_t(frontier[i] >> 16) * w + (frontier[i] & 0xFFFF);
+          pass_of[t] = uint8_t(pass), filled[t] = 1;
+        }
+    });
+    constexpr size_t kChunk = 4096;
+    std::vector<std::vector<uint32_t>> claimed((frontier.size() + kChunk - 1) / kChunk);
+    tbb::parallel_for(size_t(0), claimed.size(), [&](size_t k) {
+      for (size_t i = k * kChunk; i < std::min(frontier.size(), (k + 1) * kChunk); ++i) {
+        if (!took[i]) continue;
+        const int x = int(frontier[i] & 0xFFFF), y = int(frontier[i] >> 16);
+        for_each_neighbour(x, y, [&](int nx, int ny) {
+          std::atomic_ref<uint8_t> state(pass_of[size_t(ny) * w + nx]);
+          uint8_t empty = kEmpty;
+          // Queued: still empty for the next pass's reads (kEmpty - 1 >= any pass), and taken by
+          // it, since this pass's texel is its neighbour.
+          if (state.load(std::memory_order_relaxed) == kEmpty &&
+              state.compare_exchange_strong(empty, kEmpty - 1, std::memory_order_relaxed))
+            claimed[k].push_back(pack(nx, ny));
+        });
+      }
+    });
     next.clear();
-    for (size_t i = 0; i < frontier.size(); ++i) {
-      if (!took[i]) continue;
-      const size_t t = frontier[i];
-      for_each_neighbour(int(t % w), int(t / w), [&](size_t n) {
-        if (pass_of[n] == kEmpty) pass_of[n] = kEmpty - 1, next.push_back(n);  // queued
-      });
-    }
-    for (size_t n : next) pass_of[n] = kEmpty;
+    for (const auto& part : claimed) next.insert(next.end(), part.begin(), part.end());
     frontier.swap(next);
   }
 }
