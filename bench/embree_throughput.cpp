@@ -6,8 +6,8 @@
 // On the golden bunny pair (tests/data/golden, Blender's ray settings): the primary rays of a
 // SIZE² bake (coherent closest hits, one per covered texel) and AO rays (incoherent occlusion,
 // cosine-distributed about the high's normal, 0.05 long). "raw" traces precomputed float rays
-// in a tight loop (rtcIntersect1 / rtcIntersect16, rtcOccluded1 / rtcOccluded16) on a scene
-// built like the baker's; "kiln" is the baker's own pass (detail::trace_primary,
+// in a tight loop (rtcIntersect1 / rtcIntersect16, rtcOccluded1 / rtcOccluded16) on scenes
+// built like the baker's (robust for primary rays, the non-robust occlusion BVH for AO); "kiln" is the baker's own pass (detail::trace_primary,
 // detail::bake_occlusion) with its ray generation, hit decoding and accumulation. Each on one
 // thread and on every core; each figure is the fastest of five interleaved rounds.
 #include <embree3/rtcore.h>
@@ -58,12 +58,13 @@ struct RawScene {
   RTCDevice device = rtcNewDevice(nullptr);
   RTCScene scene = rtcNewScene(device);
   Vec3 offset;
-  RawScene(const Model& m) {
+  // robust: as the baker's primary-ray BVH; otherwise as its occlusion BVH (embree_scene.h).
+  RawScene(const Model& m, bool robust) {
     Bounds3 b;
     for (const Object& o : m.objects)
       for (const Vec3& p : o.positions) b.extend(p);
     offset = b.center();
-    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+    if (robust) rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
     rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
     for (const Object& o : m.objects) {
       RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -152,8 +153,8 @@ int main(int argc, char** argv) {
   RasterOptions ro;
   ro.width = ro.height = size;
   GBuffer g = rasterize(low, ro);
-  detail::EmbreeScene scene(high, "high");
-  RawScene raw(high);
+  detail::EmbreeScene scene(high, "high", {}, true);  // as a bake with AO builds it
+  RawScene raw(high, true), raw_occlusion(high, false);
   RaySettings rs;
   rs.mode = RayMode::Extrusion;
   rs.extrusion = 0.005;
@@ -203,7 +204,7 @@ int main(int argc, char** argv) {
     row("kiln primary rays (trace_primary)", threads, t2.rays, s[2], std::max(r1, r16));
 
     size_t rays = 0;
-    s = fastest({[&] { trace_raw(raw, ao, true, false, false); }, [&] { trace_raw(raw, ao, true, true, false); },
+    s = fastest({[&] { trace_raw(raw_occlusion, ao, true, false, false); }, [&] { trace_raw(raw_occlusion, ao, true, true, false); },
                  [&] { rays = detail::bake_occlusion(high, scene, low, g, tr, os).ao.stats.rays; }});
     const double o1 = ao.size() / s[0] / 1e6, o16 = ao.size() / s[1] / 1e6;
     row("raw occlusion, rtcOccluded1", threads, ao.size(), s[0], 0);

@@ -172,8 +172,12 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
       result.warnings.insert(result.warnings.end(), match.warnings.begin(), match.warnings.end());
       result.matched_pairs = match.matched_pairs;
     }
+    // AO and bent normals trace most of a bake's rays, all of them occlusion queries.
+    const bool hemisphere = std::any_of(settings.maps.begin(), settings.maps.end(),
+                                        [](const std::string& m) { return m == "ao" || m == "bent-normal"; });
     scene = std::make_unique<detail::EmbreeScene>(surface, name_of(surface, high ? "high mesh" : "low mesh"),
-                                                  match.matched_pairs ? match.high_mask : std::vector<unsigned>{});
+                                                  match.matched_pairs ? match.high_mask : std::vector<unsigned>{},
+                                                  hemisphere);
     result.seconds_scene = seconds_since(t0);
     if (high) {
       RaySettings rs = settings.rays;

@@ -35,18 +35,22 @@ struct EmbreeScene::Impl {
   ErrorSink errors;
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
+  RTCScene occlusion = nullptr;  // the fast occlusion BVH, when asked for
 
   void check(const std::string& what) {
     std::lock_guard lock(errors.mutex);
     if (!errors.message.empty()) throw Error(what + ": " + errors.message);
   }
   ~Impl() {
+    if (occlusion) rtcReleaseScene(occlusion);
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
   }
 };
 
-EmbreeScene::EmbreeScene(const Model& model, const std::string& what, const std::vector<unsigned>& masks) : impl_(std::make_unique<Impl>()), model_(model) {
+EmbreeScene::EmbreeScene(const Model& model, const std::string& what, const std::vector<unsigned>& masks,
+                         bool fast_occlusion)
+    : impl_(std::make_unique<Impl>()), model_(model) {
   world_.resize(model.objects.size());
   for (size_t o = 0; o < model.objects.size(); ++o) {
     const Object& obj = model.objects[o];
@@ -71,6 +75,10 @@ EmbreeScene::EmbreeScene(const Model& model, const std::string& what, const std:
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  if (fast_occlusion) {
+    impl_->occlusion = rtcNewScene(impl_->device);
+    rtcSetSceneBuildQuality(impl_->occlusion, RTC_BUILD_QUALITY_HIGH);
+  }
   impl_->check(what);
 
   for (size_t o = 0; o < model.objects.size(); ++o) {
@@ -96,11 +104,13 @@ EmbreeScene::EmbreeScene(const Model& model, const std::string& what, const std:
     if (o < masks.size()) rtcSetGeometryMask(geom, masks[o]);
     rtcCommitGeometry(geom);
     unsigned id = rtcAttachGeometry(impl_->scene, geom);
+    if (impl_->occlusion) rtcAttachGeometryByID(impl_->occlusion, geom, id);  // shares the buffers
     rtcReleaseGeometry(geom);
     impl_->check(what);
     if (id != o) throw Error(what + ": Embree assigned geometry id " + std::to_string(id) + " to object " + std::to_string(o));
   }
   rtcCommitScene(impl_->scene);
+  if (impl_->occlusion) rtcCommitScene(impl_->occlusion);
   impl_->check(what);
 }
 
@@ -233,7 +243,7 @@ uint32_t EmbreeScene::occluded(RayPacket& rays, int n) const {
   rtcInitIntersectContext(&ctx);
   alignas(64) int valid[16];
   prepare(rays, n, valid);
-  rtcOccluded16(valid, impl_->scene, &ctx, reinterpret_cast<RTCRay16*>(&rays));
+  rtcOccluded16(valid, impl_->occlusion ? impl_->occlusion : impl_->scene, &ctx, reinterpret_cast<RTCRay16*>(&rays));
   // Embree marks a blocked ray by setting its tfar to -inf.
   uint32_t blocked = 0;
   for (int k = 0; k < n; ++k) blocked |= uint32_t(rays.tfar[k] == -INFINITY) << k;

@@ -7,6 +7,11 @@
 // the same float coordinates as the one at the origin. The scene uses RTC_SCENE_FLAG_ROBUST
 // (watertight traversal: rays through shared edges and vertices never slip between triangles).
 //
+// Occlusion queries may trace a second BVH over the same geometry buffers, built without the
+// robust flag: on the golden bunny's AO bake it traced 12-19 % faster, and 10 of 377k texels of
+// the map changed (a hemisphere ray that slips through an edge costs a texel one ray of
+// hundreds; a primary ray that does costs the texel).
+//
 // Errors reported by Embree (through its device error callback) become kiln::Error.
 #pragma once
 
@@ -57,8 +62,10 @@ struct alignas(64) RayPacket {
 class EmbreeScene {
  public:
   // `what` names the mesh in error messages (its file). Throws kiln::Error when Embree fails.
-  // `masks`: per object, its Embree geometry mask (empty: all bits).
-  EmbreeScene(const Model& model, const std::string& what, const std::vector<unsigned>& masks = {});
+  // `masks`: per object, its Embree geometry mask (empty: all bits). `fast_occlusion`: build the
+  // second, non-robust BVH for occluded().
+  EmbreeScene(const Model& model, const std::string& what, const std::vector<unsigned>& masks = {},
+              bool fast_occlusion = false);
   ~EmbreeScene();
   EmbreeScene(const EmbreeScene&) = delete;
   EmbreeScene& operator=(const EmbreeScene&) = delete;
