@@ -11,6 +11,8 @@
 // every core (each band a deflate stream of its own, flushed to a byte boundary and
 // concatenated, as pigz does; the Adler-32 checksums combined), and libpng writes the chunks
 // around it: compression was then half of the whole 2048² normal-map bake, in one thread.
+// zlib's memLevel 9 (twice the symbol buffer, so half as many Huffman blocks) deflated that
+// map's data 7 % faster than 8 (0.212 s against 0.228 s in one thread), 0.2 % smaller.
 #include "image_png.h"
 
 #include <png.h>
@@ -109,7 +111,7 @@ std::vector<std::vector<uint8_t>> deflate_image(const Image& image, bool srgb) {
       std::swap(s.row, s.above);
     }
     if (!s.z_ready) {
-      if (deflateInit2(&s.z, 1, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) return void(failed = true);
+      if (deflateInit2(&s.z, 1, Z_DEFLATED, -15, 9, Z_RLE) != Z_OK) return void(failed = true);
       s.z_ready = true;
     } else if (deflateReset(&s.z) != Z_OK) {
       return void(failed = true);
