@@ -6,7 +6,7 @@
 // On the golden bunny pair (tests/data/golden, Blender's ray settings): the primary rays of a
 // SIZE² bake (coherent closest hits, one per covered texel) and AO rays (incoherent occlusion,
 // cosine-distributed about the high's normal, 0.05 long). "raw" traces precomputed float rays
-// in a tight loop (rtcIntersect1 / rtcIntersect16, rtcOccluded1 / rtcOccluded16) on scenes
+// in a tight loop (rtcIntersect1 / 8 / 16, rtcOccluded1 / 8 / 16) on scenes
 // built like the baker's (robust for primary rays, the non-robust occlusion BVH for AO); "kiln" is the baker's own pass (detail::trace_primary,
 // detail::bake_occlusion) with its ray generation, hit decoding and accumulation. Each on one
 // thread and on every core; each figure is the fastest of five interleaved rounds.
@@ -92,8 +92,33 @@ struct RawScene {
   }
 };
 
-// Traces rays [0, n) in blocks of 16; `packet` chooses rtc*16 over 16 single calls.
-void trace_raw(const RawScene& s, const std::vector<FloatRay>& rays, bool occlusion, bool packet, bool coherent) {
+// One packet of `width` (8 or 16) rays from rays[first, first + n) through Embree's
+// rtcIntersect<width> / rtcOccluded<width>.
+template <int width, class RayHit>
+void packet(const RawScene& s, const std::vector<FloatRay>& rays, size_t first, size_t n, bool occlusion,
+            RTCIntersectContext& ctx) {
+  alignas(64) RayHit rh;
+  alignas(64) int valid[width];
+  for (size_t k = 0; k < width; ++k) {
+    const FloatRay& fr = rays[first + std::min(k, n - 1)];
+    valid[k] = k < n ? -1 : 0;
+    rh.ray.org_x[k] = fr.o[0], rh.ray.org_y[k] = fr.o[1], rh.ray.org_z[k] = fr.o[2];
+    rh.ray.dir_x[k] = fr.d[0], rh.ray.dir_y[k] = fr.d[1], rh.ray.dir_z[k] = fr.d[2];
+    rh.ray.tnear[k] = 0, rh.ray.tfar[k] = fr.tfar, rh.ray.time[k] = 0;
+    rh.ray.mask[k] = ~0u, rh.ray.id[k] = unsigned(k), rh.ray.flags[k] = 0;
+    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  if constexpr (width == 16) {
+    if (occlusion) rtcOccluded16(valid, s.scene, &ctx, &rh.ray);
+    else rtcIntersect16(valid, s.scene, &ctx, &rh);
+  } else {
+    if (occlusion) rtcOccluded8(valid, s.scene, &ctx, &rh.ray);
+    else rtcIntersect8(valid, s.scene, &ctx, &rh);
+  }
+}
+
+// Traces rays [0, n) in blocks of 16: single rays (width 1) or packets of 8 or 16.
+void trace_raw(const RawScene& s, const std::vector<FloatRay>& rays, bool occlusion, int width, bool coherent) {
   const size_t blocks = (rays.size() + 15) / 16;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks, 64), [&](const tbb::blocked_range<size_t>& r) {
     RTCIntersectContext ctx;
@@ -101,22 +126,11 @@ void trace_raw(const RawScene& s, const std::vector<FloatRay>& rays, bool occlus
     if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     for (size_t b = r.begin(); b != r.end(); ++b) {
       const size_t first = b * 16, n = std::min<size_t>(16, rays.size() - first);
-      if (packet) {
-        alignas(64) RTCRayHit16 rh;
-        alignas(64) int valid[16];
-        for (size_t k = 0; k < 16; ++k) {
-          const FloatRay& fr = rays[first + std::min(k, n - 1)];
-          valid[k] = k < n ? -1 : 0;
-          rh.ray.org_x[k] = fr.o[0], rh.ray.org_y[k] = fr.o[1], rh.ray.org_z[k] = fr.o[2];
-          rh.ray.dir_x[k] = fr.d[0], rh.ray.dir_y[k] = fr.d[1], rh.ray.dir_z[k] = fr.d[2];
-          rh.ray.tnear[k] = 0, rh.ray.tfar[k] = fr.tfar, rh.ray.time[k] = 0;
-          rh.ray.mask[k] = ~0u, rh.ray.id[k] = unsigned(k), rh.ray.flags[k] = 0;
-          rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-        }
-        if (occlusion)
-          rtcOccluded16(valid, s.scene, &ctx, &rh.ray);
-        else
-          rtcIntersect16(valid, s.scene, &ctx, &rh);
+      if (width == 16) {
+        packet<16, RTCRayHit16>(s, rays, first, n, occlusion, ctx);
+      } else if (width == 8) {
+        packet<8, RTCRayHit8>(s, rays, first, std::min<size_t>(n, 8), occlusion, ctx);
+        if (n > 8) packet<8, RTCRayHit8>(s, rays, first + 8, n - 8, occlusion, ctx);
       } else {
         for (size_t k = 0; k < n; ++k) {
           const FloatRay& fr = rays[first + k];
@@ -195,20 +209,27 @@ int main(int argc, char** argv) {
   for (int threads : {1, int(std::thread::hardware_concurrency())}) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
     detail::PrimaryTrace t2;
-    std::vector<double> s = fastest({[&] { trace_raw(raw, primary, false, false, true); },
-                                     [&] { trace_raw(raw, primary, false, true, true); },
+    std::vector<double> s = fastest({[&] { trace_raw(raw, primary, false, 1, true); },
+                                     [&] { trace_raw(raw, primary, false, 8, true); },
+                                     [&] { trace_raw(raw, primary, false, 16, true); },
                                      [&] { t2 = detail::trace_primary(low, g, scene, rs, nullptr); }});
-    const double r1 = primary.size() / s[0] / 1e6, r16 = primary.size() / s[1] / 1e6;
+    double best = 0;
+    for (int c = 0; c < 3; ++c) best = std::max(best, primary.size() / s[c] / 1e6);
     row("raw closest hit, rtcIntersect1", threads, primary.size(), s[0], 0);
-    row("raw closest hit, rtcIntersect16", threads, primary.size(), s[1], 0);
-    row("kiln primary rays (trace_primary)", threads, t2.rays, s[2], std::max(r1, r16));
+    row("raw closest hit, rtcIntersect8", threads, primary.size(), s[1], 0);
+    row("raw closest hit, rtcIntersect16", threads, primary.size(), s[2], 0);
+    row("kiln primary rays (trace_primary)", threads, t2.rays, s[3], best);
 
     size_t rays = 0;
-    s = fastest({[&] { trace_raw(raw_occlusion, ao, true, false, false); }, [&] { trace_raw(raw_occlusion, ao, true, true, false); },
+    s = fastest({[&] { trace_raw(raw_occlusion, ao, true, 1, false); },
+                 [&] { trace_raw(raw_occlusion, ao, true, 8, false); },
+                 [&] { trace_raw(raw_occlusion, ao, true, 16, false); },
                  [&] { rays = detail::bake_occlusion(high, scene, low, g, tr, os).ao.stats.rays; }});
-    const double o1 = ao.size() / s[0] / 1e6, o16 = ao.size() / s[1] / 1e6;
+    best = 0;
+    for (int c = 0; c < 3; ++c) best = std::max(best, ao.size() / s[c] / 1e6);
     row("raw occlusion, rtcOccluded1", threads, ao.size(), s[0], 0);
-    row("raw occlusion, rtcOccluded16", threads, ao.size(), s[1], 0);
-    row("kiln AO (bake_occlusion)", threads, rays, s[2], std::max(o1, o16));
+    row("raw occlusion, rtcOccluded8", threads, ao.size(), s[1], 0);
+    row("raw occlusion, rtcOccluded16", threads, ao.size(), s[2], 0);
+    row("kiln AO (bake_occlusion)", threads, rays, s[3], best);
   }
 }

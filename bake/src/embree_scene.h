@@ -51,7 +51,8 @@ struct Hit : HitPoint {
 // Up to 16 rays in Embree's float layout and in the scene's local frame (EmbreeScene::local):
 // ray generators that fill it directly skip the double-precision Ray and its conversion. The
 // generator sets origin, direction, tnear, tfar and mask of the lanes it uses; the scene sets
-// the rest. Same layout as RTCRay16 (checked in embree_scene.cpp).
+// the rest. Same layout as RTCRay16 (checked in embree_scene.cpp); Embree traces it as two
+// packets of 8, its native width without AVX-512.
 struct alignas(64) RayPacket {
   float org_x[16], org_y[16], org_z[16], tnear[16];
   float dir_x[16], dir_y[16], dir_z[16], time[16];
@@ -70,7 +71,7 @@ class EmbreeScene {
   EmbreeScene(const EmbreeScene&) = delete;
   EmbreeScene& operator=(const EmbreeScene&) = delete;
 
-  // Closest hits of n rays. Rays are traced in packets of 16 (rtcIntersect16) when n allows;
+  // Closest hits of n rays. Rays are traced in packets of 16 (see RayPacket) when n allows;
   // `coherent` tells Embree that neighbouring rays are alike (texel rows).
   void intersect(const Ray* rays, Hit* hits, size_t n, bool coherent) const;
   Hit intersect(const Ray& ray) const;
