@@ -185,23 +185,38 @@ std::vector<std::vector<LowTriangle>> low_triangles(const Model& low, const Embr
   return out;
 }
 
-// low_point in float, in the scene's frame: the interpolated unit normal, else the face normal,
-// else +z.
-void low_point_local(const LowTriangle& t, float b1, float b2, float p[3], float n[3]) {
-  const float b0 = 1.0f - b1 - b2;
-  for (int k = 0; k < 3; ++k) {
-    p[k] = t.p[0][k] * b0 + t.p[1][k] * b1 + t.p[2][k] * b2;
-    n[k] = t.n[0][k] * b0 + t.n[1][k] * b1 + t.n[2][k] * b2;
+// low_point in float, in the scene's frame, for up to 16 samples (triangle, b1, b2) at once:
+// the interpolated unit normal, else the face normal, else +z. The square roots and divisions
+// go through vector registers, which rounds exactly as one at a time would.
+struct LowPoints {
+  float p[3][16], n[3][16];
+};
+void low_points_local(const LowTriangle* const* tri, const float* b1, const float* b2, int m, LowPoints& out) {
+  for (int k = 0; k < 16; ++k)
+    for (int c = 0; c < 3; ++c) out.p[c][k] = 0.0f, out.n[c][k] = c == 2 ? 1.0f : 0.0f;  // unused lanes: +z
+  for (int k = 0; k < m; ++k) {
+    const LowTriangle& t = *tri[k];
+    const float b0 = 1.0f - b1[k] - b2[k];
+    for (int c = 0; c < 3; ++c) {
+      out.p[c][k] = t.p[0][c] * b0 + t.p[1][c] * b1[k] + t.p[2][c] * b2[k];
+      out.n[c][k] = t.n[0][c] * b0 + t.n[1][c] * b1[k] + t.n[2][c] * b2[k];
+    }
   }
-  float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-  if (!(len > 0) || !std::isfinite(len)) {
-    float e1[3], e2[3];
-    for (int k = 0; k < 3; ++k) e1[k] = t.p[1][k] - t.p[0][k], e2[k] = t.p[2][k] - t.p[0][k];
+  float len[16];
+  for (int k = 0; k < 16; ++k)
+    len[k] = std::sqrt(out.n[0][k] * out.n[0][k] + out.n[1][k] * out.n[1][k] + out.n[2][k] * out.n[2][k]);
+  for (int k = 0; k < m; ++k) {
+    if (len[k] > 0 && std::isfinite(len[k])) continue;
+    const LowTriangle& t = *tri[k];
+    float e1[3], e2[3], n[3];
+    for (int c = 0; c < 3; ++c) e1[c] = t.p[1][c] - t.p[0][c], e2[c] = t.p[2][c] - t.p[0][c];
     n[0] = e1[1] * e2[2] - e1[2] * e2[1], n[1] = e1[2] * e2[0] - e1[0] * e2[2], n[2] = e1[0] * e2[1] - e1[1] * e2[0];
-    len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (!(len > 0) || !std::isfinite(len)) n[0] = 0, n[1] = 0, n[2] = 1, len = 1;
+    len[k] = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len[k] > 0) || !std::isfinite(len[k])) n[0] = 0, n[1] = 0, n[2] = 1, len[k] = 1;
+    for (int c = 0; c < 3; ++c) out.n[c][k] = n[c];
   }
-  for (int k = 0; k < 3; ++k) n[k] /= len;
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < 16; ++k) out.n[c][k] /= len[k];
 }
 
 }  // namespace
@@ -276,22 +291,46 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
     const size_t end = (y + 1) * row;
     size_t i = tr.hits.next_covered(y * row, end);
     slot = tr.hits.slot_from(i);
+    if (rs.mode != RayMode::Cage) {
+      // Samples are taken 16 at a time for their low points, then become rays in order.
+      const LowTriangle* tri[16];
+      float b1[16], b2[16];
+      size_t slots[16];
+      unsigned masks[16];
+      int m = 0;
+      auto emit = [&] {
+        LowPoints lp;
+        low_points_local(tri, b1, b2, m, lp);
+        for (int k = 0; k < m; ++k) {
+          if (lanes > 14) flush();
+          slot = slots[k], mask = masks[k];
+          const float p[3] = {lp.p[0][k], lp.p[1][k], lp.p[2][k]}, n[3] = {lp.n[0][k], lp.n[1][k], lp.n[2][k]};
+          if (rs.mode == RayMode::Extrusion) {
+            double start = rs.extrusion + eps;
+            add_along(p, n, start, -1.0f, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, start);
+          } else {
+            add_along(p, n, -eps, 1.0f, rs.front + eps, -eps);  // outward: height = t - eps
+            add_along(p, n, eps, -1.0f, rs.back + eps, eps);    // inward
+          }
+        }
+        m = 0;
+      };
+      for (size_t k = slot; i < end; i = tr.hits.next_covered(i + 1, end), ++k) {
+        const TexelSample& s = g.samples[i];
+        tri[m] = &triangles[s.object][s.triangle], b1[m] = s.b1, b2[m] = s.b2;
+        slots[m] = k, masks[m] = tr.mask_of(s.object);
+        if (++m == 16) emit();
+      }
+      if (m) emit();
+      flush();
+      rays += n_rays;
+      missed += miss;
+      return;
+    }
     for (; i < end; i = tr.hits.next_covered(i + 1, end), ++slot) {
       const TexelSample& s = g.samples[i];
       mask = tr.mask_of(s.object);
       if (lanes > 14) flush();
-      if (rs.mode != RayMode::Cage) {
-        float p[3], n[3];
-        low_point_local(triangles[s.object][s.triangle], s.b1, s.b2, p, n);
-        if (rs.mode == RayMode::Extrusion) {
-          double start = rs.extrusion + eps;
-          add_along(p, n, start, -1.0f, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, start);
-        } else {
-          add_along(p, n, -eps, 1.0f, rs.front + eps, -eps);  // outward: height = t - eps
-          add_along(p, n, eps, -1.0f, rs.back + eps, eps);    // inward
-        }
-        continue;
-      }
       LowPoint lp = low_point(low, s);
       const Object& co = cage->objects[s.object];
       double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
