@@ -173,22 +173,22 @@ Hit EmbreeScene::intersect(const Ray& ray) const {
 
 namespace {
 
-static_assert(sizeof(RayPacket) == sizeof(RTCRay16) && alignof(RayPacket) >= alignof(RTCRay16));
-static_assert(offsetof(RayPacket, dir_x) == offsetof(RTCRay16, dir_x) &&
-              offsetof(RayPacket, tfar) == offsetof(RTCRay16, tfar) && offsetof(RayPacket, flags) == offsetof(RTCRay16, flags));
+static_assert(sizeof(RayPacket) == sizeof(RTCRay8) && alignof(RayPacket) >= alignof(RTCRay8));
+static_assert(offsetof(RayPacket, dir_x) == offsetof(RTCRay8, dir_x) &&
+              offsetof(RayPacket, tfar) == offsetof(RTCRay8, tfar) && offsetof(RayPacket, flags) == offsetof(RTCRay8, flags));
 
 // The lanes' fixed fields, and to_float's guard against direction components far below float
 // resolution of the others, for lanes [0, n). Unused lanes are masked off in `valid` and still
 // get a well-formed empty ray: Debian's Embree is built with assertions, and its coherent
 // packet path checks lanes outside `valid` too.
 void prepare(RayPacket& r, int n, int* valid) {
-  for (int k = n; k < 16; ++k) {
+  for (int k = n; k < kPacket; ++k) {
     r.org_x[k] = r.org_y[k] = r.org_z[k] = 0.0f;
     r.dir_x[k] = r.dir_y[k] = 0.0f, r.dir_z[k] = 1.0f;
     r.tnear[k] = r.tfar[k] = 0.0f;
     r.mask[k] = 0;
   }
-  for (int k = 0; k < 16; ++k) {
+  for (int k = 0; k < kPacket; ++k) {
     const float ax = std::fabs(r.dir_x[k]), ay = std::fabs(r.dir_y[k]), az = std::fabs(r.dir_z[k]);
     const float big = ax > ay ? (ax > az ? ax : az) : (ay > az ? ay : az);
     const float tiny = 1e-9f * big;
@@ -208,32 +208,22 @@ void EmbreeScene::intersect(RayPacket& rays, int n, Hit* hits, bool coherent) co
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  alignas(64) int valid[16];
+  alignas(32) RTCRayHit8 rh;
+  alignas(32) int valid[kPacket];
   prepare(rays, n, valid);
-  // As two packets of 8, Embree's native width on AVX2 (see occluded): on the golden bunny's
-  // 2048² primary rays, 0.199 s against 0.231 s on one core.
-  for (int half = 0; half < 2 && half * 8 < n; ++half) {
-    alignas(32) RTCRayHit8 rh;
-    const int o = half * 8;
-    std::memcpy(rh.ray.org_x, rays.org_x + o, 32), std::memcpy(rh.ray.org_y, rays.org_y + o, 32);
-    std::memcpy(rh.ray.org_z, rays.org_z + o, 32), std::memcpy(rh.ray.tnear, rays.tnear + o, 32);
-    std::memcpy(rh.ray.dir_x, rays.dir_x + o, 32), std::memcpy(rh.ray.dir_y, rays.dir_y + o, 32);
-    std::memcpy(rh.ray.dir_z, rays.dir_z + o, 32), std::memcpy(rh.ray.time, rays.time + o, 32);
-    std::memcpy(rh.ray.tfar, rays.tfar + o, 32), std::memcpy(rh.ray.mask, rays.mask + o, 32);
-    std::memcpy(rh.ray.id, rays.id + o, 32), std::memcpy(rh.ray.flags, rays.flags + o, 32);
-    for (int k = 0; k < 8; ++k) rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID, rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect8(valid + o, impl_->scene, &ctx, &rh);
-    for (int k = 0; k < 8 && o + k < n; ++k)
-      hits[o + k] = from_embree(rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k], rh.ray.tfar[k]);
-  }
+  std::memcpy(&rh.ray, &rays, sizeof(RTCRay8));
+  for (int k = 0; k < kPacket; ++k) rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID, rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect8(valid, impl_->scene, &ctx, &rh);
+  for (int k = 0; k < n; ++k)
+    hits[k] = from_embree(rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k], rh.ray.tfar[k]);
 }
 
 void EmbreeScene::intersect(const Ray* rays, Hit* hits, size_t n, bool coherent) const {
   size_t i = 0;
   // Full packets, and a last partial one with the unused lanes masked off when it has more than
-  // four rays (fewer are cheaper one at a time).
-  for (; n - i > 4; i += std::min<size_t>(16, n - i)) {
-    const int m = int(std::min<size_t>(16, n - i));
+  // two rays (fewer are cheaper one at a time).
+  for (; n - i > 2; i += std::min<size_t>(kPacket, n - i)) {
+    const int m = int(std::min<size_t>(kPacket, n - i));
     RayPacket packet;
     for (int k = 0; k < m; ++k) {
       const Ray& r = rays[i + k];
@@ -251,25 +241,12 @@ void EmbreeScene::intersect(const Ray* rays, Hit* hits, size_t n, bool coherent)
 uint32_t EmbreeScene::occluded(RayPacket& rays, int n) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  alignas(64) int valid[16];
+  alignas(32) int valid[kPacket];
   prepare(rays, n, valid);
-  RTCScene scene = impl_->occlusion ? impl_->occlusion : impl_->scene;
-  // As two packets of 8, Embree's native width on AVX2 (this project's CPUs have no AVX-512):
-  // on the golden AO rays rtcOccluded8 traced 18 % faster than rtcOccluded16 on one core.
+  rtcOccluded8(valid, impl_->occlusion ? impl_->occlusion : impl_->scene, &ctx, reinterpret_cast<RTCRay8*>(&rays));
+  // Embree marks a blocked ray by setting its tfar to -inf.
   uint32_t blocked = 0;
-  for (int half = 0; half < 2 && half * 8 < n; ++half) {
-    alignas(32) RTCRay8 r;
-    const int o = half * 8;
-    std::memcpy(r.org_x, rays.org_x + o, 32), std::memcpy(r.org_y, rays.org_y + o, 32);
-    std::memcpy(r.org_z, rays.org_z + o, 32), std::memcpy(r.tnear, rays.tnear + o, 32);
-    std::memcpy(r.dir_x, rays.dir_x + o, 32), std::memcpy(r.dir_y, rays.dir_y + o, 32);
-    std::memcpy(r.dir_z, rays.dir_z + o, 32), std::memcpy(r.time, rays.time + o, 32);
-    std::memcpy(r.tfar, rays.tfar + o, 32), std::memcpy(r.mask, rays.mask + o, 32);
-    std::memcpy(r.id, rays.id + o, 32), std::memcpy(r.flags, rays.flags + o, 32);
-    rtcOccluded8(valid + o, scene, &ctx, &r);
-    // Embree marks a blocked ray by setting its tfar to -inf.
-    for (int k = 0; k < 8; ++k) blocked |= uint32_t(r.tfar[k] == -INFINITY && o + k < n) << (o + k);
-  }
+  for (int k = 0; k < n; ++k) blocked |= uint32_t(rays.tfar[k] == -INFINITY) << k;
   return blocked;
 }
 

@@ -5,7 +5,7 @@
 // Cosine-weighted directions make the estimator the plain fraction of unoccluded rays. A texel
 // averages over its surface points (one per covered, hit G-buffer sample): ray j goes to point
 // j mod m with Sobol index j div m, so every point gets a stratified prefix of its own sequence
-// (seeded by hash(texel, point), sampling.h). Rays are traced 16 at a time with rtcOccluded16.
+// (seeded by hash(texel, point), sampling.h). Rays are traced in packets of 8 (embree_scene.h).
 //
 // Adaptive sampling (target_error or target_rmse > 0), in two passes: every texel first gets
 // min_samples rays; then each texel's count n (up to max_samples) is chosen from s^2, the largest
@@ -131,11 +131,11 @@ __attribute__((target_clones("avx2", "default"))) void sobol_points(const OwenSe
   for (int k = 0; k < count; ++k) sobol_owen_2d_bits(first + uint32_t(k), s, ux[k], uy[k]);
 }
 
-// All 16 lanes of a packet from one point.
+// All lanes of a packet from one point.
 __attribute__((target_clones("avx2", "default"))) void ao_packet(const RayOrigin& origin, const uint32_t* ux,
                                                                 const uint32_t* uy, RayPacket& r) {
   const RayOrigin o = origin;  // a local copy, which the compiler can tell apart from r
-  for (int k = 0; k < 16; ++k) ao_lane(o, ux[k], uy[k], r, k);
+  for (int k = 0; k < kPacket; ++k) ao_lane(o, ux[k], uy[k], r, k);
 }
 
 
@@ -157,7 +157,7 @@ std::vector<int> rays_for_texel_error(const std::vector<float>& var, const std::
 // the target with the fewest rays. With n_t rays a texel's error is var_t / n_t, so for a given
 // total the sum is least with n_t proportional to sqrt(var_t) (a Lagrange multiplier; Neyman
 // allocation in survey sampling): texels that are fully open or fully blocked take min_n rays,
-// those half in shadow take the most. n_t = c sqrt(var_t), rounded up to a whole packet of 16 and
+// those half in shadow take the most. n_t = c sqrt(var_t), rounded up to a multiple of 16 and
 // clamped to [min_n, max_n]; c is the smallest that meets the target, found by bisection. Where
 // even max_n everywhere cannot meet it, every texel takes max_n.
 std::vector<int> rays_for_map_error(const std::vector<float>& var, const std::vector<uint8_t>& has_points,
@@ -236,7 +236,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
     for (uint32_t p = 0; p < m; ++p) origins.push_back(ray_origin(scene, pts[p], eps, hash_combine(texel_seed, p)));
     RayPacket rays;
     const unsigned mask = tr.mask_of(g.samples[texel * g.samples_per_texel + first].object);
-    for (int k = 0; k < 16; ++k) rays.tnear[k] = 0.0f, rays.mask[k] = mask;
+    for (int k = 0; k < kPacket; ++k) rays.tnear[k] = 0.0f, rays.mask[k] = mask;
     TexelState& ts = state[texel];
     uint32_t open = 0;
     double bx = 0, by = 0, bz = 0;
@@ -245,16 +245,16 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
     if (m == 1) {
       points_x.resize(size_t(count)), points_y.resize(size_t(count)), order.resize(size_t(count));
       sobol_points(origins[0].seeds, uint32_t(from), count, points_x.data(), points_y.data());
-      // Traced in Morton order of their points: each packet of 16 then looks into one patch of
+      // Traced in Morton order of their points: each packet then looks into one patch of
       // the hemisphere, and Embree's packet traversal visits fewer nodes. The estimate is a sum
       // over the same rays, so the order changes no AO value.
       morton_order(points_x.data(), points_y.data(), count, order.data());
     }
-    for (int n = 0; n < count; n += 16) {
-      const int batch = std::min(16, count - n);
+    for (int n = 0; n < count; n += kPacket) {
+      const int batch = std::min(kPacket, count - n);
       if (m == 1) {
-        alignas(64) uint32_t ux[16], uy[16];
-        for (int k = 0; k < 16; ++k) {
+        alignas(32) uint32_t ux[kPacket], uy[kPacket];
+        for (int k = 0; k < kPacket; ++k) {
           const uint32_t i = order[size_t(std::min(n + k, count - 1))];
           ux[k] = points_x[i], uy[k] = points_y[i];
         }

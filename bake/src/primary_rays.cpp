@@ -235,12 +235,13 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
       rs.mode == RayMode::Cage ? std::vector<std::vector<LowTriangle>>{} : low_triangles(low, high);
 
   tbb::parallel_for(0, g.height, [&](int y) {
-    // Rays of a row go 16 at a time straight into a packet; a two-way sample's outward and
-    // inward rays take two neighbouring lanes.
+    // Rays of a row go straight into a packet; a two-way sample's outward and inward rays take
+    // two neighbouring lanes.
     RayPacket packet;
-    Hit hits[16];
-    size_t which[16];   // SampleHits slot of each lane's sample
-    double t_low[16];   // ray parameter at which the lane's ray passes the low point
+    Hit hits[kPacket];
+    size_t which[kPacket];   // SampleHits slot of each lane's sample
+    double t_low[kPacket];   // ray parameter at which the lane's ray passes the low point
+    const int per_sample = two_way ? 2 : 1;
     int lanes = 0;
     size_t n_rays = 0, miss = 0;
     // A ray from o (scene frame) along d.
@@ -302,7 +303,7 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
         LowPoints lp;
         low_points_local(tri, b1, b2, m, lp);
         for (int k = 0; k < m; ++k) {
-          if (lanes > 14) flush();
+          if (lanes + per_sample > kPacket) flush();
           slot = slots[k], mask = masks[k];
           const float p[3] = {lp.p[0][k], lp.p[1][k], lp.p[2][k]}, n[3] = {lp.n[0][k], lp.n[1][k], lp.n[2][k]};
           if (rs.mode == RayMode::Extrusion) {
@@ -330,7 +331,7 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
     for (; i < end; i = tr.hits.next_covered(i + 1, end), ++slot) {
       const TexelSample& s = g.samples[i];
       mask = tr.mask_of(s.object);
-      if (lanes > 14) flush();
+      if (lanes + per_sample > kPacket) flush();
       LowPoint lp = low_point(low, s);
       const Object& co = cage->objects[s.object];
       double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
