@@ -119,13 +119,17 @@ Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const HitPoint& 
 void SampleHits::reset(const GBuffer& g, bool heights) {
   samples_ = g.samples.size();
   const size_t words = (samples_ + 63) / 64;
-  covered_.assign(words, 0);
   before_.assign(words, 0);
-  tbb::parallel_for(size_t(0), words, [&](size_t w) {
-    uint64_t bits = 0;
-    for (size_t i = w * 64; i < std::min(samples_, w * 64 + 64); ++i) bits |= uint64_t(g.samples[i].covered()) << (i & 63);
-    covered_[w] = bits;
-  });
+  if (g.covered_bits.size() == words) {
+    covered_ = g.covered_bits;
+  } else {
+    covered_.assign(words, 0);
+    tbb::parallel_for(size_t(0), words, [&](size_t w) {
+      uint64_t bits = 0;
+      for (size_t i = w * 64; i < std::min(samples_, w * 64 + 64); ++i) bits |= uint64_t(g.samples[i].covered()) << (i & 63);
+      covered_[w] = bits;
+    });
+  }
   size_t count = 0;
   for (size_t w = 0; w < words; ++w) before_[w] = count, count += bits_set(covered_[w]);
   // Written by the trace, every covered sample once, so the pages are first touched in parallel.

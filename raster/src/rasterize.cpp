@@ -314,6 +314,7 @@ GBuffer rasterize(const Model& model, const RasterOptions& options, const Progre
   }
 
   allocate_samples(g.samples, size_t(w) * h * n);
+  g.covered_bits.assign((size_t(w) * h * n + 63) / 64, 0);
   std::vector<TileStats> tile_stats(size_t(tiles_x) * tiles_y);
   std::vector<std::atomic<int>> row_left(tiles_y);
   for (auto& r : row_left) r.store(tiles_x);
@@ -390,7 +391,15 @@ GBuffer rasterize(const Model& model, const RasterOptions& options, const Progre
           }
         }
       }
-    for (int y = tile_rect.y0; y <= tile_rect.y1; ++y)
+    for (int y = tile_rect.y0; y <= tile_rect.y1; ++y) {
+      // The tile's covered bits; a word at a tile's edge is shared with its neighbour.
+      const size_t first = (size_t(y) * w + tile_rect.x0) * n, last = (size_t(y) * w + tile_rect.x1 + 1) * n;
+      for (size_t i = first; i < last;) {
+        uint64_t bits = 0;
+        const size_t word = i / 64, end = std::min(last, (word + 1) * 64);
+        for (; i < end; ++i) bits |= uint64_t(g.samples[i].covered()) << (i % 64);
+        if (bits) std::atomic_ref<uint64_t>(g.covered_bits[word]).fetch_or(bits, std::memory_order_relaxed);
+      }
       for (int x = tile_rect.x0; x <= tile_rect.x1; ++x) {
         const TexelSample* t = &g.samples[(size_t(y) * w + x) * n];
         for (int si = 0; si < n; ++si)
@@ -399,6 +408,7 @@ GBuffer rasterize(const Model& model, const RasterOptions& options, const Progre
             break;
           }
       }
+    }
     if (progress && row_left[ty].fetch_sub(1) == 1) {
       std::lock_guard lock(progress_mutex);
       progress("rasterize", double(++rows_done) / tiles_y);

@@ -147,6 +147,40 @@ TEST(Rasterize, RandomUnitSquareCoversEveryTexelCenterOnce) {
   }
 }
 
+TEST(Rasterize, CoveredBitsMatchTheSamples) {
+  // A disk of triangles covering part of the image: covered and uncovered samples in the same
+  // 64-bit words, words shared by neighbouring tiles (widths not multiples of 64 or of the
+  // tile), with and without supersampling, conservative coverage included.
+  std::vector<Vec2> uvs{{0.45, 0.5}};
+  std::vector<std::array<uint32_t, 3>> tris;
+  for (int k = 0; k < 24; ++k) {
+    const double a = 2 * M_PI * k / 24;
+    uvs.push_back({0.45 + 0.4 * std::cos(a), 0.5 + 0.3 * std::sin(a)});
+    tris.push_back({0, uint32_t(1 + k), uint32_t(1 + (k + 1) % 24)});
+  }
+  const Model m = uv_model(uvs, tris);
+  for (int n : {1, 3, 16})
+    for (int w : {1, 63, 97, 200})
+      for (bool conservative : {false, true}) {
+        RasterOptions opt;
+        opt.width = w, opt.height = 71, opt.supersample = n, opt.conservative = conservative;
+        const GBuffer g = rasterize(m, opt);
+        ASSERT_EQ(g.covered_bits.size(), (g.samples.size() + 63) / 64);
+        size_t covered = 0, mismatches = 0;
+        for (size_t i = 0; i < g.samples.size(); ++i) {
+          const bool bit = (g.covered_bits[i / 64] >> (i % 64)) & 1;
+          covered += bit, mismatches += bit != g.samples[i].covered();
+        }
+        EXPECT_EQ(mismatches, 0u) << "width " << w << ", " << n << " samples, conservative " << conservative;
+        EXPECT_GT(covered, 0u);
+        EXPECT_LT(covered, g.samples.size());
+        // Padding bits past the last sample stay clear.
+        if (g.samples.size() % 64) {
+          EXPECT_EQ(g.covered_bits.back() >> (g.samples.size() % 64), 0u);
+        }
+      }
+}
+
 TEST(Rasterize, FoldedTriangleIsCountedAsOverlap) {
   // A quad with one corner pushed inside, split along the wrong diagonal: one triangle lies on
   // the other.

@@ -70,6 +70,10 @@ struct RasterStats {
 struct GBuffer {
   int width = 0, height = 0, samples_per_texel = 1;
   std::vector<TexelSample> samples;  // samples[(y * width + x) * samples_per_texel + s]
+  // Bit i % 64 of covered_bits[i / 64]: samples[i].covered(), as rasterize left them, so that
+  // passes over covered samples need not read the whole G-buffer to find them. Code that edits
+  // samples keeps it in step (or clears it: readers then look at the samples).
+  std::vector<uint64_t> covered_bits;
   std::vector<Vec2> sample_offsets;  // per s, in texel units within [0,1)^2, y down
   RasterStats stats;
 
