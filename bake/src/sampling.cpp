@@ -1,6 +1,7 @@
 // Owen-scrambled Sobol points and cosine-weighted directions; see sampling.h for the sources.
 #include "sampling.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -46,7 +47,8 @@ void morton_order(const uint32_t* ux, const uint32_t* uy, int count, uint32_t* o
     v = (v | (v << 2)) & 0x33U;
     return (v | (v << 1)) & 0x55U;
   };
-  uint32_t start[257] = {};
+  uint32_t start[257];
+  std::fill(start, start + cells + 1, 0u);  // only the cells in use: 17 of them below 256 points
   thread_local std::vector<uint8_t> key;
   key.resize(size_t(count));
   for (int k = 0; k < count; ++k) {
