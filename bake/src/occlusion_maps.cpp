@@ -49,14 +49,20 @@ void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffe
                     int y, std::vector<SurfacePoint>& out, int& first_covered, bool lift = false) {
   out.clear();
   first_covered = -1;
-  size_t base = (size_t(y) * g.width + x) * g.samples_per_texel;
+  const size_t base = (size_t(y) * g.width + x) * g.samples_per_texel;
+  size_t slot = tr.hits.slot_from(base);
   for (int s = 0; s < g.samples_per_texel; ++s) {
-    if (!g.samples[base + s].covered()) continue;
+    if (!tr.hits.is_covered(base + s)) continue;
     if (first_covered < 0) first_covered = s;
-    const HitPoint& h = tr.hits[base + s];
+    const HitPoint& h = tr.hits.hit_at(slot++);
     if (!h.hit()) continue;
-    SurfacePoint sp{surface_at(surface, scene, h), {}};
-    sp.p_smooth = lift ? smooth_point(surface, scene, h, sp.p) : sp.p;
+    SurfacePoint sp;
+    if (lift) {
+      static_cast<Surface&>(sp) = surface_at(surface, scene, h, sp.p_smooth);
+    } else {
+      static_cast<Surface&>(sp) = surface_at(surface, scene, h);
+      sp.p_smooth = sp.p;
+    }
     out.push_back(sp);
   }
 }

@@ -59,36 +59,40 @@ Vec3 world_to_object_normal(const Object& object, Vec3 n) {
 
 namespace {
 
-Vec3 geometric_normal(const EmbreeScene& scene, const HitPoint& h) {
-  Vec3 a = scene.corner(h.object, h.triangle, 0), b = scene.corner(h.object, h.triangle, 1),
-       c = scene.corner(h.object, h.triangle, 2);
-  return normalize(cross(b - a, c - a));
+// A hit's triangle as the surface functions read it: world corners, the vertex normals as
+// stored, and the barycentrics.
+struct HitTriangle {
+  const Object* object;
+  Vec3 v[3], n[3];
+  double w[3];
+};
+
+HitTriangle hit_triangle(const Model& model, const EmbreeScene& scene, const HitPoint& h, bool corners) {
+  HitTriangle t;
+  t.object = &model.objects[h.object];
+  for (int k = 0; k < 3; ++k) {
+    if (corners) t.v[k] = scene.corner(h.object, h.triangle, k);
+    t.n[k] = t.object->normals.empty() ? Vec3{} : t.object->normals.at(h.triangle, k);
+  }
+  t.w[0] = h.b0(), t.w[1] = double(h.b1), t.w[2] = double(h.b2);
+  return t;
 }
 
+Vec3 face_normal(const HitTriangle& t) { return normalize(cross(t.v[1] - t.v[0], t.v[2] - t.v[0])); }
+
 // The interpolated vertex normal, unit; zero where the model has none or they cancel.
-Vec3 interpolated_normal(const Model& model, const HitPoint& h) {
-  const Object& o = model.objects[h.object];
-  if (o.normals.empty()) return {};
-  Vec3 n = lerp3(o.normals.at(h.triangle, 0), o.normals.at(h.triangle, 1), o.normals.at(h.triangle, 2), h.b0(),
-                 double(h.b1), double(h.b2));
-  if (!o.transform.is_identity()) n = transform_normal(o.transform, n);
+Vec3 interpolated_normal(const HitTriangle& t) {
+  if (t.object->normals.empty()) return {};
+  Vec3 n = t.n[0] * t.w[0] + t.n[1] * t.w[1] + t.n[2] * t.w[2];
+  if (!t.object->transform.is_identity()) n = transform_normal(t.object->transform, n);
   return normalize(n);
 }
 
-}  // namespace
-
-Vec3 shading_normal(const Model& model, const EmbreeScene& scene, const HitPoint& h) {
-  Vec3 n = interpolated_normal(model, h);
-  if (n == Vec3{}) n = geometric_normal(scene, h);
-  if (n == Vec3{}) n = {0, 0, 1};
-  return n;
-}
-
-Surface surface_at(const Model& model, const EmbreeScene& scene, const HitPoint& h) {
+Surface surface_of(const HitTriangle& t) {
   Surface s;
-  s.p = scene.point(h);
-  s.ng = geometric_normal(scene, h);
-  s.n = interpolated_normal(model, h);
+  s.p = t.v[0] * t.w[0] + t.v[1] * t.w[1] + t.v[2] * t.w[2];  // as EmbreeScene::point
+  s.ng = face_normal(t);
+  s.n = interpolated_normal(t);
   if (s.n == Vec3{}) s.n = s.ng;
   if (s.n == Vec3{}) s.n = {0, 0, 1};
   if (dot(s.ng, s.n) < 0) s.ng = -s.ng;
@@ -96,24 +100,46 @@ Surface surface_at(const Model& model, const EmbreeScene& scene, const HitPoint&
   return s;
 }
 
-Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const HitPoint& h, Vec3 p) {
-  const Object& o = model.objects[h.object];
-  if (o.normals.empty()) return p;
+Vec3 smooth_point_of(const HitTriangle& t, Vec3 p) {
+  if (t.object->normals.empty()) return p;
   // Hanika 2021, "Hacking the Shadow Terminator" (Ray Tracing Gems II, ch. 4): project p onto
   // each corner's tangent plane (corner position, unit vertex normal) where that moves it
   // outward, and interpolate the projections with the hit's barycentrics.
-  const double w[3] = {h.b0(), double(h.b1), double(h.b2)};
+  const bool moved = !t.object->transform.is_identity();
   Vec3 q{};
   for (int k = 0; k < 3; ++k) {
-    Vec3 v = scene.corner(h.object, h.triangle, k);
-    Vec3 nk = o.normals.at(h.triangle, k);
-    if (!o.transform.is_identity()) nk = transform_normal(o.transform, nk);
+    Vec3 nk = t.n[k];
+    if (moved) nk = transform_normal(t.object->transform, nk);
     nk = normalize(nk);
-    Vec3 d = p - v;
+    Vec3 d = p - t.v[k];
     double along = std::min(0.0, dot(d, nk));
-    q = q + (v + d - nk * along) * w[k];
+    q = q + (t.v[k] + d - nk * along) * t.w[k];
   }
   return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) ? q : p;
+}
+
+}  // namespace
+
+Vec3 shading_normal(const Model& model, const EmbreeScene& scene, const HitPoint& h) {
+  Vec3 n = interpolated_normal(hit_triangle(model, scene, h, false));
+  if (n == Vec3{}) n = face_normal(hit_triangle(model, scene, h, true));
+  if (n == Vec3{}) n = {0, 0, 1};
+  return n;
+}
+
+Surface surface_at(const Model& model, const EmbreeScene& scene, const HitPoint& h) {
+  return surface_of(hit_triangle(model, scene, h, true));
+}
+
+Surface surface_at(const Model& model, const EmbreeScene& scene, const HitPoint& h, Vec3& p_smooth) {
+  const HitTriangle t = hit_triangle(model, scene, h, true);
+  Surface s = surface_of(t);
+  p_smooth = smooth_point_of(t, s.p);
+  return s;
+}
+
+Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const HitPoint& h, Vec3 p) {
+  return smooth_point_of(hit_triangle(model, scene, h, true), p);
 }
 
 void SampleHits::reset(const GBuffer& g, bool heights) {
@@ -248,9 +274,9 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
     const int per_sample = two_way ? 2 : 1;
     int lanes = 0;
     size_t n_rays = 0, miss = 0;
+    size_t slot = 0;      // of the sample being added
+    unsigned mask = ~0u;  // its ray mask
     // A ray from o (scene frame) along d.
-    size_t slot = 0;            // of the sample being added
-    unsigned mask = ~0u;        // its ray mask
     auto add_local = [&](const float* o, const float* d, double tfar, double tl) {
       packet.org_x[lanes] = o[0], packet.org_y[lanes] = o[1], packet.org_z[lanes] = o[2];
       packet.dir_x[lanes] = d[0], packet.dir_y[lanes] = d[1], packet.dir_z[lanes] = d[2];
@@ -274,11 +300,10 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
     auto flush = [&] {
       if (lanes == 0) return;
       high.intersect(packet, lanes, hits, true);
-      const int n = two_way ? 2 : 1;
-      for (int k = 0; k < lanes; k += n) {
+      for (int k = 0; k < lanes; k += per_sample) {
         Hit best;
         double best_height = 0;
-        for (int j = k; j < k + n; ++j) {
+        for (int j = k; j < k + per_sample; ++j) {
           if (!hits[j].hit()) continue;
           // Signed distance from the low point, outward positive: the outward ray of the
           // two-way search starts below the low point, every other ray above it.

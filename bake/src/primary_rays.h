@@ -48,6 +48,7 @@ class SampleHits {
   // the first covered sample at or after i, and each covered sample after it takes the next.
   bool is_covered(size_t i) const { return covered_[i >> 6] >> (i & 63) & 1; }
   size_t slot_from(size_t i) const {
+    if (i >= samples_) return hits_.size();
     const uint64_t below = (uint64_t(1) << (i & 63)) - 1;
     return size_t(before_[i >> 6]) + bits_set(covered_[i >> 6] & below);
   }
@@ -130,6 +131,8 @@ Vec3 shading_normal(const Model& model, const EmbreeScene& scene, const HitPoint
 // Point p of the hit's triangle lifted to the smooth surface its vertex normals describe
 // (Hanika 2021); p itself for a model without normals.
 Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const HitPoint& h, Vec3 p);
+// surface_at, and smooth_point of its p, reading the triangle once.
+Surface surface_at(const Model& model, const EmbreeScene& scene, const HitPoint& h, Vec3& p_smooth);
 
 // World-space normal -> the object space of `object` (n_obj ∝ M^T n_world), unit.
 Vec3 world_to_object_normal(const Object& object, Vec3 n_world);
