@@ -37,8 +37,9 @@ Vec3 cosine_hemisphere(Vec2 u) {
 }
 
 void morton_order(const uint32_t* ux, const uint32_t* uy, int count, uint32_t* order) {
-  // Up to 16 points fill one packet, in any order; up to 255, 16 cells (two bits each) suffice.
-  if (count <= 16) {
+  // Up to 32 points stay in sequence order (see sampling.h); up to 255, 16 cells (two bits each)
+  // suffice.
+  if (count <= 32) {
     for (int k = 0; k < count; ++k) order[k] = uint32_t(k);
     return;
   }

@@ -54,10 +54,12 @@ Vec3 cosine_hemisphere(Vec2 u);
 inline void cosine_hemisphere(uint32_t ux, uint32_t uy, float& x, float& y, float& z);
 
 // The order of count points (32-bit fixed point) by the Morton code of the top four bits of each
-// coordinate (a counting sort over 256 cells; two bits for fewer than 256 points, none for a
-// packet's worth): consecutive points in it lie close together. A run
-// of consecutive Sobol points is spread over the whole square, so 16 of them point all over the
-// hemisphere; in this order a packet of 16 rays looks into one patch of it.
+// coordinate (a counting sort over 256 cells; two bits for fewer than 256 points; none up to
+// 32): consecutive points in it lie close together. A run of consecutive Sobol points is spread
+// over the whole square, so a packet of them points all over the hemisphere; in this order a
+// packet looks into one patch of it. Up to 32 points (an AO pilot) the sort cost more than the
+// coherence saved: on the golden AO rays at 32 per texel, kiln's overhead over raw Embree on one
+// core was 19-25 % without it against 25-33 % with it (two threads: no difference).
 void morton_order(const uint32_t* ux, const uint32_t* uy, int count, uint32_t* order);
 
 // An orthonormal frame (t, b, n) about unit n (Duff et al. 2017, "Building an Orthonormal Basis,
