@@ -251,9 +251,9 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
     if (m == 1) {
       points_x.resize(size_t(count)), points_y.resize(size_t(count)), order.resize(size_t(count));
       sobol_points(origins[0].seeds, uint32_t(from), count, points_x.data(), points_y.data());
-      // Traced in Morton order of their points: each packet then looks into one patch of
-      // the hemisphere, and Embree's packet traversal visits fewer nodes. The estimate is a sum
-      // over the same rays, so the order changes no AO value.
+      // Beyond 32 rays (sampling.h), traced in Morton order of their points: each packet then
+      // looks into one patch of the hemisphere, and Embree's packet traversal visits fewer
+      // nodes. The estimate is a sum over the same rays, so the order changes no AO value.
       morton_order(points_x.data(), points_y.data(), count, order.data());
     }
     for (int n = 0; n < count; n += kPacket) {
