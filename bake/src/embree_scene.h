@@ -8,9 +8,9 @@
 // (watertight traversal: rays through shared edges and vertices never slip between triangles).
 //
 // Occlusion queries may trace a second BVH over the same geometry buffers, built without the
-// robust flag: on the golden bunny's AO bake it traced 12-19 % faster, and 10 of 377k texels of
-// the map changed (a hemisphere ray that slips through an edge costs a texel one ray of
-// hundreds; a primary ray that does costs the texel).
+// robust flag: on the golden bunny's AO bake it traced 12-19 % faster, and 3 of 377k texels of
+// the map changed (with packets of 8 as well), by at most 0.0024 (a hemisphere ray that slips through an edge costs a texel
+// one ray of hundreds; a primary ray that does costs the texel).
 //
 // Errors reported by Embree (through its device error callback) become kiln::Error.
 #pragma once

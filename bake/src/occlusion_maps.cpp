@@ -144,7 +144,6 @@ __attribute__((target_clones("avx2", "default"))) void ao_packet(const RayOrigin
   for (int k = 0; k < kPacket; ++k) ao_lane(o, ux[k], uy[k], r, k);
 }
 
-
 // --target-error: the smallest power of two n (from min_n up to max_n) with sqrt(var / n) below
 // the target. Powers of two are the fully stratified prefixes of the scrambled Sobol sequence.
 std::vector<int> rays_for_texel_error(const std::vector<float>& var, const std::vector<uint8_t>& has_points,

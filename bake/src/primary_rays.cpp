@@ -352,28 +352,25 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
         if (++m == 16) emit();
       }
       if (m) emit();
-      flush();
-      rays += n_rays;
-      missed += miss;
-      return;
-    }
-    for (; i < end; i = tr.hits.next_covered(i + 1, end), ++slot) {
-      const TexelSample& s = g.samples[i];
-      mask = tr.mask_of(s.object);
-      if (lanes + per_sample > kPacket) flush();
-      LowPoint lp = low_point(low, s);
-      const Object& co = cage->objects[s.object];
-      double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
-      Vec3 c = lerp3(co.corner_position(s.triangle, 0), co.corner_position(s.triangle, 1),
-                     co.corner_position(s.triangle, 2), b0, b1, b2);
-      if (!co.transform.is_identity()) c = transform_point(co.transform, c);
-      Vec3 d = lp.p - c;
-      double dist = length(d);
-      if (dist <= eps || !std::isfinite(dist)) {
-        // Cage on the low surface here: fall back to a ray along the low normal.
-        add(lp.p + lp.n * eps, -lp.n, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, eps);
-      } else {
-        add(c, d / dist, rs.max_distance > 0 ? rs.max_distance : 2 * dist + eps, dist);
+    } else {
+      for (; i < end; i = tr.hits.next_covered(i + 1, end), ++slot) {
+        const TexelSample& s = g.samples[i];
+        mask = tr.mask_of(s.object);
+        if (lanes + per_sample > kPacket) flush();
+        LowPoint lp = low_point(low, s);
+        const Object& co = cage->objects[s.object];
+        double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
+        Vec3 c = lerp3(co.corner_position(s.triangle, 0), co.corner_position(s.triangle, 1),
+                       co.corner_position(s.triangle, 2), b0, b1, b2);
+        if (!co.transform.is_identity()) c = transform_point(co.transform, c);
+        Vec3 d = lp.p - c;
+        double dist = length(d);
+        if (dist <= eps || !std::isfinite(dist)) {
+          // Cage on the low surface here: fall back to a ray along the low normal.
+          add(lp.p + lp.n * eps, -lp.n, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, eps);
+        } else {
+          add(c, d / dist, rs.max_distance > 0 ? rs.max_distance : 2 * dist + eps, dist);
+        }
       }
     }
     flush();

@@ -14,7 +14,6 @@
 #pragma once
 
 #include <algorithm>
-
 #include <cstdint>
 #include <vector>
 
@@ -66,15 +65,10 @@ class SampleHits {
     hits_[slot] = h;
     if (!heights_.empty()) heights_[slot] = height;
   }
-  float height_at(size_t slot) const { return heights_.empty() ? 0.0f : heights_[slot]; }
   // Every sample's hit as a TexelSample (raster's SurfaceHit), uncovered where it has none.
   std::vector<TexelSample> as_samples() const;
   // Sample i must be covered; every covered sample is set once.
-  void set(size_t i, const HitPoint& h, float height) {
-    const size_t k = slot(i);
-    hits_[k] = h;
-    if (!heights_.empty()) heights_[k] = height;
-  }
+  void set(size_t i, const HitPoint& h, float height) { set_at(slot_from(i), h, height); }
 
  private:
   static constexpr size_t kNone = ~size_t(0);
@@ -85,10 +79,7 @@ class SampleHits {
     x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0FULL;
     return size_t((x * 0x0101010101010101ULL) >> 56);
   }
-  size_t slot(size_t i) const {
-    const uint64_t word = covered_[i >> 6], bit = uint64_t(1) << (i & 63);
-    return word & bit ? size_t(before_[i >> 6]) + bits_set(word & (bit - 1)) : kNone;
-  }
+  size_t slot(size_t i) const { return is_covered(i) ? slot_from(i) : kNone; }
   std::vector<uint64_t> covered_, before_;
   UninitializedVector<HitPoint> hits_;
   UninitializedVector<float> heights_;
