@@ -3,6 +3,7 @@
 #include "kiln/raster/image.h"
 
 #include <dlfcn.h>
+#include <link.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -16,6 +17,12 @@
 
 #ifndef KILN_IMAGE_MODULE_PATH
 #define KILN_IMAGE_MODULE_PATH ""
+#endif
+#ifndef KILN_IMAGE_MODULE_SUBDIR
+#define KILN_IMAGE_MODULE_SUBDIR "kiln"
+#endif
+#ifndef KILN_BIN_TO_LIBDIR
+#define KILN_BIN_TO_LIBDIR "../lib"
 #endif
 
 namespace kiln {
@@ -32,13 +39,54 @@ std::filesystem::path executable_dir() {
   return ec ? std::filesystem::path() : exe.parent_path();
 }
 
-// Where the module is looked for, in order: $KILN_IMAGE_MODULE, beside the executable, where the
-// build put it, then the dynamic linker's search path.
+// The directories of the file that holds this code, as the loader named it and with symlinks
+// resolved: libkiln.so when kiln is linked as the shared library, the executable when it is
+// linked statically, or whatever shared object (a Python extension) linked kiln_raster in.
+std::vector<std::filesystem::path> code_dirs() {
+  std::vector<std::filesystem::path> dirs;
+  static const char anchor = 0;
+  Dl_info info{};
+  void* map = nullptr;
+  if (!dladdr1(&anchor, &info, &map, RTLD_DL_LINKMAP)) return dirs;
+  // The main program's link map has no name (dladdr then reports argv[0]): use /proc/self/exe.
+  const auto* lm = static_cast<const struct link_map*>(map);
+  std::filesystem::path file;
+  if (lm && lm->l_name && *lm->l_name) file = lm->l_name;
+  else if (auto dir = executable_dir(); !dir.empty()) return {dir};
+  else return dirs;
+  std::error_code ec;
+  dirs.push_back(std::filesystem::absolute(file, ec).parent_path());
+  std::filesystem::path real = std::filesystem::canonical(file, ec);
+  if (!ec && real.parent_path() != dirs.front()) dirs.push_back(real.parent_path());
+  return dirs;
+}
+
+// Where the module is looked for, in order:
+//  1. $KILN_IMAGE_MODULE;
+//  2. relative to the file holding this code (code_dirs), D: D/libkiln_image_oiio.so (a Python
+//     extension or a program with the module beside it), D/kiln/ (installed libkiln.so:
+//     <prefix>/lib/libkiln.so -> <prefix>/lib/kiln/), D/../lib/kiln/ (the installed kiln
+//     executable, <prefix>/bin). Relative paths, so an install works wherever its prefix is;
+//  3. beside the executable (kiln's build tree: build/bin/);
+//  4. where the build put it (a program built against kiln's build tree);
+//  5. the dynamic linker's search path (LD_LIBRARY_PATH, the caller's RUNPATH: static consumers
+//     of the installed kiln::raster get <prefix>/lib/kiln there, see cmake/KilnPackage.cmake).
 std::vector<std::string> module_candidates() {
   std::vector<std::string> c;
+  auto add = [&](const std::filesystem::path& p) {
+    std::string s = p.lexically_normal().string();
+    for (const std::string& x : c)
+      if (x == s) return;
+    c.push_back(std::move(s));
+  };
   if (const char* env = std::getenv("KILN_IMAGE_MODULE"); env && *env) c.push_back(env);
-  if (auto dir = executable_dir(); !dir.empty()) c.push_back((dir / kModuleFile).string());
-  if (*KILN_IMAGE_MODULE_PATH) c.push_back(KILN_IMAGE_MODULE_PATH);
+  for (const std::filesystem::path& d : code_dirs()) {
+    add(d / kModuleFile);
+    add(d / KILN_IMAGE_MODULE_SUBDIR / kModuleFile);
+    add(d / KILN_BIN_TO_LIBDIR / KILN_IMAGE_MODULE_SUBDIR / kModuleFile);
+  }
+  if (auto dir = executable_dir(); !dir.empty()) add(dir / kModuleFile);
+  if (*KILN_IMAGE_MODULE_PATH) add(KILN_IMAGE_MODULE_PATH);
   c.push_back(kModuleFile);
   return c;
 }
@@ -50,9 +98,12 @@ const ImageModuleApi& image_module() {
   static const ImageModuleApi* api = nullptr;
   static std::string failure;
   std::call_once(once, [] {
-    std::string tried;
+    std::string tried, absent;
     for (const std::string& path : module_candidates()) {
-      if (path.find('/') != std::string::npos && access(path.c_str(), F_OK) != 0) continue;
+      if (path.find('/') != std::string::npos && access(path.c_str(), F_OK) != 0) {
+        absent += (absent.empty() ? "" : ", ") + path;
+        continue;
+      }
       void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
       if (!handle) {
         const char* e = dlerror();
@@ -68,7 +119,8 @@ const ImageModuleApi& image_module() {
       tried += (tried.empty() ? "" : "; ") + path + ": not a kiln image module of this version";
     }
     failure = "cannot load kiln's OpenImageIO module " + std::string(kModuleFile) +
-              " (set KILN_IMAGE_MODULE to its path): " + (tried.empty() ? "not found" : tried);
+              " (set KILN_IMAGE_MODULE to its path): " + (tried.empty() ? "not found" : tried) +
+              (absent.empty() ? "" : " (not at " + absent + ")");
   });
   if (!api) throw Error(failure);
   return *api;
