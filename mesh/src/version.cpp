@@ -1,0 +1,7 @@
+#include "kiln/version.h"
+
+namespace kiln {
+
+std::string version() { return KILN_VERSION_STRING; }
+
+}  // namespace kiln
