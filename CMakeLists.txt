@@ -29,6 +29,7 @@ add_subdirectory(param)
 add_subdirectory(raster)
 add_subdirectory(bake)
 add_subdirectory(cli)
+add_subdirectory(python)  # the Python module (option KILN_BUILD_PYTHON; skipped without pybind11)
 
 # libkiln.so, <kiln/kiln.h>, <kiln/version.h>, the kiln:: targets, install and find_package(kiln).
 include(cmake/KilnPackage.cmake)

@@ -8,6 +8,7 @@ packages=(
   libopenmesh-dev libcgal-dev libeigen3-dev libembree-dev libopenimageio-dev openimageio-tools libpng-dev
   libtinygltf-dev libtbb-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 missing=()
