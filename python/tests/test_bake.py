@@ -1,0 +1,199 @@
+"""kiln.bake and kiln.bake_scene against `kiln bake`: the same flags give the same bytes."""
+import json
+import os
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import kiln
+from conftest import assert_same_files, files_of
+
+GEOMETRY_MAPS = "normal,ao,position"
+
+
+@pytest.fixture(scope="module")
+def bunny(samples):
+    return kiln.load(samples / "bunny_low.obj"), kiln.load(samples / "bunny.obj")
+
+
+def test_geometry_bake_is_byte_identical_to_the_cli(tmp_path, samples, run_kiln):
+    low, high = samples / "bunny_low.obj", samples / "bunny.obj"
+    run_kiln("bake", "--low", low, "--high", high, "--maps", GEOMETRY_MAPS, "--size", 64, "--samples", 16,
+             "--out", tmp_path / "cli", "--out-gltf", tmp_path / "cli" / "baked.glb")
+    # Paths, as the CLI takes them.
+    r = kiln.bake(str(low), GEOMETRY_MAPS.split(","), high=str(high), size=64, samples=16)
+    written = r.write(tmp_path / "py", gltf=tmp_path / "py" / "baked.glb")
+    assert [os.path.basename(p) for p in written] == ["normal.png", "ao.png", "position.exr", "baked.glb"]
+    assert_same_files(tmp_path / "cli", tmp_path / "py")
+    # Loaded models, threads and a progress callback change nothing.
+    r = kiln.bake(kiln.load(low), GEOMETRY_MAPS, high=kiln.load(high), size=64, samples=16, threads=1,
+                  progress=lambda stage, f: True)
+    r.write(tmp_path / "py2", gltf=tmp_path / "py2" / "baked.glb")
+    assert_same_files(tmp_path / "cli", tmp_path / "py2")
+
+
+def test_geometry_bake_flags_map_as_the_cli(tmp_path, samples, run_kiln):
+    low, high = samples / "bunny_low.obj", samples / "bunny.obj"
+    run_kiln("bake", "--low", low, "--high", high, "--maps", "normal,height,ao", "--size", 32,
+             "--extrusion", 0.01, "--max-distance", 0.05, "--normal-y", "-", "--height-range", "-0.01,0.01",
+             "--target-error", 0.05, "--max-samples", 64, "--padding", 2, "--padding-mode", "jump",
+             "--supersample", 2, "--format", "exr", "--out", tmp_path / "cli")
+    r = kiln.bake(low, ["normal", "height", "ao"], high=high, size=32, extrusion=0.01, max_distance=0.05,
+                  normal_y="-", height_range=(-0.01, 0.01), target_error=0.05, max_samples=64, padding=2,
+                  padding_mode="jump", supersample=2)
+    r.write(tmp_path / "py", format="exr")
+    assert_same_files(tmp_path / "cli", tmp_path / "py")
+
+
+def test_bake_result_maps_and_report(tmp_path, bunny):
+    low, high = bunny
+    r = kiln.bake(low, ["position", "ao"], high=high, size=64, samples=16)
+    assert r.kind == "geometry" and list(r.maps) == ["position", "ao"]
+    pos = r.maps["position"]
+    assert pos.dtype == np.float32 and pos.shape == (64, 64, 3)
+    assert pos.base is not None and not pos.flags.writeable  # a view of the result's pixels
+    ao = r.maps["ao"]
+    assert ao.ndim == 3 and ao.shape[:2] == (64, 64) and 0 <= ao.min() and ao.max() <= 1
+    report = r.report
+    assert [m["name"] for m in report["maps"]] == ["position", "ao"]
+    json.dumps(report)
+    # The in-memory values are the file's (position.exr is float).
+    r.write(tmp_path)
+    np.testing.assert_array_equal(kiln.read_image(tmp_path / "position.exr"), pos)
+    del r
+    assert np.isfinite(pos).all()  # the view keeps the result alive
+
+
+def test_light_bake_is_byte_identical_to_the_cli(tmp_path, run_kiln):
+    scene = write_scene(tmp_path)
+    run_kiln("bake", "--scene", scene, "--maps", "irradiance,lightmap", "--size", 32, "--samples", 8,
+             "--out", tmp_path / "cli")
+    r = kiln.bake_scene(str(scene), ["irradiance", "lightmap"], size=32, samples=8)
+    assert r.kind == "light" and sorted(r.maps) == ["irradiance", "lightmap"]
+    assert r.maps["irradiance"].shape == (32, 32, 3) and r.maps["irradiance"].max() > 0
+    assert "generated" in r.message
+    r.write(tmp_path / "py")
+    assert "lightmap-uvs.glb" in files_of(tmp_path / "py")
+    assert_same_files(tmp_path / "cli", tmp_path / "py")
+    # A loaded scene, and a few more flags.
+    run_kiln("bake", "--scene", scene, "--maps", "irradiance", "--size", 16, "--samples", 4, "--per-light",
+             "--bounces", 1, "--uv-set", 0, "--env-color", "0.1,0.2,0.3", "--out", tmp_path / "cli2")
+    r = kiln.bake_scene(kiln.load_scene(scene, env_color=(0.1, 0.2, 0.3)), "irradiance", size=16, samples=4,
+                        per_light=True, bounces=1, uv_set=0)
+    assert "irradiance_bulb" in r.maps
+    assert r.report["rays"] > 0 and "plan" in r.report
+    r.write(tmp_path / "py2")
+    assert_same_files(tmp_path / "cli2", tmp_path / "py2")
+
+
+def write_scene(d):
+    """A floor (2×2, UVs) under a point light, with a box on it casting a shadow."""
+    n = 8
+    xs = np.linspace(-1, 1, n + 1)
+    positions = np.array([[x, 0.0, z] for z in xs for x in xs])
+    uvs = np.array([[(x + 1) / 2, (1 - z) / 2] for z in xs for x in xs])
+    tris = []
+    for j in range(n):
+        for i in range(n):
+            a, b, c, e = j * (n + 1) + i, j * (n + 1) + i + 1, (j + 1) * (n + 1) + i + 1, (j + 1) * (n + 1) + i
+            tris += [[a, e, c], [a, c, b]]  # counter-clockwise seen from +y
+    kiln.Model.from_arrays(positions, tris, uvs=uvs, name="floor").save(d / "floor.obj")
+    box_p = np.array([[x, y, z] for x in (-0.2, 0.2) for y in (0.0, 0.4) for z in (-0.2, 0.2)])
+    box_t = [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+             [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
+    kiln.Model.from_arrays(box_p, box_t, name="box").save(d / "box.obj")
+    scene = d / "scene.json"
+    scene.write_text(json.dumps({
+        "objects": [{"file": "floor.obj", "name": "floor"},
+                    {"file": "box.obj", "name": "box", "receive": False}],
+        "lights": [{"type": "point", "name": "bulb", "intensity": 20, "position": [0.3, 1.5, 0.2]}],
+    }))
+    return scene
+
+
+def test_progress_false_cancels_and_writes_nothing(tmp_path, bunny):
+    low, high = bunny
+    calls = []
+
+    def stop(stage, fraction):
+        calls.append(stage)
+        return False
+
+    with pytest.raises(kiln.Cancelled):
+        kiln.bake(low, ["ao"], high=high, size=64, samples=16, progress=stop)
+    assert len(calls) == 1
+    with pytest.raises(kiln.Cancelled):
+        kiln.bake_scene(write_scene(tmp_path), size=16, samples=4, progress=stop)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["box.obj", "floor.obj", "scene.json"]
+
+
+def test_exception_in_progress_propagates(bunny):
+    low, high = bunny
+
+    def boom(stage, fraction):
+        raise ZeroDivisionError("from the callback")
+
+    with pytest.raises(ZeroDivisionError, match="from the callback"):
+        kiln.bake(low, ["ao"], high=high, size=32, samples=8, progress=boom)
+
+
+def test_other_threads_run_during_a_bake(bunny):
+    low, high = bunny
+    count = 0
+    stop = threading.Event()
+
+    def counter():
+        nonlocal count
+        while not stop.is_set():
+            count += 1
+
+    t = threading.Thread(target=counter)
+    t.start()
+    time.sleep(0.05)
+    before = count
+    start = time.perf_counter()
+    r = kiln.bake(low, ["ao"], high=high, size=256, samples=64)
+    seconds = time.perf_counter() - start
+    during = count - before
+    stop.set()
+    t.join()
+    assert r.maps["ao"].shape[:2] == (256, 256)
+    assert seconds > 0.05
+    # With the GIL held for the bake the counter would stand still.
+    assert during > 10000, f"counter advanced {during} times in a {seconds:.2f} s bake"
+
+
+def test_unknown_and_misplaced_maps(bunny):
+    low, high = bunny
+    with pytest.raises(kiln.Error, match="unknown map 'shiny'"):
+        kiln.bake(low, ["ao", "shiny"], high=high, size=16)
+    with pytest.raises(ValueError, match="irradiance is a lighting map"):
+        kiln.bake(low, ["irradiance"], size=16)
+    with pytest.raises(ValueError, match="ao is a geometry map"):
+        kiln.bake_scene(low, ["ao"], size=16)
+    with pytest.raises(ValueError, match="normal needs high"):
+        kiln.bake(low, ["normal"], size=16)
+    with pytest.raises(ValueError, match="two ways to bound rays"):
+        kiln.bake(low, ["normal"], high=high, size=16, extrusion=0.1, front=0.1)
+    with pytest.raises(ValueError, match="target_error and target_rmse"):
+        kiln.bake(low, ["ao"], size=16, target_error=0.1, target_rmse=0.1)
+    with pytest.raises(ValueError, match="padding 40 is larger than size 16"):
+        kiln.bake(low, ["ao"], size=16, padding=40)
+
+
+def test_writing_into_a_file_fails_and_leaves_no_file(tmp_path, bunny):
+    low, _ = bunny
+    r = kiln.bake(low, ["ao"], size=16, samples=4)
+    blocker = tmp_path / "out"
+    blocker.write_text("not a directory")
+    with pytest.raises(kiln.Error, match="out: exists and is not a directory"):
+        r.write(blocker)
+    assert blocker.read_text() == "not a directory"
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+    # A report path inside a missing directory: the maps are written, the report fails atomically.
+    with pytest.raises(kiln.Error, match="report.json"):
+        r.write(tmp_path / "maps", report=tmp_path / "missing" / "report.json")
+    assert not (tmp_path / "missing").exists()
+    assert all(not p.name.startswith(".") and "tmp" not in p.name for p in (tmp_path / "maps").iterdir())
