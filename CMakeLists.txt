@@ -28,6 +28,7 @@ add_subdirectory(mesh)
 add_subdirectory(param)
 add_subdirectory(raster)
 add_subdirectory(bake)
+add_subdirectory(pipeline)
 add_subdirectory(cli)
 add_subdirectory(python)  # the Python module (option KILN_BUILD_PYTHON; skipped without pybind11)
 

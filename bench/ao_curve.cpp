@@ -71,7 +71,7 @@ Run bake_ao(const Model& low, const Model& high, int size, int samples, double t
   st.rays.mode = RayMode::Extrusion;
   st.rays.extrusion = 0.005;
   st.rays.max_distance = 0.01;
-  st.maps = {"ao"};
+  st.maps = {MapKind::Ao};
   st.occlusion.distance = 0.05;
   st.occlusion.samples = samples;
   st.occlusion.target_error = target;

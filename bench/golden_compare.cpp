@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     st.rays.mode = RayMode::Extrusion;
     st.rays.extrusion = 0.005;
     st.rays.max_distance = 0.01;
-    st.maps = {"normal", "normal-object"};
+    st.maps = {MapKind::Normal, MapKind::NormalObject};
     t0 = std::chrono::steady_clock::now();
     BakeResult r = bake(low, st);
     double t_normal = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
                 at.texels);
     std::printf("normal-object:    mean %.3f deg, p99 %.3f deg, max %.1f deg\n", ao_.mean, ao_.p99, ao_.max);
     if (ao) {
-      st.maps = {"ao"};
+      st.maps = {MapKind::Ao};
       st.occlusion.distance = 0.05;
       st.occlusion.samples = samples;
       st.occlusion.target_error = target;

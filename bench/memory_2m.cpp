@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
 
     BakeSettings st;
     std::stringstream list(maps);
-    for (std::string m; std::getline(list, m, ',');) st.maps.push_back(m);
+    for (std::string m; std::getline(list, m, ',');) st.maps.push_back(parse_map(m));
     st.width = st.height = size;
     st.high = &high;
     st.occlusion.samples = samples;

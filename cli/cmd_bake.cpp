@@ -5,12 +5,9 @@
 #include <filesystem>
 
 #include "commands.h"
-#include "kiln/bake/bake.h"
-#include "kiln/bake/lighting.h"
-#include "kiln/bake/plan.h"
 #include "kiln/mesh/error.h"
-#include "kiln/mesh/io.h"
-#include "load.h"
+#include "kiln/pipeline/geometry_bake.h"
+#include "kiln/pipeline/light_bake.h"
 #include "parse.h"
 #include "scene_args.h"
 #include "terminal.h"
@@ -25,7 +22,7 @@ struct BakeArgs {
   std::string high, cage, normal_y = "+", height_range, report, out_gltf;
   double extrusion = 0, max_distance = 0, front = 0.02, back = 0.02;
   bool relative = false;
-  // Hemisphere sampling.
+  // Hemisphere sampling (and the light bake's samples).
   double ao_distance = 0, target_error = 0, target_rmse = 0, curvature_scale = 0;
   std::string id_by = "object";
   int samples = 64, max_samples = 1024;
@@ -37,59 +34,42 @@ struct BakeArgs {
   SceneArgs scene;
 };
 
-bool is_lighting_map(const std::string& m) { return m == "irradiance" || m == "lightmap"; }
-
-std::filesystem::path prepare_out_dir(const std::string& dir) {
-  std::filesystem::path out = dir;
-  if (std::filesystem::exists(out) && !std::filesystem::is_directory(out))
-    throw Error(out.string() + ": exists and is not a directory");
-  return out;
+// What geometry and light bakes share, from bake's own flags.
+TexelSettings texel_settings(const BakeArgs& a, const GlobalOptions& global) {
+  if (a.padding > a.size)
+    throw UsageError{"--padding " + std::to_string(a.padding) + " is larger than --size " + std::to_string(a.size)};
+  TexelSettings t;
+  t.width = t.height = a.size;
+  t.supersample = a.supersample;
+  t.padding = a.padding;
+  t.padding_mode = parse_padding_mode(a.padding_mode);
+  t.stitch_seams = a.stitch_seams;
+  t.uv_set = a.uv_set;
+  t.threads = global.threads;
+  t.progress = terminal_progress(global.quiet);
+  return t;
 }
 
-void create_out_dir(const std::filesystem::path& out) {
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw Error(out.string() + ": cannot create directory: " + ec.message());
+OutputOptions output_options(const BakeArgs& a) {
+  OutputOptions o;
+  o.dir = a.out;
+  if (!a.format.empty()) o.format = a.format;
+  o.report = a.report;
+  o.gltf = a.out_gltf;
+  return o;
 }
 
-// Irradiance and light maps of a lit scene (--scene, or the --low mesh alone under --env).
-int run_light_bake(const BakeArgs& args, const GlobalOptions& global) {
-  SceneArgs a = args.scene;  // the shape of the bake comes from bake's own flags
-  a.maps = args.maps;
-  a.size = args.size;
-  a.supersample = args.supersample;
-  a.padding = args.padding;
-  a.uv_set = args.uv_set_opt->count() ? args.uv_set : -1;
-  a.samples = args.samples;
-  if (args.target_rmse > 0) throw UsageError{"--target-rmse applies to ao and bent-normal; lit maps take --target-error"};
-  a.target_error = args.target_error;
-  a.max_samples = args.max_samples;
-  a.error_map = args.error_map;
-  LightBakeSettings settings = light_settings(a);
-  settings.stitch_seams = args.stitch_seams;
-  settings.progress = terminal_progress(global.quiet);
-  std::filesystem::path out = prepare_out_dir(args.out);
+void print_written(const std::vector<WrittenFile>& files) {
+  for (const WrittenFile& f : files)
+    if (f.note.empty() || f.note == "report")
+      std::printf("wrote %s\n", f.path.string().c_str());
+    else
+      std::printf("wrote %s (%s)\n", f.path.string().c_str(), f.note.c_str());
+}
 
-  Scene scene = load_scene_from(a, args.low);
-  for (const std::string& w : scene.warnings) std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
-  LightmapUvs uvs = choose_lightmap_uvs(scene, a);
-  settings.uv_set = uvs.uv_set;
-  std::printf("%s\n", uvs.message.c_str());
-  LightBakeResult result = bake_lighting(scene, settings);
-  end_progress();
-  for (const std::string& w : result.warnings) std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
-
-  create_out_dir(out);
-  std::optional<std::string> format;
-  if (!args.format.empty()) format = args.format;
-  for (const BakedMap& map : result.maps) std::printf("wrote %s\n", write_map(map, out, format).string().c_str());
-  if (uvs.generated) {
-    // The maps are only usable with the UVs they were baked into.
-    std::filesystem::path mesh = out / "lightmap-uvs.glb";
-    save_mesh(lightmap_uv_model(scene, result.plan.receivers), mesh);
-    std::printf("wrote %s (the receivers with the generated TEXCOORD_1)\n", mesh.string().c_str());
-  }
-  std::fputs(plan_text(result.plan, scene).c_str(), stdout);
+void print_light_summary(const LightBake& b) {
+  const LightBakeResult& result = b.result;
+  std::fputs(plan_text(result.plan, *b.scene).c_str(), stdout);
   for (const LightPassStats& p : result.passes) {
     std::printf("pass %-24s %12zu rays", p.name.c_str(), p.rays);
     if (p.shared_rays) std::printf(" (+%zu rays shared with %s, counted there)", p.shared_rays, p.shared_with.c_str());
@@ -104,10 +84,30 @@ int run_light_bake(const BakeArgs& args, const GlobalOptions& global) {
                 s.before.edges, s.before.mean, s.after.mean, s.before.max, s.after.max);
   std::printf("%zu rays in %.3f s, %.1f samples/texel (max %d), estimated RMS relative error %.4f\n", result.rays,
               result.seconds, result.samples_mean, result.samples_max, result.rms_relative_error);
-  if (!args.report.empty()) {
-    write_light_report(result, scene, args.report);
-    std::printf("wrote %s\n", args.report.c_str());
-  }
+}
+
+// Irradiance and light maps of a lit scene (--scene, or the --low mesh alone under --env).
+int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const GlobalOptions& global) {
+  if (args.target_rmse > 0) throw UsageError{"--target-rmse applies to ao and bent-normal; lit maps take --target-error"};
+  LightBakeSettings settings;
+  static_cast<TexelSettings&>(settings) = texel_settings(args, global);
+  settings.uv_set = args.uv_set_opt->count() ? args.uv_set : -1;
+  settings.maps = maps;
+  settings.samples = args.samples;
+  settings.target_error = args.target_error;
+  settings.max_samples = args.max_samples;
+  settings.min_samples = std::min(settings.min_samples, settings.max_samples);
+  settings.error_map = args.error_map;
+  apply_scene_flags(args.scene, settings);
+  const OutputOptions out = output_options(args);
+  check_output_dir(out.dir);
+
+  LightBake b = bake_scene(load_scene_or_mesh(args.scene.scene, args.low, scene_options(args.scene)), settings);
+  end_progress();
+  for (const std::string& w : b.warnings) warn(w);
+  std::printf("%s\n", cli_message(b.uvs.message).c_str());
+  print_written(write_outputs(b, out));
+  print_light_summary(b);
   return 0;
 }
 
@@ -142,37 +142,34 @@ RaySettings ray_settings(const BakeArgs& a) {
   return rs;
 }
 
-int run_bake(const BakeArgs& args, const GlobalOptions& global) {
-  BakeSettings settings;
-  settings.maps = split_list(args.maps);
-  if (settings.maps.empty()) throw UsageError{"--maps: no map named"};
-  size_t lighting = std::count_if(settings.maps.begin(), settings.maps.end(), is_lighting_map);
-  if (lighting && lighting < settings.maps.size())
-    throw UsageError{"--maps: bake lighting maps (irradiance, lightmap) and geometry maps in separate runs"};
-  if (lighting) return run_light_bake(args, global);
-  if (!args.scene.scene.empty()) throw UsageError{"--scene: only for the lighting maps irradiance and lightmap"};
-  if (args.low.empty()) throw UsageError{"--low: required for geometry maps"};
-  for (const std::string& m : settings.maps)
-    if (!is_known_map(m)) {
-      std::string known;
-      for (const auto& k : known_maps()) known += (known.empty() ? "" : ", ") + k;
-      throw UsageError{"--maps: unknown map '" + m + "' (known: " + known + ")"};
-    }
-  if (args.padding > args.size) throw UsageError{"--padding " + std::to_string(args.padding) + " is larger than --size " + std::to_string(args.size)};
-  if (args.high.empty()) {
-    for (const std::string& m : settings.maps)
-      if (m == "normal" || m == "height" || m == "miss" || m == "texture")
-        throw UsageError{"--maps " + m + ": needs --high (the mesh to trace rays to)"};
-    if (!args.cage.empty()) throw UsageError{"--cage needs --high"};
+// The --maps list: known names, geometry and lighting maps not mixed.
+std::vector<MapKind> parse_map_flag(const std::string& list) {
+  std::vector<MapKind> maps;
+  for (const std::string& m : split_list(list)) {
+    auto k = find_map(m);
+    if (!k) throw UsageError{"--maps: unknown map '" + m + "' (known: " + geometry_map_names() + ")"};
+    maps.push_back(*k);
   }
-  settings.width = settings.height = args.size;
-  settings.supersample = args.supersample;
-  settings.padding = args.padding;
-  settings.padding_mode = parse_padding_mode(args.padding_mode);
+  if (maps.empty()) throw UsageError{"--maps: no map named"};
+  size_t lighting = std::count_if(maps.begin(), maps.end(), [](MapKind k) { return traits(k).lighting; });
+  if (lighting && lighting < maps.size())
+    throw UsageError{"--maps: bake lighting maps (irradiance, lightmap) and geometry maps in separate runs"};
+  return maps;
+}
+
+BakeSettings geometry_settings(const BakeArgs& args, std::vector<MapKind> maps, const GlobalOptions& global) {
+  if (args.high.empty()) {
+    for (MapKind m : maps)
+      if (traits(m).needs_high)
+        throw UsageError{std::string("--maps ") + map_name(m) + ": needs --high (the mesh to trace rays to)"};
+    if (!args.cage.empty()) throw UsageError{"--cage needs --high"};
+    if (!args.pairs.empty()) throw UsageError{"--pair needs --high"};
+  }
+  BakeSettings settings;
+  static_cast<TexelSettings&>(settings) = texel_settings(args, global);
+  settings.maps = std::move(maps);
   settings.high_texture = args.high_texture;
-  settings.stitch_seams = args.stitch_seams;
   settings.texture_filter = args.filter == "nearest" ? Filter::Nearest : args.filter == "trilinear" ? Filter::Trilinear : Filter::Bilinear;
-  settings.uv_set = args.uv_set;
   settings.rays = ray_settings(args);
   settings.normal_y_down = args.normal_y == "-";
   if (!args.height_range.empty()) settings.height_range = parse_range(args.height_range);
@@ -191,48 +188,17 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
       throw UsageError{"--pair: expected LOWNAME=HIGHNAME, got '" + p + "'"};
     settings.pairs.emplace_back(p.substr(0, eq), p.substr(eq + 1));
   }
-  if (!settings.pairs.empty() && args.high.empty()) throw UsageError{"--pair needs --high"};
-  settings.progress = terminal_progress(global.quiet);
+  return settings;
+}
 
-  std::filesystem::path out = prepare_out_dir(args.out);
-
-  Model low = load_mesh_reporting(args.low);
-  Model high, cage;
-  if (!args.high.empty()) {
-    high = load_mesh_reporting(args.high);
-    settings.high = &high;
-  }
-  if (!args.cage.empty()) {
-    cage = load_mesh_reporting(args.cage);
-    settings.cage = &cage;
-  }
-  BakeResult result = bake(low, settings);
-  end_progress();
-  for (const auto& w : result.warnings) std::fprintf(stderr, "kiln: warning: %s\n", w.c_str());
-  if (result.objects_without_uvs)
-    std::fprintf(stderr, "kiln: warning: %s: %zu objects have no UV set %d and were not baked\n", args.low.c_str(),
-                 result.objects_without_uvs, args.uv_set);
-
-  create_out_dir(out);
-  std::optional<std::string> format;
-  if (!args.format.empty()) format = args.format;
-  GltfTextures textures;
-  for (const BakedMap& map : result.maps) {
-    for (const auto& w : map.warnings) std::fprintf(stderr, "kiln: warning: %s: %s\n", args.low.c_str(), w.c_str());
-    auto path = write_map(map, out, format);
-    std::printf("wrote %s\n", path.string().c_str());
-    bool image_ok = path.extension() == ".png";  // what glTF viewers read
-    if (!image_ok) continue;
-    if (map.name == "normal") textures.normal = path;
-    if (map.name == "ao") textures.occlusion = path;
-    if (map.name == "color") textures.base_color = path;
-  }
+void print_geometry_summary(const BakeArgs& args, const GeometryBake& b) {
+  const BakeResult& result = b.result;
   const RasterStats& r = result.raster;
   std::printf("%dx%d, %d samples/texel: %zu covered texels, %zu triangles (%zu degenerate in UV, %zu wrapped), "
               "raster %.3f s, maps %.3f s\n",
               args.size, args.size, args.supersample, r.covered_texels, r.triangles, r.degenerate_uv, r.wrapped,
               result.seconds_raster, result.seconds_maps);
-  if (settings.high)
+  if (b.high)
     std::printf("rays to %s: %zu primary rays, %zu of %zu covered samples missed (%zu texels), scene %.3f s, trace %.3f s\n",
                 args.high.c_str(), result.primary_rays, result.missed_samples, result.covered_samples,
                 result.missed_texels, result.seconds_scene, result.seconds_primary);
@@ -241,32 +207,27 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
       std::printf("seams of %s: %zu edges, mean difference %.4g -> %.4g, max %.4g -> %.4g\n", m.name.c_str(),
                   m.seams_before->edges, m.seams_before->mean, m.seams_after->mean, m.seams_before->max,
                   m.seams_after->max);
-  if (!result.stats.empty() && (settings.high || result.primary_rays || result.covered_samples))
+  if (!result.stats.empty() && (b.high || result.primary_rays || result.covered_samples))
     std::fputs(report_table(result).c_str(), stdout);
-  if (r.overlapping_samples)
-    std::fprintf(stderr, "kiln: warning: %s: overlapping UVs: %zu samples claimed by more than one triangle\n",
-                 args.low.c_str(), r.overlapping_samples);
-  if (result.missed_texels)
-    std::fprintf(stderr, "kiln: warning: %s: %zu covered texels found no high surface (filled by padding)\n",
-                 args.low.c_str(), result.missed_texels);
-  if (!args.report.empty()) {
-    write_report(result, settings, args.report);
-    std::printf("wrote %s\n", args.report.c_str());
-  }
-  if (!args.out_gltf.empty()) {
-    if (settings.normal_y_down && !textures.normal.empty())
-      std::fprintf(stderr, "kiln: warning: %s: the normal map has DirectX green (--normal-y -); glTF expects OpenGL\n",
-                   args.out_gltf.c_str());
-    // The maps attach to every material; a low without any gets one, on every triangle.
-    if (low.materials.empty()) {
-      Material baked;
-      baked.name = "baked";
-      low.materials.push_back(baked);
-      for (Object& o : low.objects) o.materials.assign(o.triangles.size(), 0);
-    }
-    save_gltf(low, args.out_gltf, textures);
-    std::printf("wrote %s\n", args.out_gltf.c_str());
-  }
+}
+
+int run_bake(const BakeArgs& args, const GlobalOptions& global) {
+  std::vector<MapKind> maps = parse_map_flag(args.maps);
+  if (traits(maps[0]).lighting) return run_light_bake(args, maps, global);
+  if (!args.scene.scene.empty()) throw UsageError{"--scene: only for the lighting maps irradiance and lightmap"};
+  if (args.low.empty()) throw UsageError{"--low: required for geometry maps"};
+  BakeSettings settings = geometry_settings(args, std::move(maps), global);
+  const OutputOptions out = output_options(args);
+  check_output_dir(out.dir);
+
+  GeometryBake b = bake_geometry_files(args.low, args.high, args.cage, std::move(settings));
+  end_progress();
+  for (const std::string& w : b.warnings) warn(w);
+  std::vector<std::string> gltf_warnings;
+  std::vector<WrittenFile> written = write_outputs(b, out, &gltf_warnings);
+  print_written(written);
+  print_geometry_summary(args, b);
+  for (const std::string& w : gltf_warnings) warn(w);
   return 0;
 }
 }  // namespace
@@ -274,8 +235,7 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
 Command add_bake(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<BakeArgs>();
   auto* low = app.add_option("--low", args->low, "The mesh to bake into (needs UVs)");
-  std::string known;
-  for (const auto& k : known_maps()) known += (known.empty() ? "" : ",") + k;
+  std::string known = geometry_map_names(",");
   known += "; lighting: irradiance,lightmap (with --scene, or --low and --env/--env-color)";
   app.add_option("--maps", args->maps, "Comma-separated maps: " + known)->required();
   app.add_option("--out", args->out, "Output directory; maps are written as <map>.<ext>")->required();
@@ -303,7 +263,7 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
                  "Adaptive AO: the map's RMS standard error below this, with rays where they lower it most")
       ->check(CLI::NonNegativeNumber)
       ->excludes(target_error);
-  app.add_option("--max-samples", args->max_samples, "Adaptive AO: most rays per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
+  app.add_option("--max-samples", args->max_samples, "Adaptive: most rays (samples) per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();
   app.add_flag("--error-map", args->error_map, "Also write ao-error: the per-texel standard error of ao");
   app.add_option("--curvature-scale", args->curvature_scale,
                  "curvature: stored 0.5 + H * S for mean curvature H (1/length); 0 = the 99th percentile of |H| maps to 0 and 1")

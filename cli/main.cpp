@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
     return kExitUsage;
   } catch (const kiln::Error& e) {
     end_progress();
-    std::fprintf(stderr, "kiln: %s\n", e.what());
+    std::fprintf(stderr, "kiln: %s\n", cli_message(e.what()).c_str());
     return kExitFailure;
   } catch (const std::bad_alloc&) {
     end_progress();

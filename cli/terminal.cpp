@@ -5,7 +5,9 @@
 #include <chrono>
 #include <memory>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
+#include <utility>
 
 namespace kiln::cli {
 
@@ -33,5 +35,24 @@ void end_progress() {
   if (progress_drawn) std::fputs("\r\033[K", stderr);
   progress_drawn = false;
 }
+
+std::string cli_message(const std::string& m) {
+  // What the libraries say, and the flag that the CLI user sets it with.
+  static const std::pair<const char*, const char*> kWords[] = {
+      {"(as asked)", "(--uv-set)"},
+      {"per-object images keep it", "--per-object keeps it"},
+      {"(normal_y_down)", "(--normal-y -)"},
+      {"set the high texture", "give --high-texture"},
+      {"needs a high mesh to trace rays to", "needs --high (the mesh to trace rays to)"},
+      {"(reparam replaces them)", "(--reparam replaces them)"},
+  };
+  std::string out = m;
+  for (const auto& [from, to] : kWords)
+    for (size_t at = out.find(from); at != std::string::npos; at = out.find(from, at + std::strlen(to)))
+      out.replace(at, std::strlen(from), to);
+  return out;
+}
+
+void warn(const std::string& message) { std::fprintf(stderr, "kiln: warning: %s\n", cli_message(message).c_str()); }
 
 }  // namespace kiln::cli

@@ -20,4 +20,10 @@ struct UsageError {
 ProgressFn terminal_progress(bool quiet);
 void end_progress();
 
+// A library message in the CLI's words: the settings it names become the flags that set them
+// ("UV set 0 (as asked)" -> "UV set 0 (--uv-set)").
+std::string cli_message(const std::string& library_message);
+// "kiln: warning: <message>" on stderr, in the CLI's words.
+void warn(const std::string& message);
+
 }  // namespace kiln::cli

@@ -22,6 +22,7 @@ kiln_test_suite(param kiln_param kiln_mesh)
 kiln_test_suite(raster kiln_raster kiln_mesh)
 kiln_test_suite(bake kiln_bake kiln_param kiln_raster kiln_mesh)
 kiln_test_suite(cli kiln_bake kiln_param kiln_raster kiln_mesh)
+kiln_test_suite(pipeline kiln_pipeline kiln_bake kiln_param kiln_raster kiln_mesh)
 
 # Regression bakes on reference meshes against stored statistics (`make bless` regenerates).
 add_executable(regress regression/regress.cpp)

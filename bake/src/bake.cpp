@@ -3,6 +3,7 @@
 #include "kiln/bake/bake.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
@@ -40,9 +41,6 @@ std::vector<uint8_t> covered_mask(const GBuffer& g) {
   return mask;
 }
 
-bool needs_high(const std::string& m) { return m == "normal" || m == "height" || m == "miss" || m == "texture"; }
-bool is_occlusion_map(const std::string& m) { return m == "ao" || m == "bent-normal" || m == "thickness"; }
-
 std::string name_of(const Model& m, const char* fallback) {
   return m.source.empty() ? std::string(fallback) : m.source.string();
 }
@@ -76,19 +74,6 @@ Model with_tangents(const Model& low, int uv_set) {
 
 }  // namespace
 
-const std::vector<std::string>& known_maps() {
-  static const std::vector<std::string> names{"position", "normal-object", "coverage",  "color",
-                                              "normal",   "height",        "ao",        "bent-normal",
-                                              "thickness", "miss",         "texture",   "curvature",
-                                              "id"};
-  return names;
-}
-
-bool is_known_map(const std::string& name) {
-  const auto& k = known_maps();
-  return std::find(k.begin(), k.end(), name) != k.end();
-}
-
 namespace {
 // texture: the high's texture sampled at each sample's hit (raster/transfer.h), padded from the
 // texels whose rays hit. The image is --high-texture, else the high's first baseColor texture.
@@ -101,9 +86,9 @@ detail::RayMap transfer_high_texture(const GBuffer& g, const detail::PrimaryTrac
         file = m.base_color_texture;
         break;
       }
-    if (file.empty()) throw Error(name_of(high, "high mesh") + ": no baseColor texture to transfer (give --high-texture)");
+    if (file.empty()) throw Error(name_of(high, "high mesh") + ": no baseColor texture to transfer (set the high texture)");
     if (file.string().rfind("embedded:", 0) == 0)
-      throw Error(name_of(high, "high mesh") + ": its baseColor texture is embedded in the file; give --high-texture");
+      throw Error(name_of(high, "high mesh") + ": its baseColor texture is embedded in the file; set the high texture");
     if (file.is_relative()) file = high.source.parent_path() / file;
   }
   Image texture = read_image(file);
@@ -122,10 +107,16 @@ detail::RayMap transfer_high_texture(const GBuffer& g, const detail::PrimaryTrac
 }
 }  // namespace
 
-BakeResult bake(const Model& low, const BakeSettings& settings) {
-  for (const std::string& m : settings.maps) {
-    if (!is_known_map(m)) throw Error("unknown map '" + m + "'");
-    if (needs_high(m) && !settings.high) throw Error("map '" + m + "' needs a high mesh to trace rays to (--high)");
+namespace {
+
+bool has(const BakeSettings& s, MapKind k) { return std::find(s.maps.begin(), s.maps.end(), k) != s.maps.end(); }
+
+void check_settings(const Model& low, const BakeSettings& settings) {
+  for (MapKind m : settings.maps) {
+    const MapTraits& t = traits(m);
+    if (t.lighting) throw Error(std::string("map '") + t.name + "' is a lighting map: bake it with bake_lighting");
+    if (t.needs_high && !settings.high)
+      throw Error(std::string("map '") + t.name + "' needs a high mesh to trace rays to");
   }
   if (settings.rays.mode == RayMode::Cage) {
     if (!settings.cage) throw Error("cage ray mode without a cage mesh");
@@ -137,6 +128,200 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
     if (!std::isfinite(e) || e < 0) throw Error("occlusion target error must be finite and >= 0");
   if (settings.occlusion.target_error > 0 && settings.occlusion.target_rmse > 0)
     throw Error("occlusion takes a per-texel target error or a map RMS target, not both");
+}
+
+// What every map of a run shares: the G-buffer, the ray scene and the primary rays.
+struct Shared {
+  GBuffer g;
+  std::unique_ptr<detail::EmbreeScene> scene;
+  detail::PrimaryTrace trace;
+  const Model* surface = nullptr;  // the high, or the low for maps of the low on itself
+};
+
+// The scene and the primary rays (when any map needs them); fills the ray totals of `result`.
+void trace_for_maps(const Model& low, const BakeSettings& settings, Shared& sh, BakeResult& result) {
+  const bool high = settings.high != nullptr;
+  bool any_rays = false;
+  for (MapKind m : settings.maps)
+    any_rays = any_rays || traits(m).needs_high || traits(m).traces_rays || (high && traits(m).reads_hits);
+  sh.surface = high ? settings.high : &low;
+  if (!any_rays) return;
+  auto t0 = std::chrono::steady_clock::now();
+  if (settings.progress) settings.progress("build ray scene", 0.0);
+  detail::ObjectMatch match;
+  if (high) {
+    match = detail::match_objects(low, *settings.high, settings.pairs);
+    result.warnings.insert(result.warnings.end(), match.warnings.begin(), match.warnings.end());
+    result.matched_pairs = match.matched_pairs;
+  }
+  // AO and bent normals trace most of a bake's rays, all of them occlusion queries.
+  const bool hemisphere = has(settings, MapKind::Ao) || has(settings, MapKind::BentNormal);
+  sh.scene = std::make_unique<detail::EmbreeScene>(*sh.surface, name_of(*sh.surface, high ? "high mesh" : "low mesh"),
+                                                   match.matched_pairs ? match.high_mask : std::vector<unsigned>{},
+                                                   hemisphere);
+  result.seconds_scene = seconds_since(t0);
+  if (high) {
+    RaySettings rs = settings.rays;
+    if (rs.mode == RayMode::FrontBack && rs.relative) {
+      double d = sh.scene->bounds().diagonal();
+      rs.front *= d, rs.back *= d;
+    }
+    if (settings.progress) settings.progress("trace rays", 0.0);
+    sh.trace = detail::trace_primary(low, sh.g, *sh.scene, rs, settings.cage,
+                                     match.matched_pairs ? match.low_mask : std::vector<unsigned>{},
+                                     has(settings, MapKind::Height));
+  } else {
+    sh.trace = detail::self_trace(sh.g);
+  }
+  result.primary_rays = sh.trace.rays;
+  result.covered_samples = sh.trace.covered_samples;
+  result.missed_samples = sh.trace.missed_samples;
+  result.seconds_primary = sh.trace.seconds;
+  std::vector<size_t> row_missed(sh.g.height, 0);
+  const GBuffer& g = sh.g;
+  const int spp = g.samples_per_texel;
+  tbb::parallel_for(0, g.height, [&](int y) {
+    const size_t row = size_t(y) * g.width * spp;
+    size_t slot = sh.trace.hits.slot_from(row);
+    for (int x = 0; x < g.width; ++x) {
+      bool covered = false, hit = false;
+      for (size_t i = row + size_t(x) * spp; i < row + size_t(x + 1) * spp; ++i)
+        if (sh.trace.hits.is_covered(i)) covered = true, hit = sh.trace.hits.hit_at(slot++).hit() || hit;
+      if (covered && !hit) ++row_missed[y];
+    }
+  });
+  for (size_t m : row_missed) result.missed_texels += m;
+}
+
+// Evaluates the maps one by one over what they share, caching what several maps read.
+class MapBaker {
+ public:
+  MapBaker(const Model& low, const BakeSettings& settings, const Shared& sh, const BakeResult& result)
+      : low_(low), st_(settings), sh_(sh), result_(result) {}
+
+  detail::RayMap bake(MapKind kind) {
+    auto tm = std::chrono::steady_clock::now();
+    bool ray_map = true;
+    detail::RayMap rm = evaluate(kind, ray_map, tm);
+    const MapTraits& t = traits(kind);
+    rm.map.name = t.name;
+    rm.map.extension = t.extension;
+    // A linear-light texture keeps 16 bits; everything else is stored as its kind says.
+    if (!(kind == MapKind::Texture && rm.map.image.color_space == ColorSpace::Linear)) rm.map.type = t.type;
+    rm.map.pad = t.padded;
+    if (!ray_map) rm.filled = covered();
+    // id values are labels: padding copies the nearest one (jump flooding), never a mean.
+    const PaddingMode mode = kind == MapKind::Id ? PaddingMode::Jump : st_.padding_mode;
+    if (t.padded && st_.padding > 0) pad(rm.map.image, rm.filled, st_.padding, mode);
+    if (st_.stitch_seams > 0 && t.stitchable) {
+      if (!seams_) seams_ = std::make_unique<std::vector<SeamEdge>>(find_seams(low_, st_.uv_set));
+      rm.stats.seams_before = measure_seams(rm.map.image, *seams_);
+      rm.stats.seams_after = stitch_seams(rm.map.image, *seams_, st_.stitch_seams);
+    }
+    rm.stats.name = t.name;
+    if (!ray_map) rm.stats.seconds = seconds_since(tm);  // ray maps timed themselves
+    if (rm.stats.seconds > 0) rm.stats.rays_per_second = double(rm.stats.rays) / rm.stats.seconds;
+    return rm;
+  }
+
+  const detail::OcclusionMaps* occlusion() const { return occlusion_.get(); }
+
+ private:
+  detail::RayMap evaluate(MapKind kind, bool& ray_map, std::chrono::steady_clock::time_point tm) {
+    const GBuffer& g = sh_.g;
+    const detail::PrimaryTrace& trace = sh_.trace;
+    const bool high = st_.high != nullptr;
+    detail::RayMap rm;
+    switch (kind) {
+      case MapKind::Normal:
+        if (!low_tangents_) low_tangents_ = std::make_unique<Model>(with_tangents(low_, st_.uv_set));
+        return detail::bake_tangent_normal(*low_tangents_, g, trace, *st_.high, *sh_.scene, st_.normal_y_down);
+      case MapKind::Height: return detail::bake_height(g, trace, st_.height_range);
+      case MapKind::Ao:
+      case MapKind::BentNormal:
+        if (!occlusion_)
+          occlusion_ = std::make_unique<detail::OcclusionMaps>(
+              detail::bake_occlusion(*sh_.surface, *sh_.scene, low_, g, trace, st_.occlusion, st_.progress));
+        return kind == MapKind::Ao ? occlusion_->ao : occlusion_->bent;
+      case MapKind::Thickness: return detail::bake_thickness(*sh_.surface, *sh_.scene, g, trace, st_.occlusion);
+      case MapKind::Miss:
+        rm.map = detail::bake_miss(g, trace);
+        rm.stats.misses = result_.missed_texels;
+        ray_map = false;
+        return rm;
+      case MapKind::Texture: return transfer_high_texture(g, trace, *st_.high, st_);
+      case MapKind::Curvature:
+      case MapKind::Id: return surface_label_map(kind, tm);
+      case MapKind::NormalObject:
+        if (high) return detail::bake_high_normal_object(low_, g, trace, *st_.high, *sh_.scene);
+        break;
+      case MapKind::Position:
+        if (high) return detail::bake_high_position(g, trace, *sh_.scene);
+        break;
+      case MapKind::Color:
+        if (high) return detail::bake_high_color(g, trace, *st_.high);
+        break;
+      default: break;
+    }
+    ray_map = false;
+    rm.map = kind == MapKind::Position       ? bake_position(low_, g)
+             : kind == MapKind::NormalObject ? bake_normal_object(low_, g)
+             : kind == MapKind::Coverage     ? bake_coverage(g)
+                                             : bake_vertex_color(low_, g);
+    return rm;
+  }
+
+  // curvature, id: read where each sample lands on the surface (the high's hit, or the low's sample).
+  detail::RayMap surface_label_map(MapKind kind, std::chrono::steady_clock::time_point tm) {
+    const bool high = st_.high != nullptr;
+    const detail::PrimaryTrace& trace = sh_.trace;
+    detail::RayMap rm;
+    SurfaceMap sm;
+    if (kind == MapKind::Curvature) {
+      CurvatureMap cm = bake_curvature(*sh_.surface, sh_.g, hits_on_surface(), st_.curvature_scale);
+      rm.stats.range = std::pair{-0.5 / cm.scale, 0.5 / cm.scale};
+      sm = std::move(cm);
+    } else {
+      sm = bake_id(*sh_.surface, sh_.g, hits_on_surface(), st_.id_source);
+    }
+    rm.map = std::move(sm.map);
+    rm.map.warnings.insert(rm.map.warnings.end(), sm.warnings.begin(), sm.warnings.end());
+    rm.filled = std::move(sm.filled);
+    rm.stats.misses = sm.misses;
+    size_t texels = std::count(covered().begin(), covered().end(), uint8_t(1));
+    rm.stats.rays = high ? trace.rays : 0;  // the primary rays it reads
+    rm.stats.samples_mean = texels ? double(rm.stats.rays) / texels : 0;
+    rm.stats.samples_max =
+        high && trace.covered_samples ? sh_.g.samples_per_texel * (trace.rays > trace.covered_samples ? 2 : 1) : 0;
+    rm.stats.seconds = (high ? trace.seconds : 0) + seconds_since(tm);
+    return rm;
+  }
+
+  // Covered texels, for the maps that do not report their own.
+  const std::vector<uint8_t>& covered() {
+    if (mask_.empty()) mask_ = covered_mask(sh_.g);
+    return mask_;
+  }
+
+  const std::vector<TexelSample>& hits_on_surface() {
+    if (!st_.high) return sh_.g.samples;
+    if (!surface_hits_) surface_hits_ = std::make_unique<std::vector<TexelSample>>(sh_.trace.hits.as_samples());
+    return *surface_hits_;
+  }
+
+  const Model& low_;
+  const BakeSettings& st_;
+  const Shared& sh_;
+  const BakeResult& result_;
+  std::vector<uint8_t> mask_;
+  std::unique_ptr<Model> low_tangents_;
+  std::unique_ptr<detail::OcclusionMaps> occlusion_;
+  std::unique_ptr<std::vector<SeamEdge>> seams_;  // found once, for every map that stitches
+  std::unique_ptr<std::vector<TexelSample>> surface_hits_;
+};
+
+BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
+  check_settings(low, settings);
   BakeResult result;
   for (const Object& o : low.objects)
     if (!o.has_uvs(settings.uv_set)) ++result.objects_without_uvs;
@@ -150,165 +335,40 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   ro.height = settings.height;
   ro.supersample = settings.supersample;
   ro.uv_set = settings.uv_set;
-  GBuffer g = rasterize(low, ro, settings.progress);
-  result.raster = g.stats;
+  Shared sh{rasterize(low, ro, settings.progress), {}, {}, nullptr};
+  result.raster = sh.g.stats;
   result.seconds_raster = seconds_since(t0);
-
-  // The scene and the primary rays, when any map needs them.
-  const bool high = settings.high != nullptr;
-  bool any_rays = false;
-  for (const std::string& m : settings.maps)
-    any_rays = any_rays || needs_high(m) || is_occlusion_map(m) ||
-               (high && (m == "position" || m == "normal-object" || m == "color" || m == "curvature" || m == "id"));
-  std::unique_ptr<detail::EmbreeScene> scene;
-  detail::PrimaryTrace trace;
-  const Model& surface = high ? *settings.high : low;
-  if (any_rays) {
-    t0 = std::chrono::steady_clock::now();
-    if (settings.progress) settings.progress("build ray scene", 0.0);
-    detail::ObjectMatch match;
-    if (high) {
-      match = detail::match_objects(low, *settings.high, settings.pairs);
-      result.warnings.insert(result.warnings.end(), match.warnings.begin(), match.warnings.end());
-      result.matched_pairs = match.matched_pairs;
-    }
-    // AO and bent normals trace most of a bake's rays, all of them occlusion queries.
-    const bool hemisphere = std::any_of(settings.maps.begin(), settings.maps.end(),
-                                        [](const std::string& m) { return m == "ao" || m == "bent-normal"; });
-    scene = std::make_unique<detail::EmbreeScene>(surface, name_of(surface, high ? "high mesh" : "low mesh"),
-                                                  match.matched_pairs ? match.high_mask : std::vector<unsigned>{},
-                                                  hemisphere);
-    result.seconds_scene = seconds_since(t0);
-    if (high) {
-      RaySettings rs = settings.rays;
-      if (rs.mode == RayMode::FrontBack && rs.relative) {
-        double d = scene->bounds().diagonal();
-        rs.front *= d, rs.back *= d;
-      }
-      if (settings.progress) settings.progress("trace rays", 0.0);
-      const bool heights = std::find(settings.maps.begin(), settings.maps.end(), "height") != settings.maps.end();
-      trace = detail::trace_primary(low, g, *scene, rs, settings.cage,
-                                    match.matched_pairs ? match.low_mask : std::vector<unsigned>{}, heights);
-    } else {
-      trace = detail::self_trace(g);
-    }
-    result.primary_rays = trace.rays;
-    result.covered_samples = trace.covered_samples;
-    result.missed_samples = trace.missed_samples;
-    result.seconds_primary = trace.seconds;
-    std::vector<size_t> row_missed(g.height, 0);
-    const int spp = g.samples_per_texel;
-    tbb::parallel_for(0, g.height, [&](int y) {
-      const size_t row = size_t(y) * g.width * spp;
-      size_t slot = trace.hits.slot_from(row);
-      for (int x = 0; x < g.width; ++x) {
-        bool covered = false, hit = false;
-        for (size_t i = row + size_t(x) * spp; i < row + size_t(x + 1) * spp; ++i)
-          if (trace.hits.is_covered(i)) covered = true, hit = trace.hits.hit_at(slot++).hit() || hit;
-        if (covered && !hit) ++row_missed[y];
-      }
-    });
-    for (size_t m : row_missed) result.missed_texels += m;
-  }
+  trace_for_maps(low, settings, sh, result);
 
   t0 = std::chrono::steady_clock::now();
-  std::vector<uint8_t> mask;  // covered texels, for the maps that do not report their own
-  auto covered = [&]() -> const std::vector<uint8_t>& {
-    if (mask.empty()) mask = covered_mask(g);
-    return mask;
-  };
-  std::unique_ptr<Model> low_tangents;
-  std::unique_ptr<detail::OcclusionMaps> occlusion;
-  std::unique_ptr<std::vector<SeamEdge>> seams;  // found once, for every map that stitches
-  // curvature, id: where each sample lands on the surface (the high's hit, or the low's sample).
-  std::unique_ptr<std::vector<TexelSample>> surface_hits;
-  auto hits_on_surface = [&]() -> const std::vector<TexelSample>& {
-    if (!high) return g.samples;
-    if (!surface_hits) surface_hits = std::make_unique<std::vector<TexelSample>>(trace.hits.as_samples());
-    return *surface_hits;
-  };
+  MapBaker baker(low, settings, sh, result);
   for (size_t i = 0; i < settings.maps.size(); ++i) {
-    const std::string& name = settings.maps[i];
-    if (settings.progress) settings.progress("bake " + name, double(i) / settings.maps.size());
-    auto tm = std::chrono::steady_clock::now();
-    detail::RayMap rm;
-    bool ray_map = true;
-    if (name == "normal") {
-      if (!low_tangents) low_tangents = std::make_unique<Model>(with_tangents(low, settings.uv_set));
-      rm = detail::bake_tangent_normal(*low_tangents, g, trace, *settings.high, *scene, settings.normal_y_down);
-    } else if (name == "height") {
-      rm = detail::bake_height(g, trace, settings.height_range);
-    } else if (name == "ao" || name == "bent-normal") {
-      if (!occlusion)
-        occlusion = std::make_unique<detail::OcclusionMaps>(
-            detail::bake_occlusion(surface, *scene, low, g, trace, settings.occlusion));
-      rm = name == "ao" ? occlusion->ao : occlusion->bent;
-    } else if (name == "thickness") {
-      rm = detail::bake_thickness(surface, *scene, g, trace, settings.occlusion);
-    } else if (name == "miss") {
-      rm.map = detail::bake_miss(g, trace);
-      rm.stats.misses = result.missed_texels;
-      ray_map = false;
-    } else if (name == "texture") {
-      rm = transfer_high_texture(g, trace, *settings.high, settings);
-    } else if (name == "curvature" || name == "id") {
-      SurfaceMap sm;
-      if (name == "curvature") {
-        CurvatureMap cm = bake_curvature(surface, g, hits_on_surface(), settings.curvature_scale);
-        rm.stats.range = std::pair{-0.5 / cm.scale, 0.5 / cm.scale};
-        sm = std::move(cm);
-      } else {
-        sm = bake_id(surface, g, hits_on_surface(), settings.id_source);
-      }
-      rm.map = std::move(sm.map);
-      rm.map.warnings.insert(rm.map.warnings.end(), sm.warnings.begin(), sm.warnings.end());
-      rm.filled = std::move(sm.filled);
-      rm.stats.misses = sm.misses;
-      size_t texels = std::count(covered().begin(), covered().end(), uint8_t(1));
-      rm.stats.rays = high ? trace.rays : 0;  // the primary rays it reads
-      rm.stats.samples_mean = texels ? double(rm.stats.rays) / texels : 0;
-      rm.stats.samples_max =
-          high && trace.covered_samples ? g.samples_per_texel * (trace.rays > trace.covered_samples ? 2 : 1) : 0;
-      rm.stats.seconds = (high ? trace.seconds : 0) + seconds_since(tm);
-    } else if (high && name == "normal-object") {
-      rm = detail::bake_high_normal_object(low, g, trace, *settings.high, *scene);
-    } else if (high && name == "position") {
-      rm = detail::bake_high_position(g, trace, *scene);
-    } else if (high && name == "color") {
-      rm = detail::bake_high_color(g, trace, *settings.high);
-    } else {
-      ray_map = false;
-      rm.map = name == "position"        ? bake_position(low, g)
-               : name == "normal-object" ? bake_normal_object(low, g)
-               : name == "coverage"      ? bake_coverage(g)
-                                         : bake_vertex_color(low, g);
-    }
-    if (!ray_map) rm.filled = covered();
-    // id values are labels: padding copies the nearest one (jump flooding), never a mean.
-    const PaddingMode mode = name == "id" ? PaddingMode::Jump : settings.padding_mode;
-    if (rm.map.pad && settings.padding > 0) pad(rm.map.image, rm.filled, settings.padding, mode);
-    // Stitching blends the two sides of a seam: not for labels.
-    if (settings.stitch_seams > 0 && rm.map.pad && name != "normal" && name != "id") {
-      if (!seams) seams = std::make_unique<std::vector<SeamEdge>>(find_seams(low, settings.uv_set));
-      rm.stats.seams_before = measure_seams(rm.map.image, *seams);
-      rm.stats.seams_after = stitch_seams(rm.map.image, *seams, settings.stitch_seams);
-    }
-    rm.stats.name = name;
-    if (!ray_map) rm.stats.seconds = seconds_since(tm);  // ray maps timed themselves
-    if (rm.stats.seconds > 0) rm.stats.rays_per_second = double(rm.stats.rays) / rm.stats.seconds;
+    if (settings.progress)
+      settings.progress(std::string("bake ") + map_name(settings.maps[i]), double(i) / settings.maps.size());
+    detail::RayMap rm = baker.bake(settings.maps[i]);
     result.maps.push_back(std::move(rm.map));
     result.stats.push_back(rm.stats);
   }
-  if (settings.error_map && occlusion) {
-    MapStats s = occlusion->ao.stats;
+  if (settings.error_map && baker.occlusion()) {
+    MapStats s = baker.occlusion()->ao.stats;
     s.name = "ao-error";
     s.seconds = 0;
-    result.maps.push_back(occlusion->error);
+    result.maps.push_back(baker.occlusion()->error);
     result.stats.push_back(s);
   }
   if (settings.progress) settings.progress("bake", 1.0);
   result.seconds_maps = seconds_since(t0);
   return result;
+}
+
+}  // namespace
+
+BakeResult bake(const Model& low, const BakeSettings& settings) {
+  if (settings.threads < 0) throw Error("threads must be >= 0 (0 = all cores)");
+  if (settings.threads == 0) return bake_in_this_arena(low, settings);
+  // An arena of its own, so concurrent runs with different thread counts do not interfere.
+  tbb::task_arena arena(settings.threads);
+  return arena.execute([&] { return bake_in_this_arena(low, settings); });
 }
 
 std::filesystem::path write_map(const BakedMap& map, const std::filesystem::path& dir,

@@ -21,6 +21,7 @@
 // with its own seed, seeded per (bake seed, texel, surface point): deterministic for any thread
 // count.
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
@@ -34,7 +35,7 @@
 #include "env_sampler.h"
 #include "kiln/bake/lighting.h"
 #include "kiln/mesh/error.h"
-#include "kiln/raster/dilate.h"
+#include "kiln/raster/padding.h"
 #include "light_leaks.h"
 #include "plan_internal.h"
 #include "primary_rays.h"
@@ -623,7 +624,7 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
       px[0] = to_float(v.x, clamped), px[1] = to_float(v.y, clamped), px[2] = to_float(v.z, clamped);
     }
     std::vector<uint8_t> f = filled;
-    if (st.padding > 0) dilate(m.image, f, st.padding);
+    if (st.padding > 0) pad(m.image, f, st.padding, st.padding_mode);
     stitch(m);
     result.maps.push_back(std::move(m));
   };
@@ -648,7 +649,7 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
     }
     for (BakedMap* m : {&sh, &dir}) {
       std::vector<uint8_t> f = filled;
-      if (st.padding > 0) dilate(m->image, f, st.padding);
+      if (st.padding > 0) pad(m->image, f, st.padding, st.padding_mode);
       stitch(*m);
       result.maps.push_back(std::move(*m));
     }
@@ -668,9 +669,7 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
   if (clamped) result.warnings.push_back("irradiance beyond the float range was clamped to the largest float");
 }
 
-}  // namespace
-
-LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
+LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeSettings& st) {
   auto t0 = std::chrono::steady_clock::now();
   validate_scene(scene);
   LightBakeResult result;
@@ -734,6 +733,15 @@ LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
   for (const auto& w : scene.warnings) result.warnings.push_back(w);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+}  // namespace
+
+LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
+  if (st.threads < 0) throw Error("threads must be >= 0 (0 = all cores)");
+  if (st.threads == 0) return bake_lighting_in_this_arena(scene, st);
+  tbb::task_arena arena(st.threads);  // its own, as bake() does
+  return arena.execute([&] { return bake_lighting_in_this_arena(scene, st); });
 }
 
 Image combine_images(const std::vector<Image>& images, const std::vector<double>& weights,

@@ -10,7 +10,7 @@
 
 namespace kiln {
 
-void write_light_report(const LightBakeResult& result, const Scene& scene, const std::filesystem::path& path) {
+std::string light_report_json(const LightBakeResult& result, const Scene& scene) {
   nlohmann::ordered_json j;
   j["plan"] = nlohmann::json::parse(plan_json(result.plan, scene));
   j["passes"] = nlohmann::json::array();
@@ -43,9 +43,14 @@ void write_light_report(const LightBakeResult& result, const Scene& scene, const
   }
   j["maps"] = nlohmann::json::array();
   for (const BakedMap& m : result.maps) j["maps"].push_back(m.name);
+  return j.dump(2) + "\n";
+}
+
+void write_light_report(const LightBakeResult& result, const Scene& scene, const std::filesystem::path& path) {
+  const std::string text = light_report_json(result, scene);
   write_atomically(path, [&](const std::filesystem::path& tmp) {
     std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
+    out << text;
     if (!out) throw Error(path.string() + ": cannot write report");
   });
 }

@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "row_progress.h"
 #include "ray_maps.h"
 #include "sampling.h"
 
@@ -206,7 +207,7 @@ void encode_unit(const Vec3& v, float* out) {
 }  // namespace
 
 OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
-                             const PrimaryTrace& tr, const OcclusionSettings& st) {
+                             const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress) {
   auto t0 = std::chrono::steady_clock::now();
   OcclusionMaps om;
   const size_t texels = size_t(g.width) * g.height;
@@ -286,6 +287,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
   };
 
   // Pass 1: every texel gets min_n rays (all of them without a target error).
+  RowProgress pilot_progress(progress, adaptive ? "ao pilot" : "ao", g.height);
   tbb::parallel_for(0, g.height, [&](int y) {
     std::vector<SurfacePoint> pts;
     for (int x = 0; x < g.width; ++x) {
@@ -293,6 +295,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
       trace(x, y, 0, min_n, pts, first);
       if (!pts.empty()) has_points[size_t(y) * g.width + x] = 1;
     }
+    pilot_progress.row_done();
   });
   // Pass 2 (adaptive): each texel's ray count from the largest pilot variance of its 3x3
   // neighbourhood. Judging by the neighbourhood rather than by the texel's own rays alone keeps
@@ -323,6 +326,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
     });
     const std::vector<int> counts = st.target_rmse > 0 ? rays_for_map_error(var, has_points, st.target_rmse, min_n, max_n)
                                                        : rays_for_texel_error(var, has_points, st.target_error, min_n, max_n);
+    RowProgress adaptive_progress(progress, "ao adaptive", g.height);
     tbb::parallel_for(0, g.height, [&](int y) {
       std::vector<SurfacePoint> pts;
       for (int x = 0; x < g.width; ++x) {
@@ -330,6 +334,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
         int first;
         if (has_points[t]) trace(x, y, min_n, counts[t], pts, first);
       }
+      adaptive_progress.row_done();
     });
   }
 

@@ -151,15 +151,15 @@ std::vector<EmissiveTriangle> emissive_triangles(const Scene& scene, const std::
 
 BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const std::vector<ObjectGeometry>& geo,
                        const std::vector<EmissiveTriangle>& emitters) {
-  for (const std::string& m : st.maps)
-    if (m != "irradiance" && m != "lightmap") throw Error("unknown lighting map '" + m + "' (irradiance, lightmap)");
+  for (MapKind m : st.maps)
+    if (!traits(m).lighting) throw Error(std::string("map '") + map_name(m) + "' is not a lighting map (irradiance, lightmap)");
   if (st.maps.empty()) throw Error("no lighting map requested (irradiance, lightmap)");
   if (st.width < 1 || st.height < 1 || st.width > 16384 || st.height > 16384) throw Error("map size must be 1..16384");
   if (st.supersample < 1 || st.supersample > 256) throw Error("supersample must be 1..256");
   if (st.samples < 1 || st.min_samples < 1 || st.max_samples < st.min_samples) throw Error("samples must be at least 1");
   if (st.bounces < 0 || st.bounces > 1024) throw Error("bounces must be 0..1024");
   if (!std::isfinite(st.target_error) || st.target_error < 0) throw Error("target error must be finite and >= 0");
-  if (!st.direct && !st.indirect) throw Error("--direct-only and --indirect-only exclude each other");
+  if (!st.direct && !st.indirect) throw Error("direct and indirect light are both off: nothing to bake");
   if (st.stitch_seams < 0 || st.stitch_seams > 1000) throw Error("seam stitching iterations must be 0..1000");
   if (!std::isfinite(st.leak_distance) || st.leak_distance < 0 || st.leak_distance > 1e6)
     throw Error("leak distance must be finite and >= 0 (texels)");
@@ -168,7 +168,7 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
   const auto& objects = scene.model.objects;
   const std::string file = scene.source.empty() ? std::string("scene") : scene.source.string();
   BakePlan plan;
-  plan.maps = st.maps;
+  for (MapKind m : st.maps) plan.maps.push_back(map_name(m));
   plan.width = st.width, plan.height = st.height, plan.supersample = st.supersample;
   plan.direct = st.direct;
   plan.samples = st.samples;

@@ -46,8 +46,9 @@ struct OcclusionMaps {
   RayMap ao, bent;
   BakedMap error;
 };
+// progress: reported per row of each pass (and where a cancel stops it).
 OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
-                             const PrimaryTrace& tr, const OcclusionSettings& settings);
+                             const PrimaryTrace& tr, const OcclusionSettings& settings, const ProgressFn& progress = {});
 // Thickness: mean distance to the surface's other side along cosine-weighted rays into the
 // surface, divided by the ray length (distance, or the bbox diagonal): 0 = thin, 1 = thick.
 RayMap bake_thickness(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr,

@@ -16,7 +16,7 @@ const char* mode_name(RayMode m) {
 }
 }  // namespace
 
-void write_report(const BakeResult& r, const BakeSettings& s, const std::filesystem::path& path) {
+std::string report_json(const BakeResult& r, const BakeSettings& s) {
   nlohmann::json j;
   j["size"] = {s.width, s.height};
   j["supersample"] = s.supersample;
@@ -59,7 +59,11 @@ void write_report(const BakeResult& r, const BakeSettings& s, const std::filesys
     maps.push_back(e);
   }
   j["maps"] = maps;
-  std::string text = j.dump(2) + "\n";
+  return j.dump(2) + "\n";
+}
+
+void write_report(const BakeResult& r, const BakeSettings& s, const std::filesystem::path& path) {
+  const std::string text = report_json(r, s);
   write_atomically(path, [&](const std::filesystem::path& tmp) {
     std::ofstream f(tmp, std::ios::binary);
     f << text;

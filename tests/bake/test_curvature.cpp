@@ -60,7 +60,7 @@ double decode(const BakeResult& r, int x, int y) {
 
 BakeResult bake_curvature_map(const Model& low, int size, double scale, const Model* high = nullptr) {
   BakeSettings s;
-  s.maps = {"curvature"};
+  s.maps = {MapKind::Curvature};
   s.width = s.height = size;
   s.curvature_scale = scale;
   s.high = high;
@@ -150,7 +150,7 @@ TEST(Curvature, PlaneIsExactlyFlatEverywhere) {
   for (Vec3& p : m.objects[0].positions) p = Vec3{3 * p.x + 0.2 * p.y + 100, p.y - p.x, 0.4 * p.x + 2 * p.y - 7};
   for (int ss : {1, 4}) {
     BakeSettings s;
-    s.maps = {"curvature"};
+    s.maps = {MapKind::Curvature};
     s.width = s.height = 64;
     s.supersample = ss;
     BakeResult res = bake(m, s);

@@ -126,7 +126,7 @@ TEST(GeometryMaps, PaddingGrowsValuesAndLeavesTheRestZero) {
   for (Vec3& p : m.objects[0].positions) p = {p.x * 0.25 + 0.5, p.y * 0.25 + 0.5, 1.0};
   for (auto& uv : m.objects[0].uvs[0].values) uv = {uv.x * 0.25 + 0.5, uv.y * 0.25 + 0.5};
   BakeSettings s;
-  s.maps = {"position", "coverage"};
+  s.maps = {MapKind::Position, MapKind::Coverage};
   s.width = s.height = 64;
   s.padding = 3;
   BakeResult r = bake(m, s);
@@ -145,12 +145,45 @@ TEST(GeometryMaps, PaddingGrowsValuesAndLeavesTheRestZero) {
 TEST(GeometryMaps, UnknownMapAndMissingUvsAreRefused) {
   Model m = test::uv_sphere(4, 6);
   BakeSettings s;
-  s.maps = {"position"};
+  s.maps = {MapKind::Position};
   s.width = s.height = 16;
   EXPECT_THROW(bake(m, s), Error);  // no UVs
   project(m, {});
-  s.maps = {"no-such-map"};
+  s.maps = {MapKind::Irradiance};  // a lighting map: bake_lighting's, not bake's
   EXPECT_THROW(bake(m, s), Error);
+  try {
+    parse_map("no-such-map");
+    ADD_FAILURE() << "parse_map accepted an unknown name";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown map 'no-such-map' (known: position, normal-object"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(MapKinds, NamesRoundTripAndTraitsMatchTheBakedFiles) {
+  for (const MapTraits& t : map_table()) {
+    EXPECT_EQ(traits(t.kind).name, std::string(t.name));
+    EXPECT_EQ(parse_map(t.name), t.kind);
+  }
+  EXPECT_EQ(parse_maps("ao,,normal"), (std::vector<MapKind>{MapKind::Ao, MapKind::Normal}));
+  EXPECT_EQ(map_table().size(), size_t(MapKind::Lightmap) + 1);
+  // Every geometry map that needs no high bakes with the extension and type the table gives.
+  Model m = test::uv_sphere(8, 12);
+  project(m, {});
+  BakeSettings s;
+  s.width = s.height = 16;
+  s.occlusion.samples = 4;
+  for (const MapTraits& t : map_table())
+    if (!t.lighting && !t.needs_high) s.maps.push_back(t.kind);
+  BakeResult r = bake(m, s);
+  ASSERT_EQ(r.maps.size(), s.maps.size());
+  for (size_t i = 0; i < s.maps.size(); ++i) {
+    const MapTraits& t = traits(s.maps[i]);
+    EXPECT_EQ(r.maps[i].name, t.name);
+    EXPECT_EQ(r.maps[i].extension, t.extension) << t.name;
+    EXPECT_EQ(int(r.maps[i].type), int(t.type)) << t.name;
+    EXPECT_EQ(r.maps[i].pad, t.padded) << t.name;
+  }
 }
 
 }  // namespace

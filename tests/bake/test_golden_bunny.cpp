@@ -26,7 +26,7 @@ struct GoldenBunny : ::testing::Test {
     return golden::downsample2(golden::raw_values(read_image(test::data_dir() / "golden" / name)));
   }
   // Blender's settings; 4 samples per texel stand in for the 2x2 box of the reference.
-  static BakeSettings settings(std::vector<std::string> maps) {
+  static BakeSettings settings(std::vector<MapKind> maps) {
     BakeSettings s;
     s.maps = std::move(maps);
     s.width = s.height = 512;
@@ -42,7 +42,7 @@ struct GoldenBunny : ::testing::Test {
 };
 
 TEST_F(GoldenBunny, NormalMapsMatchBlenderWithinOneDegreeMean) {
-  BakeResult r = bake(*low, settings({"normal", "normal-object"}));
+  BakeResult r = bake(*low, settings({MapKind::Normal, MapKind::NormalObject}));
   auto tangent = golden::normal_angles(r.maps[0].image, reference("bunny_normal_tangent_1024.png"), *mask);
   auto object = golden::normal_angles(r.maps[1].image, reference("bunny_normal_object_1024.png"), *mask);
   EXPECT_GT(tangent.texels, 80000u);
@@ -57,7 +57,7 @@ TEST_F(GoldenBunny, NormalMapsMatchBlenderWithinOneDegreeMean) {
 TEST_F(GoldenBunny, AmbientOcclusionMatchesBlenderReference) {
   // One point per texel: a texel's rays all serve one stratified sequence. Adaptive sampling
   // (measured: about 380 rays per texel on average, RMSE 0.0058).
-  BakeSettings s = settings({"ao"});
+  BakeSettings s = settings({MapKind::Ao});
   s.supersample = 1;
   s.occlusion.distance = 0.05;
   s.occlusion.target_error = 0.012;
@@ -72,7 +72,7 @@ TEST_F(GoldenBunny, AmbientOcclusionMatchesBlenderReference) {
 // (occlusion_maps.cpp), as in Cycles: without it kiln's AO was darker than Blender's on average
 // (high to low by 0.0012, the faceted low on itself by 0.014, measured at 1024²).
 TEST_F(GoldenBunny, AmbientOcclusionHasNoBiasAgainstBlender) {
-  BakeSettings s = settings({"ao"});
+  BakeSettings s = settings({MapKind::Ao});
   s.supersample = 1;
   s.occlusion.distance = 0.05;
   s.occlusion.samples = 128;

@@ -22,7 +22,7 @@ Scene prism_on_floor() {
 
 LightBakeSettings per_object(int size, int bounces) {
   LightBakeSettings s;
-  s.maps = {"irradiance", "lightmap"};
+  s.maps = {MapKind::Irradiance, MapKind::Lightmap};
   s.width = s.height = size;
   s.per_object = true;
   s.bounces = bounces;
@@ -122,7 +122,7 @@ TEST(HardLighting, LightOnTheSurfaceOfAClosedMeshLightsTheOutsideItFaces) {
   const double intensity = 100;
   scene.lights.push_back(test::point_light(light, intensity));
   LightBakeSettings s = per_object(32, 0);
-  s.maps = {"irradiance"};
+  s.maps = {MapKind::Irradiance};
   s.padding = 0;
   LightBakeResult r = bake_lighting(scene, s);
   for (const BakedMap& m : r.maps)

@@ -81,7 +81,7 @@ std::vector<double> texel_centres(double shift = 0) {
 
 BakeSettings extrusion(const Model& high, double e, double d) {
   BakeSettings s;
-  s.maps = {"height", "normal", "miss"};
+  s.maps = {MapKind::Height, MapKind::Normal, MapKind::Miss};
   s.width = s.height = kSize;
   s.padding = 0;
   s.high = &high;
@@ -263,7 +263,7 @@ TEST(HardRays, BackFacesAreHitAndTheirStoredNormalIsBaked) {
   Model front = tilted_plane(false, true), back = tilted_plane(true, true), bare = tilted_plane(true, false);
   auto run = [&](const Model& high) {
     BakeSettings s = extrusion(high, 0.25, 0.5);
-    s.maps = {"height", "normal", "normal-object"};
+    s.maps = {MapKind::Height, MapKind::Normal, MapKind::NormalObject};
     s.height_range = std::pair{-0.25, 0.25};
     return bake(low, s);
   };
@@ -298,7 +298,7 @@ TEST(HardRays, HighPartlyBeyondMaxDistanceCountsMissesExactly) {
   Model low = unit_quad();
   for (RayMode mode : {RayMode::Extrusion, RayMode::FrontBack}) {
     BakeSettings s = extrusion(high, 0.1, 0.2);
-    s.maps = {"height", "normal", "miss", "position", "normal-object"};
+    s.maps = {MapKind::Height, MapKind::Normal, MapKind::Miss, MapKind::Position, MapKind::NormalObject};
     s.rays.mode = mode;
     s.rays.front = s.rays.back = 0.1;
     s.rays.relative = false;
@@ -348,7 +348,7 @@ TEST(HardRays, NeedleHighGivesAnalyticNormalWithoutMisses) {
   // slivers' neighbours. No sample may miss, and every map is the plane's analytic value.
   Model high = sliver_plane(1e-6), low = unit_quad();
   BakeSettings s = extrusion(high, 0.5, 1.0);
-  s.maps = {"height", "normal", "miss", "normal-object"};
+  s.maps = {MapKind::Height, MapKind::Normal, MapKind::Miss, MapKind::NormalObject};
   s.supersample = 4;
   s.height_range = std::pair{0.0, 0.5};
   BakeResult r = bake(low, s);

@@ -40,7 +40,7 @@ Pair scaled_pair(double k, Vec3 t) {
 
 BakeSettings settings_for(const Model& high, double k) {
   BakeSettings s;
-  s.maps = {"normal", "normal-object", "height", "ao", "position"};
+  s.maps = {MapKind::Normal, MapKind::NormalObject, MapKind::Height, MapKind::Ao, MapKind::Position};
   s.width = s.height = kSize;
   s.padding = 0;
   s.high = &high;

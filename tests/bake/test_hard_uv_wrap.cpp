@@ -13,7 +13,7 @@ namespace {
 
 BakeSettings position_settings(int size) {
   BakeSettings s;
-  s.maps = {"position", "coverage"};
+  s.maps = {MapKind::Position, MapKind::Coverage};
   s.width = s.height = size;
   s.padding = 0;
   return s;

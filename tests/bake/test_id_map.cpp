@@ -76,7 +76,7 @@ TEST(IdMap, TwoObjectsGiveExactlyTwoColoursWithoutBlends) {
   for (PaddingMode mode : {PaddingMode::Flood, PaddingMode::Jump, PaddingMode::PushPull}) {
     for (int ss : {1, 4, 9}) {
       BakeSettings s;
-      s.maps = {"id"};
+      s.maps = {MapKind::Id};
       s.width = s.height = size;
       s.supersample = ss;
       s.padding_mode = mode;
@@ -123,7 +123,7 @@ TEST(IdMap, SupersampledTexelTakesTheMajorityObject) {
   Object right = island("right", cut, 1.0, 0.0, 1.0);
   m.objects.push_back(right);
   BakeSettings s;
-  s.maps = {"id"};
+  s.maps = {MapKind::Id};
   s.width = s.height = size;
   s.supersample = ss;
   s.padding = 0;
@@ -149,7 +149,7 @@ TEST(IdMap, SupersampledTexelTakesTheMajorityObject) {
 TEST(IdMap, SameNameSameColourAcrossMeshes) {
   Model a = two_islands("rock", "tree", 4, 32), b = two_islands("bush", "rock", 4, 32);
   BakeSettings s;
-  s.maps = {"id"};
+  s.maps = {MapKind::Id};
   s.width = s.height = 32;
   BakeResult ra = bake(a, s), rb = bake(b, s);
   // "rock" is the left island in a, the right one in b.
@@ -165,7 +165,7 @@ TEST(IdMap, MaterialSourceColoursByMaterialName) {
   m.materials.resize(2);
   m.materials[0].name = "metal", m.materials[1].name = "paint";
   BakeSettings s;
-  s.maps = {"id"};
+  s.maps = {MapKind::Id};
   s.width = s.height = 32;
   s.id_source = IdSource::Material;
   BakeResult r = bake(m, s);
@@ -197,7 +197,7 @@ TEST(IdMap, WithHighMeshTheHitObjectDecides) {
     for (Vec3& p : o.positions) p.z = 0.001;
   }
   BakeSettings s;
-  s.maps = {"id"};
+  s.maps = {MapKind::Id};
   s.width = s.height = 32;
   s.high = &high;
   BakeResult r = bake(low, s);
@@ -211,7 +211,7 @@ TEST(IdMap, WrittenFileHoldsTheExactBytes) {
   auto dir = test::temp_dir("id_map_file");
   Model m = two_islands("rock", "tree", 4, 32);
   BakeSettings s;
-  s.maps = {"id"};
+  s.maps = {MapKind::Id};
   s.width = s.height = 32;
   s.supersample = 4;
   BakeResult r = bake(m, s);

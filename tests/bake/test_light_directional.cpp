@@ -10,7 +10,7 @@ const double kY00 = 0.5 / std::sqrt(M_PI), kY1 = std::sqrt(3 / (4 * M_PI));
 
 LightBakeSettings directional(int size) {
   LightBakeSettings s;
-  s.maps = {"irradiance", "lightmap"};
+  s.maps = {MapKind::Irradiance, MapKind::Lightmap};
   s.width = s.height = size;
   s.padding = 0;
   s.directional = true;

@@ -48,7 +48,7 @@ TEST(LightGlobal, WhiteFurnaceNonConvexObjectReflectsTheEnvironment) {
   scene.env.present = true;
   scene.env.color = {L, L, L};
   LightBakeSettings s;
-  s.maps = {"lightmap"};
+  s.maps = {MapKind::Lightmap};
   s.width = s.height = 32;
   s.padding = 0;
   s.bounces = 64;
@@ -128,7 +128,7 @@ Scene busy_scene() {
 TEST(LightGlobal, PerLightMapsSumToTheAllLightsBake) {
   Scene scene = busy_scene();
   LightBakeSettings s;
-  s.maps = {"irradiance", "lightmap"};
+  s.maps = {MapKind::Irradiance, MapKind::Lightmap};
   s.width = s.height = 16;
   s.samples = 16;
   s.per_light = true;

@@ -25,7 +25,7 @@ Scene two_floors() {
 
 LightBakeSettings small() {
   LightBakeSettings s;
-  s.maps = {"irradiance", "lightmap"};
+  s.maps = {MapKind::Irradiance, MapKind::Lightmap};
   s.width = s.height = 16;
   s.samples = 8;
   s.bounces = 1;

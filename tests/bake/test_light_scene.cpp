@@ -92,7 +92,7 @@ TEST(LightScene, JsonSceneReadsObjectsLightsAndEnvironment) {
   EXPECT_EQ(s.lights[0].name, "sun");
   EXPECT_TRUE(s.env.present && s.env.uniform());
   LightBakeSettings st;
-  st.maps = {"irradiance", "lightmap"};
+  st.maps = {MapKind::Irradiance, MapKind::Lightmap};
   st.width = st.height = 4;
   LightBakeResult r = bake_lighting(s, st);
   // Sun 3 lux + uniform sky π L for L = 2 * (0.1, 0.2, 0.3); lightmap = E * 0.5 / π.

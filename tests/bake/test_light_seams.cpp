@@ -22,7 +22,7 @@ Scene cut_floor() {
 TEST(LightSeams, StitchingLowersTheSeamDifferenceOfEveryLitMap) {
   Scene scene = cut_floor();
   LightBakeSettings s;
-  s.maps = {"irradiance", "lightmap"};
+  s.maps = {MapKind::Irradiance, MapKind::Lightmap};
   s.width = s.height = 32;
   LightBakeResult plain = bake_lighting(scene, s);
   EXPECT_TRUE(plain.seams.empty());  // off by default

@@ -39,7 +39,7 @@ struct TwoPairs {
 
 BakeSettings settings(const Model& high) {
   BakeSettings s;
-  s.maps = {"normal"};
+  s.maps = {MapKind::Normal};
   s.width = s.height = 32;
   s.padding = 0;
   s.high = &high;

@@ -9,7 +9,7 @@ namespace {
 TEST(Occlusion, OpenPlaneHasAoOneEverywhere) {
   Model plane = test::unit_square(6, 3);
   BakeSettings s;
-  s.maps = {"ao", "bent-normal"};
+  s.maps = {MapKind::Ao, MapKind::BentNormal};
   s.width = s.height = 48;
   s.occlusion.samples = 64;
   for (const Model* high : {static_cast<const Model*>(nullptr), static_cast<const Model*>(&plane)}) {
@@ -36,7 +36,7 @@ TEST(Occlusion, InsideOfClosedSphereHasAoZero) {
   ProjectionOptions po;
   project(sphere, po);
   BakeSettings s;
-  s.maps = {"ao"};
+  s.maps = {MapKind::Ao};
   s.width = s.height = 64;
   s.occlusion.samples = 48;
   s.occlusion.distance = 2.0;  // the diameter
@@ -68,7 +68,7 @@ TEST(Occlusion, AdaptiveSamplingStopsOpenTexelsEarlyAndMeetsTarget) {
   Model high;
   Model low = plane_with_wall(high);
   BakeSettings s;
-  s.maps = {"ao", "ao"};
+  s.maps = {MapKind::Ao, MapKind::Ao};
   s.width = s.height = 32;
   s.high = &high;
   s.occlusion.distance = 0.2;
@@ -101,7 +101,7 @@ TEST(Occlusion, MapRmsTargetIsMetAndSpendsRaysNearTheWall) {
   Model high;
   Model low = plane_with_wall(high);
   BakeSettings s;
-  s.maps = {"ao"};
+  s.maps = {MapKind::Ao};
   s.width = s.height = 32;
   s.padding = 0;
   s.high = &high;
@@ -149,7 +149,7 @@ TEST(Occlusion, WallCornerMatchesAnalyticVisibility) {
   wall.triangles = {{0, 2, 1}, {0, 3, 2}};
   high.objects = {ground, wall};
   BakeSettings s;
-  s.maps = {"ao"};
+  s.maps = {MapKind::Ao};
   s.width = s.height = 16;
   s.padding = 0;
   s.high = &high;

@@ -15,7 +15,7 @@ using test::decode;
 
 BakeSettings normal_settings(const Model* high, int size = 64) {
   BakeSettings s;
-  s.maps = {"normal"};
+  s.maps = {MapKind::Normal};
   s.width = s.height = size;
   s.padding = 0;
   s.high = high;
@@ -56,7 +56,7 @@ TEST(RayNormals, BumpOverPlaneGivesAnalyticNormal) {
   Model high = bump.mesh(300);
   Model low = test::unit_square(6, 2);
   BakeSettings s = normal_settings(&high, 96);
-  s.maps = {"normal", "normal-object", "height"};
+  s.maps = {MapKind::Normal, MapKind::NormalObject, MapKind::Height};
   s.rays.mode = RayMode::Extrusion;
   s.rays.extrusion = 0.1;
   s.rays.max_distance = 0.2;
@@ -108,7 +108,7 @@ TEST(RayNormals, TranslationByAMillionLeavesMapsUnchanged) {
   Model high = bump.mesh(100);
   Model low = test::unit_square(5, 7);
   BakeSettings s = normal_settings(&high);
-  s.maps = {"normal", "normal-object", "ao"};
+  s.maps = {MapKind::Normal, MapKind::NormalObject, MapKind::Ao};
   s.rays.mode = RayMode::Extrusion;
   s.rays.extrusion = 0.1;
   s.occlusion.samples = 32;
@@ -132,7 +132,7 @@ TEST(RayNormals, OneAndTwoThreadsGiveIdenticalImages) {
   Model high = bump.mesh(120);
   Model low = test::unit_square(6, 11);
   BakeSettings s = normal_settings(&high, 80);
-  s.maps = {"normal", "height", "ao", "bent-normal", "thickness"};
+  s.maps = {MapKind::Normal, MapKind::Height, MapKind::Ao, MapKind::BentNormal, MapKind::Thickness};
   s.supersample = 4;
   s.padding = 3;
   s.occlusion.target_error = 0.02;
@@ -164,7 +164,7 @@ TEST(RayNormals, CageAndMaxDistanceModesAgreeWhereBothHit) {
   Model cage = low;
   for (Vec3& p : cage.objects[0].positions) p += normalize(p) * e;
   BakeSettings s = normal_settings(&high, 96);
-  s.maps = {"normal", "height"};
+  s.maps = {MapKind::Normal, MapKind::Height};
   s.rays.mode = RayMode::Extrusion;
   s.rays.extrusion = e;
   s.rays.max_distance = 0.2;
@@ -193,7 +193,7 @@ TEST(RayNormals, MissesCountedWhereTheLowSticksOutOfTheHigh) {
   for (Vec3& p : high.objects[0].positions) p.x = -0.1 + (p.x + 0.1) * (0.6 / 1.2);
   Model low = test::unit_square(3, 4);
   BakeSettings s = normal_settings(&high, 64);
-  s.maps = {"normal", "miss"};
+  s.maps = {MapKind::Normal, MapKind::Miss};
   BakeResult r = bake(low, s);
   EXPECT_EQ(r.missed_texels, 32u * 64u);
   EXPECT_EQ(r.missed_samples, 32u * 64u);

@@ -11,7 +11,7 @@ namespace {
 TEST(SeamStitching, SpotPositionSeamsAgreeBetterAfterStitching) {
   Model spot = load_mesh(test::data_dir() / "meshes" / "spot.obj");
   BakeSettings s;
-  s.maps = {"position", "coverage"};
+  s.maps = {MapKind::Position, MapKind::Coverage};
   s.width = s.height = 256;
   s.stitch_seams = 30;
   BakeResult r = bake(spot, s);

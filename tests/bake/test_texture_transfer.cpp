@@ -31,7 +31,7 @@ TEST(TextureTransfer, LinearGradientIsReproducedBetweenTwoUvLayouts) {
 
   for (Filter filter : {Filter::Bilinear, Filter::Trilinear}) {
     BakeSettings s;
-    s.maps = {"texture"};
+    s.maps = {MapKind::Texture};
     s.width = s.height = 64;
     s.padding = 0;
     s.high = &high;
@@ -53,7 +53,7 @@ TEST(TextureTransfer, LinearGradientIsReproducedBetweenTwoUvLayouts) {
 TEST(TextureTransfer, HighWithoutTextureIsRefused) {
   Model low = test::unit_square(2, 1), high = low;
   BakeSettings s;
-  s.maps = {"texture"};
+  s.maps = {MapKind::Texture};
   s.width = s.height = 8;
   s.high = &high;
   EXPECT_THROW(bake(low, s), Error);

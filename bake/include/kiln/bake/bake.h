@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "kiln/bake/geometry_maps.h"
+#include "kiln/bake/maps.h"
+#include "kiln/bake/settings.h"
 #include "kiln/mesh/model.h"
 #include "kiln/mesh/progress.h"
 #include "kiln/raster/padding.h"
@@ -45,14 +47,8 @@ struct OcclusionSettings {
   int max_samples = 1024;   // adaptive: upper bound per texel
 };
 
-struct BakeSettings {
-  std::vector<std::string> maps;  // names from known_maps(), in output order
-  int width = 1024, height = 1024;
-  int supersample = 1;            // samples per texel (raster/rasterize.h)
-  int padding = kDefaultPadding;  // texels grown into empty space; 0 = none (raster/padding.h: 4 keeps MIP levels 0..2 clean)
-  PaddingMode padding_mode = PaddingMode::Flood;
-  int uv_set = 0;                 // the low mesh's UV set to bake into
-  ProgressFn progress;
+struct BakeSettings : TexelSettings {
+  std::vector<MapKind> maps;  // in output order (kiln/bake/maps.h)
 
   // The high mesh rays look for; null: maps of the low alone (ao, bent-normal, thickness of the
   // low on itself; normal, height, miss need a high mesh).
@@ -63,9 +59,6 @@ struct BakeSettings {
   OcclusionSettings occlusion;
   std::optional<std::pair<double, double>> height_range;  // maps to [0,1]; default: the baked min..max
   bool error_map = false;         // also write "ao-error": per-texel standard error of ao
-  // Iterations of the seam stitching pass (raster/seams.h) after padding; 0 = off. Applied to
-  // maps whose values do not depend on the chart's frame (not the tangent-space normal map).
-  int stitch_seams = 0;
   std::filesystem::path high_texture;         // texture: the image to transfer ("" = the high's baseColor texture)
   Filter texture_filter = Filter::Bilinear;   // texture: how it is sampled at each hit
   // Several objects: low object LOW bakes from high object HIGH. Without pairs, "x_low" bakes
@@ -107,12 +100,9 @@ struct BakeResult {
   std::vector<std::string> warnings;  // run-level (matching); map-level ones are in BakedMap
 };
 
-// The map names `kiln bake --maps` accepts.
-const std::vector<std::string>& known_maps();
-bool is_known_map(const std::string& name);
-
-// Throws kiln::Error when no object of `low` has the UV set, for an unknown map name, a map that
-// needs a high mesh without one, or a cage whose topology differs from the low's.
+// Throws kiln::Error when no object of `low` has the UV set, for a lighting map, a map that
+// needs a high mesh without one, or a cage whose topology differs from the low's; kiln::Cancelled
+// when settings.progress cancels.
 BakeResult bake(const Model& low, const BakeSettings& settings);
 
 // Writes `map` to dir/<name><ext>, where ext is the map's default or `format` ("png", "exr",
@@ -123,6 +113,8 @@ std::filesystem::path write_map(const BakedMap& map, const std::filesystem::path
 // The report of a run as JSON (per map: samples per texel mean/max, rays, seconds, rays/s,
 // estimated RMS error, misses; plus the raster and primary-ray totals). Atomic.
 void write_report(const BakeResult& result, const BakeSettings& settings, const std::filesystem::path& path);
+// The same JSON as text.
+std::string report_json(const BakeResult& result, const BakeSettings& settings);
 // The same as a plain-text table, one map per line.
 std::string report_table(const BakeResult& result);
 

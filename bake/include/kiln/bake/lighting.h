@@ -101,6 +101,8 @@ LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& setti
 
 // The JSON report of a lighting bake (--report): the plan, rays per pass, samples, error, time.
 void write_light_report(const LightBakeResult& result, const Scene& scene, const std::filesystem::path& path);
+// The same JSON as text.
+std::string light_report_json(const LightBakeResult& result, const Scene& scene);
 
 // Weighted sum of images of one size and channel count (kiln combine). Throws kiln::Error
 // naming `names[i]` when sizes differ or a weight is not finite.

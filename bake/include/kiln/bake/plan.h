@@ -27,7 +27,9 @@
 #include <string>
 #include <vector>
 
+#include "kiln/bake/maps.h"
 #include "kiln/bake/scene.h"
+#include "kiln/bake/settings.h"
 #include "kiln/mesh/progress.h"
 
 namespace kiln {
@@ -38,12 +40,9 @@ namespace kiln {
 // it is left).
 enum class LeakMode { Off, Move, Discard };
 
-struct LightBakeSettings {
-  std::vector<std::string> maps{"irradiance"};  // "irradiance", "lightmap"
-  int width = 1024, height = 1024;
-  int supersample = 1;
-  int padding = 4;
-  int uv_set = -1;            // -1: TEXCOORD_1 when every receiver has it, else TEXCOORD_0
+struct LightBakeSettings : TexelSettings {
+  LightBakeSettings() { uv_set = -1; }  // -1: TEXCOORD_1 when every receiver has it, else TEXCOORD_0
+  std::vector<MapKind> maps{MapKind::Irradiance};  // Irradiance, Lightmap
   int bounces = 2;            // diffuse reflections of indirect light; 0 = direct only
   int samples = 64;           // stochastic samples per texel (fixed count when target_error is 0)
   double target_error = 0;    // > 0: adaptive, a texel stops once its relative standard error is below this
@@ -54,9 +53,6 @@ struct LightBakeSettings {
   // <object>_<map>. Otherwise all receivers share one atlas, whose UVs must not overlap across
   // objects (checked: LightBakeResult::overlaps).
   bool per_object = false;
-  // Iterations of raster's seam stitching pass (raster/seams.h) on every lit map after padding,
-  // as `kiln bake --stitch-seams` does for geometry maps; 0 = off.
-  int stitch_seams = 0;
   // Directional lightmaps: also <map>_sh (L1 spherical harmonics per texel, 12 channels) and
   // <map>_dir (dominant direction) for each map; encoding in kiln/bake/lighting.h.
   bool directional = false;
@@ -66,7 +62,6 @@ struct LightBakeSettings {
   bool error_map = false;     // also irradiance-error: per-texel standard error (lux, luminance)
   uint32_t seed = 0;
   double rays_per_second = 4e6;  // per thread, for the plan's time estimate
-  ProgressFn progress;
 };
 
 enum class SourceKind { Light, Environment, Emission };

@@ -12,4 +12,10 @@ struct Error : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A run stopped because its progress callback asked it to (progress.h: cancellable). Nothing
+// has been written when it is thrown.
+struct Cancelled : Error {
+  Cancelled() : Error("cancelled") {}
+};
+
 }  // namespace kiln

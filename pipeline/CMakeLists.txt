@@ -1,0 +1,4 @@
+# The pipeline layer: what a run decides (UV sets, outputs, reports, the baked glTF), above
+# param and bake. The CLI and the Python module only call it.
+kiln_module(kiln_pipeline)
+target_link_libraries(kiln_pipeline PUBLIC kiln_bake kiln_param kiln_raster kiln_mesh PRIVATE nlohmann_json::nlohmann_json TBB::tbb)

@@ -1,0 +1,8 @@
+// The pipeline layer: what a kiln run decides above param and bake (UV sets, outputs, reports,
+// the baked glTF). `kiln` (cli/) and the Python module only call it.
+#pragma once
+
+#include "kiln/pipeline/geometry_bake.h"
+#include "kiln/pipeline/light_bake.h"
+#include "kiln/pipeline/outputs.h"
+#include "kiln/pipeline/param.h"

@@ -1,0 +1,104 @@
+#include "kiln/pipeline/geometry_bake.h"
+
+#include "files.h"
+#include "kiln/mesh/error.h"
+#include "kiln/mesh/io.h"
+
+namespace kiln {
+
+namespace {
+
+void add_load_warnings(const std::shared_ptr<const Model>& m, std::vector<std::string>& out) {
+  if (m) out.insert(out.end(), m->warnings.begin(), m->warnings.end());  // each names its file
+}
+
+// What a finished bake should warn about, each line naming the low mesh.
+void add_bake_warnings(const GeometryBake& b, std::vector<std::string>& out) {
+  const std::string low = detail::source_name(b.low->source, "low mesh");
+  out.insert(out.end(), b.result.warnings.begin(), b.result.warnings.end());
+  if (b.result.objects_without_uvs)
+    out.push_back(low + ": " + std::to_string(b.result.objects_without_uvs) + " objects have no UV set " +
+                  std::to_string(b.settings.uv_set) + " and were not baked");
+  for (const BakedMap& map : b.result.maps)
+    for (const std::string& w : map.warnings) out.push_back(low + ": " + w);
+  if (b.result.raster.overlapping_samples)
+    out.push_back(low + ": overlapping UVs: " + std::to_string(b.result.raster.overlapping_samples) +
+                  " samples claimed by more than one triangle");
+  if (b.result.missed_texels)
+    out.push_back(low + ": " + std::to_string(b.result.missed_texels) +
+                  " covered texels found no high surface (filled by padding)");
+}
+
+// The low with one material for the maps to attach to, when it has none (on every triangle).
+Model with_material(const Model& low) {
+  Model m = low;
+  if (m.materials.empty()) {
+    Material baked;
+    baked.name = "baked";
+    m.materials.push_back(baked);
+    for (Object& o : m.objects) o.materials.assign(o.triangles.size(), 0);
+  }
+  return m;
+}
+
+}  // namespace
+
+GeometryBake bake_geometry(std::shared_ptr<const Model> low, std::shared_ptr<const Model> high,
+                           std::shared_ptr<const Model> cage, BakeSettings settings) {
+  if (!low) throw Error("no low mesh to bake into");
+  GeometryBake b;
+  b.low = std::move(low);
+  b.high = std::move(high);
+  b.cage = std::move(cage);
+  settings.high = b.high.get();
+  settings.cage = b.cage.get();
+  b.result = bake(*b.low, settings);
+  b.settings = std::move(settings);
+  add_load_warnings(b.low, b.warnings);
+  add_load_warnings(b.high, b.warnings);
+  add_load_warnings(b.cage, b.warnings);
+  add_bake_warnings(b, b.warnings);
+  return b;
+}
+
+GeometryBake bake_geometry_files(const std::filesystem::path& low, const std::filesystem::path& high,
+                                 const std::filesystem::path& cage, BakeSettings settings) {
+  auto load = [](const std::filesystem::path& p) {
+    return p.empty() ? nullptr : std::make_shared<const Model>(load_mesh(p));
+  };
+  auto l = load(low);
+  auto h = load(high);
+  auto c = load(cage);
+  return bake_geometry(std::move(l), std::move(h), std::move(c), std::move(settings));
+}
+
+std::vector<WrittenFile> write_outputs(const GeometryBake& b, const OutputOptions& out,
+                                       std::vector<std::string>* warnings) {
+  std::vector<WrittenFile> written;
+  detail::create_output_dir(out.dir);
+  GltfTextures textures;
+  for (const BakedMap& map : b.result.maps) {
+    std::filesystem::path path = write_map(map, out.dir, out.format);
+    written.push_back({path, ""});
+    if (path.extension() != ".png") continue;  // what glTF viewers read
+    if (map.name == "normal") textures.normal = path;
+    if (map.name == "ao") textures.occlusion = path;
+    if (map.name == "color") textures.base_color = path;
+  }
+  if (!out.report.empty()) {
+    detail::write_text_file(out.report, report_json(b), "the report");
+    written.push_back({out.report, "report"});
+  }
+  if (!out.gltf.empty()) {
+    if (warnings && b.settings.normal_y_down && !textures.normal.empty())
+      warnings->push_back(out.gltf.string() + ": the normal map has DirectX green (normal_y_down); glTF expects OpenGL");
+    // The maps attach to every material; a low without any gets one.
+    save_gltf(with_material(*b.low), out.gltf, textures);
+    written.push_back({out.gltf, "the low mesh with the maps attached"});
+  }
+  return written;
+}
+
+std::string report_json(const GeometryBake& b) { return report_json(b.result, b.settings); }
+
+}  // namespace kiln
