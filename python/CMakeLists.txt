@@ -35,7 +35,11 @@ set(KILN_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
 pybind11_add_module(kiln_python MODULE
   src/module.cpp src/convert.cpp src/model.cpp src/image.cpp src/param.cpp src/bake.cpp src/light.cpp)
 target_include_directories(kiln_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(kiln_python PRIVATE kiln_pipeline kiln_options)
+target_link_libraries(kiln_python PRIVATE kiln_pipeline kiln_options TBB::tbb)
+# kiln's static libraries inside the extension bind locally: their symbols are not exported, so
+# calls between them are direct (as in the kiln executable) instead of going through the PLT, and
+# they cannot clash with another extension's.
+target_link_options(kiln_python PRIVATE LINKER:--exclude-libs,ALL)
 target_compile_definitions(kiln_python PRIVATE KILN_PROJECT_VERSION="${PROJECT_VERSION}")
 set_target_properties(kiln_python PROPERTIES OUTPUT_NAME _kiln LIBRARY_OUTPUT_DIRECTORY ${KILN_PYTHON_PACKAGE_DIR})
 

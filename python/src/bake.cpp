@@ -167,14 +167,21 @@ PyBakeResult bake(const py::object& low, const py::object& high, const py::objec
   BakeSettings settings = geometry_settings(d, geometry_maps(maps), !high.is_none(), !cage.is_none());
   Progress progress(given(d, "progress") ? py::object(d["progress"]) : py::none());
   settings.progress = progress.function();
-  // Loaded in the order bake_geometry_files loads them.
-  std::shared_ptr<const Model> l = model_arg(low, "low"), h = model_arg(high, "high"), c = model_arg(cage, "cage");
+  ModelArg l = model_arg(low, "low"), h = model_arg(high, "high"), c = model_arg(cage, "cage");
+  const int threads = settings.threads;
   auto b = run_released(progress, [&] {
-    auto g = std::make_shared<GeometryBake>(bake_geometry(std::move(l), std::move(h), std::move(c), std::move(settings)));
-    g->settings.progress = nullptr;  // the callable is not kept by the result
-    return g;
+    return in_arena(threads, [&] {
+      // Paths are loaded in the order bake_geometry_files loads them.
+      auto lm = l.get();
+      auto hm = h.get();
+      auto cm = c.get();
+      auto g = std::make_shared<GeometryBake>(bake_geometry(std::move(lm), std::move(hm), std::move(cm), std::move(settings)));
+      g->settings.progress = nullptr;  // the callable is not kept by the result
+      return g;
+    });
   });
   PyBakeResult r;
+  r.threads = threads;
   r.warnings = b->warnings;
   r.geometry = std::move(b);
   return r;
@@ -208,8 +215,10 @@ py::list write(PyBakeResult& r, const py::object& dir, const py::object& format,
   }
   std::vector<std::string> added;
   std::vector<WrittenFile> files = run_released([&] {
-    check_output_dir(out.dir);
-    return r.geometry ? write_outputs(*r.geometry, out, &added) : write_outputs(*r.light, out);
+    return in_arena(r.threads, [&] {
+      check_output_dir(out.dir);
+      return r.geometry ? write_outputs(*r.geometry, out, &added) : write_outputs(*r.light, out);
+    });
   });
   r.warnings.insert(r.warnings.end(), added.begin(), added.end());
   py::list paths;

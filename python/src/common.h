@@ -7,6 +7,8 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <tbb/task_arena.h>
+
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -68,8 +70,14 @@ Vec3 parse_vec3(const py::handle& v, const char* what);
 // A list of names, or one comma-separated string (empty items dropped).
 std::vector<std::string> name_list(const py::handle& v, const char* what);
 
-// A Model argument: a kiln.Model, or a path that is loaded (None -> null).
-std::shared_ptr<const Model> model_arg(const py::handle& h, const char* what);
+// A Model argument: a kiln.Model, or a path to load (None: neither).
+struct ModelArg {
+  std::shared_ptr<const Model> model;
+  std::filesystem::path path;
+  // The model, loaded when given as a path (call with the GIL released).
+  std::shared_ptr<const Model> get() const;
+};
+ModelArg model_arg(const py::handle& h, const char* what);
 
 // ---- running -------------------------------------------------------------------------------
 
@@ -108,6 +116,16 @@ template <class F>
 auto run_released(F&& f) -> decltype(f()) {
   py::gil_scoped_release release;
   return f();
+}
+
+// f() in a TBB arena of `threads` workers (0: the default, all cores): what the libraries do
+// not run in an arena of their own (loading, writing) keeps to the `threads` asked for too, as
+// it does under the CLI's --threads.
+template <class F>
+auto in_arena(int threads, F&& f) -> decltype(f()) {
+  if (threads <= 0) return f();
+  tbb::task_arena arena(threads);
+  return arena.execute(std::forward<F>(f));
 }
 
 // json.loads(text)

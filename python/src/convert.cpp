@@ -119,11 +119,15 @@ std::vector<std::string> name_list(const py::handle& v, const char* what) {
   }
 }
 
-std::shared_ptr<const Model> model_arg(const py::handle& h, const char* what) {
-  if (h.is_none()) return nullptr;
-  if (py::isinstance<PyModel>(h)) return h.cast<const PyModel&>().model;
-  std::filesystem::path p = to_path(h, what);
-  return run_released([&] { return std::make_shared<const Model>(load_mesh(p)); });
+ModelArg model_arg(const py::handle& h, const char* what) {
+  if (h.is_none()) return {};
+  if (py::isinstance<PyModel>(h)) return {h.cast<const PyModel&>().model, {}};
+  return {nullptr, to_path(h, what)};
+}
+
+std::shared_ptr<const Model> ModelArg::get() const {
+  if (model || path.empty()) return model;
+  return std::make_shared<const Model>(load_mesh(path));
 }
 
 py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }

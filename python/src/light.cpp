@@ -97,12 +97,16 @@ PyBakeResult bake_scene_py(const py::object& scene, const py::object& maps, cons
   Progress progress(given(d, "progress") ? py::object(d["progress"]) : py::none());
   settings.progress = progress.function();
   Scene s = scene_arg(scene, options);
+  const int threads = settings.threads;
   auto b = run_released(progress, [&] {
-    auto l = std::make_shared<LightBake>(bake_scene(std::move(s), std::move(settings)));
-    l->settings.progress = nullptr;  // the callable is not kept by the result
-    return l;
+    return in_arena(threads, [&] {
+      auto l = std::make_shared<LightBake>(bake_scene(std::move(s), std::move(settings)));
+      l->settings.progress = nullptr;  // the callable is not kept by the result
+      return l;
+    });
   });
   PyBakeResult r;
+  r.threads = threads;
   r.warnings = b->warnings;
   r.light = std::move(b);
   return r;

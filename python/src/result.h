@@ -11,6 +11,7 @@ struct PyBakeResult {
   std::shared_ptr<const GeometryBake> geometry;  // one of the two
   std::shared_ptr<const LightBake> light;
   std::vector<std::string> warnings;             // the bake's, then what writing added
+  int threads = 0;                               // as the bake ran: write() keeps to it
 
   const std::vector<BakedMap>& maps() const { return geometry ? geometry->result.maps : light->result.maps; }
 };
