@@ -83,6 +83,10 @@ set_target_properties(kiln_shared PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 add_dependencies(kiln_shared kiln_image_oiio)
+# A sanitized libkiln.so needs the sanitizer runtimes in the program that loads it.
+if(KILN_SANITIZE)
+  target_link_options(kiln_shared INTERFACE -fsanitize=address,undefined)
+endif()
 add_library(kiln::kiln ALIAS kiln_shared)
 foreach(module ${KILN_MODULES})
   target_compile_features(kiln_${module} INTERFACE cxx_std_20)
