@@ -69,7 +69,7 @@ void print_written(const std::vector<WrittenFile>& files) {
 
 void print_light_summary(const LightBake& b) {
   const LightBakeResult& result = b.result;
-  std::fputs(plan_text(result.plan, *b.scene).c_str(), stdout);
+  std::fputs(cli_message(plan_text(result.plan, *b.scene)).c_str(), stdout);
   for (const LightPassStats& p : result.passes) {
     std::printf("pass %-24s %12zu rays", p.name.c_str(), p.rays);
     if (p.shared_rays) std::printf(" (+%zu rays shared with %s, counted there)", p.shared_rays, p.shared_with.c_str());

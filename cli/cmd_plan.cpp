@@ -43,7 +43,7 @@ Command add_plan(CLI::App& app, const GlobalOptions&) {
     ScenePlan p = plan_scene(scene, settings);  // the UVs as kiln bake chooses them
     std::fprintf(args->json ? stderr : stdout, "%s\n", cli_message(p.uvs.message).c_str());
     for (const std::string& w : scene.warnings) warn(w);
-    std::fputs((args->json ? plan_json(p.plan, scene) : plan_text(p.plan, scene)).c_str(), stdout);
+    std::fputs((args->json ? plan_json(p.plan, scene) : cli_message(plan_text(p.plan, scene))).c_str(), stdout);
     return 0;
   };
 }

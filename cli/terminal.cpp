@@ -45,6 +45,12 @@ std::string cli_message(const std::string& m) {
       {"set the high texture", "give --high-texture"},
       {"needs a high mesh to trace rays to", "needs --high (the mesh to trace rays to)"},
       {"(reparam replaces them)", "(--reparam replaces them)"},
+      {"(lower the size or the supersampling)", "(lower --size or --supersample)"},
+      {"an environment file and an environment colour are two environments", "--env and --env-color are two environments"},
+      {"an environment file and an environment colour: give one", "--env and --env-color are two environments: give one"},
+      {"object pair ", "--pair "},
+      {"or bake per object", "or bake with --per-object"},
+      {"(indirect only)", "(--indirect-only)"},
   };
   std::string out = m;
   for (const auto& [from, to] : kWords)

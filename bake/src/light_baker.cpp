@@ -452,7 +452,7 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
         result.overlaps.push_back(o);
         result.warnings.push_back("the lightmap UVs of '" + o.a + "' and '" + o.b + "' overlap (" +
                                   std::to_string(o.samples) + " texel samples): they share texels of the one atlas; " +
-                                  "give them separate lightmap UVs (kiln param --lightmap) or bake with --per-object");
+                                  "give them separate lightmap UVs (kiln param --lightmap) or bake per object");
       }
   }
 

@@ -35,10 +35,10 @@ ObjectMatch match_objects(const Model& low, const Model& high, const std::vector
       if (low.objects[i].name == l) {
         low_found = true;
         auto f = find_high(h);
-        if (f.empty()) throw Error("--pair " + l + "=" + h + ": the high mesh has no object named '" + h + "'");
+        if (f.empty()) throw Error("object pair " + l + "=" + h + ": the high mesh has no object named '" + h + "'");
         wanted[i].insert(wanted[i].end(), f.begin(), f.end());
       }
-    if (!low_found) throw Error("--pair " + l + "=" + h + ": the low mesh has no object named '" + l + "'");
+    if (!low_found) throw Error("object pair " + l + "=" + h + ": the low mesh has no object named '" + l + "'");
   }
   if (pairs.empty()) {
     for (size_t i = 0; i < low.objects.size(); ++i) {

@@ -471,7 +471,7 @@ std::string plan_text(const BakePlan& p, const Scene& scene) {
     out += line;
   }
   if (p.sources.empty()) out += "  no light source reaches a receiver: the maps are black\n";
-  if (!p.direct) out += "  direct light: not baked (--indirect-only)\n";
+  if (!p.direct) out += "  direct light: not baked (indirect only)\n";
   std::snprintf(line, sizeof line, "  indirect: %s (%s)%s\n", p.indirect ? "runs" : "none", p.indirect_reason.c_str(),
                 p.indirect ? (", " + std::to_string(p.bounces) + " bounces, ~" + std::to_string(p.estimated_indirect_rays) + " rays").c_str() : "");
   out += line;

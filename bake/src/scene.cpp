@@ -109,7 +109,7 @@ void validate_scene(const Scene& s) {
 }
 
 void apply_scene_options(Scene& scene, const SceneOptions& o) {
-  if (o.env && o.env_color) throw Error("--env and --env-color are two environments: give one");
+  if (o.env && o.env_color) throw Error("an environment file and an environment colour are two environments: give one");
   if (o.env) {
     scene.env.present = true;
     scene.env.file = *o.env;

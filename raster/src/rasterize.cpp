@@ -239,7 +239,7 @@ GBuffer rasterize(const Model& model, const RasterOptions& options, const Progre
   if (physical > 0 && bytes > 0.75 * physical)
     throw Error("rasterize: a " + std::to_string(w) + "x" + std::to_string(h) + " G-buffer with " + std::to_string(n) +
                 " samples per texel needs " + std::to_string(int(bytes / (1 << 30) + 0.5)) + " GiB; this machine has " +
-                std::to_string(int(physical / (1 << 30) + 0.5)) + " GiB (lower --size or --supersample)");
+                std::to_string(int(physical / (1 << 30) + 0.5)) + " GiB (lower the size or the supersampling)");
 
   GBuffer g;
   g.width = w;
