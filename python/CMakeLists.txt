@@ -32,7 +32,8 @@ set(KILN_PYTHON_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/kiln)
 set(KILN_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
     "Where `cmake --install` puts the kiln Python package, relative to the prefix")
 
-pybind11_add_module(kiln_python MODULE
+# NO_EXTRAS: no LTO of the binding (it holds no hot code; kiln's libraries are not LTO-built either), a faster link.
+pybind11_add_module(kiln_python MODULE NO_EXTRAS
   src/module.cpp src/convert.cpp src/model.cpp src/image.cpp src/param.cpp src/bake.cpp src/light.cpp)
 target_include_directories(kiln_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(kiln_python PRIVATE kiln_pipeline kiln_options TBB::tbb)
