@@ -1,6 +1,8 @@
 # Each target does all of its own set-up on a fresh Debian 12 machine (as root): packages,
 # configure, build. BUILD_DIR and JOBS may be overridden.
 BUILD_DIR ?= build
+# make's "Entering directory" lines would drown the demo's own output.
+MAKEFLAGS += --no-print-directory
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
@@ -15,9 +17,14 @@ configure: deps
 	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) >/dev/null
 
 build: configure
-	@cmake --build $(BUILD_DIR) -j $(JOBS)
+	@cmake --build $(BUILD_DIR) -j $(JOBS) -- --no-print-directory
 
-demo: build
+# The demo builds only what it runs, the kiln command and its image module, with the compiler's
+# lines in a log (shown when the build fails), so what is printed is the demo's own output.
+demo: configure
+	@echo "demo: building kiln (log: $(BUILD_DIR)/demo-build.log)"
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target kiln kiln_image_oiio > $(BUILD_DIR)/demo-build.log 2>&1 \
+	  || { cat $(BUILD_DIR)/demo-build.log; exit 1; }
 	@bash scripts/demo.sh $(BUILD_DIR)/bin/kiln out
 
 test: build
@@ -28,9 +35,10 @@ test-sanitize: deps
 	@cmake --build build-sanitize -j $(JOBS)
 	@cd build-sanitize && ctest --output-on-failure -j $(JOBS)
 
-# Rewrites tests/regression/references from the current build and prints what changed.
+# Rewrites tests/regression/references from the current build (kiln test --bless) and prints
+# what moved.
 bless: build
-	@$(BUILD_DIR)/bin/regress $(BUILD_DIR)/bin/kiln tests --bless
+	@$(BUILD_DIR)/bin/kiln test tests/regression/cases.json --bless --jobs $(JOBS) --out $(BUILD_DIR)/regression-failures
 
 # FUZZ_SECONDS per target; crashes land in build-fuzz/crashes/<target>/.
 FUZZ_SECONDS ?= 60

@@ -105,8 +105,10 @@ int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const
   LightBake b = bake_scene(load_scene_or_mesh(args.scene.scene, args.low, scene_options(args.scene)), settings);
   end_progress();
   for (const std::string& w : b.warnings) warn(w);
+  std::vector<WrittenFile> written = write_outputs(b, out);
+  if (global.quiet) return 0;
   std::printf("%s\n", cli_message(b.uvs.message).c_str());
-  print_written(write_outputs(b, out));
+  print_written(written);
   print_light_summary(b);
   return 0;
 }
@@ -191,7 +193,9 @@ BakeSettings geometry_settings(const BakeArgs& args, std::vector<MapKind> maps, 
   return settings;
 }
 
-void print_geometry_summary(const BakeArgs& args, const GeometryBake& b) {
+// The raster and ray totals, seams, and the per-map table (with a high mesh or rays; always
+// when verbose).
+void print_geometry_summary(const BakeArgs& args, const GeometryBake& b, bool verbose) {
   const BakeResult& result = b.result;
   const RasterStats& r = result.raster;
   std::printf("%dx%d, %d samples/texel: %zu covered texels, %zu triangles (%zu degenerate in UV, %zu wrapped), "
@@ -207,7 +211,7 @@ void print_geometry_summary(const BakeArgs& args, const GeometryBake& b) {
       std::printf("seams of %s: %zu edges, mean difference %.4g -> %.4g, max %.4g -> %.4g\n", m.name.c_str(),
                   m.seams_before->edges, m.seams_before->mean, m.seams_after->mean, m.seams_before->max,
                   m.seams_after->max);
-  if (!result.stats.empty() && (b.high || result.primary_rays || result.covered_samples))
+  if (!result.stats.empty() && (verbose || b.high || result.primary_rays || result.covered_samples))
     std::fputs(report_table(result).c_str(), stdout);
 }
 
@@ -225,9 +229,10 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   for (const std::string& w : b.warnings) warn(w);
   std::vector<std::string> gltf_warnings;
   std::vector<WrittenFile> written = write_outputs(b, out, &gltf_warnings);
-  print_written(written);
-  print_geometry_summary(args, b);
   for (const std::string& w : gltf_warnings) warn(w);
+  if (global.quiet) return 0;
+  print_written(written);
+  print_geometry_summary(args, b, global.verbose);
   return 0;
 }
 }  // namespace

@@ -17,12 +17,12 @@ struct CombineArgs {
 };
 }  // namespace
 
-Command add_combine(CLI::App& app, const GlobalOptions&) {
+Command add_combine(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<CombineArgs>();
   app.add_option("maps", args->maps, "Maps to sum (same size and channels)")->required();
   app.add_option("--weights", args->weights, "Comma-separated weight per map (default: all 1)");
   app.add_option("--out", args->out, "Output image (.exr keeps float)")->required();
-  return [args] {
+  return [args, &global] {
     std::vector<double> w(args->maps.size(), 1.0);
     if (!args->weights.empty()) {
       auto items = split_list(args->weights);
@@ -37,7 +37,7 @@ Command add_combine(CLI::App& app, const GlobalOptions&) {
     std::vector<Image> images;
     for (const std::string& m : args->maps) images.push_back(read_image(m));
     write_image(combine_images(images, w, args->maps), args->out);
-    std::printf("wrote %s\n", args->out.c_str());
+    if (!global.quiet) std::printf("wrote %s\n", args->out.c_str());
     return 0;
   };
 }

@@ -19,7 +19,7 @@ struct EnvArgs {
 };
 }  // namespace
 
-Command add_env_irradiance(CLI::App& app, const GlobalOptions&) {
+Command add_env_irradiance(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<EnvArgs>();
   app.add_option("env", args->env, "Equirectangular environment (.hdr, .exr)")->required();
   app.add_option("--json", args->json, "Write the coefficients here (default: stdout)");
@@ -27,7 +27,7 @@ Command add_env_irradiance(CLI::App& app, const GlobalOptions&) {
   app.add_option("--width", args->width, "Width of the irradiance map (height = width / 2)")->check(CLI::Range(2, 16384))->capture_default_str();
   app.add_option("--env-intensity", args->intensity, "Multiplier")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--env-rotation", args->rotation, "Rotation about +Y, degrees")->capture_default_str();
-  return [args] {
+  return [args, &global] {
     Environment env;
     env.present = true;
     env.file = args->env;
@@ -46,12 +46,12 @@ Command add_env_irradiance(CLI::App& app, const GlobalOptions&) {
         out << text;
         if (!out) throw Error(args->json + ": cannot write");
       });
-      std::printf("wrote %s\n", args->json.c_str());
+      if (!global.quiet) std::printf("wrote %s\n", args->json.c_str());
     }
     if (!args->map.empty()) {
       // The coefficients already include the rotation: the map is in world directions.
       write_image(sh_irradiance_map(sh, args->width, std::max(1, args->width / 2)), args->map);
-      std::printf("wrote %s\n", args->map.c_str());
+      if (!global.quiet) std::printf("wrote %s\n", args->map.c_str());
     }
     return 0;
   };

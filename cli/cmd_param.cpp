@@ -93,7 +93,7 @@ int run_param(const ParamArgs& args, const GlobalOptions& global) {
   end_progress();
   for (const std::string& w : r.warnings) warn(w);
   write_param_outputs(model, r, options, args.inputs, args.output, args.report, args.preview);
-  print_summary(args, options, r, model);
+  if (!global.quiet) print_summary(args, options, r, model);
   return 0;
 }
 }  // namespace

@@ -8,7 +8,8 @@
 namespace kiln::cli {
 
 struct GlobalOptions {
-  bool quiet = false;
+  bool quiet = false;    // nothing on stdout; errors and warnings on stderr only
+  bool verbose = false;
   int threads = 0;  // 0 = all cores
 };
 

@@ -1,73 +1,8 @@
-// kiln: texture baking and UV parametrization. This file only wires subcommands to the
-// libraries and turns failures into one line on stderr and an exit code.
-#include <tbb/global_control.h>
-
-#include <cstdio>
-#include <map>
-#include <memory>
-
-#include "commands.h"
-#include "kiln/mesh/error.h"
-#include "terminal.h"
+// kiln: texture baking and UV parametrization. The commands live in app.cpp and cmd_*.cpp; they
+// parse flags, call the pipeline layer and print.
+#include "app.h"
 
 int main(int argc, char** argv) {
-  using namespace kiln::cli;
-  CLI::App app{"kiln - texture baking and UV parametrization", "kiln"};
-  app.require_subcommand(1);
-  GlobalOptions global;
-  app.add_flag("-q,--quiet", global.quiet, "No progress output");
-  app.add_option("--threads", global.threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
-
-  std::map<CLI::App*, Command> commands;
-  auto add = [&](const char* name, const char* description, Command (*adder)(CLI::App&, const GlobalOptions&)) {
-    CLI::App* sub = app.add_subcommand(name, description);
-    // Global flags work after the subcommand too: `kiln bake ... --quiet`.
-    sub->add_flag("-q,--quiet", global.quiet, "No progress output");
-    sub->add_option("--threads", global.threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
-    commands[sub] = adder(*sub, global);
-  };
-  add("info", "Describe a mesh: objects, counts, UV sets, bounds and problems", add_info);
-  add("param", "Give a mesh UVs: an automatic chart atlas (CGAL) or a projection", add_param);
-  add("bake", "Bake maps from a mesh into textures", add_bake);
-  add("plan", "Print the lighting bake plan of a scene without baking", add_plan);
-  add("env-irradiance", "SH irradiance coefficients and prefiltered map of an environment", add_env_irradiance);
-  add("combine", "Weighted sum of baked maps", add_combine);
-  add("mip", "Build the MIP levels of an image", add_mip);
-
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "kiln: %s (see kiln --help)\n", e.what());
-    return kExitUsage;
-  }
-
-  std::unique_ptr<tbb::global_control> threads;
-  if (global.threads > 0)
-    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, global.threads);
-
-  try {
-    for (auto& [sub, run] : commands)
-      if (sub->parsed()) return run();
-  } catch (const UsageError& e) {
-    end_progress();
-    std::fprintf(stderr, "kiln: %s\n", e.message.c_str());
-    return kExitUsage;
-  } catch (const kiln::Error& e) {
-    end_progress();
-    std::fprintf(stderr, "kiln: %s\n", cli_message(e.what()).c_str());
-    return kExitFailure;
-  } catch (const std::bad_alloc&) {
-    end_progress();
-    std::fprintf(stderr, "kiln: out of memory\n");
-    return kExitFailure;
-  } catch (const std::exception& e) {
-    end_progress();
-    std::fprintf(stderr, "kiln: internal error: %s\n", e.what());
-    return kExitFailure;
-  }
-  return kExitUsage;
+  kiln::cli::App app = kiln::cli::make_app();
+  return kiln::cli::run(app, argc, argv);
 }

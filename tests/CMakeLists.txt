@@ -18,10 +18,10 @@ function(kiln_test_suite module)
 endfunction()
 
 kiln_test_suite(mesh kiln_mesh)
-kiln_test_suite(param kiln_param kiln_mesh)
+kiln_test_suite(param kiln_param kiln_raster kiln_mesh)
 kiln_test_suite(raster kiln_raster kiln_mesh)
 kiln_test_suite(bake kiln_bake kiln_param kiln_raster kiln_mesh)
-kiln_test_suite(cli kiln_bake kiln_param kiln_raster kiln_mesh)
+kiln_test_suite(cli kiln_cli kiln_bake kiln_param kiln_raster kiln_mesh)
 kiln_test_suite(pipeline kiln_pipeline kiln_bake kiln_param kiln_raster kiln_mesh)
 
 # Regression bakes on reference meshes against stored statistics (`make bless` regenerates).

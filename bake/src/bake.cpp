@@ -220,6 +220,7 @@ class MapBaker {
     }
     rm.stats.name = t.name;
     if (!ray_map) rm.stats.seconds = seconds_since(tm);  // ray maps timed themselves
+    if (st_.high && t.reads_hits && !t.traces_rays) count_primary_rays(rm.stats);
     if (rm.stats.seconds > 0) rm.stats.rays_per_second = double(rm.stats.rays) / rm.stats.seconds;
     return rm;
   }
@@ -295,6 +296,19 @@ class MapBaker {
         high && trace.covered_samples ? sh_.g.samples_per_texel * (trace.rays > trace.covered_samples ? 2 : 1) : 0;
     rm.stats.seconds = (high ? trace.seconds : 0) + seconds_since(tm);
     return rm;
+  }
+
+  // A map read off the primary rays' hits shows those rays and their time, marked as shared
+  // with the other maps that read them (they are traced once).
+  void count_primary_rays(MapStats& stats) {
+    const detail::PrimaryTrace& trace = sh_.trace;
+    stats.primary_shared = true;
+    if (stats.rays) return;  // the map counted them itself
+    size_t texels = std::count(covered().begin(), covered().end(), uint8_t(1));
+    stats.rays = trace.rays;
+    stats.samples_mean = texels ? double(trace.rays) / texels : 0;
+    stats.samples_max = trace.covered_samples ? sh_.g.samples_per_texel * (trace.rays > trace.covered_samples ? 2 : 1) : 0;
+    stats.seconds += trace.seconds;
   }
 
   // Covered texels, for the maps that do not report their own.

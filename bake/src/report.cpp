@@ -51,6 +51,7 @@ std::string report_json(const BakeResult& r, const BakeSettings& s) {
                      {"rays_per_second", m.rays_per_second},
                      {"rms_error_estimate", m.rms_error},
                      {"misses", m.misses}};
+    if (m.primary_shared) e["shared_with"] = "primary rays";  // `rays` are the primary rays, counted once in primary_rays
     if (m.range) e["range"] = {m.range->first, m.range->second};
     if (m.seams_before && m.seams_after)
       e["seams"] = {{"edges", m.seams_before->edges},
@@ -78,16 +79,20 @@ std::string report_table(const BakeResult& r) {
   std::snprintf(line, sizeof line, "%-14s %10s %8s %12s %9s %10s %10s %8s\n", "map", "spp mean", "spp max", "rays",
                 "seconds", "Mrays/s", "rms error", "misses");
   out += line;
+  bool shared = false;
   for (const MapStats& m : r.stats) {
-    std::snprintf(line, sizeof line, "%-14s %10.1f %8d %12zu %9.3f %10.2f %10.5f %8zu\n", m.name.c_str(), m.samples_mean,
-                  m.samples_max, m.rays, m.seconds, m.rays_per_second * 1e-6, m.rms_error, m.misses);
+    std::snprintf(line, sizeof line, "%-14s %10.1f %8d %11zu%c %9.3f %10.2f %10.5f %8zu\n", m.name.c_str(),
+                  m.samples_mean, m.samples_max, m.rays, m.primary_shared ? '*' : ' ', m.seconds,
+                  m.rays_per_second * 1e-6, m.rms_error, m.misses);
     out += line;
+    shared = shared || m.primary_shared;
     if (m.range) {
       std::snprintf(line, sizeof line, "  %s range: %.6g .. %.6g (mapped to 0 .. 1)\n", m.name.c_str(), m.range->first,
                     m.range->second);
       out += line;
     }
   }
+  if (shared) out += "* the primary rays (and their seconds), traced once and shared by the maps marked\n";
   return out;
 }
 

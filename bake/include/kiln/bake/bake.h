@@ -81,6 +81,9 @@ struct MapStats {
   double rays_per_second = 0;
   double rms_error = 0;     // estimated RMS standard error over covered texels (sampled maps), else 0
   size_t misses = 0;        // covered texels whose rays all missed the high mesh
+  // The rays are the primary rays, traced once and shared by every map read off their hits
+  // (normal, height, position, texture, ... with a high mesh); seconds include their tracing.
+  bool primary_shared = false;
   std::optional<std::pair<double, double>> range;  // height: the distances mapped to 0 and 1; curvature: the curvatures
   // With stitch_seams: the seams' mean and max difference of the two sides' bilinear samples,
   // before and after stitching (raster/seams.h).

@@ -1,0 +1,82 @@
+#include "app.h"
+
+#include <tbb/global_control.h>
+
+#include <cstdio>
+
+#include "kiln/mesh/error.h"
+#include "terminal.h"
+
+namespace kiln::cli {
+
+namespace {
+void add_global_flags(CLI::App& app, GlobalOptions& global) {
+  app.add_flag("-q,--quiet", global.quiet, "Print nothing but errors and warnings (on stderr)");
+  app.add_flag("-v,--verbose", global.verbose, "Also print what each step wrote and decided in detail");
+  app.add_option("--threads", global.threads, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+}
+}  // namespace
+
+App make_app() {
+  App a;
+  a.parser = std::make_unique<CLI::App>("kiln - texture baking and UV parametrization", "kiln");
+  a.global = std::make_unique<GlobalOptions>();
+  CLI::App& app = *a.parser;
+  app.require_subcommand(1);
+  add_global_flags(app, *a.global);
+  auto add = [&](const char* name, const char* description, Command (*adder)(CLI::App&, const GlobalOptions&)) {
+    CLI::App* sub = app.add_subcommand(name, description);
+    add_global_flags(*sub, *a.global);  // global flags work after the subcommand too: `kiln bake ... --quiet`
+    a.commands[sub] = adder(*sub, *a.global);
+  };
+  add("info", "Describe a mesh: objects, counts, UV sets, bounds and problems", add_info);
+  add("param", "Give a mesh UVs: an automatic chart atlas (CGAL) or a projection", add_param);
+  add("bake", "Bake maps from a mesh into textures", add_bake);
+  add("plan", "Print the lighting bake plan of a scene without baking", add_plan);
+  add("env-irradiance", "SH irradiance coefficients and prefiltered map of an environment", add_env_irradiance);
+  add("combine", "Weighted sum of baked maps", add_combine);
+  add("mip", "Build the MIP levels of an image", add_mip);
+  return a;
+}
+
+int run(App& a, int argc, char** argv) {
+  CLI::App& app = *a.parser;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "kiln: %s (see kiln --help)\n", e.what());
+    return kExitUsage;
+  }
+
+  std::unique_ptr<tbb::global_control> threads;
+  if (a.global->threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, a.global->threads);
+
+  try {
+    for (auto& [sub, command] : a.commands)
+      if (sub->parsed()) return command();
+  } catch (const UsageError& e) {
+    end_progress();
+    std::fprintf(stderr, "kiln: %s\n", e.message.c_str());
+    return kExitUsage;
+  } catch (const kiln::Error& e) {
+    end_progress();
+    std::fprintf(stderr, "kiln: %s\n", cli_message(e.what()).c_str());
+    return kExitFailure;
+  } catch (const std::bad_alloc&) {
+    end_progress();
+    std::fprintf(stderr, "kiln: out of memory\n");
+    return kExitFailure;
+  } catch (const std::exception& e) {
+    end_progress();
+    std::fprintf(stderr, "kiln: internal error: %s\n", e.what());
+    return kExitFailure;
+  }
+  return kExitUsage;
+}
+
+}  // namespace kiln::cli
