@@ -24,9 +24,9 @@ kiln_test_suite(bake kiln_bake kiln_param kiln_raster kiln_mesh)
 kiln_test_suite(cli kiln_cli kiln_bake kiln_param kiln_raster kiln_mesh)
 kiln_test_suite(pipeline kiln_pipeline kiln_bake kiln_param kiln_raster kiln_mesh)
 
-# Regression bakes on reference meshes against stored statistics (`make bless` regenerates).
-add_executable(regress regression/regress.cpp)
-target_link_libraries(regress PRIVATE kiln_raster kiln_mesh kiln_options nlohmann_json::nlohmann_json)
-add_dependencies(regress kiln)
-add_test(NAME regression COMMAND regress $<TARGET_FILE:kiln> ${CMAKE_CURRENT_SOURCE_DIR} --check)
+# Regression bakes on reference meshes: `kiln test` runs regression/cases.json and compares every
+# map with its reference image in regression/references/<case>/ (`make bless` rewrites them);
+# failures' heat maps go to regression-failures/, the JUnit report to regression.xml.
+add_test(NAME regression COMMAND kiln test ${CMAKE_CURRENT_SOURCE_DIR}/regression/cases.json --jobs 2
+         --out ${CMAKE_CURRENT_BINARY_DIR}/regression-failures --junit ${CMAKE_CURRENT_BINARY_DIR}/regression.xml)
 set_tests_properties(regression PROPERTIES TIMEOUT 600)
