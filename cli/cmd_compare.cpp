@@ -19,7 +19,7 @@ struct CompareArgs {
   CLI::Option* tolerance_opt = nullptr;
 };
 
-int run_compare(const CompareArgs& args) {
+int run_compare(const CompareArgs& args, const GlobalOptions& global) {
   CompareOptions o;
   if (!args.as.empty()) o.measure = find_measure(args.as);
   o.normal_y_down_a = args.normal_y == "-";
@@ -52,7 +52,7 @@ int run_compare(const CompareArgs& args) {
   if (!args.heatmap.empty()) write_heatmap(c, args.heatmap, args.a, args.b);
   if (args.json) {
     std::printf("%s\n", compare_json(s).c_str());
-  } else {
+  } else if (!global.quiet) {
     auto f = [&](double v) { return format_error(s, v); };
     std::printf("%s, %s: %zu texels compared, %s\n", measure_name(s.measure), s.unit.c_str(), s.count,
                 mask_note.c_str());
@@ -67,7 +67,7 @@ int run_compare(const CompareArgs& args) {
 }
 }  // namespace
 
-Command add_compare(CLI::App& app, const GlobalOptions&) {
+Command add_compare(CLI::App& app, const GlobalOptions& global) {
   auto args = std::make_shared<CompareArgs>();
   app.add_option("a", args->a, "The reference map")->required();
   app.add_option("b", args->b, "The map to compare with it (same size and channels)")->required();
@@ -91,7 +91,7 @@ Command add_compare(CLI::App& app, const GlobalOptions&) {
   app.add_option("--heatmap", args->heatmap,
                  "Write the error as an 8-bit PNG (viridis from 0 to --tolerance, or to the max; uncovered grey); "
                  "the scale goes to <heatmap>.json");
-  return [args] { return run_compare(*args); };
+  return [args, &global] { return run_compare(*args, global); };
 }
 
 }  // namespace kiln::cli

@@ -32,13 +32,17 @@ int run_test(const TestArgs& args, const GlobalOptions& global) {
   size_t counts[5] = {0, 0, 0, 0, 0};
   std::vector<CaseOutcome> outcomes = run_test_suite(suite, o, [&](const CaseOutcome& c) {
     ++counts[int(c.status)];
+    // --quiet: only the cases that did not pass.
+    if (global.quiet && (c.status == TestStatus::Pass || c.status == TestStatus::Blessed)) return;
     std::printf("%s\n", c.line.c_str());
     std::fflush(stdout);
   });
+  const bool failed = counts[int(TestStatus::Fail)] || counts[int(TestStatus::Missing)] || counts[int(TestStatus::Error)];
   if (!args.junit.empty()) {
     write_junit(suite, outcomes, args.junit);
-    std::printf("wrote %s\n", args.junit.c_str());
+    if (!global.quiet) std::printf("wrote %s\n", args.junit.c_str());
   }
+  if (global.quiet && !failed) return 0;
   const size_t pass = counts[int(TestStatus::Pass)], fail = counts[int(TestStatus::Fail)],
                missing = counts[int(TestStatus::Missing)], error = counts[int(TestStatus::Error)],
                blessed = counts[int(TestStatus::Blessed)];
@@ -46,7 +50,7 @@ int run_test(const TestArgs& args, const GlobalOptions& global) {
     std::printf("%zu blessed, %zu failed to run\n", blessed, error);
   else
     std::printf("%zu passed, %zu failed, %zu missing references, %zu errors\n", pass, fail, missing, error);
-  return fail || missing || error ? kExitFailure : 0;
+  return failed ? kExitFailure : 0;
 }
 }  // namespace
 

@@ -169,6 +169,9 @@ TEST(KilnTest, BlessPassThenAnEditedMeshFailsWithHeatMapAndJUnit) {
   EXPECT_NE(pass.out.find("pass    flat"), std::string::npos) << pass.out;
   EXPECT_NE(pass.out.find("3 passed, 0 failed"), std::string::npos) << pass.out;
   EXPECT_EQ(occurrences(slurp(dir / "pass.xml"), "<failure"), 0u);
+  test::Run quiet = test::run_kiln("test " + cases + " --quiet" + out);
+  EXPECT_EQ(quiet.exit_code, 0) << quiet.err;
+  EXPECT_EQ(quiet.out, "");  // --quiet: only what did not pass
 
   // The user edits the mesh: the bumpy case fails, naming the case, the map and the figure.
   test::write_file(dir / "meshes" / "bumpy.obj", grid_obj(6, 0.25));
@@ -184,6 +187,10 @@ TEST(KilnTest, BlessPassThenAnEditedMeshFailsWithHeatMapAndJUnit) {
   EXPECT_TRUE(fs::exists(dir / "failures" / "bumpy" / "normal-object.heat.json"));
   EXPECT_TRUE(fs::exists(dir / "failures" / "bumpy" / "normal-object.png"));
   EXPECT_FALSE(fs::exists(dir / "failures" / "flat"));
+  test::Run quiet_fail = test::run_kiln("test " + cases + " --quiet" + out);
+  EXPECT_EQ(quiet_fail.exit_code, 1);
+  EXPECT_EQ(quiet_fail.out.find("flat"), std::string::npos) << quiet_fail.out;
+  EXPECT_NE(quiet_fail.out.find("FAIL    bumpy"), std::string::npos) << quiet_fail.out;
   const std::string xml = slurp(dir / "report.xml");
   EXPECT_EQ(xml_problem(xml), "") << xml;
   EXPECT_EQ(occurrences(xml, "<failure"), 1u) << xml;
