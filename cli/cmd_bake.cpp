@@ -28,6 +28,9 @@ struct BakeArgs {
   int samples = 64, max_samples = 1024;
   bool error_map = false;
   std::vector<std::string> pairs;
+  // Solid textures.
+  std::string solid = "fbm", solid_colors, solid_axis = "0,0,1";
+  SolidSettings solid_settings;
   CLI::Option *extrusion_opt = nullptr, *max_distance_opt = nullptr, *front_opt = nullptr, *back_opt = nullptr;
   CLI::Option* uv_set_opt = nullptr;
   // Lit scenes (irradiance, lightmap).
@@ -159,6 +162,20 @@ std::vector<MapKind> parse_map_flag(const std::string& list) {
   return maps;
 }
 
+SolidSettings solid_settings(const BakeArgs& a) {
+  SolidSettings s = a.solid_settings;  // frequency, octaves, lacunarity, gain, seed
+  s.pattern = parse_solid_pattern(a.solid);
+  s.axis = parse_vec3(a.solid_axis, "--solid-axis");
+  if (length(s.axis) == 0) throw UsageError{"--solid-axis: must not be the zero vector"};
+  if (!a.solid_colors.empty()) {
+    const size_t colon = a.solid_colors.find(':');
+    if (colon == std::string::npos) throw UsageError{"--solid-colors: expected R,G,B:R,G,B, got '" + a.solid_colors + "'"};
+    s.color_a = parse_vec3(a.solid_colors.substr(0, colon), "--solid-colors");
+    s.color_b = parse_vec3(a.solid_colors.substr(colon + 1), "--solid-colors");
+  }
+  return s;
+}
+
 BakeSettings geometry_settings(const BakeArgs& args, std::vector<MapKind> maps, const GlobalOptions& global) {
   if (args.high.empty()) {
     for (MapKind m : maps)
@@ -184,6 +201,7 @@ BakeSettings geometry_settings(const BakeArgs& args, std::vector<MapKind> maps, 
   settings.error_map = args.error_map;
   settings.curvature_scale = args.curvature_scale;
   settings.id_source = parse_id_source(args.id_by);
+  settings.solid = solid_settings(args);
   for (const std::string& p : args.pairs) {
     size_t eq = p.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == p.size())
@@ -211,7 +229,8 @@ void print_geometry_summary(const BakeArgs& args, const GeometryBake& b, bool ve
       std::printf("seams of %s: %zu edges, mean difference %.4g -> %.4g, max %.4g -> %.4g\n", m.name.c_str(),
                   m.seams_before->edges, m.seams_before->mean, m.seams_after->mean, m.seams_before->max,
                   m.seams_after->max);
-  if (!result.stats.empty() && (verbose || b.high || result.primary_rays || result.covered_samples))
+  const bool octaves = std::any_of(result.stats.begin(), result.stats.end(), [](const MapStats& m) { return m.octaves; });
+  if (!result.stats.empty() && (verbose || octaves || b.high || result.primary_rays || result.covered_samples))
     std::fputs(report_table(result).c_str(), stdout);
 }
 
@@ -277,6 +296,19 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember({"object", "material"}))->capture_default_str();
   app.add_option("--high-texture", args->high_texture, "texture map: the high's texture to re-lay onto the low (default: the high's baseColor texture)");
   app.add_option("--filter", args->filter, "texture map: how the high's texture is sampled")->check(CLI::IsMember({"nearest", "bilinear", "trilinear"}))->capture_default_str();
+  app.add_option("--solid", args->solid, "solid: the 3D texture evaluated at each surface point (Perlin's improved noise)")
+      ->check(CLI::IsMember({"noise", "fbm", "turbulence", "marble", "wood", "cells"}))->capture_default_str();
+  app.add_option("--solid-frequency", args->solid_settings.frequency, "solid: cycles per world unit")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--solid-octaves", args->solid_settings.octaves, "solid: octaves of fbm, turbulence, marble and wood")
+      ->check(CLI::Range(1, 32))->capture_default_str();
+  app.add_option("--solid-lacunarity", args->solid_settings.lacunarity, "solid: frequency ratio of successive octaves")
+      ->check(CLI::Range(1.0, 16.0))->capture_default_str();
+  app.add_option("--solid-gain", args->solid_settings.gain, "solid: amplitude ratio of successive octaves")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_option("--solid-seed", args->solid_settings.seed, "solid: another seed, another texture")->capture_default_str();
+  app.add_option("--solid-colors", args->solid_colors, "solid: R,G,B:R,G,B, the linear colours at the two ends of the ramp (default near black to near white)");
+  app.add_option("--solid-axis", args->solid_axis, "solid: x,y,z, the axis of marble veins and wood rings")->capture_default_str();
   app.add_option("--pair", args->pairs, "LOWNAME=HIGHNAME: this low object bakes from that high object (repeatable; default: x_low from x_high)");
   app.add_option("--report", args->report, "Write a JSON report: per map samples, rays, seconds, rays/s, error, misses");
   app.add_option("--out-gltf", args->out_gltf, "Write the low mesh with the maps attached (normal, ao, color) as .glb/.gltf");

@@ -19,6 +19,7 @@
 #include "name_match.h"
 #include "primary_rays.h"
 #include "ray_maps.h"
+#include "solid_map.h"
 
 namespace kiln {
 
@@ -253,6 +254,10 @@ class MapBaker {
       case MapKind::Texture: return transfer_high_texture(g, trace, *st_.high, st_);
       case MapKind::Curvature:
       case MapKind::Id: return surface_label_map(kind, tm);
+      case MapKind::Solid:
+        rm = detail::bake_solid(*sh_.surface, low_, g, hits_on_surface(), st_.solid, st_.uv_set);
+        rm.stats.seconds = seconds_since(tm);
+        return rm;
       case MapKind::NormalObject:
         if (high) return detail::bake_high_normal_object(low_, g, trace, *st_.high, *sh_.scene);
         break;

@@ -21,6 +21,7 @@ const std::vector<MapTraits> kTable{
     {MapKind::Texture, "texture", true, false, true, true, true, false, P::UInt8, ".png"},
     {MapKind::Curvature, "curvature", false, false, true, true, true, false, P::UInt16, ".png"},
     {MapKind::Id, "id", false, false, true, true, false, false, P::UInt8, ".png"},
+    {MapKind::Solid, "solid", false, false, true, true, true, false, P::UInt8, ".png"},
     {MapKind::Irradiance, "irradiance", false, true, false, true, true, true, P::Float, ".exr"},
     {MapKind::Lightmap, "lightmap", false, true, false, true, true, true, P::Float, ".exr"},
 };

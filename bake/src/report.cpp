@@ -53,6 +53,7 @@ std::string report_json(const BakeResult& r, const BakeSettings& s) {
                      {"misses", m.misses}};
     if (m.primary_shared) e["shared_with"] = "primary rays";  // `rays` are the primary rays, counted once in primary_rays
     if (m.range) e["range"] = {m.range->first, m.range->second};
+    if (m.octaves) e["octaves"] = {{"requested", s.solid.octaves}, {"mean", m.octaves->first}, {"fewest", m.octaves->second}};
     if (m.seams_before && m.seams_after)
       e["seams"] = {{"edges", m.seams_before->edges},
                     {"before", {{"mean", m.seams_before->mean}, {"max", m.seams_before->max}}},
@@ -89,6 +90,11 @@ std::string report_table(const BakeResult& r) {
     if (m.range) {
       std::snprintf(line, sizeof line, "  %s range: %.6g .. %.6g (mapped to 0 .. 1)\n", m.name.c_str(), m.range->first,
                     m.range->second);
+      out += line;
+    }
+    if (m.octaves) {
+      std::snprintf(line, sizeof line, "  %s octaves after frequency clamping: mean %.2f, fewest %.2f\n", m.name.c_str(),
+                    m.octaves->first, m.octaves->second);
       out += line;
     }
   }

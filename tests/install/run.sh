@@ -45,6 +45,17 @@ package)
     { grep -v '^ *[0-9]*:' "$tmp/ld-cli.log" || true; fail "installed kiln mip"; }
   [ -s maps/position-mip.exr ] || fail "installed kiln wrote no EXR"
   grep -q "file=$prefix/lib/kiln/libkiln_image_oiio.so" "$tmp/ld-cli.log" || fail "the installed kiln did not load $prefix/lib/kiln's module"
+  # The installed Python module imports from the prefix alone and finds the image module beside it.
+  pydir=$prefix/lib/python3/dist-packages
+  if [ -d "$pydir/kiln" ]; then
+    PYTHONPATH=$pydir /usr/bin/python3 - <<'PY' || fail "the installed Python module"
+import numpy, kiln
+kiln.write_image("py.exr", numpy.full((4, 8, 3), 0.25, numpy.float32))
+back = kiln.read_image("py.exr")
+assert back.shape == (4, 8, 3) and float(back.mean()) == 0.25, back.shape
+assert kiln.__file__.startswith(__import__("os").environ["PYTHONPATH"]), kiln.__file__
+PY
+  fi
   echo "OK: installed package built, linked and ran: $(ls maps | tr '\n' ' ')"
   ;;
 subdirectory)

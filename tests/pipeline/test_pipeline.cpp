@@ -192,3 +192,25 @@ TEST(Pipeline, ParamReportHasTheCliFields) {
 
 }  // namespace
 }  // namespace kiln
+
+namespace kiln {
+namespace {
+
+// README's "Use as a library" shows the example files verbatim: the code the tests run.
+TEST(Readme, LibraryExamplesAreTheFilesTheTestsRun) {
+  const std::filesystem::path root = test::data_dir().parent_path().parent_path();
+  const std::string readme = bytes_of(root / "README.md");
+  for (const char* file : {"examples/cpp/main.cpp", "examples/python/bake_example.py"}) {
+    const std::string marker = std::string("<!-- file: ") + file + " -->\n";
+    size_t at = readme.find(marker);
+    ASSERT_NE(at, std::string::npos) << "README has no " << marker;
+    size_t open = readme.find('\n', at + marker.size());  // the ``` line
+    size_t close = readme.find("\n```\n", open);
+    ASSERT_NE(close, std::string::npos) << file;
+    EXPECT_EQ(readme.substr(open + 1, close + 1 - (open + 1)), bytes_of(root / file))
+        << "README's copy of " << file << " differs from the file";
+  }
+}
+
+}  // namespace
+}  // namespace kiln

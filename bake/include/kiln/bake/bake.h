@@ -12,6 +12,7 @@
 #include "kiln/bake/geometry_maps.h"
 #include "kiln/bake/maps.h"
 #include "kiln/bake/settings.h"
+#include "kiln/bake/solid.h"
 #include "kiln/mesh/model.h"
 #include "kiln/mesh/progress.h"
 #include "kiln/raster/padding.h"
@@ -69,6 +70,7 @@ struct BakeSettings : TexelSettings {
   // MapStats::range as the curvatures mapped to 0 and 1 (-0.5 / scale, 0.5 / scale).
   double curvature_scale = 0;
   IdSource id_source = IdSource::Object;  // id: what a colour stands for (geometry_maps.h)
+  SolidSettings solid;                    // solid: the pattern and its parameters (solid.h)
 };
 
 // Cost and accuracy of one map, for --report.
@@ -85,6 +87,9 @@ struct MapStats {
   // (normal, height, position, texture, ... with a high mesh); seconds include their tracing.
   bool primary_shared = false;
   std::optional<std::pair<double, double>> range;  // height: the distances mapped to 0 and 1; curvature: the curvatures
+  // solid: the effective octave count after frequency clamping (solid.h), mean and fewest over
+  // the covered texels, of `solid.octaves` asked for.
+  std::optional<std::pair<double, double>> octaves;
   // With stitch_seams: the seams' mean and max difference of the two sides' bilinear samples,
   // before and after stitching (raster/seams.h).
   std::optional<SeamStats> seams_before, seams_after;

@@ -27,6 +27,7 @@ enum class MapKind : uint8_t {
   Texture,
   Curvature,
   Id,
+  Solid,       // a solid texture at each sample's surface point (kiln/bake/solid.h)
   Irradiance,  // lighting maps: a lit scene, bake_lighting (kiln/bake/lighting.h)
   Lightmap,
 };
