@@ -50,6 +50,32 @@ std::vector<MapKind> lighting_maps(const py::handle& maps) { return map_kinds(ma
 
 namespace {
 
+// cli/cmd_bake.cpp's solid_settings: --solid, --solid-frequency, ..., --solid-colors, --solid-axis.
+SolidSettings solid_settings(const py::dict& d) {
+  SolidSettings s;
+  std::string pattern = get<std::string>(d, "solid", "fbm");
+  check_choice(pattern, "solid", {"noise", "fbm", "turbulence", "marble", "wood", "cells"});
+  s.pattern = parse_solid_pattern(pattern);
+  s.frequency = get<double>(d, "solid_frequency", s.frequency);
+  if (!(s.frequency > 0) || !std::isfinite(s.frequency)) throw py::value_error("solid_frequency must be > 0");
+  s.octaves = get<int>(d, "solid_octaves", s.octaves);
+  check_range(s.octaves, 1, 32, "solid_octaves");
+  s.lacunarity = get<double>(d, "solid_lacunarity", s.lacunarity);
+  if (!(s.lacunarity >= 1 && s.lacunarity <= 16)) throw py::value_error("solid_lacunarity must be within 1..16");
+  s.gain = get<double>(d, "solid_gain", s.gain);
+  if (!(s.gain >= 0 && s.gain <= 1)) throw py::value_error("solid_gain must be within 0..1");
+  s.seed = get<uint32_t>(d, "solid_seed", 0);
+  if (given(d, "solid_colors")) {
+    std::vector<py::object> ends = py::cast<std::vector<py::object>>(d["solid_colors"]);
+    if (ends.size() != 2) throw py::value_error("solid_colors must be two (r, g, b) colours");
+    s.color_a = parse_vec3(ends[0], "solid_colors");
+    s.color_b = parse_vec3(ends[1], "solid_colors");
+  }
+  if (given(d, "solid_axis")) s.axis = parse_vec3(d["solid_axis"], "solid_axis");
+  if (length(s.axis) == 0) throw py::value_error("solid_axis must not be the zero vector");
+  return s;
+}
+
 // cli/cmd_bake.cpp's ray_settings: extrusion/max_distance, front/back or a cage, never two.
 RaySettings ray_settings(const py::dict& d, bool cage) {
   const bool extrusion = given(d, "extrusion") || given(d, "max_distance");
@@ -137,6 +163,7 @@ BakeSettings geometry_settings(const py::dict& d, std::vector<MapKind> maps, boo
   std::string id_by = get<std::string>(d, "id_by", "object");
   check_choice(id_by, "id_by", {"object", "material"});
   s.id_source = parse_id_source(id_by);
+  s.solid = solid_settings(d);
   if (given(d, "pairs")) {
     for (const py::handle& p : py::reinterpret_borrow<py::iterable>(d["pairs"])) {
       std::string low, hi;

@@ -47,6 +47,20 @@ def test_geometry_bake_flags_map_as_the_cli(tmp_path, samples, run_kiln):
     assert_same_files(tmp_path / "cli", tmp_path / "py")
 
 
+def test_solid_bake_flags_map_as_the_cli(tmp_path, samples, run_kiln):
+    low = samples / "spot.obj"
+    run_kiln("bake", "--low", low, "--maps", "solid", "--size", 64, "--solid", "wood", "--solid-frequency", 7,
+             "--solid-octaves", 3, "--solid-lacunarity", 2.5, "--solid-gain", 0.6, "--solid-seed", 9,
+             "--solid-colors", "0.6,0.4,0.2:0.2,0.1,0.05", "--solid-axis", "0,1,0", "--out", tmp_path / "cli")
+    r = kiln.bake(low, ["solid"], size=64, solid="wood", solid_frequency=7, solid_octaves=3, solid_lacunarity=2.5,
+                  solid_gain=0.6, solid_seed=9, solid_colors=((0.6, 0.4, 0.2), (0.2, 0.1, 0.05)), solid_axis=(0, 1, 0))
+    r.write(tmp_path / "py")
+    assert_same_files(tmp_path / "cli", tmp_path / "py")
+    assert r.report["maps"][0]["octaves"]["requested"] == 3
+    with pytest.raises(ValueError, match="solid"):
+        kiln.bake(low, ["solid"], size=16, solid="plaid")
+
+
 def test_bake_result_maps_and_report(tmp_path, bunny):
     low, high = bunny
     r = kiln.bake(low, ["position", "ao"], high=high, size=64, samples=16)
