@@ -12,13 +12,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <sstream>
 
 #include "formats.h"
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/file.h"
+#include "kiln/mesh/trs.h"
 
 namespace kiln::detail {
 namespace {
@@ -244,24 +244,11 @@ class Reader {
     need(node.translation, 3, "translation");
     need(node.rotation, 4, "rotation");
     need(node.scale, 3, "scale");
-    double qx = 0, qy = 0, qz = 0, qw = 1;
-    if (!node.rotation.empty()) {
-      qx = node.rotation[0], qy = node.rotation[1], qz = node.rotation[2], qw = node.rotation[3];
-      double len = std::sqrt(qx * qx + qy * qy + qz * qz + qw * qw);
-      if (!(len > 0)) fail(where + ": rotation is a zero quaternion");
-      qx /= len, qy /= len, qz /= len, qw /= len;
-    }
-    double r[3][3] = {
-        {1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)},
-        {2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)},
-        {2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)},
-    };
-    double s[3] = {1, 1, 1};
-    if (!node.scale.empty()) s[0] = node.scale[0], s[1] = node.scale[1], s[2] = node.scale[2];
-    for (int row = 0; row < 3; ++row)
-      for (int col = 0; col < 3; ++col) m(row, col) = r[row][col] * s[col];
-    if (!node.translation.empty())
-      for (int row = 0; row < 3; ++row) m(row, 3) = node.translation[size_t(row)];
+    double t[3] = {0, 0, 0}, r[4] = {0, 0, 0, 1}, s[3] = {1, 1, 1};
+    std::copy(node.translation.begin(), node.translation.end(), t);
+    std::copy(node.rotation.begin(), node.rotation.end(), r);
+    std::copy(node.scale.begin(), node.scale.end(), s);
+    if (!trs_matrix(t, r, s, m)) fail(where + ": rotation is a zero quaternion");
     return m;
   }
 
@@ -583,10 +570,10 @@ Model load_gltf(const std::filesystem::path& path) {
   const std::string file = path.string();
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw Error(file + ": is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(file + ": cannot open file");
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw Error(file + ": read error");
+  std::string bytes;
+  ReadStatus read = read_file(path, bytes);
+  if (read == ReadStatus::CannotOpen) throw Error(file + ": cannot open file");
+  if (read == ReadStatus::ReadError) throw Error(file + ": read error");
   if (bytes.empty()) throw Error(file + ": empty file");
   if (bytes.size() > std::numeric_limits<unsigned int>::max()) throw Error(file + ": larger than 4 GB");
 
@@ -601,10 +588,10 @@ Model load_gltf(const std::filesystem::path& path) {
   bool ok = false;
   try {
     if (binary)
-      ok = loader.LoadBinaryFromMemory(&gltf, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir);
+      ok = loader.LoadBinaryFromMemory(&gltf, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                       unsigned(bytes.size()), base_dir);
     else
-      ok = loader.LoadASCIIFromString(&gltf, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
-                                      unsigned(bytes.size()), base_dir);
+      ok = loader.LoadASCIIFromString(&gltf, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir);
   } catch (const std::exception& e) {
     err += e.what();
     ok = false;

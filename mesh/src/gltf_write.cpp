@@ -12,7 +12,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -21,6 +20,7 @@
 #include "formats.h"
 #include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/file.h"
 
 namespace kiln::detail {
 namespace {
@@ -241,10 +241,8 @@ class Writer {
         if (!required) return -1;
         throw Error(file_ + ": cannot embed texture " + file.string() + ": glTF images must be PNG or JPEG");
       }
-      std::ifstream in(file, std::ios::binary);
-      std::vector<unsigned char> bytes;
-      if (in) bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-      if (!in.good() && !in.eof()) bytes.clear();
+      std::string bytes;
+      if (read_file(file, bytes) != ReadStatus::Ok) bytes.clear();
       if (bytes.empty()) {
         if (!required) return -1;
         throw Error(file_ + ": cannot read texture " + file.string() + " to embed it");

@@ -1,5 +1,9 @@
 #include "kiln/mesh/math.h"
 
+#include <cmath>
+
+#include "kiln/mesh/trs.h"
+
 namespace kiln {
 
 Mat4 operator*(const Mat4& a, const Mat4& b) {
@@ -32,6 +36,22 @@ Vec3 transform_normal(const Mat4& t, Vec3 n) {
   double det = dot(c0, r0);
   Vec3 out = r0 * n.x + r1 * n.y + r2 * n.z;
   return det < 0 ? -out : out;
+}
+
+bool trs_matrix(const double t[3], const double r[4], const double s[3], Mat4& m) {
+  const double len = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+  if (!(len > 0)) return false;
+  const double x = r[0] / len, y = r[1] / len, z = r[2] / len, w = r[3] / len;
+  const double R[3][3] = {
+      {1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)},
+      {2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)},
+      {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)},
+  };
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 3; ++col) m(row, col) = R[row][col] * s[col];
+    m(row, 3) = t[row];
+  }
+  return true;
 }
 
 }  // namespace kiln

@@ -11,13 +11,13 @@
 #include <algorithm>
 #include <charconv>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <string_view>
 #include <unordered_map>
 
 #include "formats.h"
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/file.h"
 
 namespace kiln::detail {
 
@@ -68,24 +68,10 @@ bool parse_double(std::string_view token, double& out) {
   return ec == std::errc() && end == token.data() + token.size();
 }
 
-std::string read_whole_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open file");
-  std::string data;
-  in.seekg(0, std::ios::end);
-  std::streamoff size = in.tellg();
-  if (size < 0) throw Error(path.string() + ": cannot read file");
-  data.resize(size_t(size));
-  in.seekg(0, std::ios::beg);
-  in.read(data.data(), size);
-  if (in.gcount() != size) throw Error(path.string() + ": cannot read file");
-  return data;
-}
-
 // MTL library: the fields kiln's Material carries. Kd is taken as linear (it is what Blender
 // writes from its linear base color and what glTF's baseColorFactor expects).
 void read_mtl(const std::filesystem::path& mtl_path, std::unordered_map<std::string, Material>& library) {
-  std::string data = read_whole_file(mtl_path);
+  std::string data = read_file(mtl_path);
   std::string_view rest(data);
   Material* current = nullptr;
   auto texture_name = [](std::string_view args) {
@@ -192,7 +178,7 @@ class ObjParser {
 };
 
 Model ObjParser::parse() {
-  std::string data = read_whole_file(path_);
+  std::string data = read_file(path_);
   ends_with_newline_ = data.empty() || data.back() == '\n';
   objects_.push_back({path_.stem().string(), {}, {}, 0, false});
 

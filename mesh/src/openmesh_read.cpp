@@ -31,6 +31,7 @@
 
 #include "formats.h"
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/file.h"
 
 namespace kiln::detail {
 
@@ -196,14 +197,6 @@ struct Declared {
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return s;
-}
-
-std::string read_whole_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 // Splits off lines; `\r` is stripped.
@@ -662,7 +655,7 @@ std::mutex& openmesh_mutex() {
 Model load_openmesh(const std::filesystem::path& path) {
   const std::string file = path.string();
   const std::string ext = lower(path.extension().string());
-  const std::string data = read_whole_file(path);
+  const std::string data = read_file(path);
 
   std::optional<Declared> declared;
   bool stl_binary = false;
