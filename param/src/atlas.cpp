@@ -12,13 +12,13 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 
 #include "atlas_mesh.h"
 #include "chart.h"
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/timer.h"
 #include "pack.h"
 #include "segment.h"
 
@@ -27,8 +27,6 @@ namespace kiln {
 namespace {
 
 using namespace detail;
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 SolverMethod solver_of(AtlasMethod m) {
   switch (m) {
@@ -224,10 +222,14 @@ double packed_utilization(const std::vector<Chart>& charts, const PackResult& pa
   return area * packed.scale * packed.scale / (double(packed.width) * packed.height);
 }
 
-}  // namespace
+// The charts' UVs handed to the packer (pointers into `charts`).
+PackResult pack(const std::vector<Chart>& charts, const PackOptions& options) {
+  std::vector<PackChart> in;
+  for (const Chart& c : charts) in.push_back({&c.uv, &c.tris});
+  return pack_charts(in, options);
+}
 
-AtlasReport build_atlas(Model& model, const AtlasOptions& options, const ProgressFn& progress) {
-  auto start = Clock::now();
+void validate(const AtlasOptions& options) {
   if (options.uv_set < 0 || options.uv_set > 7) throw Error("atlas: UV set must be in 0..7");
   if (options.texels_per_unit <= 0 &&
       (options.width < 1 || options.height < 1 || options.width > 16384 || options.height > 16384))
@@ -237,50 +239,23 @@ AtlasReport build_atlas(Model& model, const AtlasOptions& options, const Progres
     throw Error("atlas: texels per unit must be a positive number");
   if (options.padding < 0 || options.padding > 256) throw Error("atlas: padding must be in 0..256");
   if (!(options.max_stretch >= 1)) throw Error("atlas: max stretch must be at least 1");
-  auto report_progress = [&](const char* stage, double f) {
-    if (progress) progress(stage, f);
-  };
+}
 
-  AtlasReport report;
-  std::vector<uint32_t> objects;
-  for (uint32_t i = 0; i < model.objects.size(); ++i) {
-    if (model.objects[i].triangles.empty()) continue;
-    if (model.objects[i].has_uvs(options.uv_set) && !options.reparam)
-      ++report.objects_kept;
-    else
-      objects.push_back(i);
-  }
-  report.objects_parametrized = objects.size();
-  report.width = options.width, report.height = options.height;
-  report.chart_of_triangle.resize(model.objects.size());
-  if (objects.empty()) {
-    report.seconds_total = seconds_since(start);
-    return report;
-  }
+// Segmentation: the faces of each chart to be.
+std::vector<std::vector<uint32_t>> segment_charts(const AtlasMesh& mesh, const AtlasOptions& options) {
+  if (options.method == AtlasMethod::Box) return box_segments(mesh);
+  SegmentOptions seg;
+  seg.cone_degrees = options.cone_degrees;
+  seg.merge_cone_degrees = options.cone_degrees * 1.25;
+  return segment(mesh, seg);
+}
 
-  // Segmentation.
-  auto t0 = Clock::now();
-  report_progress("segment", 0);
-  AtlasMesh mesh = build_atlas_mesh(model, objects);
-  report.degenerate_triangles = mesh.degenerate_faces;
-  report.nonmanifold_edges = mesh.nonmanifold_edges;
-  std::vector<std::vector<uint32_t>> pending;
-  if (options.method == AtlasMethod::Box) {
-    pending = box_segments(mesh);
-  } else {
-    SegmentOptions seg;
-    seg.cone_degrees = options.cone_degrees;
-    seg.merge_cone_degrees = options.cone_degrees * 1.25;
-    pending = segment(mesh, seg);
-  }
-  report.seconds_segment = seconds_since(t0);
-
-  // Flattening: rounds of parallel solves; charts that fail are split and go to the next round.
-  t0 = Clock::now();
-  report_progress("parametrize", 0);
-  std::vector<uint32_t> owner(mesh.face_count(), kNone);
+// Flattening: rounds of parallel solves; charts that fail are split and go to the next round.
+// Sets owner[f] to the chart each face ended in (ids of this stage, not the returned order).
+std::vector<Chart> flatten_charts(const AtlasMesh& mesh, std::vector<std::vector<uint32_t>> pending,
+                                  std::vector<uint32_t>& owner, const AtlasOptions& options, AtlasReport& report) {
   std::vector<Chart> charts;
-  SolverMethod solver = solver_of(options.method);
+  const SolverMethod solver = solver_of(options.method);
   uint32_t next_id = 0;
   while (!pending.empty()) {
     for (size_t i = 0; i < pending.size(); ++i)
@@ -316,44 +291,33 @@ AtlasReport build_atlas(Model& model, const AtlasOptions& options, const Progres
     next_id += uint32_t(pending.size());
     pending = std::move(next);
   }
-  if (options.method != AtlasMethod::Box)
-    report.merged_charts = merge_charts(mesh, charts, owner, solver, options.max_stretch, options.merge_tolerance);
-  report.charts = charts.size();
+  return charts;
+}
 
-  // One density for all charts.
+// One density for all charts (the rule at the top of this file), each centered on its mean UV.
+void scale_to_one_density(const AtlasMesh& mesh, std::vector<Chart>& charts) {
   for (Chart& c : charts) {
-    double s = 0, a = 0;
-    for (size_t i = 0; i < c.faces.size(); ++i) {
-      Vec3 q[3];
-      Vec2 p[3];
-      for (int k = 0; k < 3; ++k) q[k] = mesh.positions[c.vertex[c.tris[i][k]]], p[k] = c.uv[c.tris[i][k]];
-      TriangleStretch st = triangle_stretch(q, p);
-      s += st.area3d * st.l2_squared;
-      a += st.area2d;
-    }
-    double k = (s > 0 && a > 0) ? std::sqrt(std::sqrt(s / a)) : 1.0;
+    const ChartStretch st = chart_stretch(mesh, c);
+    double k = (st.s > 0 && st.a2 > 0) ? std::sqrt(std::sqrt(st.s / st.a2)) : 1.0;
     Vec2 center{};
     for (Vec2 p : c.uv) center = center + p;
     center = center * (1.0 / double(c.uv.size()));
     for (Vec2& p : c.uv) p = (p - center) * k;
   }
-  report.seconds_parametrize = seconds_since(t0);
+}
 
-  // Packing.
-  t0 = Clock::now();
-  report_progress("pack", 0);
-  std::vector<PackChart> pack_input;
-  for (const Chart& c : charts) pack_input.push_back({&c.uv, &c.tris});
+// Packing. A few large charts can leave much of a fixed square empty (a long or star-shaped
+// chart): splitting the largest one lets the pieces nest. Kept only when the packing improves.
+// The trials are compared on packings at half resolution (a quarter of the work each); only the
+// chosen layout is packed again at full resolution. Leaves owner[f] = the chart index of face f.
+PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::vector<uint32_t>& owner,
+                      const AtlasOptions& options) {
   PackOptions pack_options;
   pack_options.width = options.width;
   pack_options.height = options.height;
   pack_options.texels_per_unit = options.texels_per_unit;
   pack_options.padding = options.padding;
-  PackResult packed = pack_charts(pack_input, pack_options);
-  // A few large charts can leave much of a fixed square empty (a long or star-shaped chart):
-  // splitting the largest one lets the pieces nest. Kept only when the packing improves. The
-  // trials are compared on packings at half resolution (a quarter of the work each); only the
-  // chosen layout is packed again at full resolution.
+  PackResult packed = pack(charts, pack_options);
   if (options.texels_per_unit <= 0 && !charts.empty() && charts.size() <= 8 && packed_utilization(charts, packed) < 0.7) {
     bool coarse = options.width >= 256 && options.height >= 256;
     PackOptions trial_options = pack_options;
@@ -362,11 +326,9 @@ AtlasReport build_atlas(Model& model, const AtlasOptions& options, const Progres
       trial_options.padding = (options.padding + 1) / 2;
     }
     auto pack_trial = [&](const std::vector<Chart>& cs, double initial_scale) {
-      std::vector<PackChart> in;
-      for (const Chart& c : cs) in.push_back({&c.uv, &c.tris});
       PackOptions o = trial_options;
       o.initial_scale = initial_scale;  // splitting changes the best scale little
-      return pack_charts(in, o);
+      return pack(cs, o);
     };
     PackResult base = coarse ? pack_trial(charts, packed.scale / 2) : packed;
     double best = packed_utilization(charts, base);
@@ -392,23 +354,22 @@ AtlasReport build_atlas(Model& model, const AtlasOptions& options, const Progres
       }
     }
     if (changed && coarse) {
-      std::vector<PackChart> in;
-      for (const Chart& c : charts) in.push_back({&c.uv, &c.tris});
       PackOptions o = pack_options;
       o.initial_scale = 2 * base.scale;
-      packed = pack_charts(in, o);
+      packed = pack(charts, o);
     } else if (changed) {
       packed = std::move(base);
     }
   }
   for (uint32_t i = 0; i < charts.size(); ++i)
     for (uint32_t f : charts[i].faces) owner[f] = i;
-  report.charts = charts.size();
-  report.width = packed.width;
-  report.height = packed.height;
-  report.seconds_pack = seconds_since(t0);
+  return packed;
+}
 
-  // UVs out: one value per chart vertex; degenerate triangles collapse onto one point.
+// UVs out: one value per chart vertex; degenerate triangles collapse onto one point.
+void write_uvs(Model& model, const std::vector<uint32_t>& objects, const AtlasMesh& mesh,
+               const std::vector<Chart>& charts, const std::vector<uint32_t>& owner, const PackResult& packed,
+               int uv_set, AtlasReport& report) {
   std::vector<CornerAttribute<Vec2>> out(model.objects.size());
   for (uint32_t o : objects) {
     out[o].index.assign(3 * model.objects[o].triangles.size(), 0);
@@ -444,24 +405,84 @@ AtlasReport build_atlas(Model& model, const AtlasOptions& options, const Progres
   }
   for (uint32_t o : objects) {
     Object& obj = model.objects[o];
-    if (int(obj.uvs.size()) <= options.uv_set) obj.uvs.resize(options.uv_set + 1);
-    obj.uvs[options.uv_set] = std::move(out[o]);
+    if (int(obj.uvs.size()) <= uv_set) obj.uvs.resize(uv_set + 1);
+    obj.uvs[uv_set] = std::move(out[o]);
   }
+}
 
-  // Measured on the parametrized objects only.
+// The atlas's metrics, measured on the parametrized objects only.
+UvMetrics measure_parametrized(const Model& model, const std::vector<uint32_t>& objects, int uv_set, int width,
+                               int height) {
   Model measured;
   for (uint32_t o : objects) {
     Object copy;
     copy.positions = model.objects[o].positions;
     copy.triangles = model.objects[o].triangles;
     copy.transform = model.objects[o].transform;
-    copy.uvs.resize(options.uv_set + 1);
-    copy.uvs[options.uv_set] = model.objects[o].uvs[options.uv_set];
+    copy.uvs.resize(uv_set + 1);
+    copy.uvs[uv_set] = model.objects[o].uvs[uv_set];
     measured.objects.push_back(std::move(copy));
   }
-  report.metrics = measure_uvs(measured, options.uv_set, report.width, report.height);
+  return measure_uvs(measured, uv_set, width, height);
+}
+
+}  // namespace
+
+AtlasReport build_atlas(Model& model, const AtlasOptions& options, const ProgressFn& progress) {
+  Stopwatch total;
+  validate(options);
+  auto report_progress = [&](const char* stage, double f) {
+    if (progress) progress(stage, f);
+  };
+
+  AtlasReport report;
+  std::vector<uint32_t> objects;
+  for (uint32_t i = 0; i < model.objects.size(); ++i) {
+    if (model.objects[i].triangles.empty()) continue;
+    if (model.objects[i].has_uvs(options.uv_set) && !options.reparam)
+      ++report.objects_kept;
+    else
+      objects.push_back(i);
+  }
+  report.objects_parametrized = objects.size();
+  report.width = options.width, report.height = options.height;
+  report.chart_of_triangle.resize(model.objects.size());
+  if (objects.empty()) {
+    report.seconds_total = total.seconds();
+    return report;
+  }
+
+  Stopwatch stage;
+  report_progress("segment", 0);
+  AtlasMesh mesh = build_atlas_mesh(model, objects);
+  report.degenerate_triangles = mesh.degenerate_faces;
+  report.nonmanifold_edges = mesh.nonmanifold_edges;
+  std::vector<std::vector<uint32_t>> pending = segment_charts(mesh, options);
+  report.seconds_segment = stage.seconds();
+
+  stage.restart();
+  report_progress("parametrize", 0);
+  std::vector<uint32_t> owner(mesh.face_count(), kNone);
+  std::vector<Chart> charts = flatten_charts(mesh, std::move(pending), owner, options, report);
+  if (options.method != AtlasMethod::Box)
+    report.merged_charts = merge_charts(mesh, charts, owner, solver_of(options.method), options.max_stretch,
+                                        options.merge_tolerance);
+  report.charts = charts.size();
+  scale_to_one_density(mesh, charts);
+  report.seconds_parametrize = stage.seconds();
+
+  stage.restart();
+  report_progress("pack", 0);
+  PackResult packed = pack_atlas(mesh, charts, owner, options);
+  report.charts = charts.size();
+  report.width = packed.width;
+  report.height = packed.height;
+  report.seconds_pack = stage.seconds();
+
+  write_uvs(model, objects, mesh, charts, owner, packed, options.uv_set, report);
+  report.metrics = measure_parametrized(model, objects, options.uv_set, report.width, report.height);
   report_progress("pack", 1);
-  report.seconds_total = seconds_since(start);
+  report.seconds_total = total.seconds();
   return report;
 }
 
