@@ -211,6 +211,228 @@ void nearest_barycentrics(Vec2 q, Vec2 e1, Vec2 e2, double w, double h, double& 
   segment(B, C, {1, 0}, {0, 1});
 }
 
+void check_size(int w, int h, int n) {
+  if (w < 1 || w > kMaxSize || h < 1 || h > kMaxSize)
+    throw Error("rasterize: image size " + std::to_string(w) + "x" + std::to_string(h) + " outside [1, " +
+                std::to_string(kMaxSize) + "]");
+  if (n < 1 || n > kMaxSupersample)
+    throw Error("rasterize: supersample " + std::to_string(n) + " outside [1, " + std::to_string(kMaxSupersample) +
+                "]");
+
+  // Refuse, with the estimate, a G-buffer this machine cannot hold, rather than attempt it.
+  const double bytes = double(w) * h * n * sizeof(TexelSample);
+  const double physical = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
+  if (physical > 0 && bytes > 0.75 * physical)
+    throw Error("rasterize: a " + std::to_string(w) + "x" + std::to_string(h) + " G-buffer with " + std::to_string(n) +
+                " samples per texel needs " + std::to_string(int(bytes / (1 << 30) + 0.5)) + " GiB; this machine has " +
+                std::to_string(int(physical / (1 << 30) + 0.5)) + " GiB (lower the size or the supersampling)");
+}
+
+bool usable(const Object& o, int uv_set) {
+  return o.has_uvs(uv_set) && o.uvs[uv_set].index.size() >= 3 * o.triangles.size();
+}
+
+// Every triangle's setup, in (object, triangle) order (objects without the UV set have none).
+struct Setups {
+  std::vector<Setup> setup;
+  std::vector<uint8_t> status;  // SetupResult
+};
+
+Setups setup_triangles(const Model& model, int uv_set, int64_t pu, int64_t pv) {
+  std::vector<size_t> first;  // first setup slot of each object
+  size_t total = 0;
+  for (const Object& o : model.objects) {
+    first.push_back(total);
+    if (usable(o, uv_set)) total += o.triangles.size();
+  }
+  Setups out{std::vector<Setup>(total), std::vector<uint8_t>(total)};
+  for (size_t oi = 0; oi < model.objects.size(); ++oi) {
+    const Object& o = model.objects[oi];
+    if (!usable(o, uv_set)) continue;
+    const CornerAttribute<Vec2>& uv = o.uvs[uv_set];
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, o.triangles.size(), 4096), [&](const auto& range) {
+      for (size_t t = range.begin(); t != range.end(); ++t) {
+        Setup& s = out.setup[first[oi] + t];
+        out.status[first[oi] + t] = uint8_t(make_setup(uv, t, pu, pv, s));
+        s.object = uint32_t(oi);
+      }
+    });
+  }
+  return out;
+}
+
+// The translates of the setups overlapping each tile: bins[start[tile] .. start[tile + 1]).
+struct Bins {
+  int tiles_x = 0, tiles_y = 0;
+  std::vector<size_t> start;
+  std::vector<BinEntry> entries;
+};
+
+// Binning (serial, so every bin lists triangles in (object, triangle) order): count, then fill.
+// Counts the degenerate, too large and wrapped triangles in `stats`.
+Bins bin_setups(const Setups& setups, int64_t pu, int64_t pv, int w, int h, RasterStats& stats) {
+  Bins b;
+  b.tiles_x = (w + kTile - 1) / kTile, b.tiles_y = (h + kTile - 1) / kTile;
+  const int tiles_x = b.tiles_x;
+  const size_t total = setups.setup.size();
+  b.start.assign(size_t(tiles_x) * b.tiles_y + 1, 0);
+  for (size_t i = 0; i < total; ++i) {
+    if (setups.status[i] == uint8_t(SetupResult::Degenerate)) {
+      ++stats.degenerate_uv;
+      continue;
+    }
+    if (setups.status[i] == uint8_t(SetupResult::TooLarge)) {
+      ++stats.too_large;
+      continue;
+    }
+    int translates = for_each_translate(setups.setup[i], pu, pv, w, h, [&](int, int, const Rect& r) {
+      for (int ty = r.y0 / kTile; ty <= r.y1 / kTile; ++ty)
+        for (int tx = r.x0 / kTile; tx <= r.x1 / kTile; ++tx) ++b.start[size_t(ty) * tiles_x + tx + 1];
+    });
+    if (translates > 1) ++stats.wrapped;
+  }
+  std::partial_sum(b.start.begin(), b.start.end(), b.start.begin());
+  b.entries.resize(b.start.back());
+  std::vector<size_t> fill(b.start.begin(), b.start.end() - 1);
+  for (size_t i = 0; i < total; ++i) {
+    if (setups.status[i] != uint8_t(SetupResult::Ok)) continue;
+    for_each_translate(setups.setup[i], pu, pv, w, h, [&](int a, int bb, const Rect& r) {
+      for (int ty = r.y0 / kTile; ty <= r.y1 / kTile; ++ty)
+        for (int tx = r.x0 / kTile; tx <= r.x1 / kTile; ++tx)
+          b.entries[fill[size_t(ty) * tiles_x + tx]++] = {uint32_t(i), uint8_t(a), uint8_t(bb)};
+    });
+  }
+  return b;
+}
+
+// Rasterizes the bins' tiles into one G-buffer.
+class TileRasterizer {
+ public:
+  TileRasterizer(const Model& model, const RasterOptions& options, const Setups& setups, const Bins& bins,
+                 const std::vector<int64_t>& off_x, const std::vector<int64_t>& off_y, GBuffer& g)
+      : model_(model), options_(options), setups_(setups), bins_(bins), off_x_(off_x), off_y_(off_y), g_(g),
+        w_(g.width), h_(g.height), n_(g.samples_per_texel), pu_(int64_t(w_) * kSubTexel), pv_(int64_t(h_) * kSubTexel) {}
+
+  // Pass 0: exact coverage. Pass 1 (conservative mode): every still uncovered sample of a
+  // texel whose open square the triangle's interior overlaps. Running it after the exact pass
+  // of the whole tile keeps every exact claim, whatever the triangle order.
+  void raster(int tile, TileStats& st) const {
+    const int tx = tile % bins_.tiles_x, ty = tile / bins_.tiles_x;
+    const Rect tile_rect{tx * kTile, ty * kTile, std::min(w_, (tx + 1) * kTile) - 1, std::min(h_, (ty + 1) * kTile) - 1};
+    for (int pass = 0; pass < (options_.conservative ? 2 : 1); ++pass)
+      for (size_t e = bins_.start[tile]; e < bins_.start[tile + 1]; ++e) {
+        const BinEntry& be = bins_.entries[e];
+        const Setup& s = setups_.setup[be.setup];
+        Rect r;
+        texel_rect(s, be.shift_u, be.shift_v, pu_, pv_, w_, h_, r);
+        r.x0 = std::max(r.x0, tile_rect.x0), r.x1 = std::min(r.x1, tile_rect.x1);
+        r.y0 = std::max(r.y0, tile_rect.y0), r.y1 = std::min(r.y1, tile_rect.y1);
+        if (r.x0 > r.x1 || r.y0 > r.y1) continue;
+        const Edges ed = make_edges(s, be, pu_, pv_);
+        const Interpolant ip = interpolant(s, be);
+        if (pass == 1) conservative(ed, s, be, ip, r, st);
+        else exact(ed, ip, r, st);
+      }
+    mark_covered(tile_rect, st);
+  }
+
+ private:
+  // Barycentrics in double from the original UVs, in the frame of one translate.
+  struct Interpolant {
+    const Setup* s;
+    Vec2 c0, e1, e2;
+    double inv_area;
+  };
+
+  Interpolant interpolant(const Setup& s, const BinEntry& be) const {
+    const CornerAttribute<Vec2>& uv = model_.objects[s.object].uvs[options_.uv_set];
+    const Vec2 shift{s.period_u + be.shift_u, s.period_v + be.shift_v};
+    const Vec2 c0 = uv.at(s.triangle, 0) - shift, e1 = uv.at(s.triangle, 1) - uv.at(s.triangle, 0),
+               e2 = uv.at(s.triangle, 2) - uv.at(s.triangle, 0);
+    return {&s, c0, e1, e2, 1.0 / cross(e1, e2)};
+  }
+
+  TexelSample sample_at(const Interpolant& ip, int x, int y, int si, bool clamp) const {
+    const Vec2 q = Vec2{double(int64_t(x) * kSubTexel + off_x_[si]) / double(pu_),
+                        1.0 - double(int64_t(y) * kSubTexel + off_y_[si]) / double(pv_)} - ip.c0;
+    double b1 = cross(q, ip.e2) * ip.inv_area, b2 = cross(ip.e1, q) * ip.inv_area;
+    if (clamp) nearest_barycentrics(q, ip.e1, ip.e2, w_, h_, b1, b2);
+    // A sliver with a tiny double area can overflow; never store non-finite values.
+    if (!std::isfinite(b1) || !std::isfinite(b2)) b1 = b2 = 1.0 / 3.0;
+    return TexelSample{ip.s->object, ip.s->triangle, float(b1), float(b2)};
+  }
+
+  // The samples inside the triangle (edge functions stepped along each row); the first
+  // triangle to claim a sample keeps it.
+  void exact(const Edges& ed, const Interpolant& ip, const Rect& r, TileStats& st) const {
+    for (int y = r.y0; y <= r.y1; ++y) {
+      for (int si = 0; si < n_; ++si) {
+        const int64_t py = y * kSubTexel + off_y_[si], px0 = r.x0 * kSubTexel + off_x_[si];
+        int64_t ev[3], step[3];
+        for (int k = 0; k < 3; ++k) {
+          ev[k] = ed.dx[k] * (py - ed.ay[k]) - ed.dy[k] * (px0 - ed.ax[k]) + ed.bias[k];
+          step[k] = -ed.dy[k] * kSubTexel;
+        }
+        TexelSample* out = &g_.samples[(size_t(y) * w_ + r.x0) * n_ + si];
+        for (int x = r.x0; x <= r.x1; ++x, out += n_) {
+          if ((ev[0] | ev[1] | ev[2]) >= 0) {
+            if (out->covered())
+              ++st.overlapping_samples;
+            else
+              *out = sample_at(ip, x, y, si, false);
+          }
+          ev[0] += step[0], ev[1] += step[1], ev[2] += step[2];
+        }
+      }
+    }
+  }
+
+  void conservative(const Edges& ed, const Setup& s, const BinEntry& be, const Interpolant& ip, const Rect& r,
+                    TileStats& st) const {
+    for (int y = r.y0; y <= r.y1; ++y)
+      for (int x = r.x0; x <= r.x1; ++x) {
+        if (!overlaps_texel(ed, s, be, pu_, pv_, x, y)) continue;
+        TexelSample* out = &g_.samples[(size_t(y) * w_ + x) * n_];
+        for (int si = 0; si < n_; ++si)
+          if (!out[si].covered()) {
+            out[si] = sample_at(ip, x, y, si, true);
+            ++st.conservative_samples;
+          }
+      }
+  }
+
+  // The tile's covered bits (a word at a tile's edge is shared with its neighbour) and texels.
+  void mark_covered(const Rect& tile_rect, TileStats& st) const {
+    for (int y = tile_rect.y0; y <= tile_rect.y1; ++y) {
+      const size_t first = (size_t(y) * w_ + tile_rect.x0) * n_, last = (size_t(y) * w_ + tile_rect.x1 + 1) * n_;
+      for (size_t i = first; i < last;) {
+        uint64_t bits = 0;
+        const size_t word = i / 64, end = std::min(last, (word + 1) * 64);
+        for (; i < end; ++i) bits |= uint64_t(g_.samples[i].covered()) << (i % 64);
+        if (bits) std::atomic_ref<uint64_t>(g_.covered_bits[word]).fetch_or(bits, std::memory_order_relaxed);
+      }
+      for (int x = tile_rect.x0; x <= tile_rect.x1; ++x) {
+        const TexelSample* t = &g_.samples[(size_t(y) * w_ + x) * n_];
+        for (int si = 0; si < n_; ++si)
+          if (t[si].covered()) {
+            ++st.covered_texels;
+            break;
+          }
+      }
+    }
+  }
+
+  const Model& model_;
+  const RasterOptions& options_;
+  const Setups& setups_;
+  const Bins& bins_;
+  const std::vector<int64_t>& off_x_;
+  const std::vector<int64_t>& off_y_;
+  GBuffer& g_;
+  const int w_, h_, n_;
+  const int64_t pu_, pv_;
+};
+
 }  // namespace
 
 float GBuffer::coverage(int x, int y) const {
@@ -226,21 +448,7 @@ Vec2 GBuffer::sample_uv(int x, int y, int s) const {
 
 GBuffer rasterize(const Model& model, const RasterOptions& options, const ProgressFn& progress) {
   const int w = options.width, h = options.height, n = options.supersample;
-  if (w < 1 || w > kMaxSize || h < 1 || h > kMaxSize)
-    throw Error("rasterize: image size " + std::to_string(w) + "x" + std::to_string(h) + " outside [1, " +
-                std::to_string(kMaxSize) + "]");
-  if (n < 1 || n > kMaxSupersample)
-    throw Error("rasterize: supersample " + std::to_string(n) + " outside [1, " + std::to_string(kMaxSupersample) +
-                "]");
-
-  // Refuse, with the estimate, a G-buffer this machine cannot hold, rather than attempt it.
-  const double bytes = double(w) * h * n * sizeof(TexelSample);
-  const double physical = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
-  if (physical > 0 && bytes > 0.75 * physical)
-    throw Error("rasterize: a " + std::to_string(w) + "x" + std::to_string(h) + " G-buffer with " + std::to_string(n) +
-                " samples per texel needs " + std::to_string(int(bytes / (1 << 30) + 0.5)) + " GiB; this machine has " +
-                std::to_string(int(physical / (1 << 30) + 0.5)) + " GiB (lower the size or the supersampling)");
-
+  check_size(w, h, n);
   GBuffer g;
   g.width = w;
   g.height = h;
@@ -256,167 +464,27 @@ GBuffer rasterize(const Model& model, const RasterOptions& options, const Progre
   }
 
   const int64_t pu = int64_t(w) * kSubTexel, pv = int64_t(h) * kSubTexel;
-
-  // Triangle setup, in (object, triangle) order.
-  std::vector<size_t> first;  // first setup slot of each object
-  size_t total = 0;
-  for (const Object& o : model.objects) {
-    first.push_back(total);
-    bool usable = o.has_uvs(options.uv_set) && o.uvs[options.uv_set].index.size() >= 3 * o.triangles.size();
-    if (usable) total += o.triangles.size();
-  }
-  std::vector<Setup> setups(total);
-  std::vector<uint8_t> status(total);
-  for (size_t oi = 0; oi < model.objects.size(); ++oi) {
-    const Object& o = model.objects[oi];
-    if (!o.has_uvs(options.uv_set) || o.uvs[options.uv_set].index.size() < 3 * o.triangles.size()) continue;
-    const CornerAttribute<Vec2>& uv = o.uvs[options.uv_set];
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, o.triangles.size(), 4096), [&](const auto& range) {
-      for (size_t t = range.begin(); t != range.end(); ++t) {
-        Setup& s = setups[first[oi] + t];
-        status[first[oi] + t] = uint8_t(make_setup(uv, t, pu, pv, s));
-        s.object = uint32_t(oi);
-      }
-    });
-  }
-  g.stats.triangles = total;
-
-  // Binning (serial, so every bin lists triangles in (object, triangle) order): count, then fill.
-  const int tiles_x = (w + kTile - 1) / kTile, tiles_y = (h + kTile - 1) / kTile;
-  std::vector<size_t> bin_start(size_t(tiles_x) * tiles_y + 1, 0);
-  for (size_t i = 0; i < total; ++i) {
-    if (status[i] == uint8_t(SetupResult::Degenerate)) {
-      ++g.stats.degenerate_uv;
-      continue;
-    }
-    if (status[i] == uint8_t(SetupResult::TooLarge)) {
-      ++g.stats.too_large;
-      continue;
-    }
-    int translates = for_each_translate(setups[i], pu, pv, w, h, [&](int, int, const Rect& r) {
-      for (int ty = r.y0 / kTile; ty <= r.y1 / kTile; ++ty)
-        for (int tx = r.x0 / kTile; tx <= r.x1 / kTile; ++tx) ++bin_start[size_t(ty) * tiles_x + tx + 1];
-    });
-    if (translates > 1) ++g.stats.wrapped;
-  }
-  std::partial_sum(bin_start.begin(), bin_start.end(), bin_start.begin());
-  std::vector<BinEntry> bins(bin_start.back());
-  {
-    std::vector<size_t> fill(bin_start.begin(), bin_start.end() - 1);
-    for (size_t i = 0; i < total; ++i) {
-      if (status[i] != uint8_t(SetupResult::Ok)) continue;
-      for_each_translate(setups[i], pu, pv, w, h, [&](int a, int b, const Rect& r) {
-        for (int ty = r.y0 / kTile; ty <= r.y1 / kTile; ++ty)
-          for (int tx = r.x0 / kTile; tx <= r.x1 / kTile; ++tx)
-            bins[fill[size_t(ty) * tiles_x + tx]++] = {uint32_t(i), uint8_t(a), uint8_t(b)};
-      });
-    }
-  }
+  const Setups setups = setup_triangles(model, options.uv_set, pu, pv);
+  g.stats.triangles = setups.setup.size();
+  const Bins bins = bin_setups(setups, pu, pv, w, h, g.stats);
 
   allocate_samples(g.samples, size_t(w) * h * n);
   g.covered_bits.assign((size_t(w) * h * n + 63) / 64, 0);
-  std::vector<TileStats> tile_stats(size_t(tiles_x) * tiles_y);
-  std::vector<std::atomic<int>> row_left(tiles_y);
-  for (auto& r : row_left) r.store(tiles_x);
+  const int tiles = bins.tiles_x * bins.tiles_y;
+  std::vector<TileStats> tile_stats(static_cast<size_t>(tiles));
+  std::vector<std::atomic<int>> row_left(bins.tiles_y);
+  for (auto& r : row_left) r.store(bins.tiles_x);
   std::mutex progress_mutex;
   int rows_done = 0;
-
-  auto raster_tile = [&](int tile) {
-    const int tx = tile % tiles_x, ty = tile / tiles_x;
-    const Rect tile_rect{tx * kTile, ty * kTile, std::min(w, (tx + 1) * kTile) - 1, std::min(h, (ty + 1) * kTile) - 1};
-    TileStats& st = tile_stats[tile];
-    // Pass 0: exact coverage. Pass 1 (conservative mode): every still uncovered sample of a
-    // texel whose open square the triangle's interior overlaps. Running it after the exact pass
-    // of the whole tile keeps every exact claim, whatever the triangle order.
-    for (int pass = 0; pass < (options.conservative ? 2 : 1); ++pass)
-      for (size_t e = bin_start[tile]; e < bin_start[tile + 1]; ++e) {
-        const BinEntry& be = bins[e];
-        const Setup& s = setups[be.setup];
-        Rect r;
-        texel_rect(s, be.shift_u, be.shift_v, pu, pv, w, h, r);
-        r.x0 = std::max(r.x0, tile_rect.x0), r.x1 = std::min(r.x1, tile_rect.x1);
-        r.y0 = std::max(r.y0, tile_rect.y0), r.y1 = std::min(r.y1, tile_rect.y1);
-        if (r.x0 > r.x1 || r.y0 > r.y1) continue;
-        const Edges ed = make_edges(s, be, pu, pv);
-
-        // Barycentrics in double from the original UVs, in the frame of this translate.
-        const Object& obj = model.objects[s.object];
-        const CornerAttribute<Vec2>& uv = obj.uvs[options.uv_set];
-        const Vec2 shift{s.period_u + be.shift_u, s.period_v + be.shift_v};
-        const Vec2 c0 = uv.at(s.triangle, 0) - shift, e1 = uv.at(s.triangle, 1) - uv.at(s.triangle, 0),
-                   e2 = uv.at(s.triangle, 2) - uv.at(s.triangle, 0);
-        const double inv_area = 1.0 / cross(e1, e2);
-        auto sample_at = [&](int x, int y, int si, bool clamp) {
-          const Vec2 q = Vec2{double(int64_t(x) * kSubTexel + off_x[si]) / double(pu),
-                              1.0 - double(int64_t(y) * kSubTexel + off_y[si]) / double(pv)} - c0;
-          double b1 = cross(q, e2) * inv_area, b2 = cross(e1, q) * inv_area;
-          if (clamp) nearest_barycentrics(q, e1, e2, w, h, b1, b2);
-          // A sliver with a tiny double area can overflow; never store non-finite values.
-          if (!std::isfinite(b1) || !std::isfinite(b2)) b1 = b2 = 1.0 / 3.0;
-          return TexelSample{s.object, s.triangle, float(b1), float(b2)};
-        };
-
-        if (pass == 1) {
-          for (int y = r.y0; y <= r.y1; ++y)
-            for (int x = r.x0; x <= r.x1; ++x) {
-              if (!overlaps_texel(ed, s, be, pu, pv, x, y)) continue;
-              TexelSample* out = &g.samples[(size_t(y) * w + x) * n];
-              for (int si = 0; si < n; ++si)
-                if (!out[si].covered()) {
-                  out[si] = sample_at(x, y, si, true);
-                  ++st.conservative_samples;
-                }
-            }
-          continue;
-        }
-
-        for (int y = r.y0; y <= r.y1; ++y) {
-          for (int si = 0; si < n; ++si) {
-            const int64_t py = y * kSubTexel + off_y[si], px0 = r.x0 * kSubTexel + off_x[si];
-            int64_t ev[3], step[3];
-            for (int k = 0; k < 3; ++k) {
-              ev[k] = ed.dx[k] * (py - ed.ay[k]) - ed.dy[k] * (px0 - ed.ax[k]) + ed.bias[k];
-              step[k] = -ed.dy[k] * kSubTexel;
-            }
-            TexelSample* out = &g.samples[(size_t(y) * w + r.x0) * n + si];
-            for (int x = r.x0; x <= r.x1; ++x, out += n) {
-              if ((ev[0] | ev[1] | ev[2]) >= 0) {
-                if (out->covered())
-                  ++st.overlapping_samples;
-                else
-                  *out = sample_at(x, y, si, false);
-              }
-              ev[0] += step[0], ev[1] += step[1], ev[2] += step[2];
-            }
-          }
-        }
-      }
-    for (int y = tile_rect.y0; y <= tile_rect.y1; ++y) {
-      // The tile's covered bits; a word at a tile's edge is shared with its neighbour.
-      const size_t first = (size_t(y) * w + tile_rect.x0) * n, last = (size_t(y) * w + tile_rect.x1 + 1) * n;
-      for (size_t i = first; i < last;) {
-        uint64_t bits = 0;
-        const size_t word = i / 64, end = std::min(last, (word + 1) * 64);
-        for (; i < end; ++i) bits |= uint64_t(g.samples[i].covered()) << (i % 64);
-        if (bits) std::atomic_ref<uint64_t>(g.covered_bits[word]).fetch_or(bits, std::memory_order_relaxed);
-      }
-      for (int x = tile_rect.x0; x <= tile_rect.x1; ++x) {
-        const TexelSample* t = &g.samples[(size_t(y) * w + x) * n];
-        for (int si = 0; si < n; ++si)
-          if (t[si].covered()) {
-            ++st.covered_texels;
-            break;
-          }
+  const TileRasterizer rasterizer(model, options, setups, bins, off_x, off_y, g);
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const auto& range) {
+    for (int tile = range.begin(); tile != range.end(); ++tile) {
+      rasterizer.raster(tile, tile_stats[tile]);
+      if (progress && row_left[tile / bins.tiles_x].fetch_sub(1) == 1) {
+        std::lock_guard lock(progress_mutex);
+        progress("rasterize", double(++rows_done) / bins.tiles_y);
       }
     }
-    if (progress && row_left[ty].fetch_sub(1) == 1) {
-      std::lock_guard lock(progress_mutex);
-      progress("rasterize", double(++rows_done) / tiles_y);
-    }
-  };
-
-  tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const auto& range) {
-    for (int tile = range.begin(); tile != range.end(); ++tile) raster_tile(tile);
   });
 
   for (const TileStats& st : tile_stats) {
