@@ -50,34 +50,53 @@ const char* kind_name(SourceKind k) {
 double uv_area(const Object& o, int set) {
   if (!o.has_uvs(set)) return 0;
   double a = 0;
-  for (size_t t = 0; t < o.triangles.size(); ++t)
-    a += std::abs(cross(o.uvs[set].at(t, 1) - o.uvs[set].at(t, 0), o.uvs[set].at(t, 2) - o.uvs[set].at(t, 0))) / 2;
+  for (size_t t = 0; t < o.triangles.size(); ++t) a += uv_triangle_area(o, set, t);
   return std::isfinite(a) ? std::min(a, 1.0) : 0.0;
 }
 
-// The largest world size of one texel over the object's triangles: sqrt(3D area / texel area).
+// The largest world size of one texel over the object's triangles.
 double max_texel_world_size(const Object& o, const ObjectGeometry& g, int set, int width, int height) {
   if (!o.has_uvs(set)) return 0;
   double out = 0;
-  for (size_t t = 0; t < o.triangles.size(); ++t) {
-    double a2 = std::abs(cross(o.uvs[set].at(t, 1) - o.uvs[set].at(t, 0), o.uvs[set].at(t, 2) - o.uvs[set].at(t, 0))) / 2;
-    if (!(a2 > 0)) continue;
-    const auto& tri = o.triangles[t];
-    double a3 = length(cross(g.world[tri[1]] - g.world[tri[0]], g.world[tri[2]] - g.world[tri[0]])) / 2;
-    double s = std::sqrt(a3 / (a2 * double(width) * double(height)));
-    if (std::isfinite(s)) out = std::max(out, s);
-  }
+  for (size_t t = 0; t < o.triangles.size(); ++t) out = std::max(out, texel_world_size(o, g, set, t, width, height));
   return out;
 }
 
 struct Context {
   const Scene& scene;
   const std::vector<ObjectGeometry>& geo;
+  const std::vector<EmissiveTriangle>& emitters;
+  std::vector<uint8_t> emitter_object;  // has an emissive triangle
   std::vector<uint8_t> caster;  // in the ray scene, with triangles
   bool is_caster(size_t o) const { return caster[o]; }
   // The receiver can shadow itself.
   bool self_shadows(size_t r) const { return caster[r] && !geo[r].convex; }
+  // Some other caster can shadow receiver r (with skip_convex_emitters, not counting convex
+  // objects that are all emitter: they cannot shadow their own light).
+  bool other_casters(size_t r, bool skip_convex_emitters) const {
+    const auto& objects = scene.model.objects;
+    for (size_t k = 0; k < objects.size(); ++k) {
+      if (k == r || !caster[k]) continue;
+      if (skip_convex_emitters && geo[k].convex && emitter_object[k]) {
+        size_t n = 0;
+        for (const EmissiveTriangle& e : emitters) n += e.object == k;
+        if (n == objects[k].triangles.size()) continue;  // a convex emitter cannot shadow its own light
+      }
+      return true;
+    }
+    return false;
+  }
 };
+
+Context make_context(const Scene& scene, const std::vector<ObjectGeometry>& geo,
+                     const std::vector<EmissiveTriangle>& emitters) {
+  const auto& objects = scene.model.objects;
+  Context c{scene, geo, emitters, std::vector<uint8_t>(objects.size(), 0), std::vector<uint8_t>(objects.size(), 0)};
+  for (const EmissiveTriangle& e : emitters) c.emitter_object[e.object] = 1;
+  for (size_t o = 0; o < objects.size(); ++o)
+    c.caster[o] = !objects[o].triangles.empty() && ((o < scene.cast.size() && scene.cast[o]) || c.emitter_object[o]);
+  return c;
+}
 
 Reach light_reach(const Context& c, const Light& l, size_t r, std::string& why) {
   const ObjectGeometry& g = c.geo[r];
@@ -149,8 +168,9 @@ std::vector<EmissiveTriangle> emissive_triangles(const Scene& scene, const std::
   return out;
 }
 
-BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const std::vector<ObjectGeometry>& geo,
-                       const std::vector<EmissiveTriangle>& emitters) {
+namespace {
+
+void validate(const LightBakeSettings& st) {
   for (MapKind m : st.maps)
     if (!traits(m).lighting) throw Error(std::string("map '") + map_name(m) + "' is not a lighting map (irradiance, lightmap)");
   if (st.maps.empty()) throw Error("no lighting map requested (irradiance, lightmap)");
@@ -164,16 +184,12 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
   if (!std::isfinite(st.leak_distance) || st.leak_distance < 0 || st.leak_distance > 1e6)
     throw Error("leak distance must be finite and >= 0 (texels)");
   if (st.leak_rays < 1 || st.leak_rays > 1024) throw Error("leak probe rays must be 1..1024");
+}
 
+// The UV set (set 1 where every receiving object has one, else 0, unless asked) and the
+// receivers that have it; with per-object images, their file-safe unique names.
+void plan_receivers(const Scene& scene, const LightBakeSettings& st, BakePlan& plan) {
   const auto& objects = scene.model.objects;
-  const std::string file = scene.source.empty() ? std::string("scene") : scene.source.string();
-  BakePlan plan;
-  for (MapKind m : st.maps) plan.maps.push_back(map_name(m));
-  plan.width = st.width, plan.height = st.height, plan.supersample = st.supersample;
-  plan.direct = st.direct;
-  plan.samples = st.samples;
-  plan.target_error = st.target_error;
-
   std::vector<uint32_t> candidates;
   for (uint32_t o = 0; o < objects.size(); ++o)
     if (o < scene.receive.size() && scene.receive[o] && !objects[o].triangles.empty()) candidates.push_back(o);
@@ -188,9 +204,11 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
     if (objects[o].has_uvs(plan.uv_set)) plan.receivers.push_back(o);
     else plan.culled.push_back("receiver '" + objects[o].name + "': no UV set " + std::to_string(plan.uv_set));
   }
-  if (plan.receivers.empty())
+  if (plan.receivers.empty()) {
+    const std::string file = scene.source.empty() ? std::string("scene") : scene.source.string();
     throw Error(file + ": no receiving object has UV set " + std::to_string(plan.uv_set) +
                 " to bake into (give it lightmap UVs, e.g. kiln param --lightmap)");
+  }
 
   plan.per_object = st.per_object;
   plan.directional = st.directional;
@@ -203,14 +221,13 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
       plan.images.push_back(n);
     }
   }
+}
 
-  Context c{scene, geo, std::vector<uint8_t>(objects.size(), 0)};
-  std::vector<uint8_t> emitter_object(objects.size(), 0);
-  for (const EmissiveTriangle& e : emitters) emitter_object[e.object] = 1;
-  for (size_t o = 0; o < objects.size(); ++o)
-    c.caster[o] = !objects[o].triangles.empty() && ((o < scene.cast.size() && scene.cast[o]) || emitter_object[o]);
-  plan.emissive_triangles = emitters.size();
-
+// The sources with power, in order: lights, the environment, emission; each with its reach per
+// receiver (and the environment's strategy). Sources that reach no receiver are culled.
+void plan_sources(const Context& c, BakePlan& plan) {
+  const Scene& scene = c.scene;
+  const auto& objects = scene.model.objects;
   std::set<std::string> names;
   auto unique_name = [&](const std::string& base) {
     std::string n = sanitize(base);
@@ -243,18 +260,6 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
     keep(std::move(s));
   }
 
-  auto other_casters = [&](size_t r, bool skip_convex_emitters) {
-    for (size_t k = 0; k < objects.size(); ++k) {
-      if (k == r || !c.caster[k]) continue;
-      if (skip_convex_emitters && geo[k].convex && emitter_object[k]) {
-        size_t n = 0;
-        for (const EmissiveTriangle& e : emitters) n += e.object == k;
-        if (n == objects[k].triangles.size()) continue;  // a convex emitter cannot shadow its own light
-      }
-      return true;
-    }
-    return false;
-  };
   if (scene.env.present) {
     if (!environment_has_power(scene.env)) {
       plan.culled.push_back("environment: zero power");
@@ -265,32 +270,36 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
       s.reach.assign(objects.size(), Reach::None);
       bool any_shadowed = false;
       for (uint32_t r : plan.receivers) {
-        s.reach[r] = c.self_shadows(r) || other_casters(r, false) ? Reach::Shadowed : Reach::Unshadowed;
+        s.reach[r] = c.self_shadows(r) || c.other_casters(r, false) ? Reach::Shadowed : Reach::Unshadowed;
         any_shadowed = any_shadowed || s.reach[r] == Reach::Shadowed;
       }
       plan.env = !scene.env.uniform() ? EnvStrategy::Mis : any_shadowed ? EnvStrategy::Cosine : EnvStrategy::Analytic;
       keep(std::move(s));
     }
   }
-  if (!emitters.empty()) {
+
+  if (!c.emitters.empty()) {
     PlannedSource s;
     s.kind = SourceKind::Emission;
     s.name = unique_name("emission");
     s.reach.assign(objects.size(), Reach::None);
     Bounds3 eb;
-    for (const EmissiveTriangle& e : emitters)
-      for (int k = 0; k < 3; ++k) eb.extend(geo[e.object].world[objects[e.object].triangles[e.triangle][k]]);
+    for (const EmissiveTriangle& e : c.emitters)
+      for (int k = 0; k < 3; ++k) eb.extend(c.geo[e.object].world[objects[e.object].triangles[e.triangle][k]]);
     for (uint32_t r : plan.receivers) {
-      if (faces_away_from_box(geo[r], objects[r], eb)) {
+      if (faces_away_from_box(c.geo[r], objects[r], eb)) {
         plan.culled.push_back("emission -> '" + objects[r].name + "': faces away");
         continue;
       }
-      s.reach[r] = c.self_shadows(r) || other_casters(r, true) ? Reach::Shadowed : Reach::Unshadowed;
+      s.reach[r] = c.self_shadows(r) || c.other_casters(r, true) ? Reach::Shadowed : Reach::Unshadowed;
     }
     keep(std::move(s));
   }
+}
 
-  // Indirect light.
+// Indirect light runs when some surface can reflect light onto a receiver.
+void plan_indirect(const Context& c, const LightBakeSettings& st, BakePlan& plan) {
+  const Scene& scene = c.scene;
   if (st.bounces == 0) plan.indirect_reason = "bounces = 0";
   else if (!st.indirect) plan.indirect_reason = "direct light only was asked for";
   else if (plan.sources.empty()) plan.indirect_reason = "no light source has power";
@@ -298,7 +307,7 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
     bool reflect = false;
     for (uint32_t r : plan.receivers) {
       if (c.self_shadows(r) && object_reflects(scene, r)) reflect = true;
-      for (size_t k = 0; k < objects.size() && !reflect; ++k)
+      for (size_t k = 0; k < scene.model.objects.size() && !reflect; ++k)
         if (k != r && c.caster[k] && object_reflects(scene, uint32_t(k))) reflect = true;
       if (reflect) break;
     }
@@ -310,27 +319,34 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
       plan.indirect_reason = "no surface can reflect light onto a receiver (convex receivers, no other reflecting casters)";
     }
   }
+}
 
-  // Leak probes: receivers that geometry can stand on or enclose, within the probe distance.
+// Leak probes: receivers that geometry can stand on or enclose, within the probe distance.
+void plan_leak_probes(const Context& c, const LightBakeSettings& st, BakePlan& plan) {
+  const auto& objects = c.scene.model.objects;
+  const auto& geo = c.geo;
   plan.leaks = st.leak_distance > 0 ? st.leaks : LeakMode::Off;
   plan.leak_check.assign(objects.size(), 0);
   plan.leak_distance = st.leak_distance;
   plan.leak_rays = st.leak_rays;
-  if (plan.leaks != LeakMode::Off)
-    for (uint32_t r : plan.receivers) {
-      double reach = st.leak_distance * max_texel_world_size(objects[r], geo[r], plan.uv_set, st.width, st.height);
-      Bounds3 grown = geo[r].bounds;
-      grown.lo = grown.lo - Vec3{reach, reach, reach}, grown.hi = grown.hi + Vec3{reach, reach, reach};
-      // Without a source reaching it, the receiver is black wherever its points lie.
-      bool lit = std::any_of(plan.sources.begin(), plan.sources.end(), [&](const PlannedSource& s) { return s.reach[r] != Reach::None; });
-      if (!lit) continue;
-      bool check = c.self_shadows(r);
-      for (size_t k = 0; k < objects.size() && !check; ++k)
-        check = k != r && c.caster[k] && boxes_overlap(geo[k].bounds, grown);
-      plan.leak_check[r] = check;
-    }
+  if (plan.leaks == LeakMode::Off) return;
+  for (uint32_t r : plan.receivers) {
+    double reach = st.leak_distance * max_texel_world_size(objects[r], geo[r], plan.uv_set, st.width, st.height);
+    Bounds3 grown = geo[r].bounds;
+    grown.lo = grown.lo - Vec3{reach, reach, reach}, grown.hi = grown.hi + Vec3{reach, reach, reach};
+    // Without a source reaching it, the receiver is black wherever its points lie.
+    bool lit = std::any_of(plan.sources.begin(), plan.sources.end(), [&](const PlannedSource& s) { return s.reach[r] != Reach::None; });
+    if (!lit) continue;
+    bool check = c.self_shadows(r);
+    for (size_t k = 0; k < objects.size() && !check; ++k)
+      check = k != r && c.caster[k] && boxes_overlap(geo[k].bounds, grown);
+    plan.leak_check[r] = check;
+  }
+}
 
-  // What is sampled and traced; estimates from the receivers' UV area.
+// What is sampled and traced; estimates from the receivers' UV area.
+void estimate_costs(const Scene& scene, const LightBakeSettings& st, BakePlan& plan) {
+  const auto& objects = scene.model.objects;
   std::vector<double> points(objects.size(), 0.0);
   for (uint32_t r : plan.receivers) {
     points[r] = uv_area(objects[r], plan.uv_set) * st.width * st.height * st.supersample;
@@ -366,6 +382,27 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
   }
   double threads = std::max(1, tbb::info::default_concurrency());
   plan.estimated_seconds = double(plan.estimated_rays) / (st.rays_per_second * threads);
+}
+
+}  // namespace
+
+BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const std::vector<ObjectGeometry>& geo,
+                       const std::vector<EmissiveTriangle>& emitters) {
+  validate(st);
+  BakePlan plan;
+  for (MapKind m : st.maps) plan.maps.push_back(map_name(m));
+  plan.width = st.width, plan.height = st.height, plan.supersample = st.supersample;
+  plan.direct = st.direct;
+  plan.samples = st.samples;
+  plan.target_error = st.target_error;
+  plan_receivers(scene, st, plan);
+
+  const Context c = make_context(scene, geo, emitters);
+  plan.emissive_triangles = emitters.size();
+  plan_sources(c, plan);
+  plan_indirect(c, st, plan);
+  plan_leak_probes(c, st, plan);
+  estimate_costs(scene, st, plan);
   return plan;
 }
 

@@ -83,6 +83,14 @@ std::vector<ObjectGeometry> object_geometry(const Scene& scene) {
   return out;
 }
 
+double texel_world_size(const Object& o, const ObjectGeometry& g, int set, size_t t, int width, int height) {
+  const double a2 = uv_triangle_area(o, set, t);
+  const auto& tri = o.triangles[t];
+  const double a3 = length(cross(g.world[tri[1]] - g.world[tri[0]], g.world[tri[2]] - g.world[tri[0]])) / 2;
+  const double s = a2 > 0 ? std::sqrt(a3 / (a2 * double(width) * double(height))) : 0.0;
+  return std::isfinite(s) ? s : 0.0;
+}
+
 bool faces_away_from_point(const ObjectGeometry& g, const Object& o, Vec3 p) {
   const double tol = kPlaneTolerance * std::max(g.bounds.diagonal(), 1e-30);
   for (size_t t = 0; t < o.triangles.size(); ++t) {

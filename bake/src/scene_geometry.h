@@ -3,6 +3,7 @@
 // albedo and emission of a surface point.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +28,16 @@ bool faces_away_from_point(const ObjectGeometry& g, const Object& o, Vec3 p);
 bool faces_away_from_direction(const ObjectGeometry& g, Vec3 to_light);
 // Every triangle has all 8 corners of `b` on or behind its plane.
 bool faces_away_from_box(const ObjectGeometry& g, const Object& o, const Bounds3& b);
+
+// UV area of triangle t of `o` in UV set `set` (which it must have).
+inline double uv_triangle_area(const Object& o, int set, size_t t) {
+  const CornerAttribute<Vec2>& uv = o.uvs[set];
+  return std::abs(cross(uv.at(t, 1) - uv.at(t, 0), uv.at(t, 2) - uv.at(t, 0))) / 2;
+}
+// The world size of one texel of a width x height map on triangle t of `o` (UV set `set`, which
+// it must have): sqrt(3D area / texel area); 0 where the triangle has no UV area or the size is
+// not finite. Leak probe lengths are given in these texels.
+double texel_world_size(const Object& o, const ObjectGeometry& g, int set, size_t t, int width, int height);
 
 // Diffuse albedo (linear RGB) at a point of triangle t with barycentrics (b1, b2): the JSON
 // override, else baseColorFactor × baseColorTexture (UV set 0) × COLOR_0; white without material.
