@@ -24,7 +24,6 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cfloat>
 #include <map>
@@ -35,6 +34,7 @@
 #include "env_sampler.h"
 #include "kiln/bake/lighting.h"
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/timer.h"
 #include "kiln/raster/padding.h"
 #include "light_leaks.h"
 #include "plan_internal.h"
@@ -373,19 +373,13 @@ struct BakeContext {
   const EmbreeScene* rays;
 };
 
-// Per triangle of `o`: the world size of one texel there (sqrt(3D area / texel area)).
-std::vector<double> texel_world_sizes(const Object& o, const detail::ObjectGeometry& g, int set, int w, int h) {
-  std::vector<double> out(o.triangles.size(), 0.0);
-  if (!o.has_uvs(set)) return out;
-  for (size_t t = 0; t < o.triangles.size(); ++t) {
-    double a2 = std::abs(cross(o.uvs[set].at(t, 1) - o.uvs[set].at(t, 0), o.uvs[set].at(t, 2) - o.uvs[set].at(t, 0))) / 2;
-    const auto& tri = o.triangles[t];
-    double a3 = length(cross(g.world[tri[1]] - g.world[tri[0]], g.world[tri[2]] - g.world[tri[0]])) / 2;
-    double s = a2 > 0 ? std::sqrt(a3 / (a2 * double(w) * double(h))) : 0.0;
-    out[t] = std::isfinite(s) ? s : 0.0;
-  }
-  return out;
-}
+// What the images of one bake add up: rays per group, paths at [groups], then the rays shared
+// with the paths per group; sample counts and relative errors over the covered texels.
+struct BakeTotals {
+  std::vector<size_t> rays;
+  double samples_sum = 0, rel_sum = 0;
+  size_t rel_n = 0, covered = 0;
+};
 
 // A model with only `objects` of `scene` (others keep their index, empty): what one image rasterizes.
 Model receivers_model(const Scene& scene, const std::vector<uint32_t>& objects) {
@@ -430,150 +424,209 @@ std::vector<UvOverlap> cross_object_overlaps(const Scene& scene, const std::vect
   return out;
 }
 
-// Bakes `receivers` into one image; its maps are appended to result.maps as <prefix><map>.
-// Adds its rays per group (and paths at [groups]) to `totals`.
-void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, const std::string& prefix,
-                LightBakeResult& result, std::vector<size_t>& totals, double& samples_sum, double& rel_sum,
-                size_t& rel_n, size_t& covered) {
-  const Scene& scene = cx.scene;
-  const LightBakeSettings& st = cx.st;
-  const BakePlan& plan = cx.plan;
-  const Baker& baker = cx.baker;
+// The receivers' texel G-buffer of one image, with warnings where their lightmap UVs overlap.
+GBuffer rasterize_receivers(const BakeContext& cx, const std::vector<uint32_t>& receivers, const std::string& prefix,
+                            LightBakeResult& result) {
   RasterOptions ro;
-  ro.width = plan.width, ro.height = plan.height, ro.supersample = plan.supersample, ro.uv_set = plan.uv_set;
-  GBuffer g = rasterize(receivers_model(scene, receivers), ro, st.progress);
+  ro.width = cx.plan.width, ro.height = cx.plan.height, ro.supersample = cx.plan.supersample, ro.uv_set = cx.plan.uv_set;
+  GBuffer g = rasterize(receivers_model(cx.scene, receivers), ro, cx.st.progress);
   add_stats(result.raster, g.stats);
   if (g.stats.overlapping_samples) {
     result.warnings.push_back(std::to_string(g.stats.overlapping_samples) + " samples" +
                               (prefix.empty() ? "" : " of '" + prefix.substr(0, prefix.size() - 1) + "'") +
                               " are claimed by more than one triangle: receivers' lightmap UVs overlap");
     if (receivers.size() > 1)
-      for (const UvOverlap& o : cross_object_overlaps(scene, receivers, ro)) {
+      for (const UvOverlap& o : cross_object_overlaps(cx.scene, receivers, ro)) {
         result.overlaps.push_back(o);
         result.warnings.push_back("the lightmap UVs of '" + o.a + "' and '" + o.b + "' overlap (" +
                                   std::to_string(o.samples) + " texel samples): they share texels of the one atlas; " +
                                   "give them separate lightmap UVs (kiln param --lightmap) or bake per object");
       }
   }
+  return g;
+}
 
-  const size_t G = baker.groups();
-  const size_t texels = size_t(g.width) * g.height;
-  // Per texel and group: irradiance and lightmap (RGB, double until the end).
-  std::vector<Vec3> irr(texels * std::max<size_t>(G, 1)), lit(texels * std::max<size_t>(G, 1));
-  std::vector<float> error(texels, 0.0f), rel_error2(texels, -1.0f);
-  std::vector<int> used(texels, 0);
-  std::vector<uint8_t> filled(texels, 0);
-  std::vector<std::vector<size_t>> row_rays(size_t(g.height), std::vector<size_t>(G + 1, 0));
-  std::vector<std::vector<size_t>> row_shared(size_t(g.height), std::vector<size_t>(G, 0));
-  std::vector<LeakStats> row_leaks(size_t(g.height));
-  const bool directional = st.directional;
-  std::vector<Sh> sh_irr(directional ? texels : 0), sh_lit(directional ? texels : 0);
-  std::vector<std::vector<double>> texel_size(scene.model.objects.size());
-  bool probes = false;
+// What one image accumulates, per texel (and per group: texel * groups + group) and per row.
+struct ImageTexels {
+  ImageTexels(size_t texels, int rows, size_t G, bool directional)
+      : irr(texels * std::max<size_t>(G, 1)), lit(texels * std::max<size_t>(G, 1)), error(texels, 0.0f),
+        rel_error2(texels, -1.0f), used(texels, 0), filled(texels, 0), sh_irr(directional ? texels : 0),
+        sh_lit(directional ? texels : 0), row_rays(size_t(rows), std::vector<size_t>(G + 1, 0)),
+        row_shared(size_t(rows), std::vector<size_t>(G, 0)), row_leaks(size_t(rows)) {}
+  std::vector<Vec3> irr, lit;  // irradiance and lightmap (RGB, double until the end)
+  std::vector<float> error, rel_error2;  // standard error of the luminance; its square relative (-1: none)
+  std::vector<int> used;  // samples taken
+  std::vector<uint8_t> filled;
+  std::vector<Sh> sh_irr, sh_lit;  // with directional maps
+  std::vector<std::vector<size_t>> row_rays, row_shared;  // per row: Counters::rays and ::shared
+  std::vector<LeakStats> row_leaks;
+};
+
+// Leak probes of one image: the probe length per receiver triangle (world units), for the
+// receivers the plan probes.
+struct LeakProbes {
+  bool any = false;
+  std::vector<std::vector<double>> distance;  // per object, per triangle
+};
+
+LeakProbes leak_probes(const BakeContext& cx, const std::vector<uint32_t>& receivers, int width, int height) {
+  LeakProbes lp;
+  lp.distance.resize(cx.scene.model.objects.size());
   for (uint32_t r : receivers)
-    if (plan.leak_check[r] && cx.rays) {
-      probes = true;
-      texel_size[r] = texel_world_sizes(scene.model.objects[r], cx.geo[r], plan.uv_set, g.width, g.height);
+    if (cx.plan.leak_check[r] && cx.rays) {
+      lp.any = true;
+      const Object& o = cx.scene.model.objects[r];
+      lp.distance[r].assign(o.triangles.size(), 0.0);
+      if (!o.has_uvs(cx.plan.uv_set)) continue;
+      for (size_t t = 0; t < o.triangles.size(); ++t)
+        lp.distance[r][t] =
+            cx.plan.leak_distance * detail::texel_world_size(o, cx.geo[r], cx.plan.uv_set, t, width, height);
     }
-  const bool adaptive = st.target_error > 0;
-  const int min_n = adaptive ? st.min_samples : st.samples, max_n = adaptive ? st.max_samples : st.samples;
+  return lp;
+}
 
-  auto bake_row = [&](int y) {
-    std::vector<SurfacePoint> pts;
-    std::vector<Vec3> det(G), sto(G), c(G), det_l(G), sto_l(G);
-    Sh det_sh, det_sh_l, sto_sh, sto_sh_l, one;
-    Sh* shp = directional ? &one : nullptr;
-    Baker::Counters k;
+// The surface points of texel (x, y): one per covered sample, moved out of (or discarded
+// from) the geometry that leaks light onto it. Counts what the probes did in `lk`.
+void texel_points(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, int x, int y,
+                  std::vector<SurfacePoint>& pts, LeakStats& lk) {
+  const BakePlan& plan = cx.plan;
+  pts.clear();
+  bool moved = false, any = false;
+  for (int s = 0; s < g.samples_per_texel; ++s) {
+    const TexelSample& ts = g.sample(x, y, s);
+    if (!ts.covered()) continue;
+    any = true;
+    SurfacePoint p = receiver_point(cx.scene, cx.geo, ts);
+    if (probes.any && plan.leak_check[ts.object]) {
+      double d = probes.distance[ts.object][ts.triangle];
+      auto v = detail::fix_leak(*cx.rays, cx.scene, p.p, p.ng, d, plan.leaks, plan.leak_rays, lk.rays);
+      if (v == detail::LeakVerdict::Discarded) {
+        ++lk.points_discarded;
+        continue;
+      }
+      if (v == detail::LeakVerdict::Moved) ++lk.points_moved, moved = true;
+    }
+    pts.push_back(p);
+  }
+  if (any && pts.empty()) ++lk.texels_discarded;
+  if (!pts.empty() && moved) ++lk.texels_moved;
+}
+
+// One row's scratch for its texels' estimates: the deterministic (det) and stochastic (sto)
+// sums per group, for irradiance and (_l) the lightmap, and their SH with directional maps.
+struct TexelWork {
+  TexelWork(size_t G, bool directional) : det(G), sto(G), c(G), det_l(G), sto_l(G), shp(directional ? &one : nullptr) {
     k.rays.assign(G + 1, 0);
     k.shared.assign(G, 0);
+  }
+  std::vector<SurfacePoint> pts;
+  std::vector<Vec3> det, sto, c, det_l, sto_l;
+  Sh det_sh, det_sh_l, sto_sh, sto_sh_l, one;
+  Sh* shp;  // &one with directional maps: where Baker projects one contribution
+  Baker::Counters k;
+};
+
+// The exact terms of the texel's points, averaged into w.det (w.det_l): whether any of them
+// needs stochastic samples too.
+bool exact_terms(const Baker& baker, TexelWork& w) {
+  const size_t G = baker.groups();
+  std::fill(w.det.begin(), w.det.end(), Vec3{});
+  std::fill(w.det_l.begin(), w.det_l.end(), Vec3{});
+  const double m = double(w.pts.size());
+  w.det_sh = w.det_sh_l = Sh{};
+  bool any_sampled = false;
+  for (const SurfacePoint& p : w.pts) {
+    std::fill(w.c.begin(), w.c.end(), Vec3{});
+    w.one = Sh{};
+    baker.exact(p, w.c, w.k, w.shp);
+    if (w.shp) w.det_sh.add_scaled(w.one, Vec3{1, 1, 1} / m), w.det_sh_l.add_scaled(w.one, p.albedo / (M_PI * m));
+    for (size_t q = 0; q < G; ++q) w.det[q] += w.c[q] / m, w.det_l[q] += mul(w.c[q], p.albedo) / (M_PI * m);
+    any_sampled = any_sampled || baker.sampled(p.object);
+  }
+  return any_sampled;
+}
+
+// The stochastic terms: sample j goes to point j mod m with index j div m, in batches of 16,
+// summed into w.sto (w.sto_l); with a target error, until the luminance's standard error is
+// below it relative to the texel's total. Returns the samples taken; sets the texel's errors.
+int sampled_terms(const BakeContext& cx, size_t texel, TexelWork& w, float& error, float& rel_error2) {
+  const LightBakeSettings& st = cx.st;
+  const Baker& baker = cx.baker;
+  const size_t G = baker.groups();
+  const bool adaptive = st.target_error > 0;
+  const int min_n = adaptive ? st.min_samples : st.samples, max_n = adaptive ? st.max_samples : st.samples;
+  std::fill(w.sto.begin(), w.sto.end(), Vec3{});
+  std::fill(w.sto_l.begin(), w.sto_l.end(), Vec3{});
+  w.sto_sh = w.sto_sh_l = Sh{};
+  const uint32_t texel_seed = detail::hash32(uint32_t(texel) ^ detail::hash32(st.seed ^ 0x6c8e9cf5U));
+  const uint32_t mm = uint32_t(w.pts.size());
+  int n = 0;
+  double sum = 0, sum2 = 0;
+  while (n < max_n) {
+    int batch = std::min(16, max_n - n);
+    for (int b = 0; b < batch; ++b, ++n) {
+      uint32_t j = uint32_t(n), pi = j % mm;
+      const SurfacePoint& p = w.pts[pi];
+      std::fill(w.c.begin(), w.c.end(), Vec3{});
+      w.one = Sh{};
+      if (baker.sampled(p.object)) baker.sample(p, j / mm, detail::hash_combine(texel_seed, pi), w.c, w.k, w.shp);
+      if (w.shp) w.sto_sh.add_scaled(w.one, Vec3{1, 1, 1}), w.sto_sh_l.add_scaled(w.one, p.albedo / M_PI);
+      double lum = 0;
+      for (size_t q = 0; q < G; ++q) {
+        w.sto[q] += w.c[q];
+        w.sto_l[q] += mul(w.c[q], p.albedo) / M_PI;
+        lum += luminance(w.c[q]);
+      }
+      sum += lum, sum2 += lum * lum;
+    }
+    if (!adaptive || n < min_n) continue;
+    double mean = sum / n, var = std::max(0.0, (sum2 - sum * mean) / std::max(1, n - 1));
+    double total = mean;
+    for (size_t q = 0; q < G; ++q) total += luminance(w.det[q]);
+    if (std::sqrt(var / n) <= st.target_error * std::abs(total)) break;
+  }
+  double mean = sum / n, var = std::max(0.0, (sum2 - sum * mean) / std::max(1, n - 1));
+  error = float(std::sqrt(var / n));
+  double total = mean;
+  for (size_t q = 0; q < G; ++q) total += luminance(w.det[q]);
+  if (total > 0) rel_error2 = float(var / n / (total * total));
+  return n;
+}
+
+// Texel `texel`'s values from the row's sums (w) of its n samples.
+void store_texel(size_t texel, int n, const TexelWork& w, ImageTexels& out) {
+  const size_t G = w.det.size();
+  out.used[texel] = n;
+  if (w.shp) {
+    out.sh_irr[texel] = w.det_sh, out.sh_lit[texel] = w.det_sh_l;
+    if (n)
+      out.sh_irr[texel].add_scaled(w.sto_sh, Vec3{1, 1, 1} / n), out.sh_lit[texel].add_scaled(w.sto_sh_l, Vec3{1, 1, 1} / n);
+  }
+  for (size_t q = 0; q < G; ++q) {
+    out.irr[texel * G + q] = w.det[q] + (n ? w.sto[q] / n : Vec3{});
+    out.lit[texel * G + q] = w.det_l[q] + (n ? w.sto_l[q] / n : Vec3{});
+  }
+}
+
+// Every texel of g, rows in parallel. Blocks of rows so progress is reported from this thread only.
+void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, const std::string& prefix,
+                 ImageTexels& out) {
+  const LightBakeSettings& st = cx.st;
+  const size_t G = cx.baker.groups();
+  auto bake_row = [&](int y) {
+    TexelWork w(G, st.directional);
     for (int x = 0; x < g.width; ++x) {
       const size_t texel = size_t(y) * g.width + x;
-      pts.clear();
-      bool moved = false, any = false;
-      LeakStats& lk = row_leaks[size_t(y)];
-      for (int s = 0; s < g.samples_per_texel; ++s) {
-        const TexelSample& ts = g.sample(x, y, s);
-        if (!ts.covered()) continue;
-        any = true;
-        SurfacePoint p = receiver_point(scene, cx.geo, ts);
-        if (probes && plan.leak_check[ts.object]) {
-          double d = plan.leak_distance * texel_size[ts.object][ts.triangle];
-          auto v = detail::fix_leak(*cx.rays, scene, p.p, p.ng, d, plan.leaks, plan.leak_rays, lk.rays);
-          if (v == detail::LeakVerdict::Discarded) {
-            ++lk.points_discarded;
-            continue;
-          }
-          if (v == detail::LeakVerdict::Moved) ++lk.points_moved, moved = true;
-        }
-        pts.push_back(p);
-      }
-      if (any && pts.empty()) ++lk.texels_discarded;
-      if (pts.empty()) continue;
-      if (moved) ++lk.texels_moved;
-      filled[texel] = 1;
-      std::fill(det.begin(), det.end(), Vec3{});
-      std::fill(det_l.begin(), det_l.end(), Vec3{});
-      std::fill(sto.begin(), sto.end(), Vec3{});
-      std::fill(sto_l.begin(), sto_l.end(), Vec3{});
-      const double m = double(pts.size());
-      det_sh = det_sh_l = sto_sh = sto_sh_l = Sh{};
-      bool any_sampled = false;
-      for (const SurfacePoint& p : pts) {
-        std::fill(c.begin(), c.end(), Vec3{});
-        one = Sh{};
-        baker.exact(p, c, k, shp);
-        if (shp) det_sh.add_scaled(one, Vec3{1, 1, 1} / m), det_sh_l.add_scaled(one, p.albedo / (M_PI * m));
-        for (size_t q = 0; q < G; ++q) det[q] += c[q] / m, det_l[q] += mul(c[q], p.albedo) / (M_PI * m);
-        any_sampled = any_sampled || baker.sampled(p.object);
-      }
-      int n = 0;
-      double sum = 0, sum2 = 0;
-      if (any_sampled && G > 0) {
-        const uint32_t texel_seed = detail::hash32(uint32_t(texel) ^ detail::hash32(st.seed ^ 0x6c8e9cf5U));
-        const uint32_t mm = uint32_t(pts.size());
-        while (n < max_n) {
-          int batch = std::min(16, max_n - n);
-          for (int b = 0; b < batch; ++b, ++n) {
-            uint32_t j = uint32_t(n), pi = j % mm;
-            std::fill(c.begin(), c.end(), Vec3{});
-            one = Sh{};
-            if (baker.sampled(pts[pi].object))
-              baker.sample(pts[pi], j / mm, detail::hash_combine(texel_seed, pi), c, k, shp);
-            if (shp) sto_sh.add_scaled(one, Vec3{1, 1, 1}), sto_sh_l.add_scaled(one, pts[pi].albedo / M_PI);
-            double lum = 0;
-            for (size_t q = 0; q < G; ++q) {
-              sto[q] += c[q];
-              sto_l[q] += mul(c[q], pts[pi].albedo) / M_PI;
-              lum += luminance(c[q]);
-            }
-            sum += lum, sum2 += lum * lum;
-          }
-          if (!adaptive || n < min_n) continue;
-          double mean = sum / n, var = std::max(0.0, (sum2 - sum * mean) / std::max(1, n - 1));
-          double total = mean;
-          for (size_t q = 0; q < G; ++q) total += luminance(det[q]);
-          if (std::sqrt(var / n) <= st.target_error * std::abs(total)) break;
-        }
-        double mean = sum / n, var = std::max(0.0, (sum2 - sum * mean) / std::max(1, n - 1));
-        error[texel] = float(std::sqrt(var / n));
-        double total = mean;
-        for (size_t q = 0; q < G; ++q) total += luminance(det[q]);
-        if (total > 0) rel_error2[texel] = float(var / n / (total * total));
-      }
-      used[texel] = n;
-      if (directional) {
-        sh_irr[texel] = det_sh, sh_lit[texel] = det_sh_l;
-        if (n) sh_irr[texel].add_scaled(sto_sh, Vec3{1, 1, 1} / n), sh_lit[texel].add_scaled(sto_sh_l, Vec3{1, 1, 1} / n);
-      }
-      for (size_t q = 0; q < G; ++q) {
-        irr[texel * G + q] = det[q] + (n ? sto[q] / n : Vec3{});
-        lit[texel * G + q] = det_l[q] + (n ? sto_l[q] / n : Vec3{});
-      }
+      texel_points(cx, g, probes, x, y, w.pts, out.row_leaks[size_t(y)]);
+      if (w.pts.empty()) continue;
+      out.filled[texel] = 1;
+      const bool any_sampled = exact_terms(cx.baker, w);
+      const int n = any_sampled && G > 0 ? sampled_terms(cx, texel, w, out.error[texel], out.rel_error2[texel]) : 0;
+      store_texel(texel, n, w, out);  // w.sto* are read only when n > 0
     }
-    row_rays[size_t(y)] = k.rays;
-    row_shared[size_t(y)] = k.shared;
+    out.row_rays[size_t(y)] = w.k.rays;
+    out.row_shared[size_t(y)] = w.k.shared;
   };
-  // Blocks of rows so progress is reported from this thread only.
   const int block = std::max(1, g.height / 32);
   const std::string stage = "bake lighting" + (prefix.empty() ? std::string() : " " + prefix.substr(0, prefix.size() - 1));
   for (int y0 = 0; y0 < g.height; y0 += block) {
@@ -581,96 +634,151 @@ void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, c
     tbb::parallel_for(y0, std::min(g.height, y0 + block), bake_row);
   }
   if (st.progress) st.progress(stage, 1.0);
+}
 
-  for (const auto& r : row_rays)
-    for (size_t q = 0; q <= G; ++q) totals[q] += r[q];
-  for (const auto& r : row_shared)
-    for (size_t q = 0; q < G; ++q) totals[G + 1 + q] += r[q];
-  for (const LeakStats& l : row_leaks) {
+// The image's rays, leak probes, samples and errors, added to the bake's.
+void add_statistics(const ImageTexels& t, size_t G, BakeTotals& totals, LightBakeResult& result) {
+  for (const auto& r : t.row_rays)
+    for (size_t q = 0; q <= G; ++q) totals.rays[q] += r[q];
+  for (const auto& r : t.row_shared)
+    for (size_t q = 0; q < G; ++q) totals.rays[G + 1 + q] += r[q];
+  for (const LeakStats& l : t.row_leaks) {
     result.leaks.rays += l.rays, result.leaks.points_moved += l.points_moved;
     result.leaks.points_discarded += l.points_discarded, result.leaks.texels_moved += l.texels_moved;
     result.leaks.texels_discarded += l.texels_discarded;
   }
-  for (size_t t = 0; t < texels; ++t) {
-    if (!filled[t]) continue;
-    ++covered;
-    if (used[t]) samples_sum += used[t], result.samples_max = std::max(result.samples_max, used[t]);
-    if (rel_error2[t] >= 0) rel_sum += rel_error2[t], ++rel_n;
+  for (size_t i = 0; i < t.filled.size(); ++i) {
+    if (!t.filled[i]) continue;
+    ++totals.covered;
+    if (t.used[i]) totals.samples_sum += t.used[i], result.samples_max = std::max(result.samples_max, t.used[i]);
+    if (t.rel_error2[i] >= 0) totals.rel_sum += t.rel_error2[i], ++totals.rel_n;
   }
+}
 
+// The image's maps, appended to result.maps as <prefix><map>: per map the sum over sources, then
+// per source, then the directional pair; and the error map.
+void make_maps(const BakeContext& cx, const std::vector<uint32_t>& receivers, const std::string& prefix, int width,
+               int height, const ImageTexels& t, LightBakeResult& result) {
+  const LightBakeSettings& st = cx.st;
+  const BakePlan& plan = cx.plan;
+  const size_t G = cx.baker.groups();
+  const size_t texels = t.filled.size();
   // Seams of this image's charts, found once for every map (after padding, as bake.cpp does:
   // the bilinear footprints along a seam reach into the padding).
   std::unique_ptr<std::vector<SeamEdge>> seams;
-  auto stitch = [&](BakedMap& m) {
-    if (st.stitch_seams <= 0) return;
-    if (!seams) seams = std::make_unique<std::vector<SeamEdge>>(find_seams(receivers_model(scene, receivers), plan.uv_set));
-    LightSeamStats s{m.name, measure_seams(m.image, *seams), {}};
-    s.after = stitch_seams(m.image, *seams, st.stitch_seams);
-    result.seams.push_back(s);
+  auto finish = [&](BakedMap& m) {
+    std::vector<uint8_t> f = t.filled;
+    if (st.padding > 0) pad(m.image, f, st.padding, st.padding_mode);
+    if (st.stitch_seams > 0) {
+      if (!seams)
+        seams = std::make_unique<std::vector<SeamEdge>>(find_seams(receivers_model(cx.scene, receivers), plan.uv_set));
+      LightSeamStats s{m.name, measure_seams(m.image, *seams), {}};
+      s.after = stitch_seams(m.image, *seams, st.stitch_seams);
+      result.seams.push_back(s);
+    }
+    result.maps.push_back(std::move(m));
   };
-
-  // Maps: the sum over sources, then per source.
   bool clamped = false;
+  // The sum over sources (group < 0) or one source's.
   auto make = [&](const std::string& name, const std::vector<Vec3>& acc, int group) {
-    BakedMap m{prefix + name, Image(g.width, g.height, 3), PixelType::Float, ".exr", true, {}};
-    for (size_t t = 0; t < texels; ++t) {
-      if (!filled[t]) continue;
+    BakedMap m{prefix + name, Image(width, height, 3), PixelType::Float, ".exr", true, {}};
+    for (size_t i = 0; i < texels; ++i) {
+      if (!t.filled[i]) continue;
       Vec3 v{};
       if (group < 0)
-        for (size_t q = 0; q < G; ++q) v += acc[t * G + q];
+        for (size_t q = 0; q < G; ++q) v += acc[i * G + q];
       else
-        v = acc[t * G + size_t(group)];
-      float* px = m.image.pixels.data() + t * 3;
+        v = acc[i * G + size_t(group)];
+      float* px = m.image.pixels.data() + i * 3;
       px[0] = to_float(v.x, clamped), px[1] = to_float(v.y, clamped), px[2] = to_float(v.z, clamped);
     }
-    std::vector<uint8_t> f = filled;
-    if (st.padding > 0) pad(m.image, f, st.padding, st.padding_mode);
-    stitch(m);
-    result.maps.push_back(std::move(m));
+    finish(m);
   };
   // Directional maps: M_sh (12 channels) and M_dir (RGBA), encoding in lighting.h.
   auto make_directional = [&](const std::string& name, const std::vector<Sh>& acc) {
-    BakedMap sh{prefix + name + "_sh", Image(g.width, g.height, 12), PixelType::Float, ".exr", true, {}};
-    BakedMap dir{prefix + name + "_dir", Image(g.width, g.height, 4), PixelType::Float, ".exr", true, {}};
-    for (size_t t = 0; t < texels; ++t) {
-      if (!filled[t]) continue;
-      float* px = sh.image.pixels.data() + t * 12;
+    BakedMap sh{prefix + name + "_sh", Image(width, height, 12), PixelType::Float, ".exr", true, {}};
+    BakedMap dir{prefix + name + "_dir", Image(width, height, 4), PixelType::Float, ".exr", true, {}};
+    for (size_t i = 0; i < texels; ++i) {
+      if (!t.filled[i]) continue;
+      float* px = sh.image.pixels.data() + i * 12;
       for (int k = 0; k < 4; ++k) {
-        const Vec3& v = acc[t].c[k];
+        const Vec3& v = acc[i].c[k];
         px[3 * k] = to_float(v.x, clamped), px[3 * k + 1] = to_float(v.y, clamped), px[3 * k + 2] = to_float(v.z, clamped);
       }
-      Vec3 l1{luminance(acc[t].c[1]), luminance(acc[t].c[2]), luminance(acc[t].c[3])};
-      double len = length(l1), l0 = luminance(acc[t].c[0]);
-      float* d = dir.image.pixels.data() + t * 4;
+      Vec3 l1{luminance(acc[i].c[1]), luminance(acc[i].c[2]), luminance(acc[i].c[3])};
+      double len = length(l1), l0 = luminance(acc[i].c[0]);
+      float* d = dir.image.pixels.data() + i * 4;
       if (len > 0 && std::isfinite(len)) {
         d[0] = float(l1.x / len), d[1] = float(l1.y / len), d[2] = float(l1.z / len);
         d[3] = l0 > 0 ? float(std::clamp(len / (std::sqrt(3.0) * l0), 0.0, 1.0)) : 0.0f;
       }
     }
-    for (BakedMap* m : {&sh, &dir}) {
-      std::vector<uint8_t> f = filled;
-      if (st.padding > 0) pad(m->image, f, st.padding, st.padding_mode);
-      stitch(*m);
-      result.maps.push_back(std::move(*m));
-    }
+    finish(sh);
+    finish(dir);
   };
   for (const std::string& name : plan.maps) {
-    const auto& acc = name == "irradiance" ? irr : lit;
+    const auto& acc = name == "irradiance" ? t.irr : t.lit;
     make(name, acc, -1);
     if (st.per_light)
       for (size_t q = 0; q < G; ++q) make(name + "_" + plan.sources[q].name, acc, int(q));
-    if (directional) make_directional(name, name == "irradiance" ? sh_irr : sh_lit);
+    if (st.directional) make_directional(name, name == "irradiance" ? t.sh_irr : t.sh_lit);
   }
   if (st.error_map) {
-    BakedMap m{prefix + "irradiance-error", Image(g.width, g.height, 1), PixelType::Float, ".exr", false, {}};
-    for (size_t t = 0; t < texels; ++t) m.image.pixels[t] = error[t];
+    BakedMap m{prefix + "irradiance-error", Image(width, height, 1), PixelType::Float, ".exr", false, {}};
+    for (size_t i = 0; i < texels; ++i) m.image.pixels[i] = t.error[i];
     result.maps.push_back(std::move(m));
   }
   if (clamped) result.warnings.push_back("irradiance beyond the float range was clamped to the largest float");
 }
 
+// Bakes `receivers` into one image; its maps are appended to result.maps as <prefix><map>.
+void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, const std::string& prefix,
+                LightBakeResult& result, BakeTotals& totals) {
+  GBuffer g = rasterize_receivers(cx, receivers, prefix, result);
+  const size_t G = cx.baker.groups();
+  ImageTexels t(size_t(g.width) * g.height, g.height, G, cx.st.directional);
+  bake_texels(cx, g, leak_probes(cx, receivers, g.width, g.height), prefix, t);
+  add_statistics(t, G, totals, result);
+  make_maps(cx, receivers, prefix, g.width, g.height, t, result);
+}
+
+// The ray scene's model: casters (and emitters) only; other objects keep their index but no triangles.
+std::unique_ptr<Model> ray_model(const Scene& scene, const std::vector<detail::EmissiveTriangle>& emitters) {
+  auto model = std::make_unique<Model>();
+  model->source = scene.model.source;
+  std::vector<uint8_t> emitter(scene.model.objects.size(), 0);
+  for (const auto& e : emitters) emitter[e.object] = 1;
+  for (size_t o = 0; o < scene.model.objects.size(); ++o) {
+    const Object& src = scene.model.objects[o];
+    Object c;
+    c.name = src.name;
+    c.positions = src.positions;
+    c.transform = src.transform;
+    if ((o < scene.cast.size() && scene.cast[o]) || emitter[o]) c.triangles = src.triangles;
+    model->objects.push_back(std::move(c));
+  }
+  return model;
+}
+
+// The passes and their rays, and the means over the covered texels.
+void add_passes(const BakePlan& plan, size_t G, const BakeTotals& totals, LightBakeResult& result) {
+  const std::vector<size_t>& rays = totals.rays;
+  for (size_t q = 0; q < G; ++q) {
+    const PlannedSource& s = plan.sources[q];
+    std::string label = s.kind == SourceKind::Light ? "light '" + s.name + "'" : s.name;
+    LightPassStats p{label, rays[q], rays[G + 1 + q], {}};
+    if (p.shared_rays) p.shared_with = "indirect";
+    result.passes.push_back(p);
+  }
+  if (plan.indirect || rays[G]) result.passes.push_back({"indirect", rays[G], 0, {}});
+  if (result.leaks.rays) result.passes.push_back({"leak probes", result.leaks.rays, 0, {}});
+  for (const auto& p : result.passes) result.rays += p.rays;
+  if (totals.covered) result.samples_mean = totals.samples_sum / double(totals.covered);
+  result.rms_relative_error = totals.rel_n ? std::sqrt(totals.rel_sum / double(totals.rel_n)) : 0.0;
+}
+
 LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeSettings& st) {
-  auto t0 = std::chrono::steady_clock::now();
+  Stopwatch timer;
   validate_scene(scene);
   LightBakeResult result;
   auto geo = detail::object_geometry(scene);
@@ -679,25 +787,12 @@ LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeS
   const BakePlan& plan = result.plan;
   if (st.progress) st.progress("plan", 1.0);
 
-  // The ray scene: casters (and emitters) only; other objects keep their index but no triangles.
-  std::unique_ptr<Model> ray_model;
+  std::unique_ptr<Model> rays_of;
   std::unique_ptr<EmbreeScene> rays;
   if (plan.needs_ray_scene) {
-    ray_model = std::make_unique<Model>();
-    ray_model->source = scene.model.source;
-    std::vector<uint8_t> emitter(scene.model.objects.size(), 0);
-    for (const auto& e : emitters) emitter[e.object] = 1;
-    for (size_t o = 0; o < scene.model.objects.size(); ++o) {
-      const Object& src = scene.model.objects[o];
-      Object c;
-      c.name = src.name;
-      c.positions = src.positions;
-      c.transform = src.transform;
-      if ((o < scene.cast.size() && scene.cast[o]) || emitter[o]) c.triangles = src.triangles;
-      ray_model->objects.push_back(std::move(c));
-    }
+    rays_of = ray_model(scene, emitters);
     if (st.progress) st.progress("build ray scene", 0.0);
-    rays = std::make_unique<EmbreeScene>(*ray_model, scene.source.string());
+    rays = std::make_unique<EmbreeScene>(*rays_of, scene.source.string());
   }
   std::unique_ptr<detail::EnvSampler> env;
   if (plan.find(SourceKind::Environment)) env = std::make_unique<detail::EnvSampler>(scene.env);
@@ -707,31 +802,17 @@ LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeS
   Baker baker(scene, st, plan, rays.get(), env.get(), emit.get());
   const size_t G = baker.groups();
   BakeContext cx{scene, st, plan, geo, baker, rays.get()};
-  std::vector<size_t> totals(2 * G + 1, 0);  // per group, paths, then shared per group
-  double samples_sum = 0, rel_sum = 0;
-  size_t rel_n = 0, covered = 0;
+  BakeTotals totals;
+  totals.rays.assign(2 * G + 1, 0);
   if (plan.per_object) {
     for (size_t i = 0; i < plan.receivers.size(); ++i)
-      bake_image(cx, {plan.receivers[i]}, plan.images[i] + "_", result, totals, samples_sum, rel_sum, rel_n, covered);
+      bake_image(cx, {plan.receivers[i]}, plan.images[i] + "_", result, totals);
   } else {
-    bake_image(cx, plan.receivers, "", result, totals, samples_sum, rel_sum, rel_n, covered);
+    bake_image(cx, plan.receivers, "", result, totals);
   }
-
-  // Passes and their rays.
-  for (size_t q = 0; q < G; ++q) {
-    const PlannedSource& s = plan.sources[q];
-    std::string label = s.kind == SourceKind::Light ? "light '" + s.name + "'" : s.name;
-    LightPassStats p{label, totals[q], totals[G + 1 + q], {}};
-    if (p.shared_rays) p.shared_with = "indirect";
-    result.passes.push_back(p);
-  }
-  if (plan.indirect || totals[G]) result.passes.push_back({"indirect", totals[G], 0, {}});
-  if (result.leaks.rays) result.passes.push_back({"leak probes", result.leaks.rays, 0, {}});
-  for (const auto& p : result.passes) result.rays += p.rays;
-  if (covered) result.samples_mean = samples_sum / double(covered);
-  result.rms_relative_error = rel_n ? std::sqrt(rel_sum / double(rel_n)) : 0.0;
+  add_passes(plan, G, totals, result);
   for (const auto& w : scene.warnings) result.warnings.push_back(w);
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.seconds = timer.seconds();
   return result;
 }
 
