@@ -18,9 +18,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
+#include "kiln/mesh/timer.h"
 #include "row_progress.h"
 #include "ray_maps.h"
 #include "sampling.h"
@@ -28,10 +28,6 @@
 namespace kiln::detail {
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 Vec3 to_world(Vec3 local, Vec3 n) {
   Vec3 t, b;
@@ -204,46 +200,35 @@ void encode_unit(const Vec3& v, float* out) {
   out[0] = float(n.x * 0.5 + 0.5), out[1] = float(n.y * 0.5 + 0.5), out[2] = float(n.z * 0.5 + 0.5);
 }
 
-}  // namespace
+// Per-texel running sums, so the adaptive pass can continue where the pilot pass stopped.
+struct TexelState {
+  float sum = 0, sum2 = 0;
+  int n = 0;
+  Vec3 bent{};
+};
 
-OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
-                             const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress) {
-  auto t0 = std::chrono::steady_clock::now();
-  OcclusionMaps om;
-  const size_t texels = size_t(g.width) * g.height;
-  om.ao.map = {"ao", Image(g.width, g.height, 1), PixelType::UInt16, ".png", true, {}};
-  om.bent.map = {"bent-normal", Image(g.width, g.height, 3), PixelType::UInt16, ".png", true, {}};
-  om.error = {"ao-error", Image(g.width, g.height, 1), PixelType::Float, ".exr", false, {}};
-  om.ao.filled.assign(texels, 0);
-  const double eps = scene.epsilon();
-  const double tfar = st.distance > 0 ? st.distance : INFINITY;
-  const bool adaptive = st.target_error > 0 || st.target_rmse > 0;
-  const int min_n = adaptive ? std::max(1, std::min(st.min_samples, st.max_samples)) : st.samples;
-  const int max_n = adaptive ? std::max(1, st.max_samples) : st.samples;
+// Traces the AO rays of texels into their states.
+class AoTracer {
+ public:
+  AoTracer(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr, double tfar,
+           std::vector<TexelState>& state)
+      : surface_(surface), scene_(scene), g_(g), tr_(tr), eps_(scene.epsilon()), tfar_(tfar), state_(state) {}
 
-  // Per-texel running sums, so the adaptive pass can continue where the pilot pass stopped.
-  struct TexelState {
-    float sum = 0, sum2 = 0;
-    int n = 0;
-    Vec3 bent{};
-  };
-  std::vector<TexelState> state(texels);
-  std::vector<uint8_t> has_points(texels, 0);
-
-  // Traces rays [from, to) of texel (x, y)'s sequence into its state.
-  auto trace = [&](int x, int y, int from, int to, std::vector<SurfacePoint>& pts, int& first) {
+  // Traces rays [from, to) of texel (x, y)'s sequence into its state; leaves the texel's
+  // surface points in pts and its first covered sample in first.
+  void trace(int x, int y, int from, int to, std::vector<SurfacePoint>& pts, int& first) const {
     thread_local std::vector<RayOrigin> origins;
-    texel_surfaces(surface, scene, g, tr, x, y, pts, first, true);
+    texel_surfaces(surface_, scene_, g_, tr_, x, y, pts, first, true);
     if (pts.empty() || from >= to) return;
-    const size_t texel = size_t(y) * g.width + x;
+    const size_t texel = size_t(y) * g_.width + x;
     const uint32_t m = uint32_t(pts.size());
     const uint32_t texel_seed = hash32(uint32_t(texel) ^ 0x5bd1e995U);
     origins.clear();
-    for (uint32_t p = 0; p < m; ++p) origins.push_back(ray_origin(scene, pts[p], eps, hash_combine(texel_seed, p)));
+    for (uint32_t p = 0; p < m; ++p) origins.push_back(ray_origin(scene_, pts[p], eps_, hash_combine(texel_seed, p)));
     RayPacket rays;
-    const unsigned mask = tr.mask_of(g.samples[texel * g.samples_per_texel + first].object);
+    const unsigned mask = tr_.mask_of(g_.samples[texel * g_.samples_per_texel + first].object);
     for (int k = 0; k < kPacket; ++k) rays.tnear[k] = 0.0f, rays.mask[k] = mask;
-    TexelState& ts = state[texel];
+    TexelState& ts = state_[texel];
     uint32_t open = 0;
     double bx = 0, by = 0, bz = 0;
     thread_local std::vector<uint32_t> points_x, points_y, order;
@@ -274,8 +259,8 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
           ao_lane(origins[j % m], ux, uy, rays, k);
         }
       }
-      for (int k = 0; k < batch; ++k) rays.tfar[k] = float(tfar);
-      const uint32_t blocked = scene.occluded(rays, batch);
+      for (int k = 0; k < batch; ++k) rays.tfar[k] = float(tfar_);
+      const uint32_t blocked = scene_.occluded(rays, batch);
       for (int k = 0; k < batch; ++k) {
         const bool o = !((blocked >> k) & 1U);
         open += o;
@@ -284,60 +269,86 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
     }
     ts.sum += float(open), ts.sum2 += float(open), ts.n = to;
     ts.bent += Vec3{bx, by, bz};
-  };
+  }
 
-  // Pass 1: every texel gets min_n rays (all of them without a target error).
+ private:
+  const Model& surface_;
+  const EmbreeScene& scene_;
+  const GBuffer& g_;
+  const PrimaryTrace& tr_;
+  const double eps_, tfar_;
+  std::vector<TexelState>& state_;
+};
+
+// Pass 1: every texel gets min_n rays (all of them without a target error). Marks the texels
+// that have surface points.
+void pilot_pass(const AoTracer& tracer, const GBuffer& g, int min_n, bool adaptive, const ProgressFn& progress,
+                std::vector<uint8_t>& has_points) {
   RowProgress pilot_progress(progress, adaptive ? "ao pilot" : "ao", g.height);
   tbb::parallel_for(0, g.height, [&](int y) {
     std::vector<SurfacePoint> pts;
     for (int x = 0; x < g.width; ++x) {
       int first;
-      trace(x, y, 0, min_n, pts, first);
+      tracer.trace(x, y, 0, min_n, pts, first);
       if (!pts.empty()) has_points[size_t(y) * g.width + x] = 1;
     }
     pilot_progress.row_done();
   });
-  // Pass 2 (adaptive): each texel's ray count from the largest pilot variance of its 3x3
-  // neighbourhood. Judging by the neighbourhood rather than by the texel's own rays alone keeps
-  // a texel whose few rays happened to agree from stopping with a value biased toward 0 or 1 (AO
-  // varies smoothly across texels).
-  if (adaptive && max_n > min_n) {
-    std::vector<float> pilot(texels, 0.0f), var(texels, 0.0f);
-    tbb::parallel_for(0, g.height, [&](int y) {
-      for (int x = 0; x < g.width; ++x) {
-        size_t t = size_t(y) * g.width + x;
-        if (has_points[t]) pilot[t] = float(sq(standard_error(state[t].sum, state[t].sum2, state[t].n)) * state[t].n);
-      }
-    });
-    tbb::parallel_for(0, g.height, [&](int y) {
-      for (int x = 0; x < g.width; ++x) {
-        size_t t = size_t(y) * g.width + x;
-        if (!has_points[t]) continue;
-        float v = 0;
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            int nx = x + dx, ny = y + dy;
-            if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-            size_t nt = size_t(ny) * g.width + nx;
-            if (has_points[nt]) v = std::max(v, pilot[nt]);
-          }
-        var[t] = v;
-      }
-    });
-    const std::vector<int> counts = st.target_rmse > 0 ? rays_for_map_error(var, has_points, st.target_rmse, min_n, max_n)
-                                                       : rays_for_texel_error(var, has_points, st.target_error, min_n, max_n);
-    RowProgress adaptive_progress(progress, "ao adaptive", g.height);
-    tbb::parallel_for(0, g.height, [&](int y) {
-      std::vector<SurfacePoint> pts;
-      for (int x = 0; x < g.width; ++x) {
-        size_t t = size_t(y) * g.width + x;
-        int first;
-        if (has_points[t]) trace(x, y, min_n, counts[t], pts, first);
-      }
-      adaptive_progress.row_done();
-    });
-  }
+}
 
+// Each texel's ray count for pass 2, from the largest pilot variance of its 3x3 neighbourhood.
+// Judging by the neighbourhood rather than by the texel's own rays alone keeps a texel whose
+// few rays happened to agree from stopping with a value biased toward 0 or 1 (AO varies
+// smoothly across texels).
+std::vector<int> adaptive_counts(const GBuffer& g, const std::vector<TexelState>& state,
+                                 const std::vector<uint8_t>& has_points, const OcclusionSettings& st, int min_n,
+                                 int max_n) {
+  const size_t texels = state.size();
+  std::vector<float> pilot(texels, 0.0f), var(texels, 0.0f);
+  tbb::parallel_for(0, g.height, [&](int y) {
+    for (int x = 0; x < g.width; ++x) {
+      size_t t = size_t(y) * g.width + x;
+      if (has_points[t]) pilot[t] = float(sq(standard_error(state[t].sum, state[t].sum2, state[t].n)) * state[t].n);
+    }
+  });
+  tbb::parallel_for(0, g.height, [&](int y) {
+    for (int x = 0; x < g.width; ++x) {
+      size_t t = size_t(y) * g.width + x;
+      if (!has_points[t]) continue;
+      float v = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          int nx = x + dx, ny = y + dy;
+          if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+          size_t nt = size_t(ny) * g.width + nx;
+          if (has_points[nt]) v = std::max(v, pilot[nt]);
+        }
+      var[t] = v;
+    }
+  });
+  return st.target_rmse > 0 ? rays_for_map_error(var, has_points, st.target_rmse, min_n, max_n)
+                            : rays_for_texel_error(var, has_points, st.target_error, min_n, max_n);
+}
+
+// Pass 2: every texel with points continues its sequence up to its count.
+void adaptive_pass(const AoTracer& tracer, const GBuffer& g, const std::vector<uint8_t>& has_points,
+                   const std::vector<int>& counts, int min_n, const ProgressFn& progress) {
+  RowProgress adaptive_progress(progress, "ao adaptive", g.height);
+  tbb::parallel_for(0, g.height, [&](int y) {
+    std::vector<SurfacePoint> pts;
+    for (int x = 0; x < g.width; ++x) {
+      size_t t = size_t(y) * g.width + x;
+      int first;
+      if (has_points[t]) tracer.trace(x, y, min_n, counts[t], pts, first);
+    }
+    adaptive_progress.row_done();
+  });
+}
+
+// The AO, error and bent-normal texels from the states; the maps' statistics (without seconds).
+MapStats write_maps(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
+                    const PrimaryTrace& tr, const std::vector<TexelState>& state,
+                    const std::vector<uint8_t>& has_points, OcclusionMaps& om) {
   struct RowStats {
     size_t rays = 0, texels = 0, misses = 0;
     int max_n = 0;
@@ -386,7 +397,34 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
   }
   s.samples_mean = tex ? double(s.rays) / tex : 0;
   s.rms_error = tex ? std::sqrt(se2 / tex) : 0;
-  s.seconds = seconds_since(t0);
+  return s;
+}
+
+}  // namespace
+
+OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
+                             const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress) {
+  Stopwatch timer;
+  OcclusionMaps om;
+  const size_t texels = size_t(g.width) * g.height;
+  om.ao.map = {"ao", Image(g.width, g.height, 1), PixelType::UInt16, ".png", true, {}};
+  om.bent.map = {"bent-normal", Image(g.width, g.height, 3), PixelType::UInt16, ".png", true, {}};
+  om.error = {"ao-error", Image(g.width, g.height, 1), PixelType::Float, ".exr", false, {}};
+  om.ao.filled.assign(texels, 0);
+  const double tfar = st.distance > 0 ? st.distance : INFINITY;
+  const bool adaptive = st.target_error > 0 || st.target_rmse > 0;
+  const int min_n = adaptive ? std::max(1, std::min(st.min_samples, st.max_samples)) : st.samples;
+  const int max_n = adaptive ? std::max(1, st.max_samples) : st.samples;
+
+  std::vector<TexelState> state(texels);
+  std::vector<uint8_t> has_points(texels, 0);
+  const AoTracer tracer(surface, scene, g, tr, tfar, state);
+  pilot_pass(tracer, g, min_n, adaptive, progress, has_points);
+  if (adaptive && max_n > min_n)
+    adaptive_pass(tracer, g, has_points, adaptive_counts(g, state, has_points, st, min_n, max_n), min_n, progress);
+
+  MapStats s = write_maps(surface, scene, low, g, tr, state, has_points, om);
+  s.seconds = timer.seconds();
   om.ao.stats = s;
   om.bent.stats = s;
   om.bent.filled = om.ao.filled;
@@ -395,7 +433,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
 
 RayMap bake_thickness(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr,
                       const OcclusionSettings& st) {
-  auto t0 = std::chrono::steady_clock::now();
+  Stopwatch timer;
   RayMap rm;
   rm.map = {"thickness", Image(g.width, g.height, 1), PixelType::UInt16, ".png", true, {}};
   rm.filled.assign(size_t(g.width) * g.height, 0);
@@ -449,7 +487,7 @@ RayMap bake_thickness(const Model& surface, const EmbreeScene& scene, const GBuf
   rm.stats.samples_mean = tex ? double(rm.stats.rays) / tex : 0;
   rm.stats.samples_max = tex ? samples : 0;
   rm.stats.rms_error = tex ? std::sqrt(se2 / tex) : 0;
-  rm.stats.seconds = seconds_since(t0);
+  rm.stats.seconds = timer.seconds();
   return rm;
 }
 

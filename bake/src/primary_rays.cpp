@@ -5,10 +5,10 @@
 #include <tbb/parallel_for.h>
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
 
 #include "kiln/mesh/memory.h"
+#include "kiln/mesh/timer.h"
 
 namespace kiln::detail {
 
@@ -253,7 +253,7 @@ void low_points_local(const LowTriangle* const* tri, const float* b1, const floa
 
 PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene& high, const RaySettings& rs,
                            const Model* cage, const std::vector<unsigned>& object_mask, bool keep_heights) {
-  auto t0 = std::chrono::steady_clock::now();
+  Stopwatch timer;
   PrimaryTrace tr;
   tr.object_mask = object_mask;
   tr.hits.reset(g, keep_heights);
@@ -380,7 +380,7 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
   tr.rays = rays;
   tr.covered_samples = tr.hits.covered();
   tr.missed_samples = missed;
-  tr.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  tr.seconds = timer.seconds();
   return tr;
 }
 

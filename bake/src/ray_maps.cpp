@@ -4,18 +4,14 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
+#include "kiln/mesh/timer.h"
 #include "ray_maps.h"
 
 namespace kiln::detail {
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 template <class T>
 T lerp3(const T& a, const T& b, const T& c, double b0, double b1, double b2) {
@@ -27,7 +23,7 @@ T lerp3(const T& a, const T& b, const T& c, double b0, double b1, double b2) {
 // unfilled.
 template <class Value, class Finish>
 RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, const Value& value, const Finish& finish) {
-  auto t0 = std::chrono::steady_clock::now();
+  Stopwatch timer;
   RayMap rm;
   rm.map.image = Image(g.width, g.height, channels);
   rm.filled.assign(size_t(g.width) * g.height, 0);
@@ -69,7 +65,7 @@ RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, cons
   rm.stats.rays = tr.rays;
   rm.stats.samples_mean = texels ? double(tr.rays) / texels : 0;
   rm.stats.samples_max = tr.covered_samples ? g.samples_per_texel * (tr.rays > tr.covered_samples ? 2 : 1) : 0;
-  rm.stats.seconds = tr.seconds + seconds_since(t0);
+  rm.stats.seconds = tr.seconds + timer.seconds();
   return rm;
 }
 

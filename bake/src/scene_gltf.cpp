@@ -7,9 +7,10 @@
 // spot in candela. Spot cones default to inner 0, outer π/4; range 0/absent = infinite.
 #include <cmath>
 #include <cstring>
-#include <fstream>
 
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/file.h"
+#include "kiln/mesh/trs.h"
 #include "scene_io.h"
 
 namespace kiln::detail {
@@ -17,12 +18,6 @@ namespace kiln::detail {
 namespace {
 
 using nlohmann::json;
-
-std::vector<char> read_bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open");
-  return std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 uint32_t le32(const char* p) {
   uint32_t v;
@@ -54,8 +49,9 @@ double number(const json& obj, const char* key, double fallback, const std::stri
 }  // namespace
 
 json read_gltf_json(const std::filesystem::path& path) {
-  std::vector<char> bytes = read_bytes(path);
   const std::string file = path.string();
+  std::string bytes;
+  if (read_file(path, bytes) == ReadStatus::CannotOpen) throw Error(file + ": cannot open");
   try {
     if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
       // GLB: 12-byte header, then chunk 0 = (length, 'JSON', data).
@@ -82,18 +78,7 @@ Mat4 node_matrix(const json& node, const std::string& where) {
   if (node.contains("translation")) t = numbers(node["translation"], 3, where + ": translation");
   if (node.contains("rotation")) r = numbers(node["rotation"], 4, where + ": rotation");
   if (node.contains("scale")) s = numbers(node["scale"], 3, where + ": scale");
-  double len = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
-  if (!(len > 0)) throw Error(where + ": rotation is a zero quaternion");
-  double x = r[0] / len, y = r[1] / len, z = r[2] / len, w = r[3] / len;
-  double R[3][3] = {
-      {1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)},
-      {2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)},
-      {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)},
-  };
-  for (int row = 0; row < 3; ++row) {
-    for (int col = 0; col < 3; ++col) m(row, col) = R[row][col] * s[size_t(col)];
-    m(row, 3) = t[size_t(row)];
-  }
+  if (!trs_matrix(t.data(), r.data(), s.data(), m)) throw Error(where + ": rotation is a zero quaternion");
   return m;
 }
 
