@@ -19,6 +19,10 @@ step "High to low: the 69k bunny baked onto its 2k decimation (Blender-compatibl
   --extrusion 0.005 --max-distance 0.01 --ao-distance 0.05 --samples 64 \
   --report "$out/bunny_low/report.json" --out-gltf "$out/bunny_low/bunny_low_baked.glb" --out "$out/bunny_low"
 
+step "A solid texture: marble veins through Spot, continuous across every UV seam"
+"$kiln" bake --low samples/spot.obj --maps solid --solid marble --solid-frequency 6 --solid-colors 0.8,0.75,0.7:0.15,0.1,0.1 \
+  --size 1024 --supersample 4 --out "$out/spot_marble"
+
 step "Lighting: Spot under a uniform sky, direct and one bounce"
 "$kiln" bake --low samples/spot.obj --env-color 1,0.9,0.8 --maps irradiance,lightmap --size 512 --samples 32 --bounces 1 --out "$out/spot_light"
 
