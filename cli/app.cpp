@@ -36,6 +36,7 @@ App make_app() {
   add("env-irradiance", "SH irradiance coefficients and prefiltered map of an environment", add_env_irradiance);
   add("combine", "Weighted sum of baked maps", add_combine);
   add("mip", "Build the MIP levels of an image", add_mip);
+  add("bump", "Turn a height map into a tangent-space normal map", add_bump);
   add("compare", "Compare two baked maps texel by texel with the measure that fits them", add_compare);
   add("test", "Run regression cases (kiln command lines) against reference maps", add_test);
   return a;

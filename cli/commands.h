@@ -22,6 +22,7 @@ Command add_plan(CLI::App& app, const GlobalOptions& global);
 Command add_env_irradiance(CLI::App& app, const GlobalOptions& global);
 Command add_combine(CLI::App& app, const GlobalOptions& global);
 Command add_mip(CLI::App& app, const GlobalOptions& global);
+Command add_bump(CLI::App& app, const GlobalOptions& global);
 Command add_compare(CLI::App& app, const GlobalOptions& global);
 Command add_test(CLI::App& app, const GlobalOptions& global);
 
