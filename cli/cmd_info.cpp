@@ -44,6 +44,7 @@ int run_info(const InfoArgs& args) {
                    {"duplicate_triangles", problems.duplicate_triangles},
                    {"nonmanifold_edges", problems.nonmanifold_edges},
                    {"boundary_edges", problems.boundary_edges},
+                   {"uv_seam_edges", problems.uv_seam_edges},
                    {"unreferenced_vertices", problems.unreferenced_vertices},
                    {"zero_area_uv_triangles", problems.zero_area_uv_triangles},
                    {"flipped_uv_triangles", problems.flipped_uv_triangles},
@@ -62,6 +63,9 @@ int run_info(const InfoArgs& args) {
                 o["vertices"].get<size_t>(), o["triangles"].get<size_t>(), o["faces"].get<size_t>(),
                 o["uv_sets"].get<size_t>(), o["normals"].get<bool>() ? "yes" : "no",
                 o["tangents"].get<bool>() ? "yes" : "no", o["colors"].get<bool>() ? "yes" : "no");
+  // Seams are where the surface is cut into charts: reported, not a problem. Boundary edges are
+  // counted on the welded surface, so a closed mesh split along its seams reads 0.
+  std::printf("UV seams: %zu edges (UV set 0)\n", problems.uv_seam_edges);
   auto lines = describe(problems);
   std::printf("problems: %s\n", lines.empty() ? "none" : "");
   for (const auto& line : lines) std::printf("  %s\n", line.c_str());

@@ -4,6 +4,7 @@
 #include "kiln/mesh/validate.h"
 
 #include <algorithm>
+#include <cmath>
 #include <unordered_set>
 
 namespace kiln {
@@ -34,6 +35,37 @@ std::string count_line(size_t n, const char* singular, const char* plural) {
   return std::to_string(n) + " " + (n == 1 ? singular : plural);
 }
 
+// Per position, the smallest index of a position equal to it in all three coordinates: vertices
+// that exporters split only because their attributes differ (glTF, UV seams) are one vertex of
+// the surface.
+std::vector<uint32_t> welded_ids(const std::vector<Vec3>& positions) {
+  std::vector<uint32_t> order(positions.size());
+  for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+  auto less = [&](uint32_t a, uint32_t b) {
+    const Vec3 &p = positions[a], &q = positions[b];
+    if (p.x != q.x) return p.x < q.x;
+    if (p.y != q.y) return p.y < q.y;
+    if (p.z != q.z) return p.z < q.z;
+    return a < b;
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<uint32_t> id(positions.size());
+  for (size_t k = 0; k < order.size(); ++k) {
+    const bool same = k > 0 && positions[order[k]].x == positions[order[k - 1]].x &&
+                      positions[order[k]].y == positions[order[k - 1]].y && positions[order[k]].z == positions[order[k - 1]].z;
+    id[order[k]] = same ? id[order[k - 1]] : order[k];
+  }
+  return id;
+}
+
+// One side of an edge of the welded surface: its key (welded ends, low first) and the UV set 0
+// values at those ends (NaN without UVs).
+struct EdgeSide {
+  uint64_t key;
+  Vec2 uv_lo, uv_hi;
+  bool operator<(const EdgeSide& o) const { return key < o.key; }
+};
+
 }  // namespace
 
 MeshProblems inspect(const Object& object) {
@@ -46,30 +78,38 @@ MeshProblems inspect(const Object& object) {
   const double area_eps = 1e-12 * diag * diag;
 
   std::vector<uint8_t> used(object.positions.size(), 0);
-  std::vector<uint64_t> edges;
+  const std::vector<uint32_t> weld = welded_ids(object.positions);
+  const bool uvs = object.has_uvs(0);
+  const Vec2 none{NAN, NAN};
+  std::vector<EdgeSide> edges;
   edges.reserve(3 * tris.size());
   std::unordered_set<std::array<uint32_t, 3>, TripleHash> seen;
   seen.reserve(tris.size());
-  for (const auto& t : tris) {
+  for (size_t ti = 0; ti < tris.size(); ++ti) {
+    const auto& t = tris[ti];
     for (int c = 0; c < 3; ++c) used[t[c]] = 1;
     const Vec3 a = object.positions[t[0]], b = object.positions[t[1]], c = object.positions[t[2]];
     if (0.5 * length(cross(b - a, c - a)) <= area_eps) ++p.zero_area_triangles;
-    std::array<uint32_t, 3> key = t;
+    std::array<uint32_t, 3> key{weld[t[0]], weld[t[1]], weld[t[2]]};
     std::sort(key.begin(), key.end());
     if (!seen.insert(key).second) ++p.duplicate_triangles;
     for (int e = 0; e < 3; ++e) {
-      uint32_t u = t[e], v = t[(e + 1) % 3];
+      uint32_t u = weld[t[e]], v = weld[t[(e + 1) % 3]];
       if (u == v) continue;  // a repeated vertex makes no edge
-      if (u > v) std::swap(u, v);
-      edges.push_back(uint64_t(u) << 32 | v);
+      Vec2 uu = uvs ? object.uvs[0].at(ti, e) : none, uv = uvs ? object.uvs[0].at(ti, (e + 1) % 3) : none;
+      if (u > v) std::swap(u, v), std::swap(uu, uv);
+      edges.push_back({uint64_t(u) << 32 | v, uu, uv});
     }
   }
   std::sort(edges.begin(), edges.end());
+  auto same_uv = [](Vec2 a, Vec2 b) { return a.x == b.x && a.y == b.y; };
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
-    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    while (j < edges.size() && edges[j].key == edges[i].key) ++j;
     if (j - i == 1) ++p.boundary_edges;
     else if (j - i > 2) ++p.nonmanifold_edges;
+    else if (uvs && !(same_uv(edges[i].uv_lo, edges[i + 1].uv_lo) && same_uv(edges[i].uv_hi, edges[i + 1].uv_hi)))
+      ++p.uv_seam_edges;  // one edge of the surface, two edges in UV space
     i = j;
   }
   p.unreferenced_vertices = size_t(std::count(used.begin(), used.end(), uint8_t(0)));
@@ -95,6 +135,7 @@ MeshProblems inspect(const Model& model) {
     total.duplicate_triangles += p.duplicate_triangles;
     total.nonmanifold_edges += p.nonmanifold_edges;
     total.boundary_edges += p.boundary_edges;
+    total.uv_seam_edges += p.uv_seam_edges;
     total.unreferenced_vertices += p.unreferenced_vertices;
     total.zero_area_uv_triangles += p.zero_area_uv_triangles;
     total.flipped_uv_triangles += p.flipped_uv_triangles;

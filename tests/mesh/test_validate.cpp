@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "kiln/mesh/io.h"
 #include "kiln/mesh/validate.h"
 #include "test_support.h"
 
@@ -95,6 +96,67 @@ TEST(Inspect, MillionTriangleGridCountsItsBoundary) {
   MeshProblems p = inspect(o);
   EXPECT_EQ(p.boundary_edges, size_t(4 * (n - 1)));
   EXPECT_EQ(p.total(), 0u);
+}
+
+}  // namespace
+}  // namespace kiln
+
+namespace kiln {
+namespace {
+
+// As glTF exporters write a closed mesh: every vertex split where its UVs differ. The surface is
+// still closed; the splits are UV seams.
+TEST(Inspect, SplitSeamVerticesAreNoHoles) {
+  Object sphere = test::uv_sphere(12, 24).objects[0];
+  const size_t shared = sphere.positions.size();
+  // Split every corner into a vertex of its own (the worst an exporter can do), and give the
+  // triangles of one half other UVs than the other: the cut between them is a seam.
+  Object split;
+  split.name = "split";
+  CornerAttribute<Vec2> uv;
+  for (size_t t = 0; t < sphere.triangles.size(); ++t) {
+    std::array<uint32_t, 3> tri;
+    const bool east = sphere.corner_position(t, 0).x + sphere.corner_position(t, 1).x + sphere.corner_position(t, 2).x > 0;
+    for (int c = 0; c < 3; ++c) {
+      const Vec3 p = sphere.corner_position(t, c);
+      tri[c] = uint32_t(split.positions.size());
+      split.positions.push_back(p);
+      uv.index.push_back(uint32_t(uv.values.size()));
+      uv.values.push_back(Vec2{p.y, p.z} * 0.25 + Vec2{east ? 0.25 : 0.75, 0.5});
+    }
+    split.triangles.push_back(tri);
+  }
+  split.uvs.push_back(uv);
+  ASSERT_GT(split.positions.size(), shared);
+  MeshProblems p = inspect(split);
+  EXPECT_EQ(p.boundary_edges, 0u);
+  EXPECT_EQ(p.nonmanifold_edges, 0u);
+  EXPECT_EQ(p.duplicate_triangles, 0u);
+  // The seam runs along the x = 0 meridian circle: 2 * 12 edges of the 24-segment sphere's rings.
+  EXPECT_EQ(p.uv_seam_edges, 24u);
+  // Without the split the same UVs give the same seam, and an open square keeps its 4 edges.
+  Object square = test::unit_square(1, 1).objects[0];
+  EXPECT_EQ(inspect(square).boundary_edges, 4u);
+  EXPECT_EQ(inspect(square).uv_seam_edges, 0u);
+}
+
+}  // namespace
+}  // namespace kiln
+
+namespace kiln {
+namespace {
+
+// The golden low bunny as Blender's glTF exporter wrote it (vertices split along every UV seam)
+// has the boundary of the same mesh written as OBJ (shared positions): its real holes only.
+TEST(Inspect, BlendersSplitGlbHasTheObjsBoundary) {
+  Model glb = load_mesh(test::data_dir() / "golden" / "bunny_low.glb");
+  Model obj = load_mesh(test::data_dir() / "golden" / "bunny_low.obj");
+  ASSERT_GT(glb.objects[0].positions.size(), obj.objects[0].positions.size());  // split on export
+  const MeshProblems g = inspect(glb), o = inspect(obj);
+  EXPECT_EQ(g.boundary_edges, o.boundary_edges);
+  EXPECT_EQ(g.nonmanifold_edges, o.nonmanifold_edges);
+  EXPECT_EQ(g.uv_seam_edges, o.uv_seam_edges);
+  EXPECT_GT(g.uv_seam_edges, 100u);
 }
 
 }  // namespace
