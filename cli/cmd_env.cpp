@@ -41,11 +41,7 @@ Command add_env_irradiance(CLI::App& app, const GlobalOptions& global) {
     if (args->json.empty()) {
       std::fputs(text.c_str(), stdout);
     } else {
-      write_atomically(args->json, [&](const std::filesystem::path& tmp) {
-        std::ofstream out(tmp);
-        out << text;
-        if (!out) throw Error(args->json + ": cannot write");
-      });
+      write_text_atomically(args->json, text, "the coefficients");
       if (!global.quiet) std::printf("wrote %s\n", args->json.c_str());
     }
     if (!args->map.empty()) {

@@ -47,12 +47,7 @@ std::string light_report_json(const LightBakeResult& result, const Scene& scene)
 }
 
 void write_light_report(const LightBakeResult& result, const Scene& scene, const std::filesystem::path& path) {
-  const std::string text = light_report_json(result, scene);
-  write_atomically(path, [&](const std::filesystem::path& tmp) {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw Error(path.string() + ": cannot write report");
-  });
+  write_text_atomically(path, light_report_json(result, scene), "the report");
 }
 
 }  // namespace kiln

@@ -65,13 +65,7 @@ std::string report_json(const BakeResult& r, const BakeSettings& s) {
 }
 
 void write_report(const BakeResult& r, const BakeSettings& s, const std::filesystem::path& path) {
-  const std::string text = report_json(r, s);
-  write_atomically(path, [&](const std::filesystem::path& tmp) {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    f.close();
-    if (!f) throw Error(path.string() + ": cannot write the report");
-  });
+  write_text_atomically(path, report_json(r, s), "the report");
 }
 
 std::string report_table(const BakeResult& r) {

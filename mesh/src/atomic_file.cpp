@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <fstream>
 #include <string>
 #include <system_error>
 
@@ -37,6 +38,15 @@ void write_atomically(const std::filesystem::path& path,
     std::filesystem::remove(tmp, ignored);
     throw Error(path.string() + ": cannot write: " + ec.message());
   }
+}
+
+void write_text_atomically(const std::filesystem::path& path, const std::string& text, const std::string& what) {
+  write_atomically(path, [&](const std::filesystem::path& tmp) {
+    std::ofstream f(tmp, std::ios::binary);
+    f << text;
+    f.close();
+    if (!f) throw Error(path.string() + ": cannot write " + what);
+  });
 }
 
 }  // namespace kiln

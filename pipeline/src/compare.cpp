@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "files.h"
+#include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
 
 namespace kiln {
@@ -316,7 +317,7 @@ double write_heatmap(const Comparison& c, const fs::path& png, const std::string
   if (!b_name.empty()) side["b"] = b_name;
   fs::path json_path = png;
   json_path.replace_extension(".json");
-  detail::write_text_file(json_path, side.dump(2) + "\n", "heat map scale");
+  write_text_atomically(json_path, side.dump(2) + "\n", "heat map scale");
   return scale;
 }
 

@@ -8,8 +8,6 @@ namespace kiln::detail {
 
 // Creates `dir` and its parents; throws kiln::Error naming it when that fails.
 void create_output_dir(const std::filesystem::path& dir);
-// Writes `text` to `path` atomically (kiln/mesh/atomic_file.h); `what` names it in errors.
-void write_text_file(const std::filesystem::path& path, const std::string& text, const char* what);
 // The name a message gives a model: its source file, else `fallback`.
 std::string source_name(const std::filesystem::path& source, const char* fallback);
 

@@ -1,6 +1,7 @@
 #include "kiln/pipeline/geometry_bake.h"
 
 #include "files.h"
+#include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/io.h"
 
@@ -86,7 +87,7 @@ std::vector<WrittenFile> write_outputs(const GeometryBake& b, const OutputOption
     if (map.name == "color") textures.base_color = path;
   }
   if (!out.report.empty()) {
-    detail::write_text_file(out.report, report_json(b), "the report");
+    write_text_atomically(out.report, report_json(b), "the report");
     written.push_back({out.report, "report"});
   }
   if (!out.gltf.empty()) {

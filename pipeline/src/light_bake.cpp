@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "files.h"
+#include "kiln/mesh/atomic_file.h"
 #include "kiln/bake/bake.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/io.h"
@@ -143,7 +144,7 @@ std::vector<WrittenFile> write_outputs(const LightBake& b, const OutputOptions& 
     written.push_back({mesh, "the receivers with the generated TEXCOORD_1"});
   }
   if (!out.report.empty()) {
-    detail::write_text_file(out.report, report_json(b), "the report");
+    write_text_atomically(out.report, report_json(b), "the report");
     written.push_back({out.report, "report"});
   }
   return written;

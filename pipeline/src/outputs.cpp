@@ -1,7 +1,5 @@
-#include <fstream>
 
 #include "files.h"
-#include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
 #include "kiln/pipeline/outputs.h"
 
@@ -20,15 +18,6 @@ void create_output_dir(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error(dir.string() + ": cannot create directory: " + ec.message());
-}
-
-void write_text_file(const std::filesystem::path& path, const std::string& text, const char* what) {
-  write_atomically(path, [&](const std::filesystem::path& tmp) {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    f.close();
-    if (!f) throw Error(path.string() + ": cannot write " + what);
-  });
 }
 
 std::string source_name(const std::filesystem::path& source, const char* fallback) {

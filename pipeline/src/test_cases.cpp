@@ -608,7 +608,7 @@ std::string junit_xml(const TestSuite& suite, const std::vector<CaseOutcome>& ou
 
 void write_junit(const TestSuite& suite, const std::vector<CaseOutcome>& outcomes, const fs::path& path) {
   if (path.has_parent_path()) detail::create_output_dir(path.parent_path());
-  detail::write_text_file(path, junit_xml(suite, outcomes), "JUnit report");
+  write_text_atomically(path, junit_xml(suite, outcomes), "JUnit report");
 }
 
 }  // namespace kiln

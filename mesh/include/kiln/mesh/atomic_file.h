@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <string>
 
 namespace kiln {
 
@@ -11,5 +12,9 @@ namespace kiln {
 // exception propagates; `path` is untouched. The parent directory must exist.
 void write_atomically(const std::filesystem::path& path,
                       const std::function<void(const std::filesystem::path& tmp)>& write);
+
+// Writes `text` (bytes as they are) to `path` the same way; throws kiln::Error
+// "<path>: cannot write <what>" when the write fails.
+void write_text_atomically(const std::filesystem::path& path, const std::string& text, const std::string& what);
 
 }  // namespace kiln
