@@ -6,12 +6,12 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
 
 #include "embree_scene.h"
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/timer.h"
 #include "kiln/raster/mip.h"
 #include "kiln/raster/transfer.h"
 #include "kiln/mesh/normals.h"
@@ -24,9 +24,6 @@
 namespace kiln {
 
 namespace {
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Texels with at least one covered sample hold a value; padding grows from them.
 std::vector<uint8_t> covered_mask(const GBuffer& g) {
@@ -147,7 +144,7 @@ void trace_for_maps(const Model& low, const BakeSettings& settings, Shared& sh, 
     any_rays = any_rays || traits(m).needs_high || traits(m).traces_rays || (high && traits(m).reads_hits);
   sh.surface = high ? settings.high : &low;
   if (!any_rays) return;
-  auto t0 = std::chrono::steady_clock::now();
+  Stopwatch scene_time;
   if (settings.progress) settings.progress("build ray scene", 0.0);
   detail::ObjectMatch match;
   if (high) {
@@ -160,7 +157,7 @@ void trace_for_maps(const Model& low, const BakeSettings& settings, Shared& sh, 
   sh.scene = std::make_unique<detail::EmbreeScene>(*sh.surface, name_of(*sh.surface, high ? "high mesh" : "low mesh"),
                                                    match.matched_pairs ? match.high_mask : std::vector<unsigned>{},
                                                    hemisphere);
-  result.seconds_scene = seconds_since(t0);
+  result.seconds_scene = scene_time.seconds();
   if (high) {
     RaySettings rs = settings.rays;
     if (rs.mode == RayMode::FrontBack && rs.relative) {
@@ -201,9 +198,9 @@ class MapBaker {
       : low_(low), st_(settings), sh_(sh), result_(result) {}
 
   detail::RayMap bake(MapKind kind) {
-    auto tm = std::chrono::steady_clock::now();
+    Stopwatch time;
     bool ray_map = true;
-    detail::RayMap rm = evaluate(kind, ray_map, tm);
+    detail::RayMap rm = evaluate(kind, ray_map);
     const MapTraits& t = traits(kind);
     rm.map.name = t.name;
     rm.map.extension = t.extension;
@@ -220,7 +217,7 @@ class MapBaker {
       rm.stats.seams_after = stitch_seams(rm.map.image, *seams_, st_.stitch_seams);
     }
     rm.stats.name = t.name;
-    if (!ray_map) rm.stats.seconds = seconds_since(tm);  // ray maps timed themselves
+    if (rm.stats.seconds == 0) rm.stats.seconds = time.seconds();  // ray maps timed themselves, with their tracing
     if (st_.high && t.reads_hits && !t.traces_rays) count_primary_rays(rm.stats);
     if (rm.stats.seconds > 0) rm.stats.rays_per_second = double(rm.stats.rays) / rm.stats.seconds;
     return rm;
@@ -229,7 +226,7 @@ class MapBaker {
   const detail::OcclusionMaps* occlusion() const { return occlusion_.get(); }
 
  private:
-  detail::RayMap evaluate(MapKind kind, bool& ray_map, std::chrono::steady_clock::time_point tm) {
+  detail::RayMap evaluate(MapKind kind, bool& ray_map) {
     const GBuffer& g = sh_.g;
     const detail::PrimaryTrace& trace = sh_.trace;
     const bool high = st_.high != nullptr;
@@ -253,11 +250,8 @@ class MapBaker {
         return rm;
       case MapKind::Texture: return transfer_high_texture(g, trace, *st_.high, st_);
       case MapKind::Curvature:
-      case MapKind::Id: return surface_label_map(kind, tm);
-      case MapKind::Solid:
-        rm = detail::bake_solid(*sh_.surface, low_, g, hits_on_surface(), st_.solid, st_.uv_set);
-        rm.stats.seconds = seconds_since(tm);
-        return rm;
+      case MapKind::Id: return surface_label_map(kind);
+      case MapKind::Solid: return detail::bake_solid(*sh_.surface, low_, g, hits_on_surface(), st_.solid, st_.uv_set);
       case MapKind::NormalObject:
         if (high) return detail::bake_high_normal_object(low_, g, trace, *st_.high, *sh_.scene);
         break;
@@ -277,10 +271,9 @@ class MapBaker {
     return rm;
   }
 
-  // curvature, id: read where each sample lands on the surface (the high's hit, or the low's sample).
-  detail::RayMap surface_label_map(MapKind kind, std::chrono::steady_clock::time_point tm) {
-    const bool high = st_.high != nullptr;
-    const detail::PrimaryTrace& trace = sh_.trace;
+  // curvature, id: read where each sample lands on the surface (the high's hit, or the low's
+  // sample); the primary rays they read are counted by count_primary_rays.
+  detail::RayMap surface_label_map(MapKind kind) {
     detail::RayMap rm;
     SurfaceMap sm;
     if (kind == MapKind::Curvature) {
@@ -294,12 +287,6 @@ class MapBaker {
     rm.map.warnings.insert(rm.map.warnings.end(), sm.warnings.begin(), sm.warnings.end());
     rm.filled = std::move(sm.filled);
     rm.stats.misses = sm.misses;
-    size_t texels = std::count(covered().begin(), covered().end(), uint8_t(1));
-    rm.stats.rays = high ? trace.rays : 0;  // the primary rays it reads
-    rm.stats.samples_mean = texels ? double(rm.stats.rays) / texels : 0;
-    rm.stats.samples_max =
-        high && trace.covered_samples ? sh_.g.samples_per_texel * (trace.rays > trace.covered_samples ? 2 : 1) : 0;
-    rm.stats.seconds = (high ? trace.seconds : 0) + seconds_since(tm);
     return rm;
   }
 
@@ -348,7 +335,7 @@ BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
     throw Error(name_of(low, "low mesh") + ": no UV set " + std::to_string(settings.uv_set) +
                 " to bake into (give the mesh UVs first, e.g. kiln param --method spherical)");
 
-  auto t0 = std::chrono::steady_clock::now();
+  Stopwatch time;
   RasterOptions ro;
   ro.width = settings.width;
   ro.height = settings.height;
@@ -356,10 +343,10 @@ BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
   ro.uv_set = settings.uv_set;
   Shared sh{rasterize(low, ro, settings.progress), {}, {}, nullptr};
   result.raster = sh.g.stats;
-  result.seconds_raster = seconds_since(t0);
+  result.seconds_raster = time.seconds();
   trace_for_maps(low, settings, sh, result);
 
-  t0 = std::chrono::steady_clock::now();
+  time.restart();
   MapBaker baker(low, settings, sh, result);
   for (size_t i = 0; i < settings.maps.size(); ++i) {
     if (settings.progress)
@@ -376,7 +363,7 @@ BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
     result.stats.push_back(s);
   }
   if (settings.progress) settings.progress("bake", 1.0);
-  result.seconds_maps = seconds_since(t0);
+  result.seconds_maps = time.seconds();
   return result;
 }
 
