@@ -84,9 +84,13 @@ std::vector<ObjectGeometry> object_geometry(const Scene& scene) {
 }
 
 double texel_world_size(const Object& o, const ObjectGeometry& g, int set, size_t t, int width, int height) {
+  return texel_world_size(o, g.world, set, t, width, height);
+}
+
+double texel_world_size(const Object& o, const std::vector<Vec3>& p, int set, size_t t, int width, int height) {
   const double a2 = uv_triangle_area(o, set, t);
   const auto& tri = o.triangles[t];
-  const double a3 = length(cross(g.world[tri[1]] - g.world[tri[0]], g.world[tri[2]] - g.world[tri[0]])) / 2;
+  const double a3 = length(cross(p[tri[1]] - p[tri[0]], p[tri[2]] - p[tri[0]])) / 2;
   const double s = a2 > 0 ? std::sqrt(a3 / (a2 * double(width) * double(height))) : 0.0;
   return std::isfinite(s) ? s : 0.0;
 }

@@ -38,6 +38,8 @@ inline double uv_triangle_area(const Object& o, int set, size_t t) {
 // it must have): sqrt(3D area / texel area); 0 where the triangle has no UV area or the size is
 // not finite. Leak probe lengths are given in these texels.
 double texel_world_size(const Object& o, const ObjectGeometry& g, int set, size_t t, int width, int height);
+// The same with the triangle's corners taken from `positions` (e.g. the object's own, unmoved).
+double texel_world_size(const Object& o, const std::vector<Vec3>& positions, int set, size_t t, int width, int height);
 
 // Diffuse albedo (linear RGB) at a point of triangle t with barycentrics (b1, b2): the JSON
 // override, else baseColorFactor × baseColorTexture (UV set 0) × COLOR_0; white without material.

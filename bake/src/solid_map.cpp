@@ -8,25 +8,22 @@
 #include <algorithm>
 #include <cmath>
 
+#include "scene_geometry.h"
+
 namespace kiln::detail {
 
 namespace {
 
-// Per low object and triangle: the world size of a texel on it, sqrt(3D area / texel area).
+// Per low object and triangle: the world size of a texel on it, in the object's own space (where
+// the solid texture is evaluated).
 std::vector<std::vector<double>> texel_footprints(const Model& low, int uv_set, int width, int height) {
   std::vector<std::vector<double>> out(low.objects.size());
   for (size_t o = 0; o < low.objects.size(); ++o) {
     const Object& obj = low.objects[o];
     if (!obj.has_uvs(uv_set)) continue;
     out[o].resize(obj.triangles.size());
-    for (size_t t = 0; t < obj.triangles.size(); ++t) {
-      const Vec3 a = obj.corner_position(t, 0), b = obj.corner_position(t, 1), c = obj.corner_position(t, 2);
-      const double area3 = 0.5 * length(cross(b - a, c - a));
-      const Vec2 u0 = obj.uvs[uv_set].at(t, 0), u1 = obj.uvs[uv_set].at(t, 1), u2 = obj.uvs[uv_set].at(t, 2);
-      const double area_uv = 0.5 * std::abs((u1.x - u0.x) * (u2.y - u0.y) - (u2.x - u0.x) * (u1.y - u0.y)) * width * height;
-      // A triangle without UV area covers no sample; one without 3D area has no footprint.
-      out[o][t] = area_uv > 0 ? std::sqrt(area3 / area_uv) : INFINITY;
-    }
+    for (size_t t = 0; t < obj.triangles.size(); ++t)
+      out[o][t] = texel_world_size(obj, obj.positions, uv_set, t, width, height);
   }
   return out;
 }
