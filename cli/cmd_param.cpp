@@ -42,16 +42,16 @@ ParamOptions param_options(const ParamArgs& args, const GlobalOptions& global) {
     throw UsageError{"several inputs need --lightmap (they are packed into one atlas)"};
   ParamOptions o;
   o.method = args.method;
-  parse_size(args.size, o.width, o.height);
+  parse_size(args.size, o.atlas.width, o.atlas.height);
   if (args.lightmap && is_projection_method(args.method))
     throw UsageError{"--lightmap needs an atlas method (lscm, arap, ..., box)"};
   o.axis = parse_vec3(args.axis, "--axis");
   if (length(o.axis) == 0) throw UsageError{"--axis: must not be the zero vector"};
   if (!args.center.empty()) o.center = parse_vec3(args.center, "--center");
-  o.texels_per_unit = args.texels_per_unit;
-  o.padding = args.padding;
-  o.max_stretch = args.max_stretch;
-  o.reparam = args.reparam;
+  o.atlas.texels_per_unit = args.texels_per_unit;
+  o.atlas.padding = args.padding;
+  o.atlas.max_stretch = args.max_stretch;
+  o.atlas.reparam = args.reparam;
   o.lightmap = args.lightmap;
   o.uv_set = args.uv_set;
   o.threads = global.threads;

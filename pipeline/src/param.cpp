@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "files.h"
+#include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/io.h"
 #include "kiln/param/planar.h"
@@ -43,7 +44,8 @@ void check_options(const ParamOptions& o) {
   if (o.lightmap && is_projection_method(o.method))
     throw Error("a lightmap atlas needs an atlas method (lscm, arap, conformal, authalic, mvc, box), not a projection");
   if (length(o.axis) == 0 || !std::isfinite(length(o.axis))) throw Error("the projection axis must be a finite non-zero vector");
-  if (o.width < 1 || o.height < 1 || o.width > 16384 || o.height > 16384) throw Error("the atlas size must be within 1..16384");
+  if (o.atlas.width < 1 || o.atlas.height < 1 || o.atlas.width > 16384 || o.atlas.height > 16384)
+    throw Error("the atlas size must be within 1..16384");
   if (o.threads < 0) throw Error("threads must be >= 0 (0 = all cores)");
 }
 
@@ -52,7 +54,7 @@ void project_objects(Model& model, const ParamOptions& o, ParamResult& r) {
   Model work;
   std::vector<size_t> moved;
   for (size_t i = 0; i < model.objects.size(); ++i)
-    if (o.reparam || !model.objects[i].has_uvs(r.uv_set)) {
+    if (o.atlas.reparam || !model.objects[i].has_uvs(r.uv_set)) {
       moved.push_back(i);
       work.objects.push_back(std::move(model.objects[i]));
     }
@@ -68,23 +70,17 @@ void project_objects(Model& model, const ParamOptions& o, ParamResult& r) {
       p.uv_set = r.uv_set;
       r.projection_stats = project(work, p);
     }
-    r.metrics = measure_uvs(work, r.uv_set, o.width, o.height);
+    r.metrics = measure_uvs(work, r.uv_set, o.atlas.width, o.atlas.height);
   }
   for (size_t k = 0; k < moved.size(); ++k) model.objects[moved[k]] = std::move(work.objects[k]);
-  r.width = o.width;
-  r.height = o.height;
+  r.width = o.atlas.width;
+  r.height = o.atlas.height;
 }
 
 void atlas_objects(Model& model, const ParamOptions& o, ParamResult& r) {
-  AtlasOptions a;
+  AtlasOptions a = o.atlas;
   a.method = atlas_method(o.method);
   a.uv_set = r.uv_set;
-  a.width = o.width;
-  a.height = o.height;
-  a.texels_per_unit = o.texels_per_unit;
-  a.padding = o.padding;
-  a.max_stretch = o.max_stretch;
-  a.reparam = o.reparam;
   r.atlas = build_atlas(model, a, o.progress);
   // glTF's TEXCOORD_n must be contiguous from 0: an object that had no UV set 0 gets the
   // lightmap there too, so its TEXCOORD_1 can be written.
@@ -203,7 +199,7 @@ void write_param_outputs(const Model& model, const ParamResult& r, const ParamOp
                          const std::vector<std::string>& inputs, const std::filesystem::path& output,
                          const std::filesystem::path& report, const std::filesystem::path& preview) {
   if (!output.empty()) save_mesh(model, output);
-  if (!report.empty()) detail::write_text_file(report, param_report_json(r, o, model, inputs), "the report");
+  if (!report.empty()) write_text_atomically(report, param_report_json(r, o, model, inputs), "the report");
   if (!preview.empty()) write_param_preview(model, r, preview);
 }
 

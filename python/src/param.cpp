@@ -12,7 +12,7 @@ ParamOptions param_options(const py::dict& d) {
   o.method = get<std::string>(d, "method", "lscm");
   check_choice(o.method, "method",
                {"lscm", "arap", "conformal", "authalic", "mvc", "box", "spherical", "cylindrical", "planar"});
-  std::tie(o.width, o.height) = parse_size(given(d, "size") ? py::object(d["size"]) : py::int_(1024), "size");
+  std::tie(o.atlas.width, o.atlas.height) = parse_size(given(d, "size") ? py::object(d["size"]) : py::int_(1024), "size");
   const bool lightmap = get<bool>(d, "lightmap", false);
   if (lightmap && is_projection_method(o.method))
     throw py::value_error("lightmap needs an atlas method (lscm, arap, ..., box)");
@@ -20,14 +20,14 @@ ParamOptions param_options(const py::dict& d) {
   if (length(o.axis) == 0) throw py::value_error("axis: must not be the zero vector");
   if (given(d, "center")) o.center = parse_vec3(d["center"], "center");
   if (given(d, "texels_per_unit")) {
-    o.texels_per_unit = get<double>(d, "texels_per_unit", 0);
-    if (!(o.texels_per_unit > 0)) throw py::value_error("texels_per_unit: must be > 0");
+    o.atlas.texels_per_unit = get<double>(d, "texels_per_unit", 0);
+    if (!(o.atlas.texels_per_unit > 0)) throw py::value_error("texels_per_unit: must be > 0");
   }
-  o.padding = get<int>(d, "padding", 4);
-  check_range(o.padding, 0, 256, "padding");
-  o.max_stretch = get<double>(d, "max_stretch", 4.0);
-  if (!(o.max_stretch >= 1.0 && o.max_stretch <= 1e9)) throw py::value_error("max_stretch: must be within 1..1e9");
-  o.reparam = get<bool>(d, "reparam", false);
+  o.atlas.padding = get<int>(d, "padding", 4);
+  check_range(o.atlas.padding, 0, 256, "padding");
+  o.atlas.max_stretch = get<double>(d, "max_stretch", 4.0);
+  if (!(o.atlas.max_stretch >= 1.0 && o.atlas.max_stretch <= 1e9)) throw py::value_error("max_stretch: must be within 1..1e9");
+  o.atlas.reparam = get<bool>(d, "reparam", false);
   o.lightmap = lightmap;
   o.uv_set = get<int>(d, "uv_set", -1);
   if (o.uv_set != -1) check_range(o.uv_set, 0, 7, "uv_set");

@@ -179,7 +179,7 @@ TEST(Pipeline, MergedModelsKeepEveryObjectAndShiftMaterials) {
 TEST(Pipeline, ParamReportHasTheCliFields) {
   Model m = load_mesh(test::data_dir() / "meshes" / "suzanne.obj");
   ParamOptions o;
-  o.width = o.height = 256;
+  o.atlas.width = o.atlas.height = 256;
   ParamResult r = parametrize(m, o);
   EXPECT_GT(r.atlas.charts, 1u);
   EXPECT_TRUE(m.objects[0].has_uvs(0));

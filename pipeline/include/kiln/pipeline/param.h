@@ -20,11 +20,9 @@ struct ParamOptions {
   // lscm, arap, conformal, authalic, mvc, box (atlases) or spherical, cylindrical, planar
   // (projections).
   std::string method = "lscm";
-  int width = 1024, height = 1024;
-  double texels_per_unit = 0;  // atlases: > 0 chooses the size for this density
-  int padding = 4;             // atlases: texels between charts
-  double max_stretch = 4.0;    // atlases: split charts whose L-inf stretch exceeds this
-  bool reparam = false;        // replace existing UVs of the set (else objects that have it keep it)
+  // Size, density, padding, stretch bound and reparam (kiln/param/atlas.h). Projections use the
+  // size (for their metrics) and reparam. Its method and uv_set are set from this struct's.
+  AtlasOptions atlas;
   bool lightmap = false;       // one atlas of every object at one density, as UV set 1
   int uv_set = -1;             // -1: 0, or 1 with lightmap
   std::optional<Vec3> center;  // projections: default the bounding-box center
