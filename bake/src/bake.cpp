@@ -12,10 +12,9 @@
 #include "embree_scene.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/timer.h"
-#include "kiln/raster/mip.h"
-#include "kiln/raster/transfer.h"
 #include "kiln/mesh/normals.h"
 #include "kiln/mesh/tangents.h"
+#include "material_maps.h"
 #include "name_match.h"
 #include "primary_rays.h"
 #include "ray_maps.h"
@@ -72,38 +71,6 @@ Model with_tangents(const Model& low, int uv_set) {
 
 }  // namespace
 
-namespace {
-// texture: the high's texture sampled at each sample's hit (raster/transfer.h), padded from the
-// texels whose rays hit. The image is --high-texture, else the high's first baseColor texture.
-detail::RayMap transfer_high_texture(const GBuffer& g, const detail::PrimaryTrace& trace, const Model& high,
-                                     const BakeSettings& settings) {
-  std::filesystem::path file = settings.high_texture;
-  if (file.empty()) {
-    for (const Material& m : high.materials)
-      if (!m.base_color_texture.empty()) {
-        file = m.base_color_texture;
-        break;
-      }
-    if (file.empty()) throw Error(name_of(high, "high mesh") + ": no baseColor texture to transfer (set the high texture)");
-    if (file.string().rfind("embedded:", 0) == 0)
-      throw Error(name_of(high, "high mesh") + ": its baseColor texture is embedded in the file; set the high texture");
-    if (file.is_relative()) file = high.source.parent_path() / file;
-  }
-  Image texture = read_image(file);
-  std::vector<Image> levels =
-      settings.texture_filter == Filter::Trilinear ? build_mip_chain(texture) : std::vector<Image>{texture};
-  const std::vector<SurfaceHit> hits = trace.hits.as_samples();
-  SampleOptions options;
-  options.filter = settings.texture_filter;
-  TransferResult r = transfer_texture(g, hits, high, 0, levels, options);
-  detail::RayMap rm;
-  rm.map = {"texture", std::move(r.image), PixelType::UInt8, ".png", true, {}};
-  if (rm.map.image.color_space == ColorSpace::Linear) rm.map.type = PixelType::UInt16;
-  rm.filled = std::move(r.filled);
-  rm.stats.misses = r.missed_samples;
-  return rm;
-}
-}  // namespace
 
 namespace {
 
@@ -248,7 +215,11 @@ class MapBaker {
         rm.stats.misses = result_.missed_texels;
         ray_map = false;
         return rm;
-      case MapKind::Texture: return transfer_high_texture(g, trace, *st_.high, st_);
+      case MapKind::Texture: return detail::transfer_high_texture(g, trace, *st_.high, st_);
+      case MapKind::BaseColor:
+      case MapKind::Roughness:
+      case MapKind::Metallic:
+      case MapKind::Emissive: return detail::transfer_high_material(kind, g, trace, *st_.high, st_);
       case MapKind::Curvature:
       case MapKind::Id: return surface_label_map(kind);
       case MapKind::Solid: return detail::bake_solid(*sh_.surface, low_, g, hits_on_surface(), st_.solid, st_.uv_set);

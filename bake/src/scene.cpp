@@ -7,6 +7,7 @@
 
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/io.h"
+#include "kiln/raster/texture.h"
 #include "scene_io.h"
 
 namespace kiln {
@@ -19,30 +20,25 @@ std::string lower_extension(const std::filesystem::path& path) {
   return e;
 }
 
-void load_material_textures(Scene& scene, const std::filesystem::path& base_dir) {
+// A texture that cannot be read leaves its factor alone, with a warning naming the image.
+void load_material_textures(Scene& scene) {
   for (const Material& m : scene.model.materials)
-    for (const std::string* t : {&m.base_color_texture, &m.emissive_texture}) {
-      if (t->empty() || scene.textures.count(*t)) continue;
-      if (t->rfind("embedded:", 0) == 0) {
-        scene.warnings.push_back(scene.source.string() + ": material '" + m.name +
-                                 "': embedded texture images are not read for lighting; its factor is used alone");
-        continue;
-      }
-      std::filesystem::path p = *t;
-      if (p.is_relative()) p = base_dir / p;
+    for (auto [slot, role] : {std::pair{&m.base_color_texture, "baseColor"}, std::pair{&m.emissive_texture, "emissive"}}) {
+      const std::string key = texture_key(*slot);
+      if (slot->empty() || scene.textures.count(key)) continue;
       try {
-        Image img = read_image(p);
-        if (img.empty() || img.channels < 1) throw Error(p.string() + ": empty image");
-        for (float v : img.pixels)
-          if (!std::isfinite(v)) throw Error(p.string() + ": non-finite texel");
-        scene.textures.emplace(*t, std::move(img));
+        scene.textures.emplace(key, read_texture(scene.model, m, *slot, role));
       } catch (const Error& e) {
-        scene.warnings.push_back(std::string(e.what()) + " (material '" + m.name + "': its factor is used alone)");
+        scene.warnings.push_back(std::string(e.what()) + "; its factor is used alone");
       }
     }
 }
 
 }  // namespace detail
+
+std::string texture_key(const TextureSlot& slot) {
+  return slot.embedded >= 0 ? "embedded:" + std::to_string(slot.embedded) : slot.uri;
+}
 
 void check_environment_image(const Image& image, const std::string& what) {
   if (image.width < 1 || image.height < 1 || image.empty()) throw Error(what + ": environment image has zero size");
@@ -165,7 +161,7 @@ Scene load_scene(const std::filesystem::path& path, const SceneOptions& options)
     }
   }
   // JSON scenes hold absolute texture paths already (each relative to its own mesh file).
-  if (options.load_textures) detail::load_material_textures(scene, path.parent_path());
+  if (options.load_textures) detail::load_material_textures(scene);
   scene.source = path;
   apply_scene_options(scene, options);
   return scene;

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kiln/raster/texture.h"
+
 namespace kiln::detail {
 
 namespace {
@@ -21,30 +23,25 @@ const Material* material_of(const Scene& s, uint32_t object, uint32_t t) {
   return m >= 0 && size_t(m) < s.model.materials.size() ? &s.model.materials[size_t(m)] : nullptr;
 }
 
-// Bilinear lookup with repeat wrapping; kiln UVs have v up, images the top row first.
-Vec3 sample_texture(const Image& img, Vec2 uv) {
-  double fx = (uv.x - std::floor(uv.x)) * img.width - 0.5, fy = (1.0 - (uv.y - std::floor(uv.y))) * img.height - 0.5;
-  int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
-  double tx = fx - x0, ty = fy - y0;
-  auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
-  Vec3 out{};
-  for (int dy = 0; dy < 2; ++dy)
-    for (int dx = 0; dx < 2; ++dx) {
-      const float* p = img.at(wrap(x0 + dx, img.width), wrap(y0 + dy, img.height));
-      double w = (dx ? tx : 1 - tx) * (dy ? ty : 1 - ty);
-      Vec3 c = img.channels >= 3 ? Vec3{p[0], p[1], p[2]} : Vec3{p[0], p[0], p[0]};
-      out += c * w;
-    }
-  return out;
-}
-
-Vec3 texture_at(const Scene& s, const std::string& name, uint32_t object, uint32_t t, double b1, double b2) {
-  if (name.empty()) return {1, 1, 1};
-  auto it = s.textures.find(name);
+// The slot's texture at the hit, sampled as glTF says (its UV set, sampler and transform); white
+// when the texture is absent or unread (the factor alone then, as load_material_textures warned).
+Vec3 texture_at(const Scene& s, const TextureSlot& slot, uint32_t object, uint32_t t, double b1, double b2) {
+  if (slot.empty()) return {1, 1, 1};
+  auto it = s.textures.find(texture_key(slot));
   const Object& o = s.model.objects[object];
-  if (it == s.textures.end() || !o.has_uvs(0)) return {1, 1, 1};
-  Vec2 uv = o.uvs[0].at(t, 0) * (1 - b1 - b2) + o.uvs[0].at(t, 1) * b1 + o.uvs[0].at(t, 2) * b2;
-  return sample_texture(it->second, uv);
+  if (it == s.textures.end() || !o.has_uvs(slot.uv_set)) return {1, 1, 1};
+  const CornerAttribute<Vec2>& uvs = o.uvs[size_t(slot.uv_set)];
+  Vec2 uv = uvs.at(t, 0) * (1 - b1 - b2) + uvs.at(t, 1) * b1 + uvs.at(t, 2) * b2;
+  const Image& img = it->second;
+  float v[4] = {1, 1, 1, 1};
+  float* out = img.channels <= 4 ? v : nullptr;
+  std::vector<float> wide;
+  if (!out) wide.resize(size_t(img.channels)), out = wide.data();
+  const SampleOptions so = sample_options(slot);
+  uv = so.transform.apply(uv);
+  if (so.filter == Filter::Nearest) sample_nearest(img, uv, so.wrap_u, so.wrap_v, out);
+  else sample_bilinear(img, uv, so.wrap_u, so.wrap_v, out);
+  return img.channels >= 3 ? Vec3{out[0], out[1], out[2]} : Vec3{out[0], out[0], out[0]};
 }
 
 }  // namespace
@@ -151,7 +148,7 @@ std::vector<Vec3> material_emission_bounds(const Scene& s) {
       continue;
     }
     Vec3 tex{1, 1, 1};
-    auto it = m.emissive_texture.empty() ? s.textures.end() : s.textures.find(m.emissive_texture);
+    auto it = m.emissive_texture.empty() ? s.textures.end() : s.textures.find(texture_key(m.emissive_texture));
     if (it != s.textures.end()) {
       tex = {};
       const Image& img = it->second;

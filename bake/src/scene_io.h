@@ -30,9 +30,10 @@ Light json_light(const nlohmann::json& j, const std::string& where);
 // Loads the JSON scene file (schema in scene.h) without options or validation.
 Scene read_json_scene(const std::filesystem::path& path);
 
-// Reads the base-color and emissive textures the scene's materials name, resolving relative
-// paths against `base_dir`; unreadable or embedded ones become warnings (the factor alone is used).
-void load_material_textures(Scene& scene, const std::filesystem::path& base_dir);
+// Reads the base-color and emissive textures the scene's materials name (files relative to
+// scene.model.source, embedded images); one that cannot be read becomes a warning naming the
+// material and image, and its factor is used alone.
+void load_material_textures(Scene& scene);
 
 // Lower-case extension with the dot.
 std::string lower_extension(const std::filesystem::path& path);

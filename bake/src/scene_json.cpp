@@ -49,11 +49,16 @@ std::filesystem::path resolve(const std::filesystem::path& base, const std::stri
 void append_model(Scene& scene, Model m, const Mat4& placement, const json& entry, const std::string& where,
                   const std::vector<uint8_t>& double_sided) {
   const int32_t material_base = int32_t(scene.model.materials.size());
+  const int image_base = int(scene.model.images.size());
   const std::filesystem::path dir = m.source.parent_path();
+  for (EmbeddedImage& image : m.images) scene.model.images.push_back(std::move(image));
   for (size_t i = 0; i < m.materials.size(); ++i) {
     Material mat = m.materials[i];
-    for (std::string* t : {&mat.base_color_texture, &mat.emissive_texture})
-      if (!t->empty() && t->rfind("embedded:", 0) != 0) *t = resolve(dir, *t).lexically_normal().string();
+    for (TextureSlot* t : {&mat.base_color_texture, &mat.metallic_roughness_texture, &mat.emissive_texture,
+                           &mat.normal_texture, &mat.occlusion_texture}) {
+      if (t->embedded >= 0) t->embedded += image_base;
+      else if (!t->uri.empty()) t->uri = resolve(dir, t->uri).lexically_normal().string();
+    }
     scene.model.materials.push_back(mat);
     scene.double_sided.push_back(i < double_sided.size() ? double_sided[i] : 0);
   }

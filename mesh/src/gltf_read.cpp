@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "formats.h"
@@ -31,8 +32,12 @@ constexpr const char* kUnsupportedGeometryExtensions[] = {"KHR_draco_mesh_compre
                                                           "EXT_meshopt_compression", "KHR_mesh_quantization"};
 
 // Images are kept as URIs: accept the bytes tinygltf found without decoding them.
-bool keep_image_undecoded(tinygltf::Image*, const int, std::string*, std::string*, int, int,
-                          const unsigned char*, int, void*) {
+// Images stay encoded: kiln decodes them where it samples them (raster/, which alone knows image
+// formats). Embedded ones (a buffer view, a data: URI; tinygltf leaves their uri empty) keep
+// their bytes in image->image; external files are read again, by path, when used.
+bool keep_image_undecoded(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                          const unsigned char* bytes, int size, void*) {
+  if (image->uri.empty() && bytes && size > 0) image->image.assign(bytes, bytes + size);
   return true;
 }
 
@@ -172,6 +177,7 @@ class Reader {
     Model model;
     model.source = path_;
     for (size_t i = 0; i < gltf_.materials.size(); ++i) model.materials.push_back(material(int(i)));
+    model.images = std::move(images_);
 
     std::vector<int> roots = scene_roots();
     std::vector<char> visited(gltf_.nodes.size(), 0);
@@ -179,9 +185,7 @@ class Reader {
 
     if (model.triangle_count() == 0) {
       std::string why = gltf_.meshes.empty() ? "no meshes" : "no triangles in the scene's mesh nodes";
-      if (empty_primitives_ > 0)
-      model.warnings.push_back(file_ + ": " + std::to_string(empty_primitives_) + " primitives without triangles skipped");
-    if (skipped_primitives_ > 0)
+      if (skipped_primitives_ > 0)
         why += " (" + std::to_string(skipped_primitives_) + " point/line primitives skipped)";
       throw Error(file_ + ": " + why);
     }
@@ -522,19 +526,75 @@ class Reader {
     base = buf.data.data() + bv.byteOffset + offset;
   }
 
-  std::string texture_uri(int texture, const std::string& what) const {
-    if (texture < 0) return "";
+  // The texture slot of a material's textureInfo: image, sampler, texCoord and
+  // KHR_texture_transform. Embedded images are copied into images_ once each.
+  TextureSlot texture_slot(int texture, int tex_coord, const tinygltf::ExtensionMap& extensions,
+                           const std::string& what) {
+    TextureSlot slot;
+    if (texture < 0) return slot;
     check_index(texture, gltf_.textures, what + " texture");
-    int source = gltf_.textures[size_t(texture)].source;
-    if (source < 0) return "";  // e.g. only an extension source (KTX2, WebP) that kiln ignores
-    check_index(source, gltf_.images, what + " texture image");
-    const tinygltf::Image& image = gltf_.images[size_t(source)];
-    // Embedded images (GLB bufferView, data: URI) have no path; name them so callers can tell.
-    if (image.bufferView >= 0 || image.uri.empty()) return "embedded:" + std::to_string(source);
-    return percent_decode(image.uri);
+    const tinygltf::Texture& tex = gltf_.textures[size_t(texture)];
+    if (tex.source < 0) return slot;  // e.g. only an extension source (KTX2, WebP) that kiln ignores
+    check_index(tex.source, gltf_.images, what + " texture image");
+    const tinygltf::Image& image = gltf_.images[size_t(tex.source)];
+    if (!image.uri.empty()) slot.uri = percent_decode(image.uri);
+    else slot.embedded = embedded_image(tex.source);
+    if (tex_coord < 0 || tex_coord > 7) fail(what + " texture: texCoord " + std::to_string(tex_coord) + " is out of range");
+    slot.uv_set = tex_coord;
+    if (tex.sampler >= 0) {
+      check_index(tex.sampler, gltf_.samplers, what + " texture sampler");
+      const tinygltf::Sampler& s = gltf_.samplers[size_t(tex.sampler)];
+      slot.wrap_u = wrap_mode(s.wrapS);
+      slot.wrap_v = wrap_mode(s.wrapT);
+      slot.nearest = s.magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
+    }
+    auto ext = extensions.find("KHR_texture_transform");
+    if (ext != extensions.end()) read_texture_transform(ext->second, slot, what);
+    return slot;
   }
 
-  Material material(int index) const {
+  static TextureWrap wrap_mode(int gl) {
+    if (gl == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE) return TextureWrap::ClampToEdge;
+    if (gl == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT) return TextureWrap::MirroredRepeat;
+    return TextureWrap::Repeat;
+  }
+
+  void read_texture_transform(const tinygltf::Value& t, TextureSlot& slot, const std::string& what) const {
+    auto number = [&](const tinygltf::Value& v, const char* field) {
+      if (!v.IsNumber()) fail(what + " texture: KHR_texture_transform " + field + " is not a number");
+      double x = v.GetNumberAsDouble();
+      if (!std::isfinite(x)) fail(what + " texture: KHR_texture_transform " + field + " is not finite");
+      return x;
+    };
+    auto pair = [&](const char* field, Vec2& out) {
+      if (!t.Has(field)) return;
+      const tinygltf::Value& v = t.Get(field);
+      if (!v.IsArray() || v.ArrayLen() != 2) fail(what + " texture: KHR_texture_transform " + field + " is not two numbers");
+      out = {number(v.Get(0), field), number(v.Get(1), field)};
+    };
+    pair("offset", slot.offset);
+    pair("scale", slot.scale);
+    if (t.Has("rotation")) slot.rotation = number(t.Get("rotation"), "rotation");
+    if (t.Has("texCoord")) {
+      double c = number(t.Get("texCoord"), "texCoord");
+      if (c < 0 || c > 7 || c != std::floor(c)) fail(what + " texture: KHR_texture_transform texCoord is out of range");
+      slot.uv_set = int(c);
+    }
+  }
+
+  int embedded_image(int source) {
+    auto [it, added] = embedded_.try_emplace(source, int(images_.size()));
+    if (!added) return it->second;
+    const tinygltf::Image& image = gltf_.images[size_t(source)];
+    EmbeddedImage out;
+    out.name = image.name.empty() ? "image " + std::to_string(source) : image.name;
+    out.mime_type = image.mimeType;
+    out.bytes.assign(image.image.begin(), image.image.end());
+    images_.push_back(std::move(out));
+    return it->second;
+  }
+
+  Material material(int index) {
     const tinygltf::Material& m = gltf_.materials[size_t(index)];
     std::string where = "material " + std::to_string(index);
     Material out;
@@ -543,16 +603,29 @@ class Reader {
     if (pbr.baseColorFactor.size() == 4)
       out.base_color = {pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2], pbr.baseColorFactor[3]};
     if (m.emissiveFactor.size() == 3) out.emissive = {m.emissiveFactor[0], m.emissiveFactor[1], m.emissiveFactor[2]};
-    out.base_color_texture = texture_uri(pbr.baseColorTexture.index, where + ": baseColor");
-    out.emissive_texture = texture_uri(m.emissiveTexture.index, where + ": emissive");
-    out.normal_texture = texture_uri(m.normalTexture.index, where + ": normal");
-    out.occlusion_texture = texture_uri(m.occlusionTexture.index, where + ": occlusion");
+    out.metallic = pbr.metallicFactor;
+    out.roughness = pbr.roughnessFactor;
+    out.base_color_texture = texture_slot(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
+                                          pbr.baseColorTexture.extensions, where + ": baseColor");
+    out.metallic_roughness_texture =
+        texture_slot(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
+                     pbr.metallicRoughnessTexture.extensions, where + ": metallicRoughness");
+    out.emissive_texture =
+        texture_slot(m.emissiveTexture.index, m.emissiveTexture.texCoord, m.emissiveTexture.extensions, where + ": emissive");
+    out.normal_texture =
+        texture_slot(m.normalTexture.index, m.normalTexture.texCoord, m.normalTexture.extensions, where + ": normal");
+    out.normal_texture.strength = m.normalTexture.scale;
+    out.occlusion_texture = texture_slot(m.occlusionTexture.index, m.occlusionTexture.texCoord,
+                                         m.occlusionTexture.extensions, where + ": occlusion");
+    out.occlusion_texture.strength = m.occlusionTexture.strength;
     auto ext = m.extensions.find("KHR_materials_emissive_strength");
     if (ext != m.extensions.end() && ext->second.Has("emissiveStrength")) {
       const tinygltf::Value& s = ext->second.Get("emissiveStrength");
       if (s.IsNumber()) out.emissive_strength = s.GetNumberAsDouble();
     }
-    if (!isfinite(out.base_color) || !isfinite(out.emissive) || !std::isfinite(out.emissive_strength))
+    if (!isfinite(out.base_color) || !isfinite(out.emissive) || !std::isfinite(out.emissive_strength) ||
+        !std::isfinite(out.metallic) || !std::isfinite(out.roughness) || !std::isfinite(out.normal_texture.strength) ||
+        !std::isfinite(out.occlusion_texture.strength))
       fail(where + ": factor is not finite");
     return out;
   }
@@ -562,6 +635,8 @@ class Reader {
   std::string file_;
   size_t skipped_primitives_ = 0;
   size_t empty_primitives_ = 0;
+  std::vector<EmbeddedImage> images_;
+  std::map<int, int> embedded_;  // glTF image -> index in images_
 };
 
 }  // namespace

@@ -264,11 +264,10 @@ class Writer {
 
   // The texture for one material slot: the GltfTextures path when given, else the material's
   // own file (relative to the model's source file; embedded/data URIs cannot be carried over).
-  int slot_texture(const std::filesystem::path& given, const std::string& own) {
+  int slot_texture(const std::filesystem::path& given, const TextureSlot& slot) {
     if (!given.empty()) return texture(given, true);
-    if (own.empty() || own.rfind("embedded:", 0) == 0 || own.rfind("data:", 0) == 0 ||
-        own.find("://") != std::string::npos)
-      return -1;
+    const std::string& own = slot.uri;
+    if (own.empty() || own.rfind("data:", 0) == 0 || own.find("://") != std::string::npos) return -1;
     std::filesystem::path p(own);
     if (p.is_relative() && !model_.source.empty()) p = model_.source.parent_path() / p;
     return texture(p, false);

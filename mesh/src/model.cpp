@@ -1,5 +1,7 @@
 #include "kiln/mesh/model.h"
 
+#include <cmath>
+
 namespace kiln {
 
 size_t Model::triangle_count() const {
@@ -19,6 +21,19 @@ Bounds3 Model::bounds() const {
   for (const Object& o : objects)
     for (const Vec3& p : o.positions) b.extend(o.transform.is_identity() ? p : transform_point(o.transform, p));
   return b;
+}
+
+}  // namespace kiln
+
+namespace kiln {
+
+// KHR_texture_transform's matrix translate * rotate * scale (GLSL, column-major in the spec),
+// applied in glTF's UV space: kiln's v is flipped before and after.
+Vec2 TextureSlot::transform_uv(Vec2 uv) const {
+  if (!has_transform()) return uv;
+  const double u = uv.x * scale.x, v = (1.0 - uv.y) * scale.y;
+  const double c = std::cos(rotation), s = std::sin(rotation);
+  return {offset.x + c * u - s * v, 1.0 - (offset.y + s * u + c * v)};
 }
 
 }  // namespace kiln

@@ -120,11 +120,11 @@ void read_mtl(const std::filesystem::path& mtl_path, std::unordered_map<std::str
     } else if (key == "d" && parse_double(next_token(args), d) && std::isfinite(d)) {
       current->base_color.w = std::clamp(d, 0.0, 1.0);
     } else if (key == "map_Kd") {
-      current->base_color_texture = texture_name(args);
+      current->base_color_texture.uri = texture_name(args);
     } else if (key == "map_Ke") {
-      current->emissive_texture = texture_name(args);
+      current->emissive_texture.uri = texture_name(args);
     } else if (key == "norm" || key == "map_Bump" || key == "map_bump" || key == "bump") {
-      current->normal_texture = texture_name(args);
+      current->normal_texture.uri = texture_name(args);
     }
   }
 }

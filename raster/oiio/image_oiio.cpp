@@ -1,6 +1,7 @@
 // Image files through OpenImageIO, for every format but PNG (see raster/src/image_module.h for
 // why this is a module loaded on first use). Pixels are linear floats in memory; integer files
 // are quantized and sRGB-encoded by raster/src/pixel_encoding.h, not by OpenImageIO.
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -116,6 +117,20 @@ std::string read(const std::string& name, bool all_levels, std::vector<Image>& l
   return name + ": cannot read image: " + e.what();
 }
 
+std::string read_memory(const unsigned char* data, size_t size, const std::string& name, const std::string& format_hint,
+                        Image& image) try {
+  OIIO::Filesystem::IOMemReader proxy(const_cast<unsigned char*>(data), size);
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(format_hint, &config, &proxy);
+  if (!in) return name + ": not a readable image: " + oiio_error(static_cast<OIIO::ImageInput*>(nullptr));
+  std::string e = read_level(*in, name, 0, image);
+  in->close();
+  return e;
+} catch (const std::exception& e) {
+  return name + ": cannot read image: " + e.what();
+}
+
 std::string write_mipmapped(const std::vector<Image>& levels, const std::string& tmp, const std::string& name,
                             PixelType requested) try {
   auto out = OIIO::ImageOutput::create(name);
@@ -154,7 +169,7 @@ std::string write_mipmapped(const std::vector<Image>& levels, const std::string&
   return name + ": cannot write image: " + e.what();
 }
 
-const ImageModuleApi kApi{kImageModuleVersion, write, read, write_mipmapped};
+const ImageModuleApi kApi{kImageModuleVersion, write, read, read_memory, write_mipmapped};
 
 }  // namespace
 

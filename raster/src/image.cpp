@@ -6,6 +6,7 @@
 #include <link.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <mutex>
 #include <string>
@@ -171,6 +172,24 @@ Image read_image(const std::filesystem::path& path) {
   check_readable(path);
   if (detail::has_png_signature(path)) return detail::read_png(path);
   return std::move(read_with_module(path, false).front());
+}
+
+Image decode_image(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& format_hint) {
+  if (bytes.empty()) throw Error(name + ": not a readable image: no bytes");
+  static const unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() >= 8 && std::equal(bytes.begin(), bytes.begin() + 8, kPngSignature))
+    return detail::read_png(bytes.data(), bytes.size(), name);
+  // OpenImageIO picks its reader by a file name's extension.
+  std::string hint = format_hint;
+  if (hint == "image/jpeg" || (hint.empty() && bytes.size() >= 3 && bytes[0] == 0xff && bytes[1] == 0xd8))
+    hint = "image.jpg";
+  else if (hint.rfind("image/", 0) == 0)
+    hint = "image." + hint.substr(6);
+  if (hint.empty()) throw Error(name + ": not a readable image: neither PNG nor JPEG, and its type is not given");
+  Image image;
+  std::string e = detail::image_module().read_memory(bytes.data(), bytes.size(), name, hint, image);
+  if (!e.empty()) throw Error(e);
+  return image;
 }
 
 std::vector<Image> read_image_levels(const std::filesystem::path& path) {

@@ -288,7 +288,19 @@ Image read_png(const std::filesystem::path& path) {
   const std::string name = path.string();
   FileCloser f{std::fopen(path.c_str(), "rb")};
   if (!f.f) throw Error(name + ": cannot open: " + std::strerror(errno));
-  const long file_size = check_chunk_lengths(f.f, name);
+  return read_png(f.f, name);
+}
+
+// libpng reads from a FILE*; fmemopen gives one over the bytes, so embedded images take the
+// same checked path as files.
+Image read_png(const unsigned char* data, size_t size, const std::string& name) {
+  FileCloser f{fmemopen(const_cast<unsigned char*>(data), size, "rb")};
+  if (!f.f) throw Error(name + ": cannot read: " + std::strerror(errno));
+  return read_png(f.f, name);
+}
+
+Image read_png(FILE* f, const std::string& name) {
+  const long file_size = check_chunk_lengths(f, name);
   std::vector<uint8_t> bytes;
   std::vector<png_bytep> rows;
   PngLayout layout;
@@ -317,7 +329,7 @@ Image read_png(const std::filesystem::path& path) {
     for (png_uint_32 y = 0; y < l.height; ++y) rows[y] = bytes.data() + y * stride;
     return rows.data();
   };
-  if (!read_file(f.f, layout, rows_for, errors)) throw Error(name + ": not a readable image: " + errors.message);
+  if (!read_file(f, layout, rows_for, errors)) throw Error(name + ": not a readable image: " + errors.message);
 
   Image image(int(layout.width), int(layout.height), layout.channels);
   if (layout.depth == 8) {

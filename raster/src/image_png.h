@@ -1,6 +1,7 @@
 // PNG files through libpng (see image_module.h for why PNG does not go through OpenImageIO).
 #pragma once
 
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -22,5 +23,8 @@ void write_png(const Image& image, const std::filesystem::path& tmp, const std::
 // file says it is linear (gAMA 1.0 or an "oiio:ColorSpace" text chunk of Linear) or has another
 // gamma, matching OpenImageIO's reading of the same chunks. Throws kiln::Error naming the file.
 Image read_png(const std::filesystem::path& path);
+// The same from an open stream or from encoded bytes in memory; `name` is used in messages.
+Image read_png(FILE* file, const std::string& name);
+Image read_png(const unsigned char* data, size_t size, const std::string& name);
 
 }  // namespace kiln::detail

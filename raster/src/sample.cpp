@@ -95,6 +95,11 @@ void sample_trilinear(const std::vector<Image>& levels, Vec2 uv, Vec2 duv_dx, Ve
 void sample(const std::vector<Image>& levels, Vec2 uv, Vec2 duv_dx, Vec2 duv_dy, const SampleOptions& options,
             float* out) {
   if (levels.empty() || levels[0].empty()) throw Error("sample: empty image");
+  if (!options.transform.identity()) {
+    uv = options.transform.apply(uv);
+    duv_dx = options.transform.apply_linear(duv_dx);
+    duv_dy = options.transform.apply_linear(duv_dy);
+  }
   switch (options.filter) {
     case Filter::Nearest:
       return sample_nearest(levels[0], uv, options.wrap_u, options.wrap_v, out);

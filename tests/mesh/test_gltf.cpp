@@ -212,10 +212,15 @@ TEST(Gltf, GlbRoundTripKeepsCornersTransformsMaterialsAndEmbedsImages) {
   Model read = detail::load_gltf(path);
   expect_round_trip_geometry(original, read);
   for (const Material& m : read.materials) {
-    EXPECT_EQ(m.base_color_texture.rfind("embedded:", 0), 0u) << m.base_color_texture;
-    EXPECT_EQ(m.normal_texture.rfind("embedded:", 0), 0u);
-    EXPECT_EQ(m.occlusion_texture.rfind("embedded:", 0), 0u);
-    EXPECT_EQ(m.emissive_texture.rfind("embedded:", 0), 0u);
+    // Embedded images keep their bytes in the model, referenced by index.
+    for (const TextureSlot* t : {&m.base_color_texture, &m.normal_texture, &m.occlusion_texture, &m.emissive_texture}) {
+      EXPECT_TRUE(t->uri.empty());
+      ASSERT_GE(t->embedded, 0);
+      ASSERT_LT(size_t(t->embedded), read.images.size());
+    }
+    EXPECT_EQ(read.images[size_t(m.base_color_texture.embedded)].mime_type, "image/png");
+    const std::vector<uint8_t>& base = read.images[size_t(m.base_color_texture.embedded)].bytes;
+    EXPECT_EQ(std::string(base.begin(), base.end()), "\x89PNG base");
     EXPECT_EQ(m.emissive.x, 1.0);  // an emissive texture comes with factor 1
     EXPECT_EQ(m.emissive.z, 1.0);
   }
@@ -265,10 +270,10 @@ TEST(Gltf, GltfRoundTripWritesBinNextToItAndRelativeImageUris) {
   Model read = detail::load_gltf(path);
   expect_round_trip_geometry(original, read);
   for (const Material& m : read.materials) {
-    EXPECT_EQ(m.base_color_texture, "tex/base color.png");
-    EXPECT_EQ(m.normal_texture, "tex/normal.png");
-    EXPECT_EQ(m.occlusion_texture, "tex/ao.jpg");
-    EXPECT_EQ(m.emissive_texture, "tex/emit.png");
+    EXPECT_EQ(m.base_color_texture.uri, "tex/base color.png");
+    EXPECT_EQ(m.normal_texture.uri, "tex/normal.png");
+    EXPECT_EQ(m.occlusion_texture.uri, "tex/ao.jpg");
+    EXPECT_EQ(m.emissive_texture.uri, "tex/emit.png");
   }
 }
 
@@ -276,8 +281,8 @@ TEST(Gltf, MaterialFactorsAndOwnTexturesRoundTripWithoutGltfTextures) {
   auto dir = test::temp_dir("gltf_factors");
   Model original = two_objects();
   original.source = dir / "source.obj";
-  original.materials[1].base_color_texture = "maps/blue.png";
-  original.materials[1].normal_texture = "embedded:3";  // cannot be carried over: dropped
+  original.materials[1].base_color_texture.uri = "maps/blue.png";
+  original.materials[1].normal_texture.embedded = 3;  // the model holds no such image: dropped
   auto path = dir / "sub" / "factors.gltf";
   std::filesystem::create_directories(path.parent_path());
   detail::write_gltf(original, path, {});
@@ -290,9 +295,9 @@ TEST(Gltf, MaterialFactorsAndOwnTexturesRoundTripWithoutGltfTextures) {
   EXPECT_NEAR(red.emissive.y, 0.2, 1e-12);
   EXPECT_NEAR(red.emissive.z, 0.3, 1e-12);
   EXPECT_DOUBLE_EQ(red.emissive_strength, 2.5);
-  EXPECT_EQ(red.base_color_texture, "");
-  EXPECT_EQ(read.materials[1].base_color_texture, "../maps/blue.png");  // relative to the new file
-  EXPECT_EQ(read.materials[1].normal_texture, "");
+  EXPECT_TRUE(red.base_color_texture.empty());
+  EXPECT_EQ(read.materials[1].base_color_texture.uri, "../maps/blue.png");  // relative to the new file
+  EXPECT_TRUE(read.materials[1].normal_texture.empty());
   EXPECT_EQ(read.materials[2].name, "default");
   EXPECT_DOUBLE_EQ(read.materials[2].emissive_strength, 1.0);
 }
@@ -305,7 +310,7 @@ TEST(Gltf, ModelWithoutMaterialsGetsOneDefaultMaterialWithTheTextures) {
   detail::write_gltf(m, dir / "q.gltf", tex.paths);
   Model read = detail::load_gltf(dir / "q.gltf");
   ASSERT_EQ(read.materials.size(), 1u);
-  EXPECT_EQ(read.materials[0].base_color_texture, "tex/base color.png");
+  EXPECT_EQ(read.materials[0].base_color_texture.uri, "tex/base color.png");
   EXPECT_EQ(read.objects[0].materials, std::vector<int32_t>(2, 0));
 }
 

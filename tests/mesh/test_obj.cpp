@@ -86,7 +86,7 @@ TEST(ObjRead, GroupsAndMaterialsMakeObjectsWithMaterialIndices) {
   EXPECT_EQ(m.materials[0].name, "red");
   EXPECT_EQ(m.materials[0].base_color.x, 1.0);
   EXPECT_EQ(m.materials[0].base_color.z, 0.0);
-  EXPECT_EQ(m.materials[0].base_color_texture, "red.png");
+  EXPECT_EQ(m.materials[0].base_color_texture.uri, "red.png");
   EXPECT_EQ(m.materials[1].base_color.z, 1.0);
   EXPECT_EQ(m.objects[0].materials, (std::vector<int32_t>{0}));
   EXPECT_EQ(m.objects[1].materials, (std::vector<int32_t>{1, 0}));

@@ -28,6 +28,10 @@ enum class MapKind : uint8_t {
   Curvature,
   Id,
   Solid,       // a solid texture at each sample's surface point (kiln/bake/solid.h)
+  BaseColor,   // material transfer: the high's material at each hit, factor x texture
+  Roughness,
+  Metallic,
+  Emissive,
   Irradiance,  // lighting maps: a lit scene, bake_lighting (kiln/bake/lighting.h)
   Lightmap,
 };

@@ -84,11 +84,15 @@ struct Scene {
   std::vector<Vec3> albedo_override, emission_override;
   std::vector<Light> lights;
   Environment env;
-  // Textures the materials use (base color, emissive), by the material's path as written.
+  // Textures the materials use (base color, emissive), by texture_key of their slot.
   std::map<std::string, Image> textures;
   std::filesystem::path source;
   std::vector<std::string> warnings;
 };
+
+// The key of a texture slot's image in Scene::textures: its URI, or "embedded:N" for
+// Model::images[N].
+std::string texture_key(const TextureSlot& slot);
 
 // Command-line additions to a scene (they override the file's environment).
 struct SceneOptions {

@@ -36,15 +36,47 @@ struct CornerAttribute {
 
 inline constexpr int32_t kNoMaterial = -1;
 
+// How a texture repeats outside [0,1] (glTF sampler wrapS / wrapT).
+enum class TextureWrap : uint8_t { Repeat, ClampToEdge, MirroredRepeat };
+
+// One texture a material reads: its image, the UV set, the sampler and KHR_texture_transform.
+struct TextureSlot {
+  std::string uri;    // path or URI as written in the source (relative to Model::source); "" if embedded
+  int embedded = -1;  // index into Model::images when the image's bytes are in the file
+  int uv_set = 0;     // texCoord (KHR_texture_transform's texCoord overrides the texture's)
+  TextureWrap wrap_u = TextureWrap::Repeat, wrap_v = TextureWrap::Repeat;
+  bool nearest = false;  // magFilter NEAREST; otherwise bilinear (kiln's transfer may use trilinear)
+  // KHR_texture_transform in glTF's UV space (v down): uv' = translate(offset) rotate(rotation)
+  // scale(scale) uv. Identity when the extension is absent.
+  Vec2 offset{0, 0};
+  double rotation = 0;  // radians
+  Vec2 scale{1, 1};
+  double strength = 1;  // normalTexture.scale or occlusionTexture.strength
+
+  bool empty() const { return uri.empty() && embedded < 0; }
+  bool has_transform() const { return offset.x != 0 || offset.y != 0 || rotation != 0 || scale.x != 1 || scale.y != 1; }
+  // The image coordinate (kiln's convention, v up) at which mesh UV `uv` reads this texture.
+  Vec2 transform_uv(Vec2 uv) const;
+};
+
+// An image whose bytes are stored in the mesh file (a GLB buffer view or a data: URI).
+struct EmbeddedImage {
+  std::string name;       // the glTF image's name, else "image N": for messages
+  std::string mime_type;  // "image/png", "image/jpeg", ... ("" when the file does not say)
+  std::vector<uint8_t> bytes;
+};
+
 struct Material {
   std::string name;
   Vec4 base_color{1, 1, 1, 1};          // linear RGBA factor
-  std::string base_color_texture;       // path or URI as written in the source, "" if none
+  TextureSlot base_color_texture;       // sRGB
+  double metallic = 1, roughness = 1;   // glTF's defaults
+  TextureSlot metallic_roughness_texture;  // G roughness, B metallic (linear)
   Vec3 emissive{0, 0, 0};               // linear RGB factor
-  std::string emissive_texture;
+  TextureSlot emissive_texture;         // sRGB
   double emissive_strength = 1.0;       // KHR_materials_emissive_strength
-  std::string normal_texture;
-  std::string occlusion_texture;
+  TextureSlot normal_texture;           // tangent space, OpenGL (green up) as glTF defines it
+  TextureSlot occlusion_texture;        // R channel
 };
 
 struct Object {
@@ -67,6 +99,7 @@ struct Object {
 struct Model {
   std::vector<Object> objects;
   std::vector<Material> materials;
+  std::vector<EmbeddedImage> images;  // referenced by TextureSlot::embedded
   std::filesystem::path source;  // the file it was loaded from, for messages and relative URIs
   size_t objects_with_computed_normals = 0;  // set by load_mesh (LoadOptions::compute_missing_normals)
   std::vector<std::string> warnings;         // non-fatal load problems ("x.obj: line 3: cannot read x.mtl")

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "kiln/mesh/memory.h"
@@ -46,6 +47,13 @@ void write_image(const Image& image, const std::filesystem::path& path, const Im
 // Reads any format OpenImageIO knows into linear floats (sRGB files decoded). Throws kiln::Error
 // for a missing file or one that is not an image.
 Image read_image(const std::filesystem::path& path);
+
+// Decodes an encoded image held in memory (an image embedded in a glTF file): PNG through
+// libpng, every other format (JPEG, ...) through OpenImageIO; `format_hint` is a MIME type
+// ("image/jpeg") or a file name with an extension, used when the bytes are not PNG. sRGB
+// files are decoded as read_image does. Throws kiln::Error naming `name` for bytes that are not
+// an image.
+Image decode_image(const std::vector<uint8_t>& bytes, const std::string& name, const std::string& format_hint = "");
 
 // Every MIP level of a file (one entry for a file without levels), as read_image reads each.
 std::vector<Image> read_image_levels(const std::filesystem::path& path);

@@ -33,9 +33,19 @@ namespace kiln {
 enum class Wrap { Repeat, Clamp, Mirror };
 enum class Filter { Nearest, Bilinear, Trilinear };
 
+// An affine map of the UVs applied before a lookup (a texture's KHR_texture_transform; see
+// kiln/raster/texture.h): uv' = (a u + b v + c, d u + e v + f), derivatives by its linear part.
+struct UvTransform {
+  double a = 1, b = 0, c = 0, d = 0, e = 1, f = 0;
+  bool identity() const { return a == 1 && b == 0 && c == 0 && d == 0 && e == 1 && f == 0; }
+  Vec2 apply(Vec2 uv) const { return {a * uv.x + b * uv.y + c, d * uv.x + e * uv.y + f}; }
+  Vec2 apply_linear(Vec2 v) const { return {a * v.x + b * v.y, d * v.x + e * v.y}; }
+};
+
 struct SampleOptions {
   Filter filter = Filter::Bilinear;
   Wrap wrap_u = Wrap::Repeat, wrap_v = Wrap::Repeat;
+  UvTransform transform;  // applied by sample(), not by the single-filter functions
 };
 
 // The texel index an integer index `i` reads on an axis of `size` texels.
@@ -53,7 +63,8 @@ double lod_from_derivatives(Vec2 duv_dx, Vec2 duv_dy, int width, int height);
 void sample_trilinear(const std::vector<Image>& levels, Vec2 uv, Vec2 duv_dx, Vec2 duv_dy, Wrap wrap_u, Wrap wrap_v,
                       float* out);
 
-// Dispatch on options.filter: Nearest and Bilinear read levels[0]; Trilinear uses the derivatives.
+// Dispatch on options.filter after options.transform: Nearest and Bilinear read levels[0];
+// Trilinear uses the derivatives.
 void sample(const std::vector<Image>& levels, Vec2 uv, Vec2 duv_dx, Vec2 duv_dy, const SampleOptions& options,
             float* out);
 

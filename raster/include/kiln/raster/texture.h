@@ -1,0 +1,31 @@
+// The textures a model's materials name, read and sampled as glTF defines them: images from
+// files beside the model or embedded in it (GLB buffer views, data: URIs), each texture's own
+// sampler (wrap modes, nearest magnification) and KHR_texture_transform.
+#pragma once
+
+#include <string>
+
+#include "kiln/mesh/model.h"
+#include "kiln/raster/image.h"
+#include "kiln/raster/sample.h"
+
+namespace kiln {
+
+// KHR_texture_transform as an affine map of kiln UVs (v up): sample(uv) reads the image where
+// a glTF viewer would.
+UvTransform uv_transform(const TextureSlot& slot);
+
+// How to sample `slot`: its wrap modes and transform; `filter` unless the sampler asks for
+// nearest magnification (pixel art stays crisp).
+SampleOptions sample_options(const TextureSlot& slot, Filter filter = Filter::Bilinear);
+
+// Names the texture in messages: "<model file>: material '<name>': <role> image '<image>'".
+std::string texture_name(const Model& model, const Material& material, const TextureSlot& slot,
+                         const std::string& role);
+
+// Reads `slot`'s image: embedded bytes decoded, or the file (a relative URI resolved against
+// model.source's directory). Throws kiln::Error "<texture_name>: <problem>" for a missing or
+// undecodable image, an empty one, or one with non-finite texels.
+Image read_texture(const Model& model, const Material& material, const TextureSlot& slot, const std::string& role);
+
+}  // namespace kiln
