@@ -14,6 +14,8 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <unordered_map>
 
@@ -21,6 +23,8 @@
 #include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/file.h"
+#include "kiln/mesh/normals.h"
+#include "kiln/mesh/tangents.h"
 
 namespace kiln::detail {
 namespace {
@@ -96,7 +100,8 @@ class Writer {
       check_object(o, i);
       json node = {{"name", o.name}, {"mesh", meshes_.size()}};
       Mat4 transform = o.transform;
-      meshes_.push_back(mesh(o, transform));
+      std::optional<Object> framed = with_tangent_frame(o);
+      meshes_.push_back(mesh(framed ? *framed : o, transform));
       for (double v : transform.m)
         if (!std::isfinite(v)) fail(o, "transform is not finite");
       if (!transform.is_identity()) node["matrix"] = transform.m;
@@ -109,6 +114,7 @@ class Writer {
     doc_["meshes"] = meshes_;
     doc_["materials"] = materials_;
     if (!textures_json_.empty()) {
+      if (!samplers_.empty()) doc_["samplers"] = samplers_;
       doc_["textures"] = textures_json_;
       doc_["images"] = images_;
     }
@@ -120,7 +126,9 @@ class Writer {
     bin_path.replace_extension(".bin");
     if (!glb_) buffer["uri"] = percent_encode(bin_path.filename().string());
     doc_["buffers"] = json::array({buffer});
-    if (uses_emissive_strength_) doc_["extensionsUsed"] = json::array({"KHR_materials_emissive_strength"});
+    // Every extension kiln writes is optional (none in extensionsRequired): a viewer without
+    // it still shows the asset.
+    if (!extensions_used_.empty()) doc_["extensionsUsed"] = json(std::vector<std::string>(extensions_used_.begin(), extensions_used_.end()));
 
     // Invalid UTF-8 in names must not abort the write: replace it.
     if (glb_) {
@@ -142,6 +150,8 @@ class Writer {
       write_atomically(path_, [&](const std::filesystem::path& tmp) { write_bytes(tmp, path_, out.data(), out.size()); });
     } else {
       std::string text = doc_.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
+      for (const auto& [file, bytes] : image_files_)
+        write_atomically(file, [&](const std::filesystem::path& tmp) { write_bytes(tmp, file, bytes.data(), bytes.size()); });
       write_atomically(bin_path, [&](const std::filesystem::path& tmp) {
         write_bytes(tmp, bin_path, bin_.data(), bin_.size());
       });
@@ -150,6 +160,22 @@ class Writer {
   }
 
  private:
+  // A copy of `o` with MikkTSpace tangents in its normal map's UV set when one of its
+  // materials has a normal map and it has no tangents of its own (nothing otherwise): glTF
+  // viewers would otherwise generate their own, in a frame the map may not have been made in.
+  std::optional<Object> with_tangent_frame(const Object& o) const {
+    if (!o.tangents.empty()) return std::nullopt;
+    int uv_set = -1;
+    if (o.materials.empty()) uv_set = normal_map_uv_set(default_material_);
+    for (size_t t = 0; t < o.materials.size() && uv_set < 0; ++t)
+      uv_set = normal_map_uv_set(o.materials[t] == kNoMaterial ? default_material_ : o.materials[t]);
+    if (uv_set < 0 || !o.has_uvs(uv_set)) return std::nullopt;
+    Object copy = o;
+    if (copy.normals.empty()) compute_vertex_normals(copy);
+    compute_tangents(copy, uv_set);
+    return copy;
+  }
+
   [[noreturn]] void fail(const Object& o, const std::string& what) const {
     throw Error(file_ + ": object '" + o.name + "': " + what);
   }
@@ -217,36 +243,92 @@ class Writer {
       if (o.materials.empty()) need_default = true;
       for (int32_t m : o.materials) need_default |= m == kNoMaterial;
     }
-    for (const Material& m : model_.materials) materials_.push_back(material(m));
+    reserve_image_names();
+    // Formats without PBR materials leave Material's glTF defaults (metallic 1): not metal.
+    const std::string source_ext = lower(model_.source.extension().string());
+    const bool dielectric = source_ext == ".obj" || source_ext == ".ply" || source_ext == ".off" || source_ext == ".stl";
+    for (size_t i = 0; i < model_.materials.size(); ++i)
+      materials_.push_back(material(model_.materials[i], textures_.for_material(i), dielectric));
     default_material_ = -1;
     if (need_default) {
       Material d;
       d.name = "default";
       default_material_ = int32_t(materials_.size());
-      materials_.push_back(material(d));
+      materials_.push_back(material(d, textures_.for_material(model_.materials.size()), true));
     }
   }
 
-  // A texture for image `file`: a URI relative to the .gltf, or the file's bytes in the .glb.
-  // Returns -1 when a texture the model itself names (required = false) cannot be used.
-  int texture(const std::filesystem::path& file, bool required) {
+  // The image files this write refers to in the output directory (kiln's maps, a source's own
+  // files), so that embedded images written beside a .gltf do not take their names.
+  void reserve_image_names() {
+    if (glb_) return;
+    const std::filesystem::path dir = std::filesystem::absolute(out_dir_).lexically_normal();
+    auto reserve = [&](const std::filesystem::path& p) {
+      if (p.empty()) return;
+      std::filesystem::path abs = std::filesystem::absolute(p).lexically_normal();
+      if (abs.parent_path() == dir) used_names_.insert(lower(abs.filename().string()));
+    };
+    auto reserve_set = [&](const GltfTextures& t) {
+      for (const auto* p : {&t.base_color, &t.normal, &t.occlusion, &t.metallic_roughness, &t.emissive, &t.lightmap})
+        reserve(*p);
+    };
+    reserve_set(textures_);
+    for (const GltfTextures& t : textures_.per_material) reserve_set(t);
+    for (const Material& m : model_.materials)
+      for (const TextureSlot* s : {&m.base_color_texture, &m.metallic_roughness_texture, &m.emissive_texture,
+                                   &m.normal_texture, &m.occlusion_texture})
+        if (std::optional<std::filesystem::path> f = slot_file(*s)) reserve(*f);
+    std::filesystem::path bin = path_;
+    reserve(bin.replace_extension(".bin"));
+    reserve(path_);
+  }
+
+  // The file a slot's URI names (relative to the model's source file); none for embedded images
+  // and for URLs.
+  std::optional<std::filesystem::path> slot_file(const TextureSlot& slot) const {
+    const std::string& own = slot.uri;
+    if (own.empty() || own.rfind("data:", 0) == 0 || own.find("://") != std::string::npos) return std::nullopt;
+    std::filesystem::path p(own);
+    if (p.is_relative() && !model_.source.empty()) p = model_.source.parent_path() / p;
+    return p;
+  }
+
+  // glTF's two image types, from a MIME type, else the bytes' signature, else a file extension.
+  static const char* image_mime(const std::string& mime, const std::string& bytes, const std::string& ext) {
+    if (mime == "image/png" || mime == "image/jpeg") return mime == "image/png" ? "image/png" : "image/jpeg";
+    if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0) return "image/png";
+    if (bytes.size() >= 3 && std::memcmp(bytes.data(), "\xff\xd8\xff", 3) == 0) return "image/jpeg";
+    if (bytes.empty() && mime.empty()) {
+      if (ext == ".png") return "image/png";
+      if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
+    }
+    return nullptr;
+  }
+
+  // An image file: a URI relative to the .gltf, or the file's bytes in the .glb. -1 when a file
+  // the model itself names (required = false) cannot be used.
+  int image_of_file(const std::filesystem::path& file, bool required) {
     std::filesystem::path abs = std::filesystem::absolute(file).lexically_normal();
-    auto known = texture_of_.find(abs.string());
-    if (known != texture_of_.end()) return known->second;
-    json image;
-    if (glb_) {
-      std::string ext = lower(file.extension().string());
-      const char* mime = ext == ".png" ? "image/png" : (ext == ".jpg" || ext == ".jpeg") ? "image/jpeg" : nullptr;
-      if (!mime) {
-        if (!required) return -1;
-        throw Error(file_ + ": cannot embed texture " + file.string() + ": glTF images must be PNG or JPEG");
-      }
-      std::string bytes;
+    const std::string key = "file:" + abs.string();
+    auto known = image_of_.find(key);
+    if (known != image_of_.end()) return known->second;
+    // The type from the file name, else from the bytes; a .gltf refers to the file unread.
+    const char* mime = image_mime("", "", lower(file.extension().string()));
+    std::string bytes;
+    if (glb_ || !mime) {
       if (read_file(file, bytes) != ReadStatus::Ok) bytes.clear();
       if (bytes.empty()) {
         if (!required) return -1;
-        throw Error(file_ + ": cannot read texture " + file.string() + " to embed it");
+        throw Error(file_ + ": cannot read texture " + file.string() + (glb_ ? " to embed it" : ""));
       }
+      if (!mime) mime = image_mime("", bytes, "");
+    }
+    if (!mime) {
+      if (!required) return -1;
+      throw Error(file_ + ": cannot use texture " + file.string() + ": glTF images must be PNG or JPEG");
+    }
+    json image;
+    if (glb_) {
       image = {{"name", file.filename().string()}, {"bufferView", add_view(bytes.data(), bytes.size(), 0)},
                {"mimeType", mime}};
     } else {
@@ -256,46 +338,157 @@ class Writer {
       image = {{"uri", percent_encode(uri)}};
     }
     images_.push_back(std::move(image));
-    textures_json_.push_back({{"source", images_.size() - 1}});
-    int index = int(textures_json_.size() - 1);
-    texture_of_[abs.string()] = index;
-    return index;
+    return image_of_[key] = int(images_.size() - 1);
   }
 
-  // The texture for one material slot: the GltfTextures path when given, else the material's
-  // own file (relative to the model's source file; embedded/data URIs cannot be carried over).
-  int slot_texture(const std::filesystem::path& given, const TextureSlot& slot) {
-    if (!given.empty()) return texture(given, true);
-    const std::string& own = slot.uri;
-    if (own.empty() || own.rfind("data:", 0) == 0 || own.find("://") != std::string::npos) return -1;
-    std::filesystem::path p(own);
-    if (p.is_relative() && !model_.source.empty()) p = model_.source.parent_path() / p;
-    return texture(p, false);
+  // A file name for an embedded image written beside a .gltf: its name, sanitized, unique.
+  std::string image_file_name(const std::string& name, const char* mime) {
+    std::string base;
+    for (unsigned char c : name) base += (std::isalnum(c) || c == '-' || c == '_' || c == '.') ? char(c) : '_';
+    while (!base.empty() && base.front() == '.') base.erase(base.begin());
+    if (base.size() > 64) base.resize(64);
+    if (base.empty()) base = "image";
+    const std::string ext = std::strcmp(mime, "image/png") == 0 ? ".png" : ".jpg";
+    std::string candidate = base + ext;
+    for (int n = 2; used_names_.count(lower(candidate)); ++n) candidate = base + "_" + std::to_string(n) + ext;
+    used_names_.insert(lower(candidate));
+    return candidate;
   }
 
-  json material(const Material& m) {
-    if (!isfinite(m.base_color) || !isfinite(m.emissive) || !std::isfinite(m.emissive_strength))
-      throw Error(file_ + ": material '" + m.name + "': factor is not finite");
-    json pbr = {{"baseColorFactor", {m.base_color.x, m.base_color.y, m.base_color.z, m.base_color.w}},
-                {"metallicFactor", 0.0}};  // kiln materials are dielectric; glTF's default is metal
-    json out = {{"name", m.name}};
-    int base = slot_texture(textures_.base_color, m.base_color_texture);
-    if (base >= 0) pbr["baseColorTexture"] = {{"index", base}};
-    out["pbrMetallicRoughness"] = std::move(pbr);
-    int normal = slot_texture(textures_.normal, m.normal_texture);
-    if (normal >= 0) out["normalTexture"] = {{"index", normal}};
-    int occlusion = slot_texture(textures_.occlusion, m.occlusion_texture);
-    if (occlusion >= 0) out["occlusionTexture"] = {{"index", occlusion}};
-    Vec3 emissive = m.emissive;
-    int emit = slot_texture(textures_.emissive, m.emissive_texture);
-    if (emit >= 0) out["emissiveTexture"] = {{"index", emit}};
-    if (!textures_.emissive.empty()) emissive = {1, 1, 1};  // the texture alone decides the emission
-    if (!(emissive == Vec3{})) out["emissiveFactor"] = {emissive.x, emissive.y, emissive.z};
-    if (m.emissive_strength != 1.0) {
-      out["extensions"] = {{"KHR_materials_emissive_strength", {{"emissiveStrength", m.emissive_strength}}}};
-      uses_emissive_strength_ = true;
+  // An image of Model::images: embedded again in a .glb, written beside a .gltf. -1 when it is
+  // neither PNG nor JPEG.
+  int image_of_embedded(int index) {
+    const std::string key = "embedded:" + std::to_string(index);
+    auto known = image_of_.find(key);
+    if (known != image_of_.end()) return known->second;
+    if (index < 0 || size_t(index) >= model_.images.size()) return image_of_[key] = -1;
+    const EmbeddedImage& e = model_.images[size_t(index)];
+    const std::string bytes(e.bytes.begin(), e.bytes.end());
+    const char* mime = bytes.empty() ? nullptr : image_mime(e.mime_type, bytes, "");
+    if (!mime) return image_of_[key] = -1;
+    json image;
+    if (glb_) {
+      image = {{"name", e.name}, {"bufferView", add_view(bytes.data(), bytes.size(), 0)}, {"mimeType", mime}};
+    } else {
+      const std::string name = image_file_name(e.name, mime);
+      const std::filesystem::path file = out_dir_ / name;
+      image_files_.push_back({file, bytes});
+      image = {{"name", e.name}, {"uri", percent_encode(name)}};
     }
+    images_.push_back(std::move(image));
+    return image_of_[key] = int(images_.size() - 1);
+  }
+
+  // A texture of image `image` with the slot's sampler (none for kiln's own maps: glTF's default,
+  // repeat and linear).
+  int texture_of(int image, const TextureSlot* slot) {
+    if (image < 0) return -1;
+    int sampler = -1;
+    if (slot && (slot->nearest || slot->wrap_u != TextureWrap::Repeat || slot->wrap_v != TextureWrap::Repeat)) {
+      auto wrap = [](TextureWrap w) {
+        return w == TextureWrap::ClampToEdge ? 33071 : w == TextureWrap::MirroredRepeat ? 33648 : 10497;
+      };
+      json s = {{"magFilter", slot->nearest ? 9728 : 9729}, {"wrapS", wrap(slot->wrap_u)}, {"wrapT", wrap(slot->wrap_v)}};
+      if (slot->nearest) s["minFilter"] = 9728;
+      auto it = std::find(samplers_.begin(), samplers_.end(), s);
+      sampler = int(it - samplers_.begin());
+      if (it == samplers_.end()) samplers_.push_back(std::move(s));
+    }
+    const std::pair<int, int> key{image, sampler};
+    auto known = texture_of_.find(key);
+    if (known != texture_of_.end()) return known->second;
+    json t = {{"source", image}};
+    if (sampler >= 0) t["sampler"] = sampler;
+    textures_json_.push_back(std::move(t));
+    return texture_of_[key] = int(textures_json_.size() - 1);
+  }
+
+  // A textureInfo: kiln's map `given` (in UV set `uv_set`) when given, else the material's own
+  // texture `slot` with its UV set, sampler and KHR_texture_transform. Null when there is none.
+  // `strength` names normalTexture.scale / occlusionTexture.strength.
+  json texture_info(const std::filesystem::path& given, int uv_set, const TextureSlot& slot, const char* strength) {
+    int index = -1;
+    json info;
+    if (!given.empty()) {
+      index = texture_of(image_of_file(given, true), nullptr);
+      info["index"] = index;
+      if (uv_set != 0) info["texCoord"] = uv_set;
+      return info;
+    }
+    if (slot.empty()) return nullptr;
+    if (slot.embedded >= 0) {
+      index = texture_of(image_of_embedded(slot.embedded), &slot);
+    } else if (std::optional<std::filesystem::path> f = slot_file(slot)) {
+      index = texture_of(image_of_file(*f, false), &slot);
+    }
+    if (index < 0) return nullptr;
+    info["index"] = index;
+    if (slot.uv_set != 0) info["texCoord"] = slot.uv_set;
+    if (strength && slot.strength != 1.0 && std::isfinite(slot.strength)) info[strength] = slot.strength;
+    if (slot.has_transform()) {
+      if (!isfinite(slot.offset) || !isfinite(slot.scale) || !std::isfinite(slot.rotation))
+        throw Error(file_ + ": a texture transform is not finite");
+      json tt;
+      if (slot.offset.x != 0 || slot.offset.y != 0) tt["offset"] = {slot.offset.x, slot.offset.y};
+      if (slot.rotation != 0) tt["rotation"] = slot.rotation;
+      if (slot.scale.x != 1 || slot.scale.y != 1) tt["scale"] = {slot.scale.x, slot.scale.y};
+      info["extensions"] = {{"KHR_texture_transform", std::move(tt)}};
+      extensions_used_.insert("KHR_texture_transform");
+    }
+    return info;
+  }
+
+  json material(const Material& m, const GltfTextures& t, bool dielectric) {
+    if (!isfinite(m.base_color) || !isfinite(m.emissive) || !std::isfinite(m.emissive_strength) ||
+        !std::isfinite(m.metallic) || !std::isfinite(m.roughness) || !std::isfinite(t.lightmap_intensity))
+      throw Error(file_ + ": material '" + m.name + "': factor is not finite");
+    json out = {{"name", m.name}};
+    json pbr;
+    Vec4 base = t.base_color.empty() ? m.base_color : Vec4{1, 1, 1, 1};  // a baked map holds the colour
+    pbr["baseColorFactor"] = {base.x, base.y, base.z, base.w};
+    json tex = texture_info(t.base_color, t.uv_set, m.base_color_texture, nullptr);
+    if (!tex.is_null()) pbr["baseColorTexture"] = std::move(tex);
+    double metallic = t.metallic_roughness.empty() ? (dielectric ? 0.0 : m.metallic) : 1.0;
+    double roughness = t.metallic_roughness.empty() ? m.roughness : 1.0;
+    pbr["metallicFactor"] = std::clamp(metallic, 0.0, 1.0);
+    pbr["roughnessFactor"] = std::clamp(roughness, 0.0, 1.0);
+    tex = texture_info(t.metallic_roughness, t.uv_set, m.metallic_roughness_texture, nullptr);
+    if (!tex.is_null()) pbr["metallicRoughnessTexture"] = std::move(tex);
+    out["pbrMetallicRoughness"] = std::move(pbr);
+    tex = texture_info(t.normal, t.uv_set, m.normal_texture, "scale");
+    if (!tex.is_null()) out["normalTexture"] = std::move(tex);
+    tex = texture_info(t.occlusion, t.uv_set, m.occlusion_texture, "strength");
+    if (!tex.is_null()) out["occlusionTexture"] = std::move(tex);
+    Vec3 emissive = t.emissive.empty() ? m.emissive : Vec3{1, 1, 1};  // the texture alone decides the emission
+    double emissive_strength = t.emissive.empty() ? m.emissive_strength : 1.0;
+    tex = texture_info(t.emissive, t.uv_set, m.emissive_texture, nullptr);
+    if (!tex.is_null()) out["emissiveTexture"] = std::move(tex);
+    if (!(emissive == Vec3{})) {
+      // glTF's emissiveFactor is at most 1; what lies beyond is KHR_materials_emissive_strength.
+      double peak = std::max({emissive.x, emissive.y, emissive.z});
+      if (peak > 1) emissive = emissive / peak, emissive_strength *= peak;
+      out["emissiveFactor"] = {std::max(0.0, emissive.x), std::max(0.0, emissive.y), std::max(0.0, emissive.z)};
+    }
+    json extensions = json::object();
+    if (emissive_strength != 1.0 && !(emissive == Vec3{})) {
+      extensions["KHR_materials_emissive_strength"] = {{"emissiveStrength", emissive_strength}};
+      extensions_used_.insert("KHR_materials_emissive_strength");
+    }
+    if (!t.lightmap.empty()) {
+      int index = texture_of(image_of_file(t.lightmap, true), nullptr);
+      extensions["MOZ_lightmap"] = {{"index", index}, {"texCoord", t.lightmap_uv_set}, {"intensity", t.lightmap_intensity}};
+      extensions_used_.insert("MOZ_lightmap");
+    }
+    if (!extensions.empty()) out["extensions"] = std::move(extensions);
     return out;
+  }
+
+  // The UV set of the normal map of glTF material `material` (an index into materials_), or -1.
+  int normal_map_uv_set(int32_t material) const {
+    if (material < 0 || size_t(material) >= materials_.size()) return -1;
+    const json& m = materials_[size_t(material)];
+    if (!m.contains("normalTexture")) return -1;
+    return m["normalTexture"].value("texCoord", 0);
   }
 
   json mesh(const Object& o, Mat4& transform) {
@@ -427,11 +620,14 @@ class Writer {
   std::filesystem::path out_dir_;
   json doc_;
   json meshes_ = json::array(), materials_ = json::array(), accessors_ = json::array(), views_ = json::array();
-  json images_ = json::array(), textures_json_ = json::array();
-  std::map<std::string, int> texture_of_;
+  json images_ = json::array(), textures_json_ = json::array(), samplers_ = json::array();
+  std::map<std::string, int> image_of_;             // "file:<abs path>" or "embedded:<index>"
+  std::map<std::pair<int, int>, int> texture_of_;   // (image, sampler)
+  std::set<std::string> used_names_;                // lower-case file names in the .gltf's directory
+  std::vector<std::pair<std::filesystem::path, std::string>> image_files_;  // embedded images beside a .gltf
+  std::set<std::string> extensions_used_;
   std::vector<unsigned char> bin_;
   int32_t default_material_ = -1;
-  bool uses_emissive_strength_ = false;
 };
 
 }  // namespace

@@ -12,6 +12,9 @@
 
 #include "../../mesh/src/formats.h"
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/io.h"
+#include "kiln/mesh/normals.h"
+#include "kiln/mesh/tangents.h"
 #include "test_support.h"
 
 namespace kiln {
@@ -172,7 +175,9 @@ TextureFiles make_textures(const std::filesystem::path& dir) {
   return t;
 }
 
-void expect_round_trip_geometry(const Model& original, const Model& read) {
+// `normal_mapped`: the written textures include a normal map, so the quad (no normals, no
+// tangents of its own) is written with vertex normals and MikkTSpace tangents.
+void expect_round_trip_geometry(const Model& original, const Model& read, bool normal_mapped = true) {
   ASSERT_EQ(read.objects.size(), 3u);  // the cube splits into one object per material
   EXPECT_EQ(read.triangle_count(), original.triangle_count());
   const Object& cube = original.objects[0];
@@ -182,7 +187,12 @@ void expect_round_trip_geometry(const Model& original, const Model& read) {
   ASSERT_TRUE(cube0 && cube1 && quad);
   expect_same_triangles(cube, triangles_with(cube, 0), *cube0);
   expect_same_triangles(cube, triangles_with(cube, 1), *cube1);
-  expect_same_triangles(original.objects[1], triangles_with(original.objects[1], kNoMaterial), *quad);
+  Object expected_quad = original.objects[1];
+  if (normal_mapped) {
+    compute_vertex_normals(expected_quad);
+    compute_tangents(expected_quad, 0);
+  }
+  expect_same_triangles(expected_quad, triangles_with(expected_quad, kNoMaterial), *quad);
   // Corners that agree in every attribute share a vertex: 3 faces x 4 corners per primitive.
   EXPECT_EQ(cube0->positions.size(), 12u);
   EXPECT_EQ(quad->positions.size(), 4u);
@@ -190,7 +200,8 @@ void expect_round_trip_geometry(const Model& original, const Model& read) {
   EXPECT_EQ(cube1->transform, cube.transform);
   EXPECT_TRUE(quad->transform.is_identity());
   EXPECT_FALSE(quad->has_uvs(1));
-  EXPECT_TRUE(quad->normals.empty());
+  EXPECT_EQ(quad->normals.empty(), !normal_mapped);
+  EXPECT_EQ(quad->tangents.empty(), !normal_mapped);
   // Material indices survive; the quad had none and gets the written default material.
   ASSERT_EQ(read.materials.size(), 3u);
   EXPECT_EQ(cube0->materials, std::vector<int32_t>(6, 0));
@@ -198,9 +209,9 @@ void expect_round_trip_geometry(const Model& original, const Model& read) {
   EXPECT_EQ(quad->materials, std::vector<int32_t>(2, 2));
   EXPECT_EQ(read.materials[0].name, "red");
   EXPECT_EQ(read.materials[1].name, "blue");
-  EXPECT_EQ(read.materials[1].base_color.y, 0.25);
-  EXPECT_EQ(read.materials[1].base_color.w, 0.5);
-  EXPECT_DOUBLE_EQ(read.materials[0].emissive_strength, 2.5);
+  // Given base colour and emissive maps replace the factors (see the factor test below).
+  EXPECT_EQ(read.materials[1].base_color.y, 1.0);
+  EXPECT_DOUBLE_EQ(read.materials[0].emissive_strength, 1.0);
 }
 
 TEST(Gltf, GlbRoundTripKeepsCornersTransformsMaterialsAndEmbedsImages) {
@@ -224,7 +235,7 @@ TEST(Gltf, GlbRoundTripKeepsCornersTransformsMaterialsAndEmbedsImages) {
     EXPECT_EQ(m.emissive.x, 1.0);  // an emissive texture comes with factor 1
     EXPECT_EQ(m.emissive.z, 1.0);
   }
-  EXPECT_DOUBLE_EQ(read.materials[0].base_color.x, 0.8);
+  EXPECT_DOUBLE_EQ(read.materials[0].base_color.x, 1.0);  // a given base colour map holds the colour
 
   // The images' bytes are in the BIN chunk with a mimeType from the file extension.
   std::string glb = slurp(path);
@@ -296,6 +307,9 @@ TEST(Gltf, MaterialFactorsAndOwnTexturesRoundTripWithoutGltfTextures) {
   EXPECT_NEAR(red.emissive.z, 0.3, 1e-12);
   EXPECT_DOUBLE_EQ(red.emissive_strength, 2.5);
   EXPECT_TRUE(red.base_color_texture.empty());
+  EXPECT_EQ(read.materials[1].base_color.y, 0.25);
+  EXPECT_EQ(read.materials[1].base_color.w, 0.5);
+  EXPECT_DOUBLE_EQ(read.materials[1].metallic, 0.0);  // read from an .obj: no PBR factors, dielectric
   EXPECT_EQ(read.materials[1].base_color_texture.uri, "../maps/blue.png");  // relative to the new file
   EXPECT_TRUE(read.materials[1].normal_texture.empty());
   EXPECT_EQ(read.materials[2].name, "default");
@@ -360,6 +374,147 @@ TEST(Gltf, FarFromOriginKeepsPrecisionThroughTheNodeMatrix) {
       EXPECT_NEAR(world.x, expected.x, 1e-6);
       EXPECT_NEAR(world.y, expected.y, 1e-6);
     }
+}
+
+// glTF JSON of a .glb (the JSON chunk).
+json glb_json(const std::filesystem::path& path) {
+  std::string glb = slurp(path);
+  uint32_t len = 0;
+  std::memcpy(&len, glb.data() + 12, 4);
+  return json::parse(glb.substr(20, len));
+}
+
+TEST(Gltf, PerMaterialTexturesAttachEachSetToItsMaterial) {
+  auto dir = test::temp_dir("gltf_per_material");
+  TextureFiles tex = make_textures(dir);
+  Model original = two_objects();
+  GltfTextures t = tex.paths;  // the default material (index 2) keeps these
+  GltfTextures red, blue;
+  red.normal = test::write_file(dir / "red" / "normal.png", "\x89PNG red normal");
+  red.occlusion = test::write_file(dir / "red" / "ao.png", "\x89PNG red ao");
+  blue.base_color = test::write_file(dir / "blue" / "color.png", "\x89PNG blue color");
+  blue.uv_set = 1;
+  t.per_material = {red, blue};
+  detail::write_gltf(original, dir / "sets.gltf", t);
+  Model read = detail::load_gltf(dir / "sets.gltf");
+  ASSERT_EQ(read.materials.size(), 3u);
+  const Material &r = read.materials[0], &b = read.materials[1], &d = read.materials[2];
+  EXPECT_EQ(r.normal_texture.uri, "red/normal.png");
+  EXPECT_EQ(r.occlusion_texture.uri, "red/ao.png");
+  EXPECT_TRUE(r.base_color_texture.empty());  // an entry replaces the whole top-level set
+  EXPECT_NEAR(r.base_color.x, 0.8, 1e-12);    // and the factor stays without a base colour map
+  EXPECT_EQ(b.base_color_texture.uri, "blue/color.png");
+  EXPECT_EQ(b.base_color_texture.uv_set, 1);
+  EXPECT_TRUE(b.normal_texture.empty());
+  EXPECT_EQ(d.base_color_texture.uri, "tex/base color.png");
+  EXPECT_EQ(d.normal_texture.uri, "tex/normal.png");
+  EXPECT_DOUBLE_EQ(d.metallic, 0.0);  // the writer's own material is dielectric
+  // The cube has its own tangents: written as they are.
+  const Object* cube0 = find_object(read, "cube.0");
+  ASSERT_TRUE(cube0);
+  expect_same_triangles(original.objects[0], triangles_with(original.objects[0], 0), *cube0);
+}
+
+TEST(Gltf, OwnEmbeddedImagesSamplersAndTextureTransformsAreCarriedOver) {
+  const std::filesystem::path src = test::data_dir() / "blender" / "textured_transform.glb";
+  Model m = load_mesh(src);
+  ASSERT_EQ(m.images.size(), 1u);
+  const TextureSlot& slot = m.materials[0].base_color_texture;
+  ASSERT_TRUE(slot.has_transform());
+  auto dir = test::temp_dir("gltf_own_textures");
+  for (const char* name : {"t.glb", "t.gltf"}) {
+    SCOPED_TRACE(name);
+    detail::write_gltf(m, dir / name, {});
+    Model read = detail::load_gltf(dir / name);
+    ASSERT_EQ(read.materials.size(), 1u);
+    const TextureSlot& got = read.materials[0].base_color_texture;
+    EXPECT_NEAR(got.offset.x, slot.offset.x, 1e-12);
+    EXPECT_NEAR(got.offset.y, slot.offset.y, 1e-12);
+    EXPECT_NEAR(got.rotation, slot.rotation, 1e-12);
+    EXPECT_NEAR(got.scale.x, slot.scale.x, 1e-12);
+    EXPECT_EQ(got.wrap_u, TextureWrap::ClampToEdge);
+    EXPECT_EQ(got.wrap_v, TextureWrap::ClampToEdge);
+    EXPECT_EQ(got.nearest, slot.nearest);
+    EXPECT_NEAR(read.materials[0].metallic, m.materials[0].metallic, 1e-12);  // the source's factors
+    EXPECT_NEAR(read.materials[0].roughness, m.materials[0].roughness, 1e-12);
+    std::vector<uint8_t> bytes;
+    if (got.embedded >= 0) {
+      bytes = read.images[size_t(got.embedded)].bytes;
+    } else {
+      // Beside the .gltf, named after the image.
+      EXPECT_EQ(got.uri, m.images[0].name + ".png");
+      std::string file = slurp(dir / got.uri);
+      bytes.assign(file.begin(), file.end());
+    }
+    EXPECT_EQ(bytes, m.images[0].bytes);
+  }
+  json doc = json::parse(slurp(dir / "t.gltf"));
+  EXPECT_EQ(doc["extensionsUsed"], json({"KHR_texture_transform"}));
+  EXPECT_FALSE(doc.contains("extensionsRequired"));
+  EXPECT_EQ(doc["samplers"][0]["wrapS"], 33071);
+}
+
+TEST(Gltf, EmbeddedImageNamesDoNotTakeTheNamesOfOtherImagesBesideTheGltf) {
+  auto dir = test::temp_dir("gltf_image_names");
+  Model m;
+  m.objects = {plain_quad()};
+  m.images.push_back({"normal", "image/png", {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 1}});
+  Material mat;
+  mat.name = "m";
+  mat.base_color_texture.embedded = 0;
+  m.materials = {mat};
+  m.objects[0].materials.assign(2, 0);
+  GltfTextures t;
+  t.normal = test::write_file(dir / "normal.png", "\x89PNG baked");
+  detail::write_gltf(m, dir / "a.gltf", t);
+  Model read = detail::load_gltf(dir / "a.gltf");
+  EXPECT_EQ(read.materials[0].base_color_texture.uri, "normal_2.png");
+  EXPECT_EQ(read.materials[0].normal_texture.uri, "normal.png");
+  EXPECT_EQ(slurp(dir / "normal.png"), "\x89PNG baked");
+}
+
+TEST(Gltf, NormalMappedObjectsWithoutTangentsGetMikkTSpaceTangents) {
+  auto dir = test::temp_dir("gltf_tangents");
+  Model m;
+  m.objects = {plain_quad()};  // no normals, no tangents
+  GltfTextures t;
+  t.normal = test::write_file(dir / "n.png", "\x89PNG n");
+  detail::write_gltf(m, dir / "q.glb", t);
+  Model read = detail::load_gltf(dir / "q.glb");
+  const Object& o = read.objects[0];
+  ASSERT_FALSE(o.normals.empty());
+  ASSERT_FALSE(o.tangents.empty());
+  Object expected = m.objects[0];
+  compute_vertex_normals(expected);
+  compute_tangents(expected, 0);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(o.tangents.at(0, c).x, expected.tangents.at(0, c).x, 1e-6);
+    EXPECT_NEAR(o.tangents.at(0, c).y, expected.tangents.at(0, c).y, 1e-6);
+    EXPECT_EQ(o.tangents.at(0, c).w, expected.tangents.at(0, c).w);
+  }
+  // Without a normal map, no tangents are made up.
+  detail::write_gltf(m, dir / "plain.glb", {});
+  EXPECT_TRUE(detail::load_gltf(dir / "plain.glb").objects[0].tangents.empty());
+}
+
+TEST(Gltf, LightmapIsWrittenAsMozLightmapOnEveryMaterial) {
+  auto dir = test::temp_dir("gltf_lightmap");
+  Model m = two_objects();
+  GltfTextures t;
+  t.lightmap = test::write_file(dir / "lightmap.png", "\x89PNG light");
+  t.lightmap_intensity = 2.5;
+  detail::write_gltf(m, dir / "lit.glb", t);
+  json doc = glb_json(dir / "lit.glb");
+  EXPECT_EQ(doc["extensionsUsed"], json({"KHR_materials_emissive_strength", "MOZ_lightmap"}));
+  EXPECT_FALSE(doc.contains("extensionsRequired"));
+  ASSERT_EQ(doc["materials"].size(), 3u);
+  for (const json& mat : doc["materials"]) {
+    const json& l = mat["extensions"]["MOZ_lightmap"];
+    EXPECT_EQ(l["texCoord"], 1);
+    EXPECT_EQ(l["intensity"], 2.5);
+    EXPECT_EQ(doc["textures"][l["index"].get<size_t>()]["source"], 0);
+  }
+  EXPECT_EQ(doc["images"].size(), 1u);
 }
 
 // --- the Blender-exported golden bunny ---
