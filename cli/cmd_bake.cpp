@@ -20,6 +20,7 @@ struct BakeArgs {
   int size = 1024, supersample = 1, padding = kDefaultPadding, uv_set = 0, stitch_seams = 0;
   // Rays to a high mesh.
   std::string high, cage, normal_y = "+", height_range, report, out_gltf;
+  bool pack_orm = false;  // --pack-orm: DIR/orm.png (occlusion, roughness, metallic)
   double extrusion = 0, max_distance = 0, front = 0.02, back = 0.02;
   bool relative = false;
   // Hemisphere sampling (and the light bake's samples).
@@ -59,6 +60,7 @@ OutputOptions output_options(const BakeArgs& a) {
   if (!a.format.empty()) o.format = a.format;
   o.report = a.report;
   o.gltf = a.out_gltf;
+  o.pack_orm = a.pack_orm;
   return o;
 }
 
@@ -102,13 +104,16 @@ int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const
   settings.min_samples = std::min(settings.min_samples, settings.max_samples);
   settings.error_map = args.error_map;
   apply_scene_flags(args.scene, settings);
+  if (args.pack_orm) throw UsageError{"--pack-orm: only for geometry bakes with ao in --maps"};
   const OutputOptions out = output_options(args);
   check_output_dir(out.dir);
 
   LightBake b = bake_scene(load_scene_or_mesh(args.scene.scene, args.low, scene_options(args.scene)), settings);
   end_progress();
   for (const std::string& w : b.warnings) warn(w);
-  std::vector<WrittenFile> written = write_outputs(b, out);
+  std::vector<std::string> gltf_warnings;
+  std::vector<WrittenFile> written = write_outputs(b, out, &gltf_warnings);
+  for (const std::string& w : gltf_warnings) warn(w);
   if (global.quiet) return 0;
   std::printf("%s\n", cli_message(b.uvs.message).c_str());
   print_written(written);
@@ -239,6 +244,8 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   if (traits(maps[0]).lighting) return run_light_bake(args, maps, global);
   if (!args.scene.scene.empty()) throw UsageError{"--scene: only for the lighting maps irradiance and lightmap"};
   if (args.low.empty()) throw UsageError{"--low: required for geometry maps"};
+  if (args.pack_orm && std::find(maps.begin(), maps.end(), MapKind::Ao) == maps.end())
+    throw UsageError{"--pack-orm: needs ao in --maps (the ORM image's R channel is the ambient occlusion)"};
   BakeSettings settings = geometry_settings(args, std::move(maps), global);
   const OutputOptions out = output_options(args);
   check_output_dir(out.dir);
@@ -311,7 +318,13 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--solid-axis", args->solid_axis, "solid: x,y,z, the axis of marble veins and wood rings")->capture_default_str();
   app.add_option("--pair", args->pairs, "LOWNAME=HIGHNAME: this low object bakes from that high object (repeatable; default: x_low from x_high)");
   app.add_option("--report", args->report, "Write a JSON report: per map samples, rays, seconds, rays/s, error, misses");
-  app.add_option("--out-gltf", args->out_gltf, "Write the low mesh with the maps attached (normal, ao, color) as .glb/.gltf");
+  app.add_option("--out-gltf", args->out_gltf,
+                 "Write a glTF asset (.glb, or .gltf with its images beside): the low mesh with its own materials and the "
+                 "maps attached (normal with its tangents, ao, base-color/texture/color, emissive, orm); light bakes: the "
+                 "receivers with the light map as MOZ_lightmap");
+  app.add_flag("--pack-orm", args->pack_orm,
+               "Also write orm.png: R ao, G roughness, B metallic (the baked roughness/metallic maps, else the low's "
+               "material); the glTF's occlusion and metallicRoughness texture. Needs ao in --maps");
   add_scene_flags(app, args->scene, false);
   low->excludes(app.get_option("--scene"));
   app.get_option("--scene")->excludes(low);

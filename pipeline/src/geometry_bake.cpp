@@ -1,6 +1,7 @@
 #include "kiln/pipeline/geometry_bake.h"
 
 #include "files.h"
+#include "gltf_outputs.h"
 #include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/io.h"
@@ -28,18 +29,6 @@ void add_bake_warnings(const GeometryBake& b, std::vector<std::string>& out) {
   if (b.result.missed_texels)
     out.push_back(low + ": " + std::to_string(b.result.missed_texels) +
                   " covered texels found no high surface (filled by padding)");
-}
-
-// The low with one material for the maps to attach to, when it has none (on every triangle).
-Model with_material(const Model& low) {
-  Model m = low;
-  if (m.materials.empty()) {
-    Material baked;
-    baked.name = "baked";
-    m.materials.push_back(baked);
-    for (Object& o : m.objects) o.materials.assign(o.triangles.size(), 0);
-  }
-  return m;
 }
 
 }  // namespace
@@ -77,24 +66,31 @@ std::vector<WrittenFile> write_outputs(const GeometryBake& b, const OutputOption
                                        std::vector<std::string>* warnings) {
   std::vector<WrittenFile> written;
   detail::create_output_dir(out.dir);
-  GltfTextures textures;
+  std::map<std::string, std::filesystem::path> gltf_maps;  // map name -> file, for the glTF
   for (const BakedMap& map : b.result.maps) {
     std::filesystem::path path = write_map(map, out.dir, out.format);
     written.push_back({path, ""});
     if (path.extension() != ".png") continue;  // what glTF viewers read
-    if (map.name == "normal") textures.normal = path;
-    if (map.name == "ao") textures.occlusion = path;
-    if (map.name == "color") textures.base_color = path;
+    gltf_maps[map.name] = path;
+  }
+  if (out.pack_orm) {
+    std::string notes;
+    const BakedMap orm = detail::pack_orm(*b.low, b.result, b.settings, &notes);
+    const std::filesystem::path path = write_map(orm, out.dir, std::string("png"));
+    written.push_back({path, notes});
+    gltf_maps[orm.name] = path;
   }
   if (!out.report.empty()) {
     write_text_atomically(out.report, report_json(b), "the report");
     written.push_back({out.report, "report"});
   }
   if (!out.gltf.empty()) {
+    const GltfTextures textures = detail::gltf_textures(gltf_maps, b.settings.uv_set, !b.settings.high_texture.empty());
     if (warnings && b.settings.normal_y_down && !textures.normal.empty())
       warnings->push_back(out.gltf.string() + ": the normal map has DirectX green (normal_y_down); glTF expects OpenGL");
-    // The maps attach to every material; a low without any gets one.
-    save_gltf(with_material(*b.low), out.gltf, textures);
+    // The maps attach to every material (a low without any gets one), with the tangent frame
+    // the normal map was baked in.
+    save_gltf(detail::gltf_low(*b.low, b.settings.uv_set, !textures.normal.empty()), out.gltf, textures);
     written.push_back({out.gltf, "the low mesh with the maps attached"});
   }
   return written;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "files.h"
+#include "gltf_outputs.h"
 #include "kiln/mesh/atomic_file.h"
 #include "kiln/bake/bake.h"
 #include "kiln/mesh/error.h"
@@ -133,7 +134,8 @@ LightBake bake_scene(Scene scene, LightBakeSettings settings) {
   return b;
 }
 
-std::vector<WrittenFile> write_outputs(const LightBake& b, const OutputOptions& out) {
+std::vector<WrittenFile> write_outputs(const LightBake& b, const OutputOptions& out, std::vector<std::string>* warnings) {
+  if (out.pack_orm) throw Error("orm: packing occlusion, roughness and metallic is for geometry bakes with an ao map");
   std::vector<WrittenFile> written;
   detail::create_output_dir(out.dir);
   for (const BakedMap& map : b.result.maps) written.push_back({write_map(map, out.dir, out.format), ""});
@@ -142,6 +144,11 @@ std::vector<WrittenFile> write_outputs(const LightBake& b, const OutputOptions& 
     std::filesystem::path mesh = out.dir / "lightmap-uvs.glb";
     save_mesh(lightmap_uv_model(*b.scene, b.result.plan.receivers), mesh);
     written.push_back({mesh, "the receivers with the generated TEXCOORD_1"});
+  }
+  if (!out.gltf.empty()) {
+    std::vector<std::string> lines;
+    detail::write_light_gltf(b, out, written, lines);
+    if (warnings) warnings->insert(warnings->end(), lines.begin(), lines.end());
   }
   if (!out.report.empty()) {
     write_text_atomically(out.report, report_json(b), "the report");

@@ -58,8 +58,13 @@ struct LightBake {
 LightBake bake_scene(Scene scene, LightBakeSettings settings);
 
 // Writes the maps to out.dir, DIR/lightmap-uvs.glb when the UVs were generated (the maps are
-// only usable with them), and the report to out.report. out.gltf is not used by light bakes.
-std::vector<WrittenFile> write_outputs(const LightBake& bake, const OutputOptions& out);
+// only usable with them), the report to out.report, and with out.gltf the receivers with their
+// materials and lightmap UV set, the light map attached to each material as MOZ_lightmap: an
+// 8-bit sRGB PNG DIR/<map>.gltf.png of irradiance / pi (else of the lightmap map, with a warning
+// in `warnings`) scaled so that its largest channel is 1, that scale the extension's intensity.
+// out.pack_orm is refused (kiln::Error).
+std::vector<WrittenFile> write_outputs(const LightBake& bake, const OutputOptions& out,
+                                       std::vector<std::string>* warnings = nullptr);
 
 // The report of --report as JSON text.
 std::string report_json(const LightBake& bake);

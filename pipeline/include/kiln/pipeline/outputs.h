@@ -14,6 +14,9 @@ struct OutputOptions {
   std::optional<std::string> format;   // "png" | "exr" | "tif": every map in this format
   std::filesystem::path report;        // the JSON report ("" = none)
   std::filesystem::path gltf;          // .glb/.gltf of the low mesh with its maps attached ("" = none)
+  // Geometry bakes with an ao map: also dir/orm.png (R occlusion, G roughness, B metallic),
+  // attached to the glTF as occlusionTexture and metallicRoughnessTexture.
+  bool pack_orm = false;
 };
 
 // One file a run wrote, and what it is (for the CLI's "wrote ..." lines).
