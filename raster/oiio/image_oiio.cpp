@@ -4,7 +4,14 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <exception>
 #include <memory>
 #include <string>
@@ -117,15 +124,43 @@ std::string read(const std::string& name, bool all_levels, std::vector<Image>& l
   return name + ": cannot read image: " + e.what();
 }
 
+// Readers that take an IOProxy read the bytes in place; others (Debian's OpenImageIO 2.4 JPEG
+// reader among them) read a private temporary copy, removed at once.
 std::string read_memory(const unsigned char* data, size_t size, const std::string& name, const std::string& format_hint,
                         Image& image) try {
-  OIIO::Filesystem::IOMemReader proxy(const_cast<unsigned char*>(data), size);
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = OIIO::ImageInput::open(format_hint, &config, &proxy);
-  if (!in) return name + ": not a readable image: " + oiio_error(static_cast<OIIO::ImageInput*>(nullptr));
-  std::string e = read_level(*in, name, 0, image);
-  in->close();
+  // `format_hint` is a format name ("jpeg"): create() by file name would try to open the file.
+  {
+    auto in = OIIO::ImageInput::create(format_hint);
+    if (!in) return name + ": not a readable image: no " + format_hint + " reader";
+    if (in->supports("ioproxy")) {
+      OIIO::Filesystem::IOMemReader proxy(const_cast<unsigned char*>(data), size);
+      OIIO::ImageSpec spec;
+      if (!in->set_ioproxy(&proxy) || !in->open("memory." + format_hint, spec, config))
+        return name + ": not a readable image: " + oiio_error(in.get());
+      std::string e = read_level(*in, name, 0, image);
+      in->close();
+      return e;
+    }
+  }
+  const char* tmpdir = std::getenv("TMPDIR");
+  std::string ext = "." + format_hint;
+  std::string tmp = std::string(tmpdir && *tmpdir ? tmpdir : "/tmp") + "/kiln-image-XXXXXX" + ext;
+  int fd = mkstemps(tmp.data(), int(ext.size()));
+  if (fd < 0) return name + ": cannot read image: no temporary file: " + std::strerror(errno);
+  bool written = ::write(fd, data, size) == ssize_t(size);
+  ::close(fd);
+  std::string e;
+  if (!written) {
+    e = name + ": cannot read image: cannot write a temporary file";
+  } else {
+    auto in = OIIO::ImageInput::open(tmp, &config);
+    e = in ? read_level(*in, name, 0, image)
+           : name + ": not a readable image: " + oiio_error(static_cast<OIIO::ImageInput*>(nullptr));
+    if (in) in->close();
+  }
+  std::remove(tmp.c_str());
   return e;
 } catch (const std::exception& e) {
   return name + ": cannot read image: " + e.what();

@@ -179,12 +179,12 @@ Image decode_image(const std::vector<uint8_t>& bytes, const std::string& name, c
   static const unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (bytes.size() >= 8 && std::equal(bytes.begin(), bytes.begin() + 8, kPngSignature))
     return detail::read_png(bytes.data(), bytes.size(), name);
-  // OpenImageIO picks its reader by a file name's extension.
+  // OpenImageIO's format name: from the MIME type, a file name's extension, or JPEG's signature.
   std::string hint = format_hint;
-  if (hint == "image/jpeg" || (hint.empty() && bytes.size() >= 3 && bytes[0] == 0xff && bytes[1] == 0xd8))
-    hint = "image.jpg";
-  else if (hint.rfind("image/", 0) == 0)
-    hint = "image." + hint.substr(6);
+  if (hint.rfind("image/", 0) == 0) hint = hint.substr(6);
+  else if (auto dot = hint.rfind('.'); dot != std::string::npos) hint = hint.substr(dot + 1);
+  if (hint.empty() && bytes.size() >= 3 && bytes[0] == 0xff && bytes[1] == 0xd8) hint = "jpeg";
+  if (hint == "jpg") hint = "jpeg";
   if (hint.empty()) throw Error(name + ": not a readable image: neither PNG nor JPEG, and its type is not given");
   Image image;
   std::string e = detail::image_module().read_memory(bytes.data(), bytes.size(), name, hint, image);

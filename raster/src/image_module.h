@@ -23,8 +23,7 @@ struct ImageModuleApi {
   std::string (*write)(const Image& image, const std::string& tmp, const std::string& name, PixelType type);
   // Reads level 0, or every MIP level, of an existing file.
   std::string (*read)(const std::string& name, bool all_levels, std::vector<Image>& levels);
-  // Level 0 of an encoded image in memory; `format_hint` is a file name whose extension names
-  // the format ("image.jpg").
+  // Level 0 of an encoded image in memory; `format_hint` is OpenImageIO's format name ("jpeg").
   std::string (*read_memory)(const unsigned char* data, size_t size, const std::string& name,
                              const std::string& format_hint, Image& image);
   // One tiled, mipmapped file (see write_mipmapped_image).

@@ -2,6 +2,7 @@
 #include "kiln/raster/texture.h"
 
 #include <cmath>
+#include <utility>
 
 #include "kiln/mesh/error.h"
 
@@ -75,6 +76,26 @@ Image read_texture(const Model& model, const Material& material, const TextureSl
   for (float v : image.pixels)
     if (!std::isfinite(v)) throw Error(name + ": has a non-finite texel");
   return image;
+}
+
+std::vector<TextureInfo> describe_textures(const Model& model) {
+  std::vector<TextureInfo> out;
+  for (const Material& m : model.materials)
+    for (auto [slot, role] : {std::pair{&m.base_color_texture, "baseColor"},
+                              std::pair{&m.metallic_roughness_texture, "metallicRoughness"},
+                              std::pair{&m.normal_texture, "normal"}, std::pair{&m.occlusion_texture, "occlusion"},
+                              std::pair{&m.emissive_texture, "emissive"}}) {
+      if (slot->empty()) continue;
+      TextureInfo info{m.name, role, image_label(model, *slot), slot->uv_set, slot->has_transform(), 0, 0, 0, ""};
+      try {
+        const Image img = read_texture(model, m, *slot, role);
+        info.width = img.width, info.height = img.height, info.channels = img.channels;
+      } catch (const Error& e) {
+        info.error = e.what();
+      }
+      out.push_back(std::move(info));
+    }
+  return out;
 }
 
 }  // namespace kiln

@@ -86,6 +86,16 @@ TransferResult transfer_loop(const GBuffer& g, const std::vector<SurfaceHit>& hi
   return r;
 }
 
+// Channel `from` (0..3 = R, G, B, A; -1 = none, reads 1) of a texel of v.size() channels as
+// glTF reads images: grey images are grey in R, G and B; a missing alpha is 1.
+float texture_channel(const std::vector<float>& v, int from) {
+  const int n = int(v.size());
+  if (from < 0) return 1.0f;
+  if (n >= 3) return from < n ? v[size_t(from)] : 1.0f;
+  if (from == 3) return n == 2 ? v[1] : 1.0f;
+  return v[0];
+}
+
 }  // namespace
 
 TransferResult transfer_texture(const GBuffer& g, const std::vector<SurfaceHit>& hits, const Model& source,
@@ -125,14 +135,10 @@ TransferResult transfer_material(const GBuffer& g, const std::vector<SurfaceHit>
                          float texel[4] = {1, 1, 1, 1};
                          if (!l.levels.empty()) {
                            if (!source.objects[s.object].has_uvs(l.uv_set)) return false;
-                           std::vector<float> v(size_t(l.levels[0].channels));
+                           thread_local std::vector<float> v;  // one per worker, not one per sample
+                           v.resize(size_t(l.levels[0].channels));
                            sample(l.levels, hit_uv(source, s, l.uv_set), ddx, ddy, l.options, v.data());
-                           for (int k = 0; k < 4; ++k) {
-                             const int from = l.swizzle[size_t(k)];
-                             // One-channel images are grey: every swizzle reads channel 0.
-                             texel[k] = from < 0 ? 1.0f : v[size_t(std::min(from, l.levels[0].channels - 1))];
-                           }
-                           if (l.levels[0].channels == 2 && l.swizzle[3] == 3) texel[3] = v[1];  // grey + alpha
+                           for (int k = 0; k < 4; ++k) texel[k] = texture_channel(v, l.swizzle[size_t(k)]);
                          }
                          for (int k = 0; k < c; ++k) out[k] = float(l.factor[k] * texel[k]);
                          return true;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "kiln/mesh/model.h"
 #include "kiln/raster/image.h"
@@ -27,5 +28,18 @@ std::string texture_name(const Model& model, const Material& material, const Tex
 // model.source's directory). Throws kiln::Error "<texture_name>: <problem>" for a missing or
 // undecodable image, an empty one, or one with non-finite texels.
 Image read_texture(const Model& model, const Material& material, const TextureSlot& slot, const std::string& role);
+
+// What `kiln info` lists of a model's textures: one entry per material slot in use.
+struct TextureInfo {
+  std::string material, role;  // role: baseColor, metallicRoughness, normal, occlusion, emissive
+  std::string image;           // "image 'a.png'" or "embedded image 'name'"
+  int uv_set = 0;
+  bool transformed = false;    // KHR_texture_transform
+  int width = 0, height = 0, channels = 0;  // 0 when it cannot be read
+  std::string error;                        // why it cannot be read ("" when it can)
+};
+
+// Reads every texture the materials name, to report its size or why it cannot be read.
+std::vector<TextureInfo> describe_textures(const Model& model);
 
 }  // namespace kiln
