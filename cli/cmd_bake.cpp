@@ -19,7 +19,7 @@ struct BakeArgs {
   std::string low, maps, out, format, padding_mode = "flood", high_texture, filter = "bilinear";
   int size = 1024, supersample = 1, padding = kDefaultPadding, uv_set = 0, stitch_seams = 0;
   // Rays to a high mesh.
-  std::string high, cage, normal_y = "+", height_range, report, out_gltf;
+  std::string high, cage, normal_y = "+", height_range, report, out_gltf, high_normal_map = "on";
   bool pack_orm = false;  // --pack-orm: DIR/orm.png (occlusion, roughness, metallic)
   double extrusion = 0, max_distance = 0, front = 0.02, back = 0.02;
   bool relative = false;
@@ -196,6 +196,7 @@ BakeSettings geometry_settings(const BakeArgs& args, std::vector<MapKind> maps, 
   settings.texture_filter = args.filter == "nearest" ? Filter::Nearest : args.filter == "trilinear" ? Filter::Trilinear : Filter::Bilinear;
   settings.rays = ray_settings(args);
   settings.normal_y_down = args.normal_y == "-";
+  settings.high_normal_map = args.high_normal_map == "on";
   if (!args.height_range.empty()) settings.height_range = parse_range(args.height_range);
   settings.occlusion.distance = args.ao_distance;
   settings.occlusion.samples = args.samples;
@@ -286,6 +287,9 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   args->back_opt = app.add_option("--back", args->back, "Search this far inward from the low surface")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_flag("--relative", args->relative, "--front/--back are fractions of the high's bounding-box diagonal (the default when neither is given)");
   app.add_option("--normal-y", args->normal_y, "Green channel of the tangent-space normal map: + (OpenGL, glTF) or - (DirectX)")->check(CLI::IsMember({"+", "-"}))->capture_default_str();
+  app.add_option("--high-normal-map", args->high_normal_map,
+                 "normal, normal-object: composite the high's own normal maps (its materials' normalTexture) into its normals")
+      ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
   app.add_option("--height-range", args->height_range, "LO,HI: the heights mapped to 0 and 1 (default: the baked min and max)");
   app.add_option("--ao-distance", args->ao_distance, "Length of AO and thickness rays (0 = unbounded for ao, the bbox diagonal for thickness)")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--samples", args->samples, "Hemisphere rays per texel (ao, bent-normal, thickness)")->check(CLI::Range(1, 1 << 20))->capture_default_str();

@@ -51,6 +51,7 @@ std::string cli_message(const std::string& m) {
       {"object pair ", "--pair "},
       {"or bake per object", "or bake with --per-object"},
       {"(indirect only)", "(--indirect-only)"},
+      {"(bake without the high's normal maps to ignore it)", "(--high-normal-map off ignores it)"},
   };
   std::string out = m;
   for (const auto& [from, to] : kWords)

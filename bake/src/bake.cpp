@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "embree_scene.h"
+#include "high_normal_map.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/timer.h"
 #include "kiln/mesh/normals.h"
@@ -201,7 +202,10 @@ class MapBaker {
     switch (kind) {
       case MapKind::Normal:
         if (!low_tangents_) low_tangents_ = std::make_unique<Model>(with_tangents(low_, st_.uv_set));
-        return detail::bake_tangent_normal(*low_tangents_, g, trace, *st_.high, *sh_.scene, st_.normal_y_down);
+        rm = detail::bake_tangent_normal(*low_tangents_, g, trace, *st_.high, *sh_.scene, st_.normal_y_down,
+                                         high_normal_map());
+        note_high_normal_map(rm);
+        return rm;
       case MapKind::Height: return detail::bake_height(g, trace, st_.height_range);
       case MapKind::Ao:
       case MapKind::BentNormal:
@@ -224,7 +228,11 @@ class MapBaker {
       case MapKind::Id: return surface_label_map(kind);
       case MapKind::Solid: return detail::bake_solid(*sh_.surface, low_, g, hits_on_surface(), st_.solid, st_.uv_set);
       case MapKind::NormalObject:
-        if (high) return detail::bake_high_normal_object(low_, g, trace, *st_.high, *sh_.scene);
+        if (high) {
+          rm = detail::bake_high_normal_object(low_, g, trace, *st_.high, *sh_.scene, high_normal_map());
+          note_high_normal_map(rm);
+          return rm;
+        }
         break;
       case MapKind::Position:
         if (high) return detail::bake_high_position(g, trace, *sh_.scene);
@@ -240,6 +248,21 @@ class MapBaker {
              : kind == MapKind::Coverage     ? bake_coverage(g)
                                              : bake_vertex_color(low_, g);
     return rm;
+  }
+
+  // The high's own normal textures (decoded once, for normal and normal-object), or null when
+  // off or when none of its materials has one.
+  const detail::HighNormalMap* high_normal_map() {
+    if (!st_.high || !st_.high_normal_map) return nullptr;
+    if (!high_normal_map_) high_normal_map_ = std::make_unique<detail::HighNormalMap>(*st_.high);
+    return high_normal_map_->empty() ? nullptr : high_normal_map_.get();
+  }
+
+  // What the report says of the high's normal maps in a map that reads the high's normals.
+  void note_high_normal_map(detail::RayMap& rm) {
+    const detail::HighNormalMap* m = high_normal_map();
+    rm.stats.high_normal_materials = m ? m->materials() : std::vector<std::string>{};
+    if (m) rm.map.warnings.insert(rm.map.warnings.end(), m->warnings().begin(), m->warnings().end());
   }
 
   // curvature, id: read where each sample lands on the surface (the high's hit, or the low's
@@ -292,6 +315,7 @@ class MapBaker {
   const BakeResult& result_;
   std::vector<uint8_t> mask_;
   std::unique_ptr<Model> low_tangents_;
+  std::unique_ptr<detail::HighNormalMap> high_normal_map_;
   std::unique_ptr<detail::OcclusionMaps> occlusion_;
   std::unique_ptr<std::vector<SeamEdge>> seams_;  // found once, for every map that stitches
   std::unique_ptr<std::vector<TexelSample>> surface_hits_;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "high_normal_map.h"
 #include "kiln/mesh/timer.h"
 #include "ray_maps.h"
 
@@ -87,21 +88,27 @@ void put(double* out, Vec3 v) { out[0] = v.x, out[1] = v.y, out[2] = v.z; }
 // length: both normal maps normalise what they derive from it (the tangent-space solve is
 // linear in it), so the per-sample normalisations of shading_normal and world_to_object_normal
 // (a square root and three divisions each) would be wasted. Falls back as shading_normal does.
+// With `normal_map` (the high's own normal textures), hits on materials with one get the
+// normal perturbed by it (high_normal_map.h).
 class HighNormals {
  public:
-  HighNormals(const Model& low, const Model& high, const EmbreeScene& scene) : low_(low), high_(high), scene_(scene) {
+  HighNormals(const Model& low, const Model& high, const EmbreeScene& scene, const HighNormalMap* normal_map)
+      : low_(low), high_(high), scene_(scene), normal_map_(normal_map && !normal_map->empty() ? normal_map : nullptr) {
     for (const Object& o : high.objects) high_moved_.push_back(!o.transform.is_identity());
     for (const Object& o : low.objects) low_moved_.push_back(!o.transform.is_identity());
   }
   Vec3 in_low_object(uint32_t low_object, const HitPoint& h) const {
     const Object& o = high_.objects[h.object];
     Vec3 n;
-    if (!o.normals.empty()) {
+    if (!o.normals.empty())
       n = lerp3(o.normals.at(h.triangle, 0), o.normals.at(h.triangle, 1), o.normals.at(h.triangle, 2), h.b0(),
                 double(h.b1), double(h.b2));
+    if (normal_map_ && normal_map_->applies(h.object)) {
+      n = with_normal_map(o, h, n);
+    } else {
       if (high_moved_[h.object]) n = transform_normal(o.transform, n);
+      if (!nonzero(n)) n = shading_normal(high_, scene_, h);  // the geometric normal, or +z
     }
-    if (!nonzero(n)) n = shading_normal(high_, scene_, h);  // the geometric normal, or +z
     if (low_moved_[low_object]) {
       const Mat4& m = low_.objects[low_object].transform;
       n = {m(0, 0) * n.x + m(1, 0) * n.y + m(2, 0) * n.z, m(0, 1) * n.x + m(1, 1) * n.y + m(2, 1) * n.z,
@@ -115,16 +122,35 @@ class HighNormals {
     const double l2 = dot(n, n);
     return l2 > 0 && std::isfinite(l2);
   }
+  // n (the interpolated vertex normal, object space) perturbed by the hit material's normal
+  // texture, in world space. Without vertex normals the frame's N is the unit face normal.
+  Vec3 with_normal_map(const Object& o, const HitPoint& h, Vec3 n) const {
+    bool face = false;
+    if (!nonzero(n)) {
+      const Vec3 a = o.corner_position(h.triangle, 0);
+      n = normalize(cross(o.corner_position(h.triangle, 1) - a, o.corner_position(h.triangle, 2) - a));
+      if (n == Vec3{}) return shading_normal(high_, scene_, h);
+      face = true;
+    }
+    const Vec3 p = normal_map_->perturb(h, n);
+    if (!high_moved_[h.object]) return p;
+    Vec3 w = transform_normal(o.transform, p);
+    // The object-space face normal through a mirroring transform points against the world
+    // face normal shading_normal falls back on: keep the side the unperturbed bake would give.
+    if (face && dot(transform_normal(o.transform, n), shading_normal(high_, scene_, h)) < 0) w = -w;
+    return w;
+  }
   const Model &low_, &high_;
   const EmbreeScene& scene_;
+  const HighNormalMap* normal_map_;
   std::vector<char> high_moved_, low_moved_;
 };
 
 }  // namespace
 
 RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
-                           const EmbreeScene& scene, bool y_down) {
-  const HighNormals normals(low, high, scene);
+                           const EmbreeScene& scene, bool y_down, const HighNormalMap* normal_map) {
+  const HighNormals normals(low, high, scene, normal_map);
   auto value = [&](size_t i, const HitPoint& h, double* out) {
     const TexelSample& s = g.samples[i];
     const Object& o = low.objects[s.object];
@@ -154,8 +180,8 @@ RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrac
 }
 
 RayMap bake_high_normal_object(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
-                               const EmbreeScene& scene) {
-  const HighNormals normals(low, high, scene);
+                               const EmbreeScene& scene, const HighNormalMap* normal_map) {
+  const HighNormals normals(low, high, scene, normal_map);
   auto value = [&](size_t i, const HitPoint& h, double* out) {
     put(out, unit_or_zero(normals.in_low_object(g.samples[i].object, h)));
   };

@@ -22,14 +22,19 @@ struct RayMap {
   MapStats stats;
 };
 
+class HighNormalMap;
+
 // Tangent-space normal: Blender's decode, n_t = [T B N]^-1 n_high (low object space), T and N the
 // linearly interpolated, unnormalised per-corner tangent and normal of the low, B = sign cross(N, T),
 // n_t normalised; stored 0.5 n_t + 0.5. `low` must have tangents. y_down: DirectX green.
+// normal_map (may be null): the high's own normal textures, composited into n_high at hits on
+// their materials (high_normal_map.h).
 RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
-                           const EmbreeScene& scene, bool y_down);
-// The high's interpolated normal at the hit, in the low's object space, 0.5 n + 0.5.
+                           const EmbreeScene& scene, bool y_down, const HighNormalMap* normal_map = nullptr);
+// The high's interpolated normal at the hit (with its normal textures as above), in the low's
+// object space, 0.5 n + 0.5.
 RayMap bake_high_normal_object(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
-                               const EmbreeScene& scene);
+                               const EmbreeScene& scene, const HighNormalMap* normal_map = nullptr);
 // Signed distance along the ray (outward +), mapped from `range` (default: baked min..max) to [0,1].
 RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::optional<std::pair<double, double>> range);
 // The hit point (world space, float EXR).

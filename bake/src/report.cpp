@@ -53,6 +53,11 @@ std::string report_json(const BakeResult& r, const BakeSettings& s) {
                      {"misses", m.misses}};
     if (m.primary_shared) e["shared_with"] = "primary rays";  // `rays` are the primary rays, counted once in primary_rays
     if (m.range) e["range"] = {m.range->first, m.range->second};
+    if (m.high_normal_materials) {
+      // Whether the high's own normal maps were composited into this map, and whose.
+      e["high_normal_map"] = !m.high_normal_materials->empty();
+      if (!m.high_normal_materials->empty()) e["high_normal_map_materials"] = *m.high_normal_materials;
+    }
     if (m.octaves) e["octaves"] = {{"requested", s.solid.octaves}, {"mean", m.octaves->first}, {"fewest", m.octaves->second}};
     if (m.seams_before && m.seams_after)
       e["seams"] = {{"edges", m.seams_before->edges},
@@ -85,6 +90,11 @@ std::string report_table(const BakeResult& r) {
       std::snprintf(line, sizeof line, "  %s range: %.6g .. %.6g (mapped to 0 .. 1)\n", m.name.c_str(), m.range->first,
                     m.range->second);
       out += line;
+    }
+    if (m.high_normal_materials && !m.high_normal_materials->empty()) {
+      std::string names;
+      for (const std::string& n : *m.high_normal_materials) names += (names.empty() ? "" : ", ") + n;
+      out += "  " + m.name + ": the high's normal maps composited (" + names + ")\n";
     }
     if (m.octaves) {
       std::snprintf(line, sizeof line, "  %s octaves after frequency clamping: mean %.2f, fewest %.2f\n", m.name.c_str(),

@@ -63,11 +63,12 @@ def param(model, method="lscm", size=1024, padding=4, lightmap=False, *, texels_
 
 def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_mode="flood",
          stitch_seams=0, uv_set=0, cage=None, extrusion=None, max_distance=None, front=None,
-         back=None, relative=False, normal_y="+", height_range=None, ao_distance=0, samples=None,
-         target_error=None, target_rmse=None, max_samples=1024, error_map=False,
-         curvature_scale=0, id_by="object", high_texture=None, filter="bilinear", pairs=None,
-         solid="fbm", solid_frequency=4.0, solid_octaves=5, solid_lacunarity=2.0, solid_gain=0.5,
-         solid_seed=0, solid_colors=None, solid_axis=(0, 0, 1), threads=None, progress=None):
+         back=None, relative=False, normal_y="+", high_normal_map="on", height_range=None,
+         ao_distance=0, samples=None, target_error=None, target_rmse=None, max_samples=1024,
+         error_map=False, curvature_scale=0, id_by="object", high_texture=None, filter="bilinear",
+         pairs=None, solid="fbm", solid_frequency=4.0, solid_octaves=5, solid_lacunarity=2.0,
+         solid_gain=0.5, solid_seed=0, solid_colors=None, solid_axis=(0, 0, 1), threads=None,
+         progress=None):
     """``kiln bake --low``: bakes geometry maps of `low` (a kiln.Model or a mesh path).
 
     maps: a list of names or "normal,ao" (kiln.map_names()). high, cage: a Model or a path. Rays:
@@ -75,15 +76,17 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
     each, relative to the high's bounding-box diagonal; absolute when given unless `relative`),
     or a `cage`. samples: hemisphere rays per texel (default 64), or adaptive with
     `target_error` or `target_rmse` (at most `max_samples`). height_range: (lo, hi).
-    pairs: ["LOW=HIGH", ...] or [(low, high), ...]. solid_*: the "solid" map's pattern and
-    parameters (solid_colors: ((r, g, b), (r, g, b)), linear). Returns a kiln.BakeResult.
+    high_normal_map: "on"/"off" (or True/False): composite the high's own normal textures into
+    normal and normal-object. pairs: ["LOW=HIGH", ...] or [(low, high), ...]. solid_*: the
+    "solid" map's pattern and parameters (solid_colors: ((r, g, b), (r, g, b)), linear).
+    Returns a kiln.BakeResult.
     """
     return _kiln._bake(low, high, cage, maps, dict(
         size=size, supersample=supersample, padding=padding, padding_mode=padding_mode,
         stitch_seams=stitch_seams, uv_set=uv_set, extrusion=extrusion, max_distance=max_distance,
-        front=front, back=back, relative=relative, normal_y=normal_y, height_range=height_range,
-        ao_distance=ao_distance, samples=samples, target_error=target_error,
-        target_rmse=target_rmse, max_samples=max_samples, error_map=error_map,
+        front=front, back=back, relative=relative, normal_y=normal_y, high_normal_map=high_normal_map,
+        height_range=height_range, ao_distance=ao_distance, samples=samples,
+        target_error=target_error, target_rmse=target_rmse, max_samples=max_samples, error_map=error_map,
         curvature_scale=curvature_scale, id_by=id_by, high_texture=high_texture, filter=filter,
         pairs=pairs, solid=solid, solid_frequency=solid_frequency, solid_octaves=solid_octaves,
         solid_lacunarity=solid_lacunarity, solid_gain=solid_gain, solid_seed=solid_seed,

@@ -122,6 +122,16 @@ std::pair<double, double> height_range(const py::handle& v) {
   return {r[0], r[1]};
 }
 
+// --high-normal-map on|off: "on"/"off", or a bool.
+bool high_normal_map(const py::dict& d) {
+  if (!given(d, "high_normal_map")) return true;
+  py::object v = d["high_normal_map"];
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>();
+  std::string text = get<std::string>(d, "high_normal_map", "on");
+  check_choice(text, "high_normal_map", {"on", "off"});
+  return text == "on";
+}
+
 // cli/cmd_bake.cpp's geometry_settings, from the keywords of kiln.bake.
 BakeSettings geometry_settings(const py::dict& d, std::vector<MapKind> maps, bool high, bool cage) {
   if (!high) {
@@ -144,6 +154,7 @@ BakeSettings geometry_settings(const py::dict& d, std::vector<MapKind> maps, boo
   std::string normal_y = get<std::string>(d, "normal_y", "+");
   check_choice(normal_y, "normal_y", {"+", "-"});
   s.normal_y_down = normal_y == "-";
+  s.high_normal_map = high_normal_map(d);
   if (given(d, "height_range")) s.height_range = height_range(d["height_range"]);
   s.occlusion.distance = get<double>(d, "ao_distance", 0);
   check_non_negative(s.occlusion.distance, "ao_distance");

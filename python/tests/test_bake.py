@@ -61,6 +61,48 @@ def test_solid_bake_flags_map_as_the_cli(tmp_path, samples, run_kiln):
         kiln.bake(low, ["solid"], size=16, solid="plaid")
 
 
+def write_normal_mapped_quad(d):
+    """A unit quad (low.obj) and the same quad with an MTL normal map tilted 20 degrees (high.obj)."""
+    import math
+    import struct
+    import zlib
+    d.mkdir(parents=True, exist_ok=True)
+    quad = ("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
+            "f 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/4/1\n")
+    (d / "low.obj").write_text(quad)
+    (d / "high.obj").write_text("mtllib high.mtl\nusemtl detail\n" + quad)
+    (d / "high.mtl").write_text("newmtl detail\nnorm tilt.png\n")
+    a = math.radians(20)
+    texel = bytes([round(255 * (0.5 + 0.5 * math.sin(a))), 128, round(255 * (0.5 + 0.5 * math.cos(a)))])
+    raw = b"".join(b"\x00" + texel * 4 for _ in range(4))
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    (d / "tilt.png").write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 4, 4, 8, 2, 0, 0, 0))
+                                 + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+    return d / "low.obj", d / "high.obj"
+
+
+def test_high_normal_map_keyword_maps_as_the_cli(tmp_path, run_kiln):
+    low, high = write_normal_mapped_quad(tmp_path / "in")
+    for flag, keyword in (("on", "on"), ("off", "off"), ("off", False)):
+        cli, py = tmp_path / f"cli_{flag}", tmp_path / f"py_{flag}_{keyword}"
+        run_kiln("bake", "--low", low, "--high", high, "--maps", "normal,normal-object", "--size", 16,
+                 "--high-normal-map", flag, "--out", cli)
+        r = kiln.bake(low, ["normal", "normal-object"], high=high, size=16, high_normal_map=keyword)
+        r.write(py)
+        assert_same_files(cli, py)
+        assert r.report["maps"][0]["high_normal_map"] == (flag == "on")
+    assert r.report["maps"][0].get("high_normal_map_materials") is None
+    on = kiln.bake(low, ["normal"], high=high, size=16)  # on by default
+    assert on.report["maps"][0]["high_normal_map_materials"] == ["detail"]
+    n = on.maps["normal"][8, 8] * 2 - 1
+    assert abs(np.degrees(np.arctan2(n[0], n[2])) - 20) < 0.5
+    with pytest.raises(ValueError, match="high_normal_map"):
+        kiln.bake(low, ["normal"], high=high, size=16, high_normal_map="maybe")
+
+
 def test_bake_result_maps_and_report(tmp_path, bunny):
     low, high = bunny
     r = kiln.bake(low, ["position", "ao"], high=high, size=64, samples=16)

@@ -57,6 +57,10 @@ struct BakeSettings : TexelSettings {
   const Model* cage = nullptr;    // RayMode::Cage: same objects, positions and triangles as the low
   RaySettings rays;
   bool normal_y_down = false;     // DirectX green channel (tangent-space normal map)
+  // normal, normal-object: composite the high's own normal maps (each material's glTF
+  // normalTexture, in the high's tangent frame) into its normal at each hit. A missing or
+  // undecodable texture then stops the bake (kiln::Error naming it).
+  bool high_normal_map = true;
   OcclusionSettings occlusion;
   std::optional<std::pair<double, double>> height_range;  // maps to [0,1]; default: the baked min..max
   bool error_map = false;         // also write "ao-error": per-texel standard error of ao
@@ -90,6 +94,9 @@ struct MapStats {
   // solid: the effective octave count after frequency clamping (solid.h), mean and fewest over
   // the covered texels, of `solid.octaves` asked for.
   std::optional<std::pair<double, double>> octaves;
+  // normal, normal-object with a high mesh: the high's materials whose normal textures were
+  // composited (BakeSettings::high_normal_map); empty when off or none has one.
+  std::optional<std::vector<std::string>> high_normal_materials;
   // With stitch_seams: the seams' mean and max difference of the two sides' bilinear samples,
   // before and after stitching (raster/seams.h).
   std::optional<SeamStats> seams_before, seams_after;
