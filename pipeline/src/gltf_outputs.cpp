@@ -84,6 +84,8 @@ Model gltf_low(const Model& low, int uv_set, bool normal_mapped) {
 
 BakedMap pack_orm(const Model& low, const BakeResult& result, const BakeSettings& settings, std::string* notes) {
   const BakedMap* ao = find_map(result.maps, "ao");
+  if (result.maps.empty())
+    throw Error("orm: a bake split into UDIM tiles or texture sets packs no ORM image yet (bake it unsplit)");
   if (!ao) throw Error("orm: packing occlusion, roughness and metallic needs the ao map (add ao to the maps)");
   const int w = ao->image.width, h = ao->image.height;
   const BakedMap* rough_map = find_map(result.maps, "roughness");

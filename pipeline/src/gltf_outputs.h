@@ -36,7 +36,8 @@ Model gltf_low(const Model& low, int uv_set, bool normal_mapped);
 // texture (times the factors) when it is in the baked UV set, without a transform and of the
 // map's size, else its factors; materials of formats without PBR are dielectric. Padded as the
 // bake's maps; 0 beyond. `notes` gets one line saying where G and B came from. Throws
-// kiln::Error when the bake has no ao map.
+// kiln::Error when the bake has no ao map, or no maps at all (a split bake: its maps are in
+// its parts, which this does not pack yet).
 BakedMap pack_orm(const Model& low, const BakeResult& result, const BakeSettings& settings, std::string* notes);
 
 // Writes out.gltf: the receivers of the light bake with the UV sets the maps were baked in and
