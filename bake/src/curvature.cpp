@@ -10,8 +10,8 @@
 // area-weighted vertex normal, which gives the sign (convex about n: positive).
 //
 // Robustness (the paper assumes a closed 2-manifold of non-degenerate triangles):
-// - Exactly equal positions are welded, so a file that splits vertices at UV seams (glTF) is
-//   still closed there.
+// - Exactly equal positions are welded (kiln/mesh/weld.h), so a file that splits vertices at UV
+//   seams (glTF) is still closed there.
 // - A triangle with a repeated vertex or zero area (relative to its longest edge) adds nothing;
 //   cotangents are clamped to +-100 (angles under ~0.6 degrees), so slivers stay finite.
 // - Vertices on a boundary edge (one triangle) or a non-manifold edge (three or more), or with
@@ -21,9 +21,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
 #include "kiln/bake/geometry_maps.h"
+#include "kiln/mesh/weld.h"
 
 namespace kiln {
 
@@ -31,26 +31,6 @@ namespace {
 
 constexpr double kMaxCot = 100.0;
 constexpr double kFlat = 1e-9;  // |H| * diagonal below this is rounding noise of a flat surface
-
-// Welded index of every position: equal coordinates share one index (sorted, then run-merged).
-std::vector<uint32_t> weld(const std::vector<Vec3>& p, uint32_t& count) {
-  std::vector<uint32_t> order(p.size());
-  std::iota(order.begin(), order.end(), 0u);
-  auto less = [&](uint32_t a, uint32_t b) {
-    if (p[a].x != p[b].x) return p[a].x < p[b].x;
-    if (p[a].y != p[b].y) return p[a].y < p[b].y;
-    if (p[a].z != p[b].z) return p[a].z < p[b].z;
-    return a < b;
-  };
-  std::sort(order.begin(), order.end(), less);
-  std::vector<uint32_t> id(p.size());
-  count = 0;
-  for (size_t k = 0; k < order.size(); ++k) {
-    if (k == 0 || !(p[order[k]] == p[order[k - 1]])) ++count;
-    id[order[k]] = count - 1;
-  }
-  return id;
-}
 
 double clamp_cot(double c) { return std::clamp(c, -kMaxCot, kMaxCot); }
 
@@ -63,7 +43,9 @@ std::vector<double> object_curvature(const Object& o) {
     if (isfinite(p[v])) box.extend(p[v]);
   }
   uint32_t nw = 0;
-  std::vector<uint32_t> w = weld(p, nw);
+  // Welded in the object's own coordinates, as the file gave them: the transform could round two
+  // distinct positions onto one.
+  std::vector<uint32_t> w = weld_positions(o.positions, &nw);
   std::vector<Vec3> wp(nw), K(nw), normal(nw);
   for (size_t v = 0; v < nv; ++v) wp[w[v]] = p[v];
   std::vector<double> area(nw, 0.0);

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kiln/mesh/weld.h"
+
 namespace kiln {
 
 namespace {
@@ -16,9 +18,14 @@ double angle_between(Vec3 a, Vec3 b) { return std::acos(std::clamp(dot(a, b), -1
 }  // namespace
 
 void compute_vertex_normals(Object& object) {
-  std::vector<Vec3> sum(object.positions.size(), Vec3{});
-  for (const auto& tri : object.triangles) {
-    const Vec3 p0 = object.positions[tri[0]], p1 = object.positions[tri[1]], p2 = object.positions[tri[2]];
+  // Summed per welded vertex (kiln/mesh/weld.h): copies of a position split by the file only
+  // because their UVs differ get the normal of the whole one-ring, not of their own side.
+  uint32_t count = 0;
+  const std::vector<uint32_t> welded = weld_positions(object.positions, &count);
+  std::vector<Vec3> sum(count, Vec3{});
+  for (const auto& t : object.triangles) {
+    const std::array<uint32_t, 3> tri{welded[t[0]], welded[t[1]], welded[t[2]]};
+    const Vec3 p0 = object.positions[t[0]], p1 = object.positions[t[1]], p2 = object.positions[t[2]];
     const Vec3 e01 = normalize(p1 - p0), e12 = normalize(p2 - p1), e20 = normalize(p0 - p2);
     const Vec3 n = normalize(cross(p1 - p0, p2 - p0));
     // Zero-area (or repeated-vertex) triangles have no normal; they add nothing.
@@ -27,9 +34,9 @@ void compute_vertex_normals(Object& object) {
     sum[tri[1]] += n * angle_between(e12, -e01);
     sum[tri[2]] += n * angle_between(e20, -e12);
   }
-  object.normals.values.resize(sum.size());
-  for (size_t v = 0; v < sum.size(); ++v) {
-    Vec3 n = normalize(sum[v]);
+  object.normals.values.resize(object.positions.size());
+  for (size_t v = 0; v < object.positions.size(); ++v) {
+    Vec3 n = normalize(sum[welded[v]]);
     // Isolated positions, or ones whose normals cancel out, still get a unit normal.
     object.normals.values[v] = n == Vec3{} ? Vec3{0, 0, 1} : n;
   }

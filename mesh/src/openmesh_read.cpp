@@ -27,11 +27,11 @@
 #include <optional>
 #include <sstream>
 #include <string>
-#include <unordered_map>
 
 #include "formats.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/file.h"
+#include "kiln/mesh/weld.h"
 
 namespace kiln::detail {
 
@@ -556,31 +556,13 @@ Declared check_stl(const std::string& data, const std::string& file, bool& binar
 
 // ---- Model -----------------------------------------------------------------------------------
 
-// Exactly equal positions become one vertex (STL stores every triangle's corners separately).
+// Exactly equal positions become one vertex (STL stores every triangle's corners separately),
+// by kiln/mesh/weld.h: each welded vertex keeps the first of its copies.
 void weld(KilnImporter& im) {
-  struct Hash {
-    size_t operator()(const Vec3& p) const {
-      auto bits = [](double x) {
-        uint64_t u;
-        x = x == 0 ? 0.0 : x;  // -0 and +0 weld
-        std::memcpy(&u, &x, sizeof u);
-        return u;
-      };
-      uint64_t h = bits(p.x) * 0x9E3779B97F4A7C15ull;
-      h = (h ^ bits(p.y)) * 0x9E3779B97F4A7C15ull;
-      h = (h ^ bits(p.z)) * 0x9E3779B97F4A7C15ull;
-      return size_t(h ^ (h >> 31));
-    }
-  };
-  std::unordered_map<Vec3, uint32_t, Hash> first;
-  first.reserve(im.positions.size());
-  std::vector<uint32_t> remap(im.positions.size());
+  const std::vector<uint32_t> remap = weld_positions(im.positions);
   std::vector<Vec3> welded;
-  for (size_t i = 0; i < im.positions.size(); ++i) {
-    auto [it, inserted] = first.try_emplace(im.positions[i], uint32_t(welded.size()));
-    if (inserted) welded.push_back(im.positions[i]);
-    remap[i] = it->second;
-  }
+  for (size_t i = 0; i < im.positions.size(); ++i)
+    if (remap[i] == welded.size()) welded.push_back(im.positions[i]);  // numbered by first appearance
   for (uint32_t& c : im.corners) c = remap[c];
   im.positions = std::move(welded);
   im.normals.assign(im.positions.size(), Vec3{});

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <unordered_set>
 
+#include "kiln/mesh/weld.h"
+
 namespace kiln {
 
 namespace {
@@ -35,29 +37,6 @@ std::string count_line(size_t n, const char* singular, const char* plural) {
   return std::to_string(n) + " " + (n == 1 ? singular : plural);
 }
 
-// Per position, the smallest index of a position equal to it in all three coordinates: vertices
-// that exporters split only because their attributes differ (glTF, UV seams) are one vertex of
-// the surface.
-std::vector<uint32_t> welded_ids(const std::vector<Vec3>& positions) {
-  std::vector<uint32_t> order(positions.size());
-  for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
-  auto less = [&](uint32_t a, uint32_t b) {
-    const Vec3 &p = positions[a], &q = positions[b];
-    if (p.x != q.x) return p.x < q.x;
-    if (p.y != q.y) return p.y < q.y;
-    if (p.z != q.z) return p.z < q.z;
-    return a < b;
-  };
-  std::sort(order.begin(), order.end(), less);
-  std::vector<uint32_t> id(positions.size());
-  for (size_t k = 0; k < order.size(); ++k) {
-    const bool same = k > 0 && positions[order[k]].x == positions[order[k - 1]].x &&
-                      positions[order[k]].y == positions[order[k - 1]].y && positions[order[k]].z == positions[order[k - 1]].z;
-    id[order[k]] = same ? id[order[k - 1]] : order[k];
-  }
-  return id;
-}
-
 // One side of an edge of the welded surface: its key (welded ends, low first) and the UV set 0
 // values at those ends (NaN without UVs).
 struct EdgeSide {
@@ -78,7 +57,8 @@ MeshProblems inspect(const Object& object) {
   const double area_eps = 1e-12 * diag * diag;
 
   std::vector<uint8_t> used(object.positions.size(), 0);
-  const std::vector<uint32_t> weld = welded_ids(object.positions);
+  // Vertices split only because their attributes differ (glTF, UV seams) are one vertex.
+  const std::vector<uint32_t> weld = weld_positions(object.positions);
   const bool uvs = object.has_uvs(0);
   const Vec2 none{NAN, NAN};
   std::vector<EdgeSide> edges;

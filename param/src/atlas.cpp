@@ -375,7 +375,8 @@ void write_uvs(Model& model, const std::vector<uint32_t>& objects, const AtlasMe
     out[o].index.assign(3 * model.objects[o].triangles.size(), 0);
     report.chart_of_triangle[o].assign(model.objects[o].triangles.size(), -1);
   }
-  std::vector<std::pair<uint32_t, uint32_t>> value_of_position(mesh.positions.size(), {kNone, kNone});
+  // Per welded vertex, the first UV value written for it: degenerate triangles collapse onto it.
+  std::vector<std::pair<uint32_t, uint32_t>> value_of_position(mesh.welded_count, {kNone, kNone});
   for (size_t ci = 0; ci < charts.size(); ++ci) {
     const Chart& c = charts[ci];
     double cs = std::cos(packed.angle[ci]), sn = std::sin(packed.angle[ci]);
@@ -385,7 +386,8 @@ void write_uvs(Model& model, const std::vector<uint32_t>& objects, const AtlasMe
       Vec2 p = c.uv[v];
       Vec2 t = Vec2{cs * p.x - sn * p.y, sn * p.x + cs * p.y} * packed.scale + packed.offset[ci];
       out[o].values.push_back({t.x / packed.width, t.y / packed.height});
-      if (value_of_position[c.vertex[v]].first == kNone) value_of_position[c.vertex[v]] = {o, base + uint32_t(v)};
+      auto& first = value_of_position[mesh.welded[c.vertex[v]]];
+      if (first.first == kNone) first = {o, base + uint32_t(v)};
     }
     for (size_t i = 0; i < c.faces.size(); ++i) {
       uint32_t f = c.faces[i];
@@ -396,7 +398,7 @@ void write_uvs(Model& model, const std::vector<uint32_t>& objects, const AtlasMe
   for (uint32_t f = 0; f < mesh.face_count(); ++f) {
     if (owner[f] != kNone && !mesh.degenerate[f]) continue;
     uint32_t o = mesh.object[f];
-    auto [vo, value] = value_of_position[mesh.triangles[f][0]];
+    auto [vo, value] = value_of_position[mesh.welded[mesh.triangles[f][0]]];
     if (vo != o) {
       value = uint32_t(out[o].values.size());
       out[o].values.push_back({0, 0});

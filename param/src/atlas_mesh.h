@@ -19,19 +19,26 @@ inline constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 struct AtlasMesh {
   std::vector<Vec3> positions;                     // world space; object k's positions at offset[k]
   std::vector<std::array<uint32_t, 3>> triangles;  // into positions
+  // welded[v]: the vertex of the surface position v belongs to (kiln/mesh/weld.h, per object:
+  // positions of one object equal in all coordinates share it; objects never share one).
+  // Adjacency is built on these, so a file split at UV seams or hard edges stays connected.
+  std::vector<uint32_t> welded;
+  uint32_t welded_count = 0;
   std::vector<uint32_t> object;                    // source object of each triangle
   std::vector<uint32_t> source_triangle;           // its index in that object
   std::vector<Vec3> normal;                        // unit face normal; zero when degenerate
   std::vector<Vec3> centroid;
   std::vector<double> area;
   std::vector<uint8_t> degenerate;                 // too thin to parametrize (see build_atlas_mesh)
-  // neighbor[f][c]: the face across edge (corner c -> c+1), kNone where the segmentation must
-  // cut: mesh boundary, non-manifold or inconsistently oriented edge, hard edge (normals differ),
-  // material boundary, degenerate face. neighbor_edge[f][c]: that edge's index in the neighbor.
+  // neighbor[f][c]: the face across edge (corner c -> c+1) of the welded surface, kNone where the
+  // segmentation must cut: mesh boundary, non-manifold or inconsistently oriented edge, hard edge
+  // (normals differ), material boundary, degenerate face. A non-manifold edge of the welded
+  // surface still joins two faces that share it by position index, as two copies of one surface
+  // do (a double-sided card stored twice). neighbor_edge[f][c]: that edge's index in the neighbor.
   std::vector<std::array<uint32_t, 3>> neighbor;
   std::vector<std::array<uint8_t, 3>> neighbor_edge;
   std::vector<uint8_t> forced_cut_edges;           // per face: bit c set = edge c is a hard/material cut
-  size_t nonmanifold_edges = 0;
+  size_t nonmanifold_edges = 0;                    // of the welded surface
   size_t degenerate_faces = 0;
 
   size_t face_count() const { return triangles.size(); }

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/weld.h"
 #include "kiln/param/metrics.h"
 
 namespace kiln {
@@ -146,23 +147,30 @@ UvMetrics measure_uvs(const Model& model, int uv_set, int width, int height) {
       m.utilization += s.area2d;
     }
 
-    // Seams: an undirected edge is cut when two triangles on it disagree on an endpoint's UV.
+    // Seams: an undirected edge of the welded surface (kiln/mesh/weld.h: vertices split only
+    // because an attribute differs are one) is cut when two triangles on it disagree on an
+    // endpoint's UV.
     struct Side {
-      uint32_t a, b;  // positions, a < b
+      uint32_t a, b;  // positions, welded[a] < welded[b]
       Vec2 ua, ub;
     };
-    std::unordered_map<uint64_t, std::vector<Side>> edges;
-    edges.reserve(o.triangles.size() * 2);
+    // Edges in order of first use, so the sums do not depend on how the vertices are numbered.
+    const std::vector<uint32_t> welded = weld_positions(o.positions);
+    std::unordered_map<uint64_t, uint32_t> slot;
+    slot.reserve(o.triangles.size() * 2);
+    std::vector<std::vector<Side>> edges;
     for (size_t t = 0; t < o.triangles.size(); ++t)
       for (int c = 0; c < 3; ++c) {
         int d = (c + 1) % 3;
         uint32_t a = o.triangles[t][c], b = o.triangles[t][d];
         Vec2 ua = uv.at(t, c), ub = uv.at(t, d);
-        if (a > b) std::swap(a, b), std::swap(ua, ub);
-        if (a == b) continue;
-        edges[(uint64_t(a) << 32) | b].push_back({a, b, ua, ub});
+        if (welded[a] > welded[b]) std::swap(a, b), std::swap(ua, ub);
+        if (welded[a] == welded[b]) continue;
+        auto [it, inserted] = slot.try_emplace((uint64_t(welded[a]) << 32) | welded[b], uint32_t(edges.size()));
+        if (inserted) edges.emplace_back();
+        edges[it->second].push_back({a, b, ua, ub});
       }
-    for (const auto& [key, sides] : edges) {
+    for (const std::vector<Side>& sides : edges) {
       double len = length(transform_point(o.transform, o.positions[sides[0].a]) -
                           transform_point(o.transform, o.positions[sides[0].b]));
       edge_total += len;

@@ -3,8 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <tuple>
+
+#include "kiln/mesh/weld.h"
 
 namespace kiln {
 
@@ -80,30 +80,38 @@ std::vector<SeamEdge> find_seams(const Model& model, int uv_set) {
     const Object& o = model.objects[oi];
     if (!o.has_uvs(uv_set) || o.uvs[uv_set].index.size() < 3 * o.triangles.size()) continue;
     const CornerAttribute<Vec2>& uv = o.uvs[uv_set];
-    // Weld positions by exact value, so unwelded files (one vertex per corner) still match.
-    std::map<std::tuple<double, double, double>, uint32_t> weld;
-    std::vector<uint32_t> id(o.positions.size());
-    for (size_t v = 0; v < o.positions.size(); ++v) {
-      const Vec3& p = o.positions[v];
-      id[v] = weld.emplace(std::tuple{p.x, p.y, p.z}, uint32_t(weld.size())).first->second;
-    }
-    // Undirected edge -> the (triangle, corner at the smaller id, corner at the larger id) uses.
-    std::map<std::pair<uint32_t, uint32_t>, std::vector<std::array<uint32_t, 3>>> edges;
+    // Welded by exact position (kiln/mesh/weld.h), so unwelded files (one vertex per corner)
+    // still match.
+    const std::vector<uint32_t> id = weld_positions(o.positions);
+    // Sides of undirected edges as (welded key, corner 3t + c of the edge's start), sorted: each
+    // edge's sides are adjacent, in corner order.
+    std::vector<std::pair<uint64_t, uint32_t>> sides;
+    sides.reserve(3 * o.triangles.size());
     for (size_t t = 0; t < o.triangles.size(); ++t)
       for (int c = 0; c < 3; ++c) {
-        const int d = (c + 1) % 3;
-        uint32_t p = id[o.triangles[t][c]], q = id[o.triangles[t][d]];
-        if (p == q) continue;
-        const bool flip = p > q;
-        edges[{std::min(p, q), std::max(p, q)}].push_back({uint32_t(t), uint32_t(flip ? d : c), uint32_t(flip ? c : d)});
+        const uint32_t p = id[o.triangles[t][c]], q = id[o.triangles[t][(c + 1) % 3]];
+        if (p != q) sides.push_back({uint64_t(std::min(p, q)) << 32 | std::max(p, q), uint32_t(3 * t + c)});
       }
-    for (const auto& [key, uses] : edges) {
-      if (uses.size() != 2) continue;  // boundary or non-manifold: no partner side
-      const auto &a = uses[0], &b = uses[1];
-      SeamEdge e{uint32_t(oi), uv.at(a[0], int(a[1])), uv.at(a[0], int(a[2])), uv.at(b[0], int(b[1])), uv.at(b[0], int(b[2]))};
-      if (e.a0 == e.b0 && e.a1 == e.b1) continue;  // continuous in UV: no seam
-      seams.push_back(e);
+    std::sort(sides.begin(), sides.end());
+    // Each seam oriented and ordered by its first side (lowest corner), so the seams - and what
+    // stitching does with them - do not depend on how the file numbers its vertices.
+    std::vector<std::pair<uint32_t, SeamEdge>> found;
+    for (size_t i = 0; i < sides.size();) {
+      size_t j = i;
+      while (j < sides.size() && sides[j].first == sides[i].first) ++j;
+      if (j - i == 2) {  // else boundary or non-manifold: no partner side
+        const uint32_t ka = sides[i].second, kb = sides[i + 1].second;
+        const size_t ta = ka / 3, tb = kb / 3;
+        const int ca = int(ka % 3), cb = int(kb % 3), da = (ca + 1) % 3, db = (cb + 1) % 3;
+        const bool same_start = id[o.triangles[tb][cb]] == id[o.triangles[ta][ca]];
+        SeamEdge e{uint32_t(oi), uv.at(ta, ca), uv.at(ta, da), uv.at(tb, same_start ? cb : db),
+                   uv.at(tb, same_start ? db : cb)};
+        if (!(e.a0 == e.b0 && e.a1 == e.b1)) found.push_back({ka, e});  // else continuous in UV: no seam
+      }
+      i = j;
     }
+    std::sort(found.begin(), found.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (const auto& [corner, e] : found) seams.push_back(e);
   }
   return seams;
 }

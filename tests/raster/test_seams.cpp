@@ -1,11 +1,16 @@
-// UV seams: detection on a cube with one chart per face, measurement, stitching.
+// UV seams: detection on a cube with one chart per face (split, renumbered, or as Blender exports
+// a sphere), measurement, stitching.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <random>
 
+#include "kiln/mesh/io.h"
+#include "kiln/mesh/validate.h"
 #include "kiln/raster/dilate.h"
 #include "kiln/raster/rasterize.h"
 #include "kiln/raster/seams.h"
+#include "test_support.h"
 
 namespace kiln {
 namespace {
@@ -68,16 +73,51 @@ TEST(Seams, CubeWithAChartPerFaceHasTwelveSeamEdges) {
     EXPECT_TRUE(e.b0.x == e.b1.x || e.b0.y == e.b1.y);
   }
   // Unwelded copies of the positions (one per corner) are welded by value: same seams.
-  Model split = m;
-  Object& o = split.objects[0];
-  std::vector<Vec3> pos;
-  for (auto& t : o.triangles)
-    for (uint32_t& v : t) {
-      pos.push_back(o.positions[v]);
-      v = uint32_t(pos.size() - 1);
-    }
-  o.positions = pos;
-  EXPECT_EQ(find_seams(split).size(), 12u);
+  EXPECT_EQ(find_seams(test::split_every_corner(m)).size(), 12u);
+}
+
+bool same_seam(const SeamEdge& x, const SeamEdge& y) {
+  return x.object == y.object && x.a0 == y.a0 && x.a1 == y.a1 && x.b0 == y.b0 && x.b1 == y.b1;
+}
+
+// Topology by position (issue 14): split at every corner, or with its vertices numbered in another
+// order, the cube has the same seams in the same order and orientation, so stitching writes the
+// same bytes.
+TEST(Seams, SplitOrRenumberedVerticesGiveTheSameSeamsAndStitch) {
+  const Model m = cube();
+  Model renumbered = m;
+  Object& r = renumbered.objects[0];
+  std::vector<Vec3> reversed(r.positions.rbegin(), r.positions.rend());
+  for (auto& t : r.triangles)
+    for (uint32_t& v : t) v = uint32_t(r.positions.size() - 1 - v);
+  r.positions = reversed;
+  const std::vector<SeamEdge> seams = find_seams(m);
+  ASSERT_EQ(seams.size(), 12u);
+  for (const Model& other : {test::split_every_corner(m), renumbered}) {
+    const std::vector<SeamEdge> o = find_seams(other);
+    ASSERT_EQ(o.size(), seams.size());
+    for (size_t i = 0; i < seams.size(); ++i) EXPECT_TRUE(same_seam(o[i], seams[i])) << "seam " << i;
+    const Image before = bake_noisy(m, 96, 0.1, 5);
+    Image a = before, b = before;
+    const SeamStats sa = stitch_seams(a, seams, 10), sb = stitch_seams(b, o, 10);
+    EXPECT_EQ(sa.mean, sb.mean);
+    EXPECT_EQ(sa.samples, sb.samples);
+    EXPECT_EQ(a.pixels, b.pixels);
+  }
+}
+
+// Blender's export of a UV sphere (tests/data/blender, split at its seam by the exporter): the
+// seam edges inspect() counts (kiln info, 78 in that directory's README) are the ones stitched.
+TEST(Seams, BlendersUvSphereSeamsAreTheWeldedOnes) {
+  const std::filesystem::path file = test::data_dir() / "blender" / "uv_sphere.glb";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " not present";
+  const Model split = load_mesh(file);
+  const std::vector<SeamEdge> seams = find_seams(split);
+  EXPECT_EQ(seams.size(), 78u);
+  EXPECT_EQ(seams.size(), inspect(split).uv_seam_edges);
+  const std::vector<SeamEdge> welded = find_seams(test::weld_every_position(split));
+  ASSERT_EQ(welded.size(), seams.size());
+  for (size_t i = 0; i < seams.size(); ++i) EXPECT_TRUE(same_seam(welded[i], seams[i])) << "seam " << i;
 }
 
 TEST(Seams, ConstantImageHasNoDiscontinuityAndOppositeChartsDifferFully) {

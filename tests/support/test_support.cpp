@@ -9,6 +9,8 @@
 #include <random>
 #include <sstream>
 
+#include "kiln/mesh/weld.h"
+
 namespace kiln::test {
 
 namespace {
@@ -168,6 +170,33 @@ Object sliver_plane(int n, double delta, const std::function<double(double, doub
     }
   set_planar_uvs(o);
   return o;
+}
+
+Model split_every_corner(Model model) {
+  for (Object& o : model.objects) {
+    std::vector<Vec3> positions;
+    positions.reserve(3 * o.triangles.size());
+    for (auto& t : o.triangles)
+      for (uint32_t& v : t) {
+        positions.push_back(o.positions[v]);
+        v = uint32_t(positions.size() - 1);
+      }
+    o.positions = std::move(positions);  // corner attributes are indexed by corner: unchanged
+  }
+  return model;
+}
+
+Model weld_every_position(Model model) {
+  for (Object& o : model.objects) {
+    uint32_t count = 0;
+    const std::vector<uint32_t> id = weld_positions(o.positions, &count);
+    std::vector<Vec3> positions(count);
+    for (size_t v = 0; v < id.size(); ++v) positions[id[v]] = o.positions[v];
+    for (auto& t : o.triangles)
+      for (uint32_t& v : t) v = id[v];
+    o.positions = std::move(positions);
+  }
+  return model;
 }
 
 }  // namespace kiln::test

@@ -37,4 +37,11 @@ void set_planar_uvs(Object& o);
 // triangles a b m, b c m, a c d. UV = (x, y).
 Object sliver_plane(int n, double delta, const std::function<double(double, double)>& z);
 
+// The same surface with every triangle corner a vertex of its own (the same coordinates, the
+// same corner attributes): vertices split as far as an exporter can split them.
+Model split_every_corner(Model model);
+// The opposite: positions equal in all coordinates merged into one (kiln/mesh/weld.h), each
+// object's triangles renumbered; corner attributes unchanged.
+Model weld_every_position(Model model);
+
 }  // namespace kiln::test

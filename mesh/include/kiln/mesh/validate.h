@@ -14,8 +14,9 @@ struct MeshProblems {
   size_t zero_area_triangles = 0;    // area <= 1e-12 * bbox diagonal^2 (collinear, repeated vertex)
   size_t duplicate_triangles = 0;    // same three positions as an earlier triangle, any rotation or winding
   size_t nonmanifold_edges = 0;      // undirected edges shared by more than two triangles
-  // Edges are those of the welded surface: positions equal in all coordinates are one vertex, so
-  // vertices split only because their attributes differ (glTF exporters, UV seams) make no hole.
+  // Edges are those of the welded surface (kiln/mesh/weld.h): positions equal in all coordinates
+  // are one vertex, so vertices split only because their attributes differ (glTF exporters, UV
+  // seams) make no hole.
   size_t boundary_edges = 0;         // edges of exactly one triangle (holes, open meshes)
   // Edges of two triangles whose UV set 0 values differ at the edge's ends: where the surface is
   // cut into charts. Not a problem (not in total()), but what seam stitching works on.

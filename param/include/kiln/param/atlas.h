@@ -41,7 +41,9 @@ struct AtlasReport {
   size_t objects_parametrized = 0;
   size_t objects_kept = 0;         // had UVs and --reparam was not given
   size_t degenerate_triangles = 0; // too thin to flatten: given a zero-area UV
-  size_t nonmanifold_edges = 0;    // cut (their triangles go to different charts)
+  // Edges of the welded surface (kiln/mesh/weld.h) with more than two sides: cut (their triangles
+  // go to different charts), except between two sides that share the edge by position index.
+  size_t nonmanifold_edges = 0;
   size_t split_charts = 0;         // charts split after a failed, flipped or stretched solve
   size_t merged_charts = 0;        // merges accepted after flattening
   double seconds_segment = 0, seconds_parametrize = 0, seconds_pack = 0, seconds_total = 0;

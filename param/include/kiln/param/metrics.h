@@ -39,7 +39,9 @@ struct UvMetrics {
   double stretch_linf = 1.0;
   double angle_distortion = 0.0;
   double utilization = 0.0;     // UV area of non-flipped triangles / atlas area (the unit square)
-  double seam_ratio = 0.0;      // length of interior edges whose two sides have different UVs / length of all edges
+  // Length of interior edges whose two sides have different UVs / length of all edges; edges of
+  // the welded surface (kiln/mesh/weld.h), so vertices split at UV seams are one vertex.
+  double seam_ratio = 0.0;
   size_t overlaps = 0;          // texels whose center more than one triangle covers (count_overlapping_texels)
 };
 

@@ -1,7 +1,7 @@
 // UV seams: edges of the surface that appear twice in the texture, once in each chart.
 //
-// A seam edge is a 3D edge (corners welded by exact position) shared by exactly two triangles of
-// an object whose UVs differ at either end. Along it, the two sides' bilinear lookups should
+// A seam edge is a 3D edge (corners welded by exact position, kiln/mesh/weld.h) shared by exactly
+// two triangles of an object whose UVs differ at either end. Along it, the two sides' bilinear lookups should
 // agree; they differ when the charts were baked or painted independently, and the renderer
 // shows that as a visible line. measure_seams samples both sides at matching points (two per
 // texel of the longer side) and reports the difference (the largest over channels of
@@ -28,6 +28,9 @@ struct SeamEdge {
   Vec2 b0, b1;  // in chart B; a0 and b0 are the same 3D point
 };
 
+// Per object, in order of each edge's first use (triangle, corner), side A that first use's
+// triangle, a0 the edge's start there: the result depends on the surface, not on how the file
+// numbers (or splits) its vertices.
 std::vector<SeamEdge> find_seams(const Model& model, int uv_set = 0);
 
 struct SeamStats {
