@@ -26,6 +26,9 @@ struct BakeArgs {
   // Hemisphere sampling (and the light bake's samples).
   double ao_distance = 0, target_error = 0, target_rmse = 0, curvature_scale = 0;
   std::string id_by = "object";
+  // UDIM tiles and texture sets.
+  bool udim = false;
+  std::string split_by;
   int samples = 64, max_samples = 1024;
   bool error_map = false;
   std::vector<std::string> pairs;
@@ -93,6 +96,10 @@ void print_light_summary(const LightBake& b) {
 
 // Irradiance and light maps of a lit scene (--scene, or the --low mesh alone under --env).
 int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const GlobalOptions& global) {
+  if (args.udim || !args.split_by.empty())
+    throw UsageError{std::string(args.udim ? "--udim" : "--split-by") +
+                     ": only for geometry maps; a light bake (irradiance, lightmap) writes one atlas, or one image per "
+                     "object with --per-object"};
   if (args.target_rmse > 0) throw UsageError{"--target-rmse applies to ao and bent-normal; lit maps take --target-error"};
   LightBakeSettings settings;
   static_cast<TexelSettings&>(settings) = texel_settings(args, global);
@@ -217,11 +224,24 @@ BakeSettings geometry_settings(const BakeArgs& args, std::vector<MapKind> maps, 
   return settings;
 }
 
+// How the images are laid out: UDIM tiles, texture sets.
+BakeLayout bake_layout(const BakeArgs& args) {
+  BakeLayout layout;
+  layout.udim = args.udim;
+  if (!args.split_by.empty()) layout.split_by = *find_split_by(args.split_by);  // CLI11 checked the name
+  if (!args.out_gltf.empty() && layout.udim)
+    throw UsageError{"--out-gltf: glTF has no UDIM tiles; bake --udim without --out-gltf"};
+  if (args.pack_orm && layout.split())
+    throw UsageError{std::string("--pack-orm: not supported yet with ") + (layout.udim ? "--udim" : "--split-by")};
+  return layout;
+}
+
 // The raster and ray totals, seams, and the per-map table (with a high mesh or rays; always
-// when verbose).
-void print_geometry_summary(const BakeArgs& args, const GeometryBake& b, bool verbose) {
-  const BakeResult& result = b.result;
+// when verbose) of one bake, or of one part of a split bake (`label`: "set wood, tile 1002").
+void print_bake_summary(const BakeArgs& args, const GeometryBake& b, const std::string& label, size_t triangles,
+                        const BakeResult& result, bool verbose) {
   const RasterStats& r = result.raster;
+  if (!label.empty()) std::printf("%s (%zu triangles):\n", label.c_str(), triangles);
   std::printf("%dx%d, %d samples/texel: %zu covered texels, %zu triangles (%zu degenerate in UV, %zu wrapped), "
               "raster %.3f s, maps %.3f s\n",
               args.size, args.size, args.supersample, r.covered_texels, r.triangles, r.degenerate_uv, r.wrapped,
@@ -240,6 +260,11 @@ void print_geometry_summary(const BakeArgs& args, const GeometryBake& b, bool ve
     std::fputs(report_table(result).c_str(), stdout);
 }
 
+void print_geometry_summary(const BakeArgs& args, const GeometryBake& b, bool verbose) {
+  if (b.parts.empty()) print_bake_summary(args, b, "", 0, b.result, verbose);
+  for (const BakePart& p : b.parts) print_bake_summary(args, b, p.label(), p.triangles, p.result, verbose);
+}
+
 int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   std::vector<MapKind> maps = parse_map_flag(args.maps);
   if (traits(maps[0]).lighting) return run_light_bake(args, maps, global);
@@ -248,10 +273,11 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   if (args.pack_orm && std::find(maps.begin(), maps.end(), MapKind::Ao) == maps.end())
     throw UsageError{"--pack-orm: needs ao in --maps (the ORM image's R channel is the ambient occlusion)"};
   BakeSettings settings = geometry_settings(args, std::move(maps), global);
+  const BakeLayout layout = bake_layout(args);
   const OutputOptions out = output_options(args);
   check_output_dir(out.dir);
 
-  GeometryBake b = bake_geometry_files(args.low, args.high, args.cage, std::move(settings));
+  GeometryBake b = bake_geometry_files(args.low, args.high, args.cage, std::move(settings), layout);
   end_progress();
   for (const std::string& w : b.warnings) warn(w);
   std::vector<std::string> gltf_warnings;
@@ -321,6 +347,13 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--solid-colors", args->solid_colors, "solid: R,G,B:R,G,B, the linear colours at the two ends of the ramp (default near black to near white)");
   app.add_option("--solid-axis", args->solid_axis, "solid: x,y,z, the axis of marble veins and wood rings")->capture_default_str();
   app.add_option("--pair", args->pairs, "LOWNAME=HIGHNAME: this low object bakes from that high object (repeatable; default: x_low from x_high)");
+  app.add_flag("--udim", args->udim,
+               "Bake every occupied UDIM tile of the UV set (1001 + u + 10 v) into <map>.<tile>.<ext>, each padded on its own; "
+               "a triangle across a tile border is refused");
+  app.add_option("--split-by", args->split_by,
+                 "material: one set of maps per material (texture sets), <material>/<map>.<ext>, each from that "
+                 "material's triangles; triangles without one go to the set 'default'")
+      ->check(CLI::IsMember({"material"}));
   app.add_option("--report", args->report, "Write a JSON report: per map samples, rays, seconds, rays/s, error, misses");
   app.add_option("--out-gltf", args->out_gltf,
                  "Write a glTF asset (.glb, or .gltf with its images beside): the low mesh with its own materials and the "

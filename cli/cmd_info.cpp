@@ -1,12 +1,15 @@
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <string>
 
 #include "commands.h"
 #include "kiln/mesh/io.h"
-#include "load.h"
 #include "kiln/mesh/validate.h"
+#include "kiln/pipeline/texture_sets.h"
+#include "load.h"
 
 namespace kiln::cli {
 
@@ -40,6 +43,25 @@ int run_info(const InfoArgs& args) {
   j["triangles"] = model.triangle_count();
   j["materials"] = model.materials.size();
   j["bounds"] = {{"min", {b.lo.x, b.lo.y, b.lo.z}}, {"max", {b.hi.x, b.hi.y, b.hi.z}}};
+  // UDIM tiles of each UV set whose UVs reach outside [0,1]^2 (none for most meshes).
+  std::vector<UdimLayout> tiled;
+  size_t uv_sets = 0;
+  for (const Object& o : model.objects) uv_sets = std::max(uv_sets, o.uvs.size());
+  for (size_t set = 0; set < uv_sets; ++set) {
+    UdimLayout layout = udim_layout(model, int(set));
+    if (layout.triangles && !layout.inside_unit_square) tiled.push_back(std::move(layout));
+  }
+  if (!tiled.empty()) {
+    j["udim"] = nlohmann::json::array();
+    for (const UdimLayout& l : tiled) {
+      nlohmann::ordered_json tiles = nlohmann::json::array();
+      for (const TileTriangles& t : l.tiles) tiles.push_back({{"tile", t.tile}, {"triangles", t.triangles}});
+      j["udim"].push_back({{"uv_set", l.uv_set},
+                           {"tiles", tiles},
+                           {"crossing_triangles", l.crossing},
+                           {"outside_triangles", l.outside}});
+    }
+  }
   j["problems"] = {{"zero_area_triangles", problems.zero_area_triangles},
                    {"duplicate_triangles", problems.duplicate_triangles},
                    {"nonmanifold_edges", problems.nonmanifold_edges},
@@ -66,6 +88,16 @@ int run_info(const InfoArgs& args) {
   // Seams are where the surface is cut into charts: reported, not a problem. Boundary edges are
   // counted on the welded surface, so a closed mesh split along its seams reads 0.
   std::printf("UV seams: %zu edges (UV set 0)\n", problems.uv_seam_edges);
+  auto triangles = [](size_t n) { return std::to_string(n) + (n == 1 ? " triangle" : " triangles"); };
+  for (const UdimLayout& l : tiled) {
+    std::printf("UDIM tiles (UV set %d):", l.uv_set);
+    for (size_t i = 0; i < l.tiles.size(); ++i)
+      std::printf("%s %d (%s)", i ? "," : "", l.tiles[i].tile, triangles(l.tiles[i].triangles).c_str());
+    if (l.tiles.empty()) std::printf(" none");
+    std::printf("; %s %s a tile border", triangles(l.crossing).c_str(), l.crossing == 1 ? "crosses" : "cross");
+    if (l.outside) std::printf(", %s outside tiles 1001..2000", triangles(l.outside).c_str());
+    std::printf("\n");
+  }
   auto lines = describe(problems);
   std::printf("problems: %s\n", lines.empty() ? "none" : "");
   for (const auto& line : lines) std::printf("  %s\n", line.c_str());

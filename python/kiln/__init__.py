@@ -67,8 +67,8 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
          ao_distance=0, samples=None, target_error=None, target_rmse=None, max_samples=1024,
          error_map=False, curvature_scale=0, id_by="object", high_texture=None, filter="bilinear",
          pairs=None, solid="fbm", solid_frequency=4.0, solid_octaves=5, solid_lacunarity=2.0,
-         solid_gain=0.5, solid_seed=0, solid_colors=None, solid_axis=(0, 0, 1), threads=None,
-         progress=None):
+         solid_gain=0.5, solid_seed=0, solid_colors=None, solid_axis=(0, 0, 1), udim=False,
+         split_by=None, threads=None, progress=None):
     """``kiln bake --low``: bakes geometry maps of `low` (a kiln.Model or a mesh path).
 
     maps: a list of names or "normal,ao" (kiln.map_names()). high, cage: a Model or a path. Rays:
@@ -79,7 +79,9 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
     high_normal_map: "on"/"off" (or True/False): composite the high's own normal textures into
     normal and normal-object. pairs: ["LOW=HIGH", ...] or [(low, high), ...]. solid_*: the
     "solid" map's pattern and parameters (solid_colors: ((r, g, b), (r, g, b)), linear).
-    Returns a kiln.BakeResult.
+    udim: one image per occupied UDIM tile; split_by="material": one set of maps per material
+    (``--udim``, ``--split-by``); the result's maps are then keyed by their file's path without
+    extension ("wood/normal.1002"). Returns a kiln.BakeResult.
     """
     return _kiln._bake(low, high, cage, maps, dict(
         size=size, supersample=supersample, padding=padding, padding_mode=padding_mode,
@@ -90,7 +92,8 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
         curvature_scale=curvature_scale, id_by=id_by, high_texture=high_texture, filter=filter,
         pairs=pairs, solid=solid, solid_frequency=solid_frequency, solid_octaves=solid_octaves,
         solid_lacunarity=solid_lacunarity, solid_gain=solid_gain, solid_seed=solid_seed,
-        solid_colors=solid_colors, solid_axis=solid_axis, threads=threads, progress=progress))
+        solid_colors=solid_colors, solid_axis=solid_axis, udim=udim, split_by=split_by,
+        threads=threads, progress=progress))
 
 
 def load_scene(path, env=None, env_color=None, env_intensity=None, env_rotation=None):

@@ -199,10 +199,21 @@ BakeSettings geometry_settings(const py::dict& d, std::vector<MapKind> maps, boo
   return s;
 }
 
+// cli/cmd_bake.cpp's bake_layout: udim, split_by ("material" or None).
+BakeLayout bake_layout(const py::dict& d) {
+  BakeLayout layout;
+  layout.udim = get<bool>(d, "udim", false);
+  const std::string split_by = get<std::string>(d, "split_by", "none");
+  check_choice(split_by, "split_by", {"none", "material"});
+  layout.split_by = *find_split_by(split_by);
+  return layout;
+}
+
 PyBakeResult bake(const py::object& low, const py::object& high, const py::object& cage, const py::object& maps,
                   const py::dict& d) {
   if (low.is_none()) throw py::value_error("low: the mesh to bake into is required");
   BakeSettings settings = geometry_settings(d, geometry_maps(maps), !high.is_none(), !cage.is_none());
+  const BakeLayout layout = bake_layout(d);
   Progress progress(given(d, "progress") ? py::object(d["progress"]) : py::none());
   settings.progress = progress.function();
   ModelArg l = model_arg(low, "low"), h = model_arg(high, "high"), c = model_arg(cage, "cage");
@@ -213,7 +224,8 @@ PyBakeResult bake(const py::object& low, const py::object& high, const py::objec
       auto lm = l.get();
       auto hm = h.get();
       auto cm = c.get();
-      auto g = std::make_shared<GeometryBake>(bake_geometry(std::move(lm), std::move(hm), std::move(cm), std::move(settings)));
+      auto g = std::make_shared<GeometryBake>(
+          bake_geometry(std::move(lm), std::move(hm), std::move(cm), std::move(settings), layout));
       g->settings.progress = nullptr;  // the callable is not kept by the result
       return g;
     });
@@ -228,10 +240,10 @@ PyBakeResult bake(const py::object& low, const py::object& high, const py::objec
 py::dict maps_of(const py::object& self) {
   const PyBakeResult& r = self.cast<const PyBakeResult&>();
   py::dict out;
-  for (const BakedMap& m : r.maps()) {
-    const Image& img = m.image;
+  for (const auto& [name, map] : r.maps()) {
+    const Image& img = map->image;
     const py::ssize_t f = sizeof(float);
-    out[py::str(m.name)] = view(img.pixels.data(), {img.height, img.width, img.channels},
+    out[py::str(name)] = view(img.pixels.data(), {img.height, img.width, img.channels},
                                 {f * img.width * img.channels, f * img.channels, f}, self);
   }
   return out;
@@ -270,7 +282,8 @@ void bind_bake(py::module_& m) {
   py::class_<PyBakeResult>(m, "BakeResult", "A finished bake: its maps in memory, its report, and write().")
       .def_property_readonly("maps", &maps_of,
                              "dict: map name -> float32 H×W×C array (row 0 at the top, linear values as "
-                             "baked), a read-only view of the result's pixels (no copy)")
+                             "baked), a read-only view of the result's pixels (no copy); with udim or split_by "
+                             "the key is the file's path without extension, as 'wood/normal.1002'")
       .def_property_readonly("report",
                              [](const PyBakeResult& r) {
                                return json_loads(r.geometry ? report_json(*r.geometry) : report_json(*r.light));
@@ -290,7 +303,7 @@ void bind_bake(py::module_& m) {
            "report, the glTF), atomically; returns their paths in the order written.")
       .def("__repr__", [](const PyBakeResult& r) {
         std::string names;
-        for (const BakedMap& m : r.maps()) names += (names.empty() ? "" : ", ") + m.name;
+        for (const auto& [name, map] : r.maps()) names += (names.empty() ? "" : ", ") + name;
         return "<kiln.BakeResult " + std::string(r.geometry ? "geometry" : "light") + ": " + names + ">";
       });
   m.def("_bake", &bake, py::arg("low"), py::arg("high"), py::arg("cage"), py::arg("maps"), py::arg("options"));

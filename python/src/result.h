@@ -13,7 +13,16 @@ struct PyBakeResult {
   std::vector<std::string> warnings;             // the bake's, then what writing added
   int threads = 0;                               // as the bake ran: write() keeps to it
 
-  const std::vector<BakedMap>& maps() const { return geometry ? geometry->result.maps : light->result.maps; }
+  // Every map with its key in BakeResult.maps: the map's name, or for the parts of a split bake
+  // its file stem ("wood/normal.1002").
+  std::vector<std::pair<std::string, const BakedMap*>> maps() const {
+    std::vector<std::pair<std::string, const BakedMap*>> out;
+    if (geometry)
+      for (const MapFile& f : map_files(*geometry)) out.emplace_back(f.stem, f.map);
+    else
+      for (const BakedMap& m : light->result.maps) out.emplace_back(m.name, &m);
+    return out;
+  }
 };
 
 }  // namespace kiln::python

@@ -253,3 +253,53 @@ def test_writing_into_a_file_fails_and_leaves_no_file(tmp_path, bunny):
         r.write(tmp_path / "maps", report=tmp_path / "missing" / "report.json")
     assert not (tmp_path / "missing").exists()
     assert all(not p.name.startswith(".") and "tmp" not in p.name for p in (tmp_path / "maps").iterdir())
+
+
+# Two quads: object "a" in UDIM tile 1001 (material "Dark Oak"), object "b" in tile 1002 ("metal").
+UDIM_OBJ = """v 0 0 0
+v 1 0 0.25
+v 1 1 0
+v 0 1 0.125
+v 2 0 0
+v 3 0 0.25
+v 3 1 0
+v 2 1 0.125
+vt 0.125 0.125
+vt 0.875 0.125
+vt 0.875 0.875
+vt 0.125 0.875
+vt 1.125 0.125
+vt 1.875 0.125
+vt 1.875 0.875
+vt 1.125 0.875
+o a
+usemtl Dark Oak
+f 1/1 2/2 3/3
+f 1/1 3/3 4/4
+o b
+usemtl metal
+f 5/5 6/6 7/7
+f 5/5 7/7 8/8
+"""
+
+
+def test_udim_and_split_by_map_as_the_cli(tmp_path, run_kiln):
+    mesh = tmp_path / "two.obj"
+    mesh.write_text(UDIM_OBJ)
+    run_kiln("bake", "--low", mesh, "--maps", "position,coverage", "--size", 16, "--udim", "--split-by", "material",
+             "--out", tmp_path / "cli", "--report", tmp_path / "cli" / "report.json")
+    r = kiln.bake(mesh, "position,coverage", size=16, udim=True, split_by="material")
+    assert sorted(r.maps) == ["Dark_Oak/coverage.1001", "Dark_Oak/position.1001", "metal/coverage.1002",
+                              "metal/position.1002"]
+    assert r.maps["metal/coverage.1002"].shape == (16, 16, 1)
+    assert [p["tile"] for p in r.report["parts"]] == [1001, 1002]
+    r.write(tmp_path / "py", report=tmp_path / "py" / "report.json")
+    fa, fb = files_of(tmp_path / "cli"), files_of(tmp_path / "py")
+    assert sorted(fa) == sorted(fb)
+    assert all(fa[name] == fb[name] for name in fa if name != "report.json")  # the report has timings
+    u = kiln.bake(mesh, "position", size=16, udim=True)
+    assert sorted(u.maps) == ["position.1001", "position.1002"]
+    with pytest.raises(ValueError, match="split_by"):
+        kiln.bake(mesh, "position", size=16, split_by="object")
+    with pytest.raises(kiln.Error, match="glTF has no UDIM tiles"):
+        u.write(tmp_path / "x", gltf=tmp_path / "x" / "x.glb")

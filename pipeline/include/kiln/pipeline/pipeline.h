@@ -9,3 +9,4 @@
 #include "kiln/pipeline/outputs.h"
 #include "kiln/pipeline/param.h"
 #include "kiln/pipeline/test_cases.h"
+#include "kiln/pipeline/texture_sets.h"
