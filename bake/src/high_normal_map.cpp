@@ -14,24 +14,6 @@ namespace kiln::detail {
 
 namespace {
 
-// IEC 61966-2-1, as raster's codecs apply it.
-double srgb_encode(double linear) {
-  return linear <= 0.0031308 ? 12.92 * linear : 1.055 * std::pow(linear, 1.0 / 2.4) - 0.055;
-}
-
-// A normal texture is data: an sRGB-tagged (or untagged, which PNG readers take as sRGB) file
-// was decoded to linear on reading, so its colour channels are encoded back to the file's values.
-void to_stored_values(Image& image) {
-  if (image.color_space != ColorSpace::sRGB) return;
-  const int c = image.channels;
-  const bool alpha = c == 2 || c == 4;
-  for (size_t i = 0; i < image.pixels.size(); ++i) {
-    if (alpha && int(i % c) == c - 1) continue;
-    image.pixels[i] = float(srgb_encode(image.pixels[i]));
-  }
-  image.color_space = ColorSpace::Linear;
-}
-
 // The CLI says which flag this is (cli/terminal.cpp).
 constexpr const char* kIgnore = "(bake without the high's normal maps to ignore it)";
 
@@ -66,7 +48,7 @@ HighNormalMap::HighNormalMap(const Model& high) : high_(high) {
       if (image.channels != 3 && image.channels != 4)
         throw Error(texture_name(high, m, slot, "normal") + ": a normal texture needs RGB channels, the image has " +
                     std::to_string(image.channels) + " (a height map?) " + kIgnore);
-      to_stored_values(image);
+      // read_texture gives a normal texture's stored values (it is data), whatever its tag.
       levels = std::make_shared<const std::vector<Image>>(std::vector<Image>{std::move(image)});
     }
     Layer l;

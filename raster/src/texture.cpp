@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "kiln/mesh/error.h"
+#include "pixel_encoding.h"
 
 namespace kiln {
 
@@ -17,6 +18,18 @@ Wrap wrap_of(TextureWrap w) {
     case TextureWrap::Repeat:
     default: return Wrap::Repeat;
   }
+}
+
+// glTF's data textures (metallicRoughness, normal, occlusion) hold the file's values as they are;
+// the readers sRGB-decode a file tagged sRGB or untagged (PNG's default), so that is undone.
+void keep_stored_values(Image& image) {
+  if (image.color_space != ColorSpace::sRGB) return;
+  const int c = image.channels;
+  for (size_t i = 0; i < image.pixels.size(); ++i) {
+    if (detail::has_alpha(c) && int(i % c) == c - 1) continue;
+    image.pixels[i] = float(detail::srgb_encode(image.pixels[i]));
+  }
+  image.color_space = ColorSpace::Linear;
 }
 
 std::string image_label(const Model& model, const TextureSlot& slot) {
@@ -73,6 +86,7 @@ Image read_texture(const Model& model, const Material& material, const TextureSl
     }
   }
   if (image.empty() || image.width < 1 || image.height < 1 || image.channels < 1) throw Error(name + ": empty image");
+  if (role != "baseColor" && role != "emissive") keep_stored_values(image);
   for (float v : image.pixels)
     if (!std::isfinite(v)) throw Error(name + ": has a non-finite texel");
   return image;

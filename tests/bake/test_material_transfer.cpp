@@ -98,7 +98,7 @@ TEST(MaterialTransfer, TextureTransformAndClampSamplerOfABlenderExportAreApplied
       const double u = (x + 0.5) / n, v = 1 - (1 - (y + 0.5) / n);
       const double su = t.scale.x * u, sv = t.scale.y * v;
       const double c = std::cos(t.rotation), s = std::sin(t.rotation);
-      const Vec2 at{t.offset.x + c * su - s * sv, 1 - (t.offset.y + s * su + c * sv)};
+      const Vec2 at{t.offset.x + c * su + s * sv, 1 - (t.offset.y - s * su + c * sv)};
       float expected[4], plain[4];
       sample_bilinear(img, at, Wrap::Clamp, Wrap::Clamp, expected);
       sample_bilinear(img, {u, 1 - v}, Wrap::Clamp, Wrap::Clamp, plain);

@@ -45,6 +45,38 @@ TEST(Texture, PngAndJpegBytesDecodeAsTheirFilesDo) {
   EXPECT_EQ(decode_image(bytes_of(dir / "g.jpg"), "g", "").width, 16);
 }
 
+// glTF: only baseColor and emissive are sRGB; an untagged PNG (decoded as sRGB, PNG's default)
+// read as metallicRoughness gives its stored values back.
+TEST(Texture, DataTexturesKeepTheFilesValuesColourTexturesAreDecoded) {
+  Image stored(4, 1, 3);
+  for (int x = 0; x < 4; ++x)
+    for (int c = 0; c < 3; ++c) stored.at(x, 0)[c] = float((x * 3 + c) * 20 / 255.0);
+  stored.color_space = ColorSpace::Linear;  // written as is: 8-bit values (x * 3 + c) * 20
+  auto dir = test::temp_dir("texture_roles");
+  write_image(stored, dir / "mr.png", {PixelType::UInt8});
+  Model model;
+  model.source = dir / "m.gltf";
+  Material m;
+  m.metallic_roughness_texture.uri = "mr.png";
+  // Tag it sRGB as most exporters' files are read: an sRGB-tagged copy of the same bytes.
+  Image tagged = stored;
+  tagged.color_space = ColorSpace::sRGB;  // linear values that encode to the same bytes
+  for (float& v : tagged.pixels) v = float(v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4));
+  write_image(tagged, dir / "mr_srgb.png", {PixelType::UInt8});
+  for (const char* file : {"mr.png", "mr_srgb.png"}) {
+    m.metallic_roughness_texture.uri = file;
+    const Image data = read_texture(model, m, m.metallic_roughness_texture, "metallicRoughness");
+    EXPECT_EQ(data.color_space, ColorSpace::Linear);
+    for (int x = 0; x < 4; ++x)
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(data.at(x, 0)[c] * 255.0, (x * 3 + c) * 20, 1e-3) << file;  // the byte, not its decode
+  }
+  m.base_color_texture.uri = "mr_srgb.png";
+  const Image colour = read_texture(model, m, m.base_color_texture, "baseColor");
+  EXPECT_EQ(colour.color_space, ColorSpace::sRGB);
+  EXPECT_LT(colour.at(3, 0)[2], stored.at(3, 0)[2] - 0.1f);  // decoded: darker than the stored 0.86
+}
+
 TEST(Texture, UndecodableBytesNameTheMaterialAndImage) {
   Model model;
   model.source = "/assets/crate.glb";
@@ -72,7 +104,8 @@ TEST(Texture, UndecodableBytesNameTheMaterialAndImage) {
   }
 }
 
-// KHR_texture_transform's example: offset, then rotation, then scale, in glTF's v-down space.
+// KHR_texture_transform: scale, then rotation, then offset, in glTF's v-down space, the rotation
+// as Blender and three.js read it (tests/mesh/test_texture_transform.cpp checks Blender's).
 TEST(Texture, TransformFollowsTheExtensionsMatrix) {
   TextureSlot slot;
   slot.offset = {0.25, 0.5};
@@ -82,7 +115,7 @@ TEST(Texture, TransformFollowsTheExtensionsMatrix) {
     // glTF coordinates of the kiln UV, then T R S by hand.
     const double u = uv.x, v = 1 - uv.y;
     const double su = 2 * u, sv = 3 * v;
-    const double ru = -sv, rv = su;  // cos 90 = 0, sin 90 = 1: (c u - s v, s u + c v)
+    const double ru = sv, rv = -su;  // cos 90 = 0, sin 90 = 1: (c u + s v, -s u + c v), see model.cpp
     const Vec2 expected{0.25 + ru, 1 - (0.5 + rv)};
     const Vec2 got = slot.transform_uv(uv);
     EXPECT_NEAR(got.x, expected.x, 1e-12);

@@ -25,7 +25,9 @@ std::string texture_name(const Model& model, const Material& material, const Tex
                          const std::string& role);
 
 // Reads `slot`'s image: embedded bytes decoded, or the file (a relative URI resolved against
-// model.source's directory). Throws kiln::Error "<texture_name>: <problem>" for a missing or
+// model.source's directory). Roles "baseColor" and "emissive" are colour (sRGB files decoded to
+// linear); every other role is data, as glTF defines them: the file's stored values whatever its
+// colour tag, color_space Linear. Throws kiln::Error "<texture_name>: <problem>" for a missing or
 // undecodable image, an empty one, or one with non-finite texels.
 Image read_texture(const Model& model, const Material& material, const TextureSlot& slot, const std::string& role);
 
