@@ -9,6 +9,7 @@
 #include "kiln/mesh/io.h"
 #include "kiln/mesh/validate.h"
 #include "kiln/pipeline/texture_sets.h"
+#include "kiln/raster/texture.h"
 #include "load.h"
 
 namespace kiln::cli {
@@ -43,6 +44,16 @@ int run_info(const InfoArgs& args) {
   j["triangles"] = model.triangle_count();
   j["materials"] = model.materials.size();
   j["bounds"] = {{"min", {b.lo.x, b.lo.y, b.lo.z}}, {"max", {b.hi.x, b.hi.y, b.hi.z}}};
+  // Every texture the materials name, read (files beside the mesh, images embedded in it).
+  const std::vector<TextureInfo> textures = describe_textures(model);
+  j["textures"] = nlohmann::json::array();
+  for (const TextureInfo& t : textures) {
+    nlohmann::ordered_json e = {{"material", t.material}, {"role", t.role}, {"image", t.image}, {"uv_set", t.uv_set},
+                                {"texture_transform", t.transformed}};
+    if (t.error.empty()) e.update({{"width", t.width}, {"height", t.height}, {"channels", t.channels}});
+    else e["error"] = t.error;
+    j["textures"].push_back(std::move(e));
+  }
   // UDIM tiles of each UV set whose UVs reach outside [0,1]^2 (none for most meshes).
   std::vector<UdimLayout> tiled;
   size_t uv_sets = 0;
@@ -85,6 +96,13 @@ int run_info(const InfoArgs& args) {
                 o["vertices"].get<size_t>(), o["triangles"].get<size_t>(), o["faces"].get<size_t>(),
                 o["uv_sets"].get<size_t>(), o["normals"].get<bool>() ? "yes" : "no",
                 o["tangents"].get<bool>() ? "yes" : "no", o["colors"].get<bool>() ? "yes" : "no");
+  for (const TextureInfo& t : textures) {
+    std::printf("texture: material '%s' %s %s", t.material.c_str(), t.role.c_str(), t.image.c_str());
+    if (t.error.empty()) std::printf(": %dx%d, %d channels", t.width, t.height, t.channels);
+    std::printf(", UV set %d%s", t.uv_set, t.transformed ? ", KHR_texture_transform" : "");
+    if (!t.error.empty()) std::printf(": cannot be read: %s", t.error.c_str());
+    std::printf("\n");
+  }
   // Seams are where the surface is cut into charts: reported, not a problem. Boundary edges are
   // counted on the welded surface, so a closed mesh split along its seams reads 0.
   std::printf("UV seams: %zu edges (UV set 0)\n", problems.uv_seam_edges);

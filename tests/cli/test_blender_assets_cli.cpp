@@ -24,6 +24,20 @@ TEST(BlenderAssetsCli, InfoCountsTheWeldedSurfaceNotTheExportersSplitVertices) {
   EXPECT_NE(suzanne.out.find("84 boundary edges"), std::string::npos) << suzanne.out;  // its eye sockets, by bmesh
 }
 
+TEST(BlenderAssetsCli, InfoListsEachMaterialsTexturesWithTheirSizes) {
+  test::Run rock = test::run_kiln("info " + blender("rock_high.glb"));
+  ASSERT_EQ(rock.exit_code, 0) << rock.err;
+  EXPECT_NE(rock.out.find("texture: material 'rock_albedo' baseColor embedded image 'rock_albedo': 128x128, 3 channels, "
+                          "UV set 0\n"),
+            std::string::npos)
+      << rock.out;
+  test::Run plane = test::run_kiln("info " + blender("textured_transform.glb"));
+  ASSERT_EQ(plane.exit_code, 0) << plane.err;
+  EXPECT_NE(plane.out.find("embedded image 'quadrants': 64x64, 3 channels, UV set 0, KHR_texture_transform"),
+            std::string::npos)
+      << plane.out;
+}
+
 TEST(BlenderAssetsCli, TextureBakeReadsTheHighsEmbeddedBaseColor) {
   const fs::path dir = test::temp_dir("blender-rock");
   test::Run r = test::run_kiln("bake --quiet --low " + blender("rock_low.glb") + " --high " + blender("rock_high.glb") +
