@@ -72,5 +72,31 @@ TEST(BlenderAssetsCli, LightBakeUsesTheCratesEmbeddedAlbedoWithoutWarning) {
   EXPECT_TRUE(fs::is_regular_file(dir / "lightmap.exr"));
 }
 
+// Every exported file bakes as a low on its own: position, normal-object and AO, every map
+// written, no message on stderr but the one the file deserves (a warning would say it was misread).
+TEST(BlenderAssetsCli, EveryExportedFileBakesAsALow) {
+  for (const char* name : {"uv_sphere.glb", "suzanne.glb", "rock_high.glb", "rock_low.glb", "two_uv_sets.glb",
+                           "crate_scene.glb", "textured_transform.glb"}) {
+    const fs::path dir = test::temp_dir(std::string("blender-low-") + name);
+    test::Run r = test::run_kiln("bake --quiet --low " + blender(name) +
+                                 " --maps position,normal-object,ao --samples 4 --size 32 --out " + test::shell_quote(dir));
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
+    // The crate scene's two objects each fill the unit square: that overlap is real and said.
+    if (std::string(name) == "crate_scene.glb") EXPECT_NE(r.err.find("overlapping UVs"), std::string::npos) << r.err;
+    else EXPECT_EQ(r.err, "") << name;
+    for (const char* map : {"position.exr", "normal-object.png", "ao.png"})
+      EXPECT_TRUE(fs::is_regular_file(dir / map)) << name << ": " << map;
+  }
+}
+
+// A light bake of the file with a Lightmap Pack UV set uses it (TEXCOORD_1), as engines expect.
+TEST(BlenderAssetsCli, LightBakeOfTwoUvSetsUsesTheSecond) {
+  const fs::path dir = test::temp_dir("blender-two-uv-sets");
+  test::Run r = test::run_kiln("bake --scene " + blender("two_uv_sets.glb") +
+                               " --maps irradiance --size 32 --env-color 1,1,1 --out " + test::shell_quote(dir));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("lightmap UVs: UV set 1 (TEXCOORD_1) of every receiver"), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace kiln
