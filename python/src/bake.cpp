@@ -250,7 +250,7 @@ py::dict maps_of(const py::object& self) {
 }
 
 py::list write(PyBakeResult& r, const py::object& dir, const py::object& format, const py::object& report,
-               const py::object& gltf) {
+               const py::object& gltf, bool pack_orm) {
   OutputOptions out;
   out.dir = to_path(dir, "dir");
   if (!format.is_none()) {
@@ -259,15 +259,13 @@ py::list write(PyBakeResult& r, const py::object& dir, const py::object& format,
     out.format = f;
   }
   if (!report.is_none()) out.report = to_path(report, "report");
-  if (!gltf.is_none()) {
-    if (r.light) throw py::value_error("gltf: a light bake writes no glTF (its generated UVs go to DIR/lightmap-uvs.glb)");
-    out.gltf = to_path(gltf, "gltf");
-  }
+  if (!gltf.is_none()) out.gltf = to_path(gltf, "gltf");
+  out.pack_orm = pack_orm;
   std::vector<std::string> added;
   std::vector<WrittenFile> files = run_released([&] {
     return in_arena(r.threads, [&] {
       check_output_dir(out.dir);
-      return r.geometry ? write_outputs(*r.geometry, out, &added) : write_outputs(*r.light, out);
+      return r.geometry ? write_outputs(*r.geometry, out, &added) : write_outputs(*r.light, out, &added);
     });
   });
   r.warnings.insert(r.warnings.end(), added.begin(), added.end());
@@ -298,9 +296,10 @@ void bind_bake(py::module_& m) {
                              [](const PyBakeResult& r) { return r.light ? r.light->uvs.message : std::string(); },
                              "light bakes: which lightmap UV set was used and whether it was generated")
       .def("write", &write, py::arg("dir"), py::arg("format") = py::none(), py::arg("report") = py::none(),
-           py::arg("gltf") = py::none(),
+           py::arg("gltf") = py::none(), py::arg("pack_orm") = false,
            "Writes the files `kiln bake --out DIR` writes (maps in their default format or `format`, the "
-           "report, the glTF), atomically; returns their paths in the order written.")
+           "report, the glTF: `--out-gltf`, with the light map as MOZ_lightmap for a light bake; "
+           "pack_orm: `--pack-orm`), atomically; returns their paths in the order written.")
       .def("__repr__", [](const PyBakeResult& r) {
         std::string names;
         for (const auto& [name, map] : r.maps()) names += (names.empty() ? "" : ", ") + name;

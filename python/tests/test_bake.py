@@ -103,6 +103,26 @@ def test_high_normal_map_keyword_maps_as_the_cli(tmp_path, run_kiln):
         kiln.bake(low, ["normal"], high=high, size=16, high_normal_map="maybe")
 
 
+def test_gltf_outputs_are_byte_identical_to_the_cli(tmp_path, test_data, run_kiln):
+    """Blender-exported files: material transfer, --pack-orm and a light bake's MOZ_lightmap glb."""
+    blender = test_data / "blender"
+    low, high = blender / "rock_low.glb", blender / "rock_high.glb"
+    maps = "normal,ao,base-color,roughness,metallic"
+    run_kiln("bake", "--low", low, "--high", high, "--maps", maps, "--size", 32, "--samples", 8,
+             "--out", tmp_path / "cli", "--out-gltf", tmp_path / "cli" / "rock.glb", "--pack-orm")
+    r = kiln.bake(str(low), maps, high=str(high), size=32, samples=8)
+    r.write(tmp_path / "py", gltf=tmp_path / "py" / "rock.glb", pack_orm=True)
+    assert "orm.png" in files_of(tmp_path / "py")
+    assert_same_files(tmp_path / "cli", tmp_path / "py")
+    scene = blender / "crate_scene.glb"
+    run_kiln("bake", "--scene", scene, "--maps", "irradiance", "--size", 16, "--samples", 4,
+             "--out", tmp_path / "cli_light", "--out-gltf", tmp_path / "cli_light" / "lit.glb")
+    lit = kiln.bake_scene(str(scene), "irradiance", size=16, samples=4)
+    lit.write(tmp_path / "py_light", gltf=tmp_path / "py_light" / "lit.glb")
+    assert "lit.glb" in files_of(tmp_path / "py_light")
+    assert_same_files(tmp_path / "cli_light", tmp_path / "py_light")
+
+
 def test_bake_result_maps_and_report(tmp_path, bunny):
     low, high = bunny
     r = kiln.bake(low, ["position", "ao"], high=high, size=64, samples=16)
