@@ -140,7 +140,7 @@ Scene scene_from_model(Model model) {
   s.cast.assign(n, 1);
   s.albedo_override.assign(n, Vec3{NAN, 0, 0});
   s.emission_override.assign(n, Vec3{NAN, 0, 0});
-  s.double_sided.assign(model.materials.size(), 0);
+  for (const Material& m : model.materials) s.double_sided.push_back(m.double_sided);
   s.warnings = model.warnings;
   s.model = std::move(model);
   return s;
@@ -156,8 +156,6 @@ Scene load_scene(const std::filesystem::path& path, const SceneOptions& options)
     if (ext == ".gltf" || ext == ".glb") {
       nlohmann::json j = detail::read_gltf_json(path);
       scene.lights = detail::gltf_lights(j, Mat4::identity(), path.string());
-      scene.double_sided = detail::gltf_double_sided(j);
-      scene.double_sided.resize(scene.model.materials.size(), 0);
     }
   }
   // JSON scenes hold absolute texture paths already (each relative to its own mesh file).

@@ -192,11 +192,4 @@ std::vector<Light> gltf_lights(const json& gltf, const Mat4& parent, const std::
   return out;
 }
 
-std::vector<uint8_t> gltf_double_sided(const json& gltf) {
-  std::vector<uint8_t> out;
-  for (const json& m : gltf.value("materials", json::array()))
-    out.push_back(m.is_object() && m.value("doubleSided", false) ? 1 : 0);
-  return out;
-}
-
 }  // namespace kiln::detail

@@ -21,9 +21,6 @@ Mat4 node_matrix(const nlohmann::json& node, const std::string& where);
 // by `parent`. Throws kiln::Error naming `file` and the light or node at fault.
 std::vector<Light> gltf_lights(const nlohmann::json& gltf, const Mat4& parent, const std::string& file);
 
-// materials[i].doubleSided of the glTF, one entry per material.
-std::vector<uint8_t> gltf_double_sided(const nlohmann::json& gltf);
-
 // A light object of the JSON scene schema (scene.h). `where` is "scene.json: lights[2]".
 Light json_light(const nlohmann::json& j, const std::string& where);
 

@@ -117,10 +117,10 @@ Scene read_json_scene(const std::filesystem::path& path) {
     std::filesystem::path mesh = resolve(base, e["file"].get<std::string>());
     Model m = load_mesh(mesh);
     std::vector<uint8_t> ds;
+    for (const Material& mat : m.materials) ds.push_back(mat.double_sided);
     std::string ext = lower_extension(mesh);
     if (ext == ".gltf" || ext == ".glb") {
       json g = read_gltf_json(mesh);
-      ds = gltf_double_sided(g);
       for (Light& l : gltf_lights(g, placement, mesh.string())) scene.lights.push_back(l);
     }
     append_model(scene, std::move(m), placement, e, where, ds);

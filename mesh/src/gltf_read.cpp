@@ -603,6 +603,9 @@ class Reader {
     if (pbr.baseColorFactor.size() == 4)
       out.base_color = {pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2], pbr.baseColorFactor[3]};
     if (m.emissiveFactor.size() == 3) out.emissive = {m.emissiveFactor[0], m.emissiveFactor[1], m.emissiveFactor[2]};
+    out.double_sided = m.doubleSided;
+    out.alpha_mode = m.alphaMode == "MASK" ? AlphaMode::Mask : m.alphaMode == "BLEND" ? AlphaMode::Blend : AlphaMode::Opaque;
+    out.alpha_cutoff = m.alphaCutoff;
     out.metallic = pbr.metallicFactor;
     out.roughness = pbr.roughnessFactor;
     out.base_color_texture = texture_slot(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
@@ -624,7 +627,7 @@ class Reader {
       if (s.IsNumber()) out.emissive_strength = s.GetNumberAsDouble();
     }
     if (!isfinite(out.base_color) || !isfinite(out.emissive) || !std::isfinite(out.emissive_strength) ||
-        !std::isfinite(out.metallic) || !std::isfinite(out.roughness) || !std::isfinite(out.normal_texture.strength) ||
+        !std::isfinite(out.metallic) || !std::isfinite(out.roughness) || !std::isfinite(out.alpha_cutoff) || !std::isfinite(out.normal_texture.strength) ||
         !std::isfinite(out.occlusion_texture.strength))
       fail(where + ": factor is not finite");
     return out;

@@ -440,9 +440,13 @@ class Writer {
 
   json material(const Material& m, const GltfTextures& t, bool dielectric) {
     if (!isfinite(m.base_color) || !isfinite(m.emissive) || !std::isfinite(m.emissive_strength) ||
-        !std::isfinite(m.metallic) || !std::isfinite(m.roughness) || !std::isfinite(t.lightmap_intensity))
+        !std::isfinite(m.metallic) || !std::isfinite(m.roughness) || !std::isfinite(t.lightmap_intensity) ||
+        !std::isfinite(m.alpha_cutoff))
       throw Error(file_ + ": material '" + m.name + "': factor is not finite");
     json out = {{"name", m.name}};
+    if (m.double_sided) out["doubleSided"] = true;
+    if (m.alpha_mode != AlphaMode::Opaque) out["alphaMode"] = m.alpha_mode == AlphaMode::Mask ? "MASK" : "BLEND";
+    if (m.alpha_mode == AlphaMode::Mask && m.alpha_cutoff != 0.5) out["alphaCutoff"] = std::max(0.0, m.alpha_cutoff);
     json pbr;
     Vec4 base = t.base_color.empty() ? m.base_color : Vec4{1, 1, 1, 1};  // a baked map holds the colour
     pbr["baseColorFactor"] = {base.x, base.y, base.z, base.w};

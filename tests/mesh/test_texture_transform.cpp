@@ -43,5 +43,23 @@ TEST(TextureTransform, TheSpecsExampleReadsTheLowerLeftQuadrant) {
     }
 }
 
+// Material flags a real asset carries survive a rewrite: Blender marks its materials double-sided.
+TEST(TextureTransform, DoubleSidedAndAlphaModeRoundTrip) {
+  Model m = load_mesh(KILN_TEST_DATA "/blender/rock_high.glb");
+  ASSERT_EQ(m.materials.size(), 1u);
+  EXPECT_TRUE(m.materials[0].double_sided);
+  m.materials[0].alpha_mode = AlphaMode::Mask;
+  m.materials[0].alpha_cutoff = 0.25;
+  const auto path = std::filesystem::temp_directory_path() / "kiln_double_sided_round_trip.glb";
+  save_gltf(m, path);
+  const Model back = load_mesh(path);
+  std::filesystem::remove(path);
+  ASSERT_EQ(back.materials.size(), 1u);
+  EXPECT_TRUE(back.materials[0].double_sided);
+  EXPECT_EQ(back.materials[0].alpha_mode, AlphaMode::Mask);
+  EXPECT_EQ(back.materials[0].alpha_cutoff, 0.25);
+  EXPECT_EQ(back.images.size(), 1u);  // its embedded image embedded again
+}
+
 }  // namespace
 }  // namespace kiln

@@ -66,8 +66,14 @@ struct EmbeddedImage {
   std::vector<uint8_t> bytes;
 };
 
+// How a material's alpha is read (glTF alphaMode).
+enum class AlphaMode : uint8_t { Opaque, Mask, Blend };
+
 struct Material {
   std::string name;
+  bool double_sided = false;            // glTF doubleSided: lit and emitting on both sides
+  AlphaMode alpha_mode = AlphaMode::Opaque;
+  double alpha_cutoff = 0.5;            // Mask: alpha below it is cut out
   Vec4 base_color{1, 1, 1, 1};          // linear RGBA factor
   TextureSlot base_color_texture;       // sRGB
   double metallic = 1, roughness = 1;   // glTF's defaults
