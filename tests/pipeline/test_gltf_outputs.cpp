@@ -111,7 +111,9 @@ void expect_valid(const Validator& v, const std::filesystem::path& file, bool no
   const json r = validate(v, file);
   ASSERT_TRUE(r.contains("issues")) << r.dump();
   EXPECT_EQ(r["issues"]["numErrors"], 0) << messages(r);
-  if (no_warnings) EXPECT_EQ(r["issues"]["numWarnings"], 0) << messages(r);
+  if (no_warnings) {
+    EXPECT_EQ(r["issues"]["numWarnings"], 0) << messages(r);
+  }
 }
 
 // --- geometry bakes ---
