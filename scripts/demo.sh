@@ -23,6 +23,12 @@ step "A solid texture: marble veins through Spot, continuous across every UV sea
 "$kiln" bake --low samples/spot.obj --maps solid --solid marble --solid-frequency 6 --solid-colors 0.8,0.75,0.7:0.15,0.1,0.1 \
   --size 1024 --supersample 4 --out "$out/spot_marble"
 
+step "A Blender export: its embedded base colour transferred, a complete glb with packed ORM"
+"$kiln" info tests/data/blender/rock_high.glb
+"$kiln" bake --low tests/data/blender/rock_low.glb --high tests/data/blender/rock_high.glb \
+  --maps base-color,normal,ao,roughness,metallic --size 512 --samples 32 --pack-orm \
+  --out-gltf "$out/rock/rock.glb" --out "$out/rock"
+
 step "Lighting: Spot under a uniform sky, direct and one bounce"
 "$kiln" bake --low samples/spot.obj --env-color 1,0.9,0.8 --maps irradiance,lightmap --size 512 --samples 32 --bounces 1 --out "$out/spot_light"
 
