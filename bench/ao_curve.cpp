@@ -32,8 +32,10 @@
 #include "kiln/bake/bake.h"
 #include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/io.h"
+#include "process_stats.h"
 
 using namespace kiln;
+using kiln::bench::cpu_now;
 
 namespace {
 
@@ -44,12 +46,6 @@ struct Point {
   double bias_blender = NAN;  // mean of (kiln - Blender): a systematic offset, as opposed to noise
   size_t rays = 0;
 };
-
-double cpu_now() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 std::vector<double> parse_list(const std::string& s) {
   std::vector<double> out;

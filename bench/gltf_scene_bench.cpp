@@ -20,18 +20,12 @@
 #include "kiln/mesh/io.h"
 #include "kiln/pipeline/geometry_bake.h"
 #include "kiln/raster/image.h"
+#include "process_stats.h"
 
 using namespace kiln;
+using kiln::bench::status_kb;
 
 namespace {
-
-long status_kb(const char* field) {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind(field, 0) == 0) return std::atol(line.c_str() + std::string(field).size() + 1);
-  return -1;
-}
 
 // A bumpy UV sphere (poles on z) of `rings` x 2 rings quads, UVs (theta, phi) mapped into cell
 // `cell` of a grid x grid atlas, placed at `center`.

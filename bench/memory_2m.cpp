@@ -23,25 +23,13 @@
 
 #include "kiln/bake/bake.h"
 #include "kiln/param/projection.h"
+#include "process_stats.h"
 
 using namespace kiln;
+using kiln::bench::cpu_now;
+using kiln::bench::status_kb;
 
 namespace {
-
-// kB of a /proc/self/status field ("VmRSS", "VmHWM").
-long status_kb(const char* field) {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind(field, 0) == 0) return std::atol(line.c_str() + std::string(field).size() + 1);
-  return -1;
-}
-
-double cpu_now() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 // A UV-sphere tessellation (poles on z) of `rings` x 2*rings quads, radius displaced by
 // 1 + amp * sin(5 theta) sin(4 phi) cos(3 phi) (smooth, so normals are well defined), with
