@@ -244,17 +244,15 @@ class Writer {
       for (int32_t m : o.materials) need_default |= m == kNoMaterial;
     }
     reserve_image_names();
-    // Formats without PBR materials leave Material's glTF defaults (metallic 1): not metal.
-    const std::string source_ext = lower(model_.source.extension().string());
-    const bool dielectric = source_ext == ".obj" || source_ext == ".ply" || source_ext == ".off" || source_ext == ".stl";
     for (size_t i = 0; i < model_.materials.size(); ++i)
-      materials_.push_back(material(model_.materials[i], textures_.for_material(i), dielectric));
+      materials_.push_back(material(model_.materials[i], textures_.for_material(i)));
     default_material_ = -1;
     if (need_default) {
       Material d;
       d.name = "default";
+      d.metallic = 0;  // kiln's own material is dielectric (glTF's default is metal)
       default_material_ = int32_t(materials_.size());
-      materials_.push_back(material(d, textures_.for_material(model_.materials.size()), true));
+      materials_.push_back(material(d, textures_.for_material(model_.materials.size())));
     }
   }
 
@@ -438,7 +436,7 @@ class Writer {
     return info;
   }
 
-  json material(const Material& m, const GltfTextures& t, bool dielectric) {
+  json material(const Material& m, const GltfTextures& t) {
     if (!isfinite(m.base_color) || !isfinite(m.emissive) || !std::isfinite(m.emissive_strength) ||
         !std::isfinite(m.metallic) || !std::isfinite(m.roughness) || !std::isfinite(t.lightmap_intensity) ||
         !std::isfinite(m.alpha_cutoff))
@@ -452,7 +450,7 @@ class Writer {
     pbr["baseColorFactor"] = {base.x, base.y, base.z, base.w};
     json tex = texture_info(t.base_color, t.uv_set, m.base_color_texture, nullptr);
     if (!tex.is_null()) pbr["baseColorTexture"] = std::move(tex);
-    double metallic = t.metallic_roughness.empty() ? (dielectric ? 0.0 : m.metallic) : 1.0;
+    double metallic = t.metallic_roughness.empty() ? m.metallic : 1.0;
     double roughness = t.metallic_roughness.empty() ? m.roughness : 1.0;
     pbr["metallicFactor"] = std::clamp(metallic, 0.0, 1.0);
     pbr["roughnessFactor"] = std::clamp(roughness, 0.0, 1.0);

@@ -70,6 +70,15 @@ bool parse_double(std::string_view token, double& out) {
 
 // MTL library: the fields kiln's Material carries. Kd is taken as linear (it is what Blender
 // writes from its linear base color and what glTF's baseColorFactor expects).
+// An OBJ material before its MTL lines: dielectric, as Phong materials are (Material's defaults
+// are glTF's, which say metal); MTL's PBR extension (Pm, Pr) may say otherwise.
+Material obj_material(const std::string& name) {
+  Material m;
+  m.name = name;
+  m.metallic = 0;
+  return m;
+}
+
 void read_mtl(const std::filesystem::path& mtl_path, std::unordered_map<std::string, Material>& library) {
   std::string data = read_file(mtl_path);
   std::string_view rest(data);
@@ -94,8 +103,7 @@ void read_mtl(const std::filesystem::path& mtl_path, std::unordered_map<std::str
     if (key == "newmtl") {
       std::string name(trim(args));
       current = &library[name];
-      *current = Material{};
-      current->name = name;
+      *current = obj_material(name);
       continue;
     }
     if (!current) continue;
@@ -119,6 +127,10 @@ void read_mtl(const std::filesystem::path& mtl_path, std::unordered_map<std::str
       current->emissive = c;
     } else if (key == "d" && parse_double(next_token(args), d) && std::isfinite(d)) {
       current->base_color.w = std::clamp(d, 0.0, 1.0);
+    } else if (key == "Pr" && parse_double(next_token(args), d) && std::isfinite(d)) {
+      current->roughness = std::clamp(d, 0.0, 1.0);  // the PBR extension of MTL (Blender, exporters)
+    } else if (key == "Pm" && parse_double(next_token(args), d) && std::isfinite(d)) {
+      current->metallic = std::clamp(d, 0.0, 1.0);
     } else if (key == "map_Kd") {
       current->base_color_texture.uri = texture_name(args);
     } else if (key == "map_Ke") {
@@ -363,9 +375,7 @@ void ObjParser::begin_object(std::string name) {
 void ObjParser::use_material(const std::string& name) {
   auto [it, inserted] = material_index_.try_emplace(name, int32_t(materials_.size()));
   if (inserted) {
-    Material m;
-    m.name = name;
-    materials_.push_back(m);
+    materials_.push_back(obj_material(name));
   }
   material_ = it->second;
 }

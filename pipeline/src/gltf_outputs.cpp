@@ -24,13 +24,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-// Materials read from these formats carry no PBR factors (Material's glTF defaults say metal):
-// the glTF writer writes them dielectric, and so does the ORM image.
-bool pbr_less_source(const Model& m) {
-  const std::string ext = lower(m.source.extension().string());
-  return ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl";
-}
-
 const BakedMap* find_map(const std::vector<BakedMap>& maps, const std::string& name) {
   for (const BakedMap& m : maps)
     if (m.name == name) return &m;
@@ -94,14 +87,13 @@ BakedMap pack_orm(const Model& low, const BakeResult& result, const BakeSettings
   orm.image.color_space = ColorSpace::Linear;
 
   // Each material's values (index materials.size(): triangles without one, kiln's dielectric default).
-  const bool dielectric = pbr_less_source(low);
   std::vector<MaterialSource> sources(low.materials.size() + 1);
   size_t textured = 0, by_factor = 0;
   for (size_t i = 0; i < low.materials.size(); ++i) {
     const Material& m = low.materials[i];
     MaterialSource& s = sources[i];
     s.roughness = std::clamp(m.roughness, 0.0, 1.0);
-    s.metallic = dielectric ? 0.0 : std::clamp(m.metallic, 0.0, 1.0);
+    s.metallic = std::clamp(m.metallic, 0.0, 1.0);
     const TextureSlot& slot = m.metallic_roughness_texture;
     if (slot.empty() || (rough_map && metal_map)) continue;
     if (slot.uv_set == settings.uv_set && !slot.has_transform()) {
@@ -135,7 +127,7 @@ BakedMap pack_orm(const Model& low, const BakeResult& result, const BakeSettings
           const float* t = s.texture->at(x, y);
           const int c = s.texture->channels;
           r *= t[std::min(1, c - 1)];
-          if (!dielectric) mt *= t[std::min(2, c - 1)];
+          mt *= t[std::min(2, c - 1)];
         }
         px[1] = float(std::clamp(r, 0.0, 1.0));
         px[2] = float(std::clamp(mt, 0.0, 1.0));

@@ -73,7 +73,7 @@ TEST(ObjRead, NegativeIndicesCountBackFromLastDefined) {
 
 TEST(ObjRead, GroupsAndMaterialsMakeObjectsWithMaterialIndices) {
   fs::path dir = test::temp_dir("obj-groups");
-  test::write_file(dir / "two.mtl", "newmtl red\nKd 1 0 0\nmap_Kd red.png\nnewmtl blue\nKd 0 0 1\n");
+  test::write_file(dir / "two.mtl", "newmtl red\nKd 1 0 0\nmap_Kd red.png\nnewmtl blue\nKd 0 0 1\nPm 0.75\nPr 0.25\n");
   Model m = load_mesh(test::write_file(dir / "two.obj",
                                        "mtllib two.mtl\n"
                                        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nv 3 0 0\nv 2 1 0\n"
@@ -88,6 +88,11 @@ TEST(ObjRead, GroupsAndMaterialsMakeObjectsWithMaterialIndices) {
   EXPECT_EQ(m.materials[0].base_color.z, 0.0);
   EXPECT_EQ(m.materials[0].base_color_texture.uri, "red.png");
   EXPECT_EQ(m.materials[1].base_color.z, 1.0);
+  // Phong materials are dielectric; MTL's PBR extension says otherwise where given.
+  EXPECT_EQ(m.materials[0].metallic, 0.0);
+  EXPECT_EQ(m.materials[0].roughness, 1.0);
+  EXPECT_EQ(m.materials[1].metallic, 0.75);
+  EXPECT_EQ(m.materials[1].roughness, 0.25);
   EXPECT_EQ(m.objects[0].materials, (std::vector<int32_t>{0}));
   EXPECT_EQ(m.objects[1].materials, (std::vector<int32_t>{1, 0}));
   // Each object holds only its own positions, re-indexed.
