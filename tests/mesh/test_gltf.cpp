@@ -294,6 +294,8 @@ TEST(Gltf, MaterialFactorsAndOwnTexturesRoundTripWithoutGltfTextures) {
   original.source = dir / "source.obj";
   original.materials[1].base_color_texture.uri = "maps/blue.png";
   original.materials[1].normal_texture.embedded = 3;  // the model holds no such image: dropped
+  original.materials[1].metallic = 0.3;
+  original.materials[1].roughness = 0.6;
   auto path = dir / "sub" / "factors.gltf";
   std::filesystem::create_directories(path.parent_path());
   detail::write_gltf(original, path, {});
@@ -309,7 +311,9 @@ TEST(Gltf, MaterialFactorsAndOwnTexturesRoundTripWithoutGltfTextures) {
   EXPECT_TRUE(red.base_color_texture.empty());
   EXPECT_EQ(read.materials[1].base_color.y, 0.25);
   EXPECT_EQ(read.materials[1].base_color.w, 0.5);
-  EXPECT_DOUBLE_EQ(read.materials[1].metallic, 0.0);  // read from an .obj: no PBR factors, dielectric
+  EXPECT_DOUBLE_EQ(read.materials[1].metallic, 0.3);  // the factors as the model holds them
+  EXPECT_DOUBLE_EQ(read.materials[1].roughness, 0.6);
+  EXPECT_DOUBLE_EQ(read.materials[2].metallic, 0.0);  // kiln's default material is dielectric
   EXPECT_EQ(read.materials[1].base_color_texture.uri, "../maps/blue.png");  // relative to the new file
   EXPECT_TRUE(read.materials[1].normal_texture.empty());
   EXPECT_EQ(read.materials[2].name, "default");
