@@ -39,6 +39,7 @@ App make_app() {
   add("bump", "Turn a height map into a tangent-space normal map", add_bump);
   add("compare", "Compare two baked maps texel by texel with the measure that fits them", add_compare);
   add("test", "Run regression cases (kiln command lines) against reference maps", add_test);
+  add("view", "Write a 3D viewer page (three.js, offline) of a glTF kiln wrote", add_view);
   return a;
 }
 

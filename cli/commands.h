@@ -25,5 +25,6 @@ Command add_mip(CLI::App& app, const GlobalOptions& global);
 Command add_bump(CLI::App& app, const GlobalOptions& global);
 Command add_compare(CLI::App& app, const GlobalOptions& global);
 Command add_test(CLI::App& app, const GlobalOptions& global);
+Command add_view(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace kiln::cli

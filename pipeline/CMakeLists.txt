@@ -2,3 +2,8 @@
 # param and bake. The CLI and the Python module only call it.
 kiln_module(kiln_pipeline)
 target_link_libraries(kiln_pipeline PUBLIC kiln_bake kiln_param kiln_raster kiln_mesh PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+
+# three.js for the glTF viewer (viewer.cpp), generated at configure time.
+include(${PROJECT_SOURCE_DIR}/cmake/KilnViewerScripts.cmake)
+kiln_generate_viewer_scripts(${CMAKE_CURRENT_BINARY_DIR}/viewer_scripts.cpp)
+target_sources(kiln_pipeline PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/viewer_scripts.cpp)

@@ -9,6 +9,8 @@ packages=(
   libtinygltf-dev libtbb-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-pytest
+  # three.js (r111), embedded in the glTF viewer pages (kiln view); chromium renders them in the tests.
+  libjs-three chromium
 )
 
 # node and npm run the Khronos glTF validator in the tests (a node from elsewhere, e.g.

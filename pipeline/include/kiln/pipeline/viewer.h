@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -16,8 +17,13 @@ namespace kiln {
 
 struct ViewerModel {
   std::string label;          // shown above the model's canvas ("baked", "high", ...)
-  std::vector<uint8_t> glb;   // a binary glTF (.glb), every buffer and image embedded
+  std::vector<uint8_t> glb;   // a binary glTF (.glb), or glTF JSON with data: URIs only
 };
+
+// A glTF file kiln wrote as a model for the viewer: a .glb as it is; a .gltf with its external
+// buffers and images read and inlined as data: URIs (so the page fetches nothing). Throws
+// kiln::Error naming the file when it cannot be read or is not a glTF.
+ViewerModel read_viewer_model(const std::filesystem::path& file, const std::string& label);
 
 struct ViewerOptions {
   // Models whose .glb is larger are left out of the page, with a message in their place.
