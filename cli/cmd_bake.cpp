@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "kiln/mesh/error.h"
 #include "kiln/pipeline/geometry_bake.h"
+#include "kiln/pipeline/html_report.h"
 #include "kiln/pipeline/light_bake.h"
 #include "parse.h"
 #include "scene_args.h"
@@ -19,7 +20,7 @@ struct BakeArgs {
   std::string low, maps, out, format, padding_mode = "flood", high_texture, filter = "bilinear";
   int size = 1024, supersample = 1, padding = kDefaultPadding, uv_set = 0, stitch_seams = 0;
   // Rays to a high mesh.
-  std::string high, cage, normal_y = "+", height_range, report, out_gltf, high_normal_map = "on";
+  std::string high, cage, normal_y = "+", height_range, report, out_gltf, high_normal_map = "on", html;
   bool pack_orm = false;  // --pack-orm: DIR/orm.png (occlusion, roughness, metallic)
   double extrusion = 0, max_distance = 0, front = 0.02, back = 0.02;
   bool relative = false;
@@ -94,6 +95,28 @@ void print_light_summary(const LightBake& b) {
               result.seconds, result.samples_mean, result.samples_max, result.rms_relative_error);
 }
 
+// --html: its directory must exist (or be --out, created by the bake's outputs), checked before
+// baking so that a long bake does not end in a failure to write.
+void check_html_dir(const BakeArgs& args) {
+  if (args.html.empty()) return;
+  const std::filesystem::path dir = std::filesystem::path(args.html).parent_path();
+  if (dir.empty() || std::filesystem::is_directory(dir) ||
+      std::filesystem::absolute(dir).lexically_normal() == std::filesystem::absolute(args.out).lexically_normal())
+    return;
+  throw Error(args.html + ": cannot write the HTML report: " + dir.string() + " is not a directory");
+}
+
+// --html: the page of the bake, after every other output (it links them and embeds the glTF).
+template <class Bake>
+void write_html(const BakeArgs& args, const Bake& b, std::vector<WrittenFile>& written) {
+  if (args.html.empty()) return;
+  HtmlOptions ho;
+  ho.path = args.html;
+  ho.gltf = args.out_gltf;
+  write_html_report(args.html, html_report(b, written, ho));
+  written.push_back({args.html, "the HTML report"});
+}
+
 // Irradiance and light maps of a lit scene (--scene, or the --low mesh alone under --env).
 int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const GlobalOptions& global) {
   if (args.udim || !args.split_by.empty())
@@ -114,6 +137,7 @@ int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const
   if (args.pack_orm) throw UsageError{"--pack-orm: only for geometry bakes with ao in --maps"};
   const OutputOptions out = output_options(args);
   check_output_dir(out.dir);
+  check_html_dir(args);
 
   LightBake b = bake_scene(load_scene_or_mesh(args.scene.scene, args.low, scene_options(args.scene)), settings);
   end_progress();
@@ -121,6 +145,7 @@ int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const
   std::vector<std::string> gltf_warnings;
   std::vector<WrittenFile> written = write_outputs(b, out, &gltf_warnings);
   for (const std::string& w : gltf_warnings) warn(w);
+  write_html(args, b, written);
   if (global.quiet) return 0;
   std::printf("%s\n", cli_message(b.uvs.message).c_str());
   print_written(written);
@@ -276,6 +301,7 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   const BakeLayout layout = bake_layout(args);
   const OutputOptions out = output_options(args);
   check_output_dir(out.dir);
+  check_html_dir(args);
 
   GeometryBake b = bake_geometry_files(args.low, args.high, args.cage, std::move(settings), layout);
   end_progress();
@@ -283,6 +309,7 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   std::vector<std::string> gltf_warnings;
   std::vector<WrittenFile> written = write_outputs(b, out, &gltf_warnings);
   for (const std::string& w : gltf_warnings) warn(w);
+  write_html(args, b, written);
   if (global.quiet) return 0;
   print_written(written);
   print_geometry_summary(args, b, global.verbose);
@@ -355,6 +382,9 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
                  "material's triangles; triangles without one go to the set 'default'")
       ->check(CLI::IsMember({"material"}));
   app.add_option("--report", args->report, "Write a JSON report: per map samples, rays, seconds, rays/s, error, misses");
+  app.add_option("--html", args->html,
+                 "Write a self-contained HTML report (opens offline): the maps with coverage, miss, error and chart "
+                 "overlays, the report's table, the light bake's plan, the error against samples, the asset in 3D");
   app.add_option("--out-gltf", args->out_gltf,
                  "Write a glTF asset (.glb, or .gltf with its images beside): the low mesh with its own materials and the "
                  "maps attached (normal with its tangents, ao, base-color/texture/color, emissive, orm); light bakes: the "

@@ -4,6 +4,7 @@
 
 #include "commands.h"
 #include "kiln/mesh/io.h"
+#include "kiln/pipeline/html_report.h"
 #include "kiln/pipeline/param.h"
 #include "parse.h"
 #include "terminal.h"
@@ -13,7 +14,7 @@ namespace kiln::cli {
 namespace {
 struct ParamArgs {
   std::vector<std::string> inputs;
-  std::string output, method = "lscm", center, axis = "0,0,1", size = "1024", report, preview;
+  std::string output, method = "lscm", center, axis = "0,0,1", size = "1024", report, preview, html;
   int uv_set = -1;  // -1: 0, or 1 with --lightmap
   int padding = 4;
   double texels_per_unit = 0, max_stretch = 4.0;
@@ -93,6 +94,11 @@ int run_param(const ParamArgs& args, const GlobalOptions& global) {
   end_progress();
   for (const std::string& w : r.warnings) warn(w);
   write_param_outputs(model, r, options, args.inputs, args.output, args.report, args.preview);
+  if (!args.html.empty()) {
+    HtmlOptions ho;
+    ho.path = args.html;
+    write_html_report(args.html, html_report(model, r, options, args.inputs, ho));
+  }
   if (!global.quiet) print_summary(args, options, r, model);
   return 0;
 }
@@ -122,6 +128,7 @@ Command add_param(CLI::App& app, const GlobalOptions& global) {
   app.add_flag("--lightmap", args->lightmap, "Pack all inputs into one atlas at one density, as UV set 1");
   app.add_option("--report", args->report, "Write the atlas report as JSON");
   app.add_option("--preview", args->preview, "Draw the atlas, charts colored (e.g. atlas.png)");
+  app.add_option("--html", args->html, "Write a self-contained HTML report: the atlas with its charts coloured and its figures");
   return [args, &global] { return run_param(*args, global); };
 }
 

@@ -296,6 +296,20 @@ void pilot_pass(const AoTracer& tracer, const GBuffer& g, int min_n, bool adapti
   });
 }
 
+// The state of the map after a pass: mean rays per texel with surface points, and the map's
+// estimated RMS standard error sqrt(mean(se^2)) over them (as write_maps reports it).
+std::pair<double, double> convergence_point(const std::vector<TexelState>& state,
+                                            const std::vector<uint8_t>& has_points) {
+  double rays = 0, se2 = 0;
+  size_t tex = 0;
+  for (size_t t = 0; t < state.size(); ++t) {
+    if (!has_points[t] || state[t].n <= 0) continue;
+    const double se = standard_error(state[t].sum, state[t].sum2, state[t].n);
+    rays += state[t].n, se2 += se * se, ++tex;
+  }
+  return tex ? std::pair{rays / double(tex), std::sqrt(se2 / double(tex))} : std::pair{0.0, 0.0};
+}
+
 // Each texel's ray count for pass 2, from the largest pilot variance of its 3x3 neighbourhood.
 // Judging by the neighbourhood rather than by the texel's own rays alone keeps a texel whose
 // few rays happened to agree from stopping with a value biased toward 0 or 1 (AO varies
@@ -420,10 +434,14 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
   std::vector<uint8_t> has_points(texels, 0);
   const AoTracer tracer(surface, scene, g, tr, tfar, state);
   pilot_pass(tracer, g, min_n, adaptive, progress, has_points);
-  if (adaptive && max_n > min_n)
+  std::vector<std::pair<double, double>> convergence{convergence_point(state, has_points)};
+  if (adaptive && max_n > min_n) {
     adaptive_pass(tracer, g, has_points, adaptive_counts(g, state, has_points, st, min_n, max_n), min_n, progress);
+    convergence.push_back(convergence_point(state, has_points));
+  }
 
   MapStats s = write_maps(surface, scene, low, g, tr, state, has_points, om);
+  s.convergence = std::move(convergence);
   s.seconds = timer.seconds();
   om.ao.stats = s;
   om.bent.stats = s;

@@ -51,6 +51,12 @@ std::string report_json(const BakeResult& r, const BakeSettings& s) {
                      {"rays_per_second", m.rays_per_second},
                      {"rms_error_estimate", m.rms_error},
                      {"misses", m.misses}};
+    if (!m.convergence.empty()) {
+      // After each sampling pass (pilot, adaptive): [mean rays per texel, estimated RMS error].
+      nlohmann::json c = nlohmann::json::array();
+      for (const auto& [n, err] : m.convergence) c.push_back({n, err});
+      e["convergence"] = c;
+    }
     if (m.primary_shared) e["shared_with"] = "primary rays";  // `rays` are the primary rays, counted once in primary_rays
     if (m.range) e["range"] = {m.range->first, m.range->second};
     if (m.high_normal_materials) {

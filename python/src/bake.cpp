@@ -1,6 +1,7 @@
 // kiln.bake (geometry maps, pipeline/geometry_bake.h) and kiln.BakeResult.
 #include <cmath>
 
+#include "kiln/pipeline/html_report.h"
 #include "result.h"
 
 namespace kiln::python {
@@ -250,7 +251,7 @@ py::dict maps_of(const py::object& self) {
 }
 
 py::list write(PyBakeResult& r, const py::object& dir, const py::object& format, const py::object& report,
-               const py::object& gltf, bool pack_orm) {
+               const py::object& gltf, bool pack_orm, const py::object& html) {
   OutputOptions out;
   out.dir = to_path(dir, "dir");
   if (!format.is_none()) {
@@ -261,11 +262,21 @@ py::list write(PyBakeResult& r, const py::object& dir, const py::object& format,
   if (!report.is_none()) out.report = to_path(report, "report");
   if (!gltf.is_none()) out.gltf = to_path(gltf, "gltf");
   out.pack_orm = pack_orm;
+  const std::filesystem::path html_path = html.is_none() ? std::filesystem::path() : to_path(html, "html");
   std::vector<std::string> added;
   std::vector<WrittenFile> files = run_released([&] {
     return in_arena(r.threads, [&] {
       check_output_dir(out.dir);
-      return r.geometry ? write_outputs(*r.geometry, out, &added) : write_outputs(*r.light, out, &added);
+      std::vector<WrittenFile> w =
+          r.geometry ? write_outputs(*r.geometry, out, &added) : write_outputs(*r.light, out, &added);
+      if (!html_path.empty()) {  // --html: after the other files, which it links and embeds
+        HtmlOptions ho;
+        ho.path = html_path;
+        ho.gltf = out.gltf;
+        write_html_report(html_path, r.geometry ? html_report(*r.geometry, w, ho) : html_report(*r.light, w, ho));
+        w.push_back({html_path, "the HTML report"});
+      }
+      return w;
     });
   });
   r.warnings.insert(r.warnings.end(), added.begin(), added.end());
@@ -296,10 +307,11 @@ void bind_bake(py::module_& m) {
                              [](const PyBakeResult& r) { return r.light ? r.light->uvs.message : std::string(); },
                              "light bakes: which lightmap UV set was used and whether it was generated")
       .def("write", &write, py::arg("dir"), py::arg("format") = py::none(), py::arg("report") = py::none(),
-           py::arg("gltf") = py::none(), py::arg("pack_orm") = false,
+           py::arg("gltf") = py::none(), py::arg("pack_orm") = false, py::arg("html") = py::none(),
            "Writes the files `kiln bake --out DIR` writes (maps in their default format or `format`, the "
            "report, the glTF: `--out-gltf`, with the light map as MOZ_lightmap for a light bake; "
-           "pack_orm: `--pack-orm`), atomically; returns their paths in the order written.")
+           "pack_orm: `--pack-orm`; html: `--html`, the self-contained HTML report, last), atomically; "
+           "returns their paths in the order written.")
       .def("__repr__", [](const PyBakeResult& r) {
         std::string names;
         for (const auto& [name, map] : r.maps()) names += (names.empty() ? "" : ", ") + name;

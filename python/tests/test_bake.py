@@ -323,3 +323,12 @@ def test_udim_and_split_by_map_as_the_cli(tmp_path, run_kiln):
         kiln.bake(mesh, "position", size=16, split_by="object")
     with pytest.raises(kiln.Error, match="glTF has no UDIM tiles"):
         u.write(tmp_path / "x", gltf=tmp_path / "x" / "x.glb")
+
+
+def test_write_html_writes_the_report_page_last(tmp_path, samples):
+    r = kiln.bake(str(samples / "bunny_low.obj"), ["ao"], size=32, samples=8)
+    written = r.write(tmp_path / "out", html=tmp_path / "report.html")
+    assert [os.path.basename(p) for p in written] == ["ao.png", "report.html"]
+    page = (tmp_path / "report.html").read_text()
+    assert '<img class="map" alt="ao" width="32" height="32" src="data:image/png;base64,' in page
+    assert str(r.report["maps"][0]["rays"]) in page

@@ -100,6 +100,10 @@ struct MapStats {
   // With stitch_seams: the seams' mean and max difference of the two sides' bilinear samples,
   // before and after stitching (raster/seams.h).
   std::optional<SeamStats> seams_before, seams_after;
+  // Sampled maps (ao, bent-normal): after each sampling pass (the pilot, then the adaptive one),
+  // the mean rays per covered texel and the map's estimated RMS standard error then, in pass
+  // order; one point for a fixed sample count. Empty for other maps.
+  std::vector<std::pair<double, double>> convergence;
 };
 
 struct BakeResult {

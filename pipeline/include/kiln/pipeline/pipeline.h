@@ -5,6 +5,7 @@
 
 #include "kiln/pipeline/compare.h"
 #include "kiln/pipeline/geometry_bake.h"
+#include "kiln/pipeline/html_report.h"
 #include "kiln/pipeline/light_bake.h"
 #include "kiln/pipeline/outputs.h"
 #include "kiln/pipeline/param.h"
