@@ -116,6 +116,9 @@ const char* const kViewerJs = R"kiln(
     var pending = 0, syncing = false;
     function renderAll() { views.forEach(function (v) { v.dirty = true; }); }
     function apply() {
+      // The light map replaces the viewer's own lights (the scene's light is baked in).
+      var baked = present.lightmap && state.lightmap;
+      views.forEach(function (v) { v.hemisphere.visible = v.light.visible = !baked; });
       materials.forEach(function (m) {
         var k = m.userData.kilnMaps;
         m.normalMap = state.normal ? k.normal : null;
@@ -141,6 +144,14 @@ const char* const kViewerJs = R"kiln(
     }
     function done() {
       if (--pending > 0) return;
+      // Light map intensities are absolute (radiance); shown relative to the brightest, whose
+      // brightest texel is 1: an automatic exposure.
+      var brightest = 0;
+      materials.forEach(function (m) { brightest = Math.max(brightest, m.userData.kilnMaps.intensity || 0); });
+      materials.forEach(function (m) {
+        var k = m.userData.kilnMaps;
+        if (k.lightmap) m.lightMapIntensity = k.intensity / brightest;
+      });
       toolbar();
       apply();
       root.setAttribute('data-kv-loaded', 'true');
@@ -167,7 +178,7 @@ const char* const kViewerJs = R"kiln(
               tex.encoding = THREE.sRGBEncoding;
               tex.needsUpdate = true;
               k.lightmap = tex;
-              m.lightMapIntensity = ext.intensity !== undefined ? ext.intensity : 1;
+              k.intensity = ext.intensity !== undefined ? ext.intensity : 1;
             }));
           }
           // aoMap and lightMap read uv2 (TEXCOORD_1); with one UV set, the maps are in TEXCOORD_0.
@@ -181,7 +192,10 @@ const char* const kViewerJs = R"kiln(
       var box = new THREE.Box3().setFromObject(object);
       var center = box.getCenter(new THREE.Vector3());
       var radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, 1e-6);
-      var distance = radius / Math.sin(v.camera.fov * Math.PI / 360) * 1.05;
+      // The bounding sphere fits the narrower of the two fields of view.
+      var half = v.camera.fov * Math.PI / 360;
+      half = Math.min(half, Math.atan(Math.tan(half) * v.camera.aspect));
+      var distance = radius / Math.sin(half) * 1.15;
       v.camera.near = distance / 100;
       v.camera.far = distance * 10;
       v.camera.position.copy(center).add(new THREE.Vector3(0.45, 0.35, 1).normalize().multiplyScalar(distance));
@@ -223,7 +237,8 @@ const char* const kViewerJs = R"kiln(
       v.renderer.gammaFactor = 2.2;
       v.scene = new THREE.Scene();
       v.scene.background = new THREE.Color(BACKGROUND);
-      v.scene.add(new THREE.HemisphereLight(0xffffff, 0x404040, 0.3));
+      v.hemisphere = new THREE.HemisphereLight(0xffffff, 0x404040, 0.3);
+      v.scene.add(v.hemisphere);
       v.light = new THREE.DirectionalLight(0xffffff, 0.55);
       v.scene.add(v.light);
       v.scene.add(v.light.target);

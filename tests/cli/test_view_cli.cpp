@@ -46,13 +46,14 @@ std::string render(const fs::path& page, const std::string& hash, const fs::path
   return messages;
 }
 
-// Pixels below the toolbar and caption (y >= 48) that differ from the canvas background (the
-// bottom-left pixel) by more than 4/255 in some channel.
-double model_share(const Image& shot) {
+// Pixels below the toolbar and caption (y >= 48) in columns [x0, x1) that differ from the
+// canvas background (the bottom-left pixel) by more than 4/255 in some channel.
+double model_share(const Image& shot, int x0 = 0, int x1 = -1) {
+  if (x1 < 0) x1 = shot.width;
   const float* bg = shot.at(0, shot.height - 1);
   size_t model = 0, total = 0;
   for (int y = 48; y < shot.height; ++y)
-    for (int x = 0; x < shot.width; ++x, ++total) {
+    for (int x = x0; x < x1; ++x, ++total) {
       const float* p = shot.at(x, y);
       for (int c = 0; c < 3; ++c)
         if (std::abs(p[c] - bg[c]) > 4.0f / 255.0f) {
@@ -149,6 +150,37 @@ TEST(ViewCli, ChromiumDrawsTheModelAndTheNormalMapToggleChangesIt) {
   test::write_file(dir / "broken.glb", std::string("glTF\x02\0\0\0\x20\0\0\0", 12) + std::string(20, 'x'));
   ASSERT_EQ(test::run_kiln("view -q " + test::shell_quote(dir / "broken.glb")).exit_code, 0);
   EXPECT_NE(render(dir / "broken.html", "", dir / "broken.png").find("kiln viewer: "), std::string::npos);
+
+  // Side by side (the library call the bake report uses): two canvases, each draws its model.
+  const std::string pair = viewer_page({read_viewer_model(dir / "bunny.glb", "baked"), read_viewer_model(dir / "bunny.glb", "high")},
+                                       {}, "pair");
+  test::write_file(dir / "pair.html", pair);
+  EXPECT_EQ(render(dir / "pair.html", "", dir / "pair.png"), "");
+  const Image shot = read_image(dir / "pair.png");
+  const double left = model_share(shot, 0, shot.width / 2), right = model_share(shot, shot.width / 2, shot.width);
+  std::printf("side by side: model pixels %.1f %% (left), %.1f %% (right)\n", 100 * left, 100 * right);
+  EXPECT_GE(left, 0.03);
+  EXPECT_GE(right, 0.03);
+}
+
+TEST(ViewCli, ChromiumShowsABakedLightMapInPlaceOfTheViewersLights) {
+  if (!chromium_installed()) GTEST_SKIP() << "chromium not installed (apt install chromium): the viewer is not rendered";
+  if (!viewer_available()) GTEST_SKIP() << "kiln was built without three.js (apt install libjs-three, reconfigure)";
+  const fs::path dir = test::temp_dir("view-lightmap");
+  // A .gltf: its buffers and images beside it are inlined into the page.
+  test::Run bake = test::run_kiln("bake --quiet --scene " + test::shell_quote(test::data_dir() / "blender/crate_scene.glb") +
+                                  " --maps irradiance,lightmap --samples 16 --size 128 --out " + test::shell_quote(dir / "maps") +
+                                  " --out-gltf " + test::shell_quote(dir / "crate.gltf"));
+  ASSERT_EQ(bake.exit_code, 0) << bake.err;
+  ASSERT_EQ(test::run_kiln("view -q " + test::shell_quote(dir / "crate.gltf")).exit_code, 0);
+  EXPECT_EQ(slurp(dir / "crate.html").find("\"uri\":\"crate"), std::string::npos);  // nothing left to fetch
+  EXPECT_EQ(render(dir / "crate.html", "", dir / "on.png"), "");
+  EXPECT_EQ(render(dir / "crate.html", "#lightmap=off", dir / "off.png"), "");
+  const Image on = read_image(dir / "on.png"), off = read_image(dir / "off.png");
+  const size_t changed = changed_pixels(on, off);
+  std::printf("light map: model pixels %.1f %%; the toggle changed %zu pixels\n", 100 * model_share(on), changed);
+  EXPECT_GE(model_share(on), 0.05);
+  EXPECT_GE(changed, 1000u);
 }
 
 }  // namespace
