@@ -561,7 +561,12 @@ std::vector<ViewerModel> geometry_models(const GeometryBake& bake, const HtmlOpt
     write_outputs(bake, out);
     models.push_back({"baked", read_bytes(out.gltf)});
   }
-  if (bake.high) {
+  // The high's .glb holds at least its positions and indices: when those alone pass the
+  // viewer's limit it is not written at all.
+  size_t high_floor = 0;
+  if (bake.high)
+    for (const Object& ob : bake.high->objects) high_floor += ob.positions.size() * 12 + ob.triangle_count() * 12;
+  if (bake.high && high_floor <= ViewerOptions{}.max_embedded_bytes) {
     std::vector<uint8_t> high = glb_of(*bake.high, tmp, "high");
     if (high.size() <= ViewerOptions{}.max_embedded_bytes) models.push_back({"high", std::move(high)});
   }
