@@ -104,7 +104,10 @@ const char* const kViewerJs = R"kiln(
     });
     return { normal: o.normal !== 'off', ao: o.ao !== 'off', lightmap: o.lightmap !== 'off' };
   }
+  // Puts `text` in place of the view's canvas.
   function message(el, text) {
+    var canvas = el.querySelector('canvas');
+    if (canvas) canvas.style.display = 'none';
     var p = document.createElement('p');
     p.className = 'kv-message';
     p.textContent = text;
