@@ -295,11 +295,15 @@ figcaption{font-size:.85em;margin-top:.4em}label{margin-right:.8em}pre{backgroun
 )";
 
 // Overlays are stored once per page (a map of id -> data URI) and put into their <img> by the
-// script, so overlays several maps share are embedded once.
+// script, so overlays several maps share are embedded once. Once loaded, the page says on the
+// console how many of its images the browser decoded (the Chromium test reads it).
 const char* kOverlayScript = R"(<script>
 document.querySelectorAll('img.overlay').forEach(function(img){img.setAttribute('src',kilnOverlays[img.dataset.overlay]);});
 document.querySelectorAll('input.toggle').forEach(function(box){box.addEventListener('change',function(){
   box.closest('figure').querySelectorAll('img.ov-'+box.dataset.kind).forEach(function(img){img.style.display=box.checked?'block':'none';});});});
+window.addEventListener('load',function(){var all=document.querySelectorAll('img'),ok=0;
+  all.forEach(function(img){if(img.complete&&img.naturalWidth>0)ok++;});
+  console.info('kiln report: '+ok+' of '+all.length+' images decoded');});
 </script>
 )";
 
@@ -321,10 +325,12 @@ std::string document(const std::string& title, const Page& page, const std::stri
   json ov = json::object();
   for (const auto& [id, uri] : page.overlays) ov[id] = uri;
   std::string out = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + escape(title) +
-                    "</title>\n" + kStyle + "</head><body>\n<h1>" + escape(title) + "</h1>\n" + page.body;
+                    "</title>\n" + kStyle + "</head><body>\n";
+  // The viewer's scripts (three.js) come before the sections whose inline scripts call them.
+  out += scripts;
+  out += "<h1>" + escape(title) + "</h1>\n" + page.body;
   out += "<script>const kilnOverlays=" + ov.dump() + ";</script>\n";
   out += kOverlayScript;
-  out += scripts;
   out += "</body></html>\n";
   return out;
 }

@@ -163,6 +163,28 @@ TEST(ViewCli, ChromiumDrawsTheModelAndTheNormalMapToggleChangesIt) {
   EXPECT_GE(right, 0.03);
 }
 
+// The bake report (--html) in Chromium: no console message but its own count of decoded images,
+// and that count is every <img> of the page (maps, overlays).
+TEST(ViewCli, ChromiumDecodesEveryImageOfABakeReport) {
+  if (!chromium_installed()) GTEST_SKIP() << "chromium not installed (apt install chromium): the report is not rendered";
+  const fs::path dir = test::temp_dir("view-report");
+  const fs::path samples = kSource / "samples";
+  test::Run r = test::run_kiln("bake --quiet --low " + test::shell_quote(samples / "bunny_low.obj") + " --high " +
+                               test::shell_quote(samples / "bunny.obj") +
+                               " --maps normal,ao,coverage --samples 8 --size 64 --html " +
+                               test::shell_quote(dir / "report.html") + " --out " + test::shell_quote(dir / "maps"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = slurp(dir / "report.html");
+  size_t images = 0;
+  for (size_t at = html.find("<img"); at != std::string::npos; at = html.find("<img", at + 1)) ++images;
+  ASSERT_GE(images, 3u);
+  const std::string console = render(dir / "report.html", "", dir / "report.png");
+  const std::string expected = "kiln report: " + std::to_string(images) + " of " + std::to_string(images) +
+                               " images decoded";
+  EXPECT_NE(console.find(expected), std::string::npos) << console;
+  EXPECT_EQ(std::count(console.begin(), console.end(), '\n'), 1) << console;  // nothing else said
+}
+
 TEST(ViewCli, ChromiumShowsABakedLightMapInPlaceOfTheViewersLights) {
   if (!chromium_installed()) GTEST_SKIP() << "chromium not installed (apt install chromium): the viewer is not rendered";
   if (!viewer_available()) GTEST_SKIP() << "kiln was built without three.js (apt install libjs-three, reconfigure)";
