@@ -24,6 +24,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cfloat>
 #include <map>
@@ -379,6 +380,8 @@ struct BakeTotals {
   std::vector<size_t> rays;
   double samples_sum = 0, rel_sum = 0;
   size_t rel_n = 0, covered = 0;
+  std::vector<double> conv_sum;  // per convergence checkpoint (ImageTexels::row_conv_*)
+  std::vector<size_t> conv_n;
 };
 
 // A model with only `objects` of `scene` (others keep their index, empty): what one image rasterizes.
@@ -452,7 +455,8 @@ struct ImageTexels {
       : irr(texels * std::max<size_t>(G, 1)), lit(texels * std::max<size_t>(G, 1)), error(texels, 0.0f),
         rel_error2(texels, -1.0f), used(texels, 0), filled(texels, 0), sh_irr(directional ? texels : 0),
         sh_lit(directional ? texels : 0), row_rays(size_t(rows), std::vector<size_t>(G + 1, 0)),
-        row_shared(size_t(rows), std::vector<size_t>(G, 0)), row_leaks(size_t(rows)) {}
+        row_shared(size_t(rows), std::vector<size_t>(G, 0)), row_leaks(size_t(rows)), row_conv_sum(size_t(rows)),
+        row_conv_n(size_t(rows)) {}
   std::vector<Vec3> irr, lit;  // irradiance and lightmap (RGB, double until the end)
   std::vector<float> error, rel_error2;  // standard error of the luminance; its square relative (-1: none)
   std::vector<int> used;  // samples taken
@@ -460,6 +464,8 @@ struct ImageTexels {
   std::vector<Sh> sh_irr, sh_lit;  // with directional maps
   std::vector<std::vector<size_t>> row_rays, row_shared;  // per row: Counters::rays and ::shared
   std::vector<LeakStats> row_leaks;
+  std::vector<std::vector<double>> row_conv_sum;  // per row: TexelWork::conv_sum, ::conv_n
+  std::vector<std::vector<size_t>> row_conv_n;
 };
 
 // Leak probes of one image: the probe length per receiver triangle (world units), for the
@@ -524,7 +530,19 @@ struct TexelWork {
   Sh det_sh, det_sh_l, sto_sh, sto_sh_l, one;
   Sh* shp;  // &one with directional maps: where Baker projects one contribution
   Baker::Counters k;
+  // Per checkpoint k (16 << k samples): the sum of the texels' squared relative errors there, and
+  // how many texels reached it.
+  std::vector<double> conv_sum;
+  std::vector<size_t> conv_n;
 };
+
+// The texel's squared relative standard error after its first n samples (-1: no signal yet).
+double relative_error2(double sum, double sum2, int n, const std::vector<Vec3>& det) {
+  double mean = sum / n, var = std::max(0.0, (sum2 - sum * mean) / std::max(1, n - 1));
+  double total = mean;
+  for (const Vec3& d : det) total += luminance(d);
+  return total > 0 ? var / n / (total * total) : -1.0;
+}
 
 // The exact terms of the texel's points, averaged into w.det (w.det_l): whether any of them
 // needs stochastic samples too.
@@ -579,6 +597,12 @@ int sampled_terms(const BakeContext& cx, size_t texel, TexelWork& w, float& erro
       }
       sum += lum, sum2 += lum * lum;
     }
+    if (n >= 16 && (n & (n - 1)) == 0) {  // a checkpoint of the convergence curve
+      const double r2 = relative_error2(sum, sum2, n, w.det);
+      const size_t k = size_t(std::countr_zero(unsigned(n))) - 4;
+      if (w.conv_sum.size() <= k) w.conv_sum.resize(k + 1, 0.0), w.conv_n.resize(k + 1, 0);
+      if (r2 >= 0) w.conv_sum[k] += r2, ++w.conv_n[k];
+    }
     if (!adaptive || n < min_n) continue;
     double mean = sum / n, var = std::max(0.0, (sum2 - sum * mean) / std::max(1, n - 1));
     double total = mean;
@@ -587,9 +611,7 @@ int sampled_terms(const BakeContext& cx, size_t texel, TexelWork& w, float& erro
   }
   double mean = sum / n, var = std::max(0.0, (sum2 - sum * mean) / std::max(1, n - 1));
   error = float(std::sqrt(var / n));
-  double total = mean;
-  for (size_t q = 0; q < G; ++q) total += luminance(w.det[q]);
-  if (total > 0) rel_error2 = float(var / n / (total * total));
+  if (const double r2 = relative_error2(sum, sum2, n, w.det); r2 >= 0) rel_error2 = float(r2);
   return n;
 }
 
@@ -626,6 +648,8 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
     }
     out.row_rays[size_t(y)] = w.k.rays;
     out.row_shared[size_t(y)] = w.k.shared;
+    out.row_conv_sum[size_t(y)] = std::move(w.conv_sum);
+    out.row_conv_n[size_t(y)] = std::move(w.conv_n);
   };
   const int block = std::max(1, g.height / 32);
   const std::string stage = "bake lighting" + (prefix.empty() ? std::string() : " " + prefix.substr(0, prefix.size() - 1));
@@ -642,6 +666,11 @@ void add_statistics(const ImageTexels& t, size_t G, BakeTotals& totals, LightBak
     for (size_t q = 0; q <= G; ++q) totals.rays[q] += r[q];
   for (const auto& r : t.row_shared)
     for (size_t q = 0; q < G; ++q) totals.rays[G + 1 + q] += r[q];
+  for (size_t y = 0; y < t.row_conv_sum.size(); ++y) {
+    const std::vector<double>& s = t.row_conv_sum[y];
+    if (totals.conv_sum.size() < s.size()) totals.conv_sum.resize(s.size(), 0.0), totals.conv_n.resize(s.size(), 0);
+    for (size_t k = 0; k < s.size(); ++k) totals.conv_sum[k] += s[k], totals.conv_n[k] += t.row_conv_n[y][k];
+  }
   for (const LeakStats& l : t.row_leaks) {
     result.leaks.rays += l.rays, result.leaks.points_moved += l.points_moved;
     result.leaks.points_discarded += l.points_discarded, result.leaks.texels_moved += l.texels_moved;
@@ -775,6 +804,8 @@ void add_passes(const BakePlan& plan, size_t G, const BakeTotals& totals, LightB
   for (const auto& p : result.passes) result.rays += p.rays;
   if (totals.covered) result.samples_mean = totals.samples_sum / double(totals.covered);
   result.rms_relative_error = totals.rel_n ? std::sqrt(totals.rel_sum / double(totals.rel_n)) : 0.0;
+  for (size_t k = 0; k < totals.conv_sum.size(); ++k)
+    if (totals.conv_n[k]) result.convergence.emplace_back(double(16 << k), std::sqrt(totals.conv_sum[k] / double(totals.conv_n[k])));
 }
 
 LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeSettings& st) {

@@ -34,6 +34,8 @@ std::string light_report_json(const LightBakeResult& result, const Scene& scene)
   j["rays_per_second"] = result.seconds > 0 ? double(result.rays) / result.seconds : 0.0;
   j["samples_per_texel"] = {{"mean", result.samples_mean}, {"max", result.samples_max}};
   j["rms_relative_error"] = result.rms_relative_error;
+  j["convergence"] = nlohmann::json::array();  // (samples per texel, estimated RMS relative error)
+  for (const auto& [n, err] : result.convergence) j["convergence"].push_back({n, err});
   j["covered_texels"] = result.raster.covered_texels;
   if (!result.seams.empty()) {
     auto& seams = j["seams"] = nlohmann::json::array();

@@ -474,8 +474,8 @@ std::string convergence_plot(const std::vector<std::pair<std::string, json>>& se
   auto X = [&](double n) { return L + (std::log(n) - std::log(nlo)) / (std::log(nhi) - std::log(nlo)) * (W - L - 10); };
   auto Y = [&](double e) { return H - B - (std::log(e) - std::log(elo)) / (std::log(ehi) - std::log(elo)) * (H - B - 10); };
   std::string s = "<h2>What accuracy costs</h2>\n<p>Estimated RMS error of each sampled map after each sampling pass "
-                  "(the pilot, then the adaptive pass) against the mean rays per texel; dashed: 1/&radic;n from the "
-                  "first pass.</p>\n<svg class=\"convergence\" width=\"520\" height=\"320\" viewBox=\"0 0 520 320\" "
+                  "(AO: the pilot, then the adaptive pass; light maps: every doubling of the samples) against the "
+                  "rays (samples) per texel; dashed: 1/&radic;n from the first point.</p>\n<svg class=\"convergence\" width=\"520\" height=\"320\" viewBox=\"0 0 520 320\" "
                   "font-size=\"11\">\n<rect x=\"0\" y=\"0\" width=\"520\" height=\"320\" fill=\"#fff\"/>\n";
   s += "<line x1=\"" + num(L) + "\" y1=\"" + num(H - B) + "\" x2=\"" + num(W - 10) + "\" y2=\"" + num(H - B) +
        "\" stroke=\"#000\"/><line x1=\"" + num(L) + "\" y1=\"10\" x2=\"" + num(L) + "\" y2=\"" + num(H - B) +
@@ -693,6 +693,8 @@ std::string html_report(const LightBake& bake, const std::vector<WrittenFile>& f
   std::string scripts;
   page.body += "<p>" + escape(bake.uvs.message) + "</p>\n";
   page.body += light_figures(report) + plan_section(bake);
+  if (report.contains("convergence") && !report["convergence"].empty())
+    page.body += convergence_plot({{"irradiance (relative)", report["convergence"]}});
   for (const MapSet& set : light_sets(bake)) page.body += maps_section(page, set, files, o);
   page.body += viewer_part(light_models(bake, o), scripts);
   page.body += warnings_section(bake.warnings) + files_section(files, o);

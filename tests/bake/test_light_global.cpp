@@ -67,6 +67,28 @@ TEST(LightGlobal, WhiteFurnaceNonConvexObjectReflectsTheEnvironment) {
   EXPECT_EQ(covered, 3 * r.raster.covered_texels);
 }
 
+// The convergence curve is read off the texels' own samples: its last point is the bake's error
+// estimate, and the error falls as 1/sqrt(n) (each doubling divides it by about sqrt 2).
+TEST(LightGlobal, ConvergenceEndsAtTheEstimatedErrorAndFallsAsOneOverRootN) {
+  Scene scene = scene_of({test::polyhedron(test::l_prism_faces(), "L", 4)});
+  scene.env.present = true;
+  scene.env.color = {0.75, 0.75, 0.75};
+  LightBakeSettings s;
+  s.maps = {MapKind::Irradiance};
+  s.width = s.height = 32;
+  s.bounces = 2;
+  s.samples = 128;
+  const LightBakeResult r = bake_lighting(scene, s);
+  ASSERT_EQ(r.convergence.size(), 4u);  // 16, 32, 64, 128
+  EXPECT_EQ(r.convergence.front().first, 16.0);
+  EXPECT_EQ(r.convergence.back().first, 128.0);
+  EXPECT_NEAR(r.convergence.back().second, r.rms_relative_error, 1e-6 * r.rms_relative_error);
+  for (size_t k = 1; k < r.convergence.size(); ++k) {
+    const double ratio = r.convergence[k - 1].second / r.convergence[k].second;
+    EXPECT_NEAR(ratio, std::sqrt(2.0), 0.25) << "from " << r.convergence[k - 1].first << " samples";
+  }
+}
+
 TEST(LightGlobal, EmissiveQuadMatchesTheRectangleFormFactor) {
   // A quad of radiance Le at height 0.5 facing down over the unit square, with and without
   // another caster (which makes the emission MIS-sampled with shadow rays).

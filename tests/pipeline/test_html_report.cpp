@@ -186,7 +186,7 @@ TEST(HtmlReport, ParamPageShowsTheAtlasAndTheReportsUtilization) {
 TEST(HtmlReport, LightBakeShowsThePlanAndTheReportsRays) {
   const fs::path dir = test::temp_dir("html_light");
   auto r = test::run_kiln("bake --low " + test::shell_quote(kLow) + " --maps irradiance --env-color 1,1,1 --size 32 "
-                          "--samples 8 --bounces 1 --out " + test::shell_quote(dir / "maps") + " --report " +
+                          "--samples 32 --bounces 1 --out " + test::shell_quote(dir / "maps") + " --report " +
                           test::shell_quote(dir / "report.json") + " --html " + test::shell_quote(dir / "report.html") +
                           " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -200,6 +200,11 @@ TEST(HtmlReport, LightBakeShowsThePlanAndTheReportsRays) {
   ASSERT_EQ(images.size(), 1u);
   EXPECT_EQ(images[0].name, "irradiance");
   EXPECT_EQ(images[0].image.width, 32);
+  // What accuracy costs: the error at 16 and 32 samples per texel, as the report says.
+  ASSERT_EQ(report["convergence"].size(), 2u);
+  EXPECT_NE(html.find("<svg class=\"convergence\""), std::string::npos);
+  EXPECT_NE(html.find("irradiance (relative): 16 rays"), std::string::npos);
+  EXPECT_NE(html.find("irradiance (relative): 32 rays"), std::string::npos);
 }
 
 }  // namespace

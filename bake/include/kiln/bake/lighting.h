@@ -86,6 +86,10 @@ struct LightBakeResult {
   double samples_mean = 0;           // stochastic samples per covered texel (0: nothing sampled)
   int samples_max = 0;
   double rms_relative_error = 0;     // estimated RMS relative standard error of irradiance over covered texels
+  // What accuracy costs: (samples per texel, estimated RMS relative error of irradiance over
+  // the texels sampled that far) at 16, 32, 64, ... samples, read off each texel's own samples
+  // as the bake takes them (with a target error, texels that stopped earlier are not counted).
+  std::vector<std::pair<double, double>> convergence;
   RasterStats raster;                // summed over the images (one atlas, or one per object)
   std::vector<UvOverlap> overlaps;   // one atlas: receivers whose UVs overlap (each also a warning)
   std::vector<LightSeamStats> seams; // with stitch_seams, per stitched map
