@@ -145,6 +145,7 @@ void trace_for_maps(const Model& low, const BakeSettings& settings, Shared& sh, 
   result.seconds_primary = sh.trace.seconds;
   std::vector<size_t> row_missed(sh.g.height, 0);
   const GBuffer& g = sh.g;
+  if (high) result.missed.assign(size_t(g.width) * g.height, 0);
   const int spp = g.samples_per_texel;
   tbb::parallel_for(0, g.height, [&](int y) {
     const size_t row = size_t(y) * g.width * spp;
@@ -153,7 +154,10 @@ void trace_for_maps(const Model& low, const BakeSettings& settings, Shared& sh, 
       bool covered = false, hit = false;
       for (size_t i = row + size_t(x) * spp; i < row + size_t(x + 1) * spp; ++i)
         if (sh.trace.hits.is_covered(i)) covered = true, hit = sh.trace.hits.hit_at(slot++).hit() || hit;
-      if (covered && !hit) ++row_missed[y];
+      if (covered && !hit) {
+        ++row_missed[y];
+        if (!result.missed.empty()) result.missed[size_t(y) * g.width + x] = 1;
+      }
     }
   });
   for (size_t m : row_missed) result.missed_texels += m;

@@ -385,7 +385,18 @@ struct MapSet {
   std::string label;                       // "" or the part's label
   std::vector<std::pair<std::string, const BakedMap*>> maps;  // stem, map
   std::optional<UvSelection> uvs;
+  const BakeResult* result = nullptr;  // geometry bakes: the per-texel misses (BakeResult::missed)
 };
+
+// The texels whose rays missed the high, as a one-channel mask image (empty when none is known).
+Image missed_mask(const MapSet& set) {
+  if (!set.result || set.result->missed.empty() || set.result->maps.empty()) return {};
+  const Image& any = set.result->maps.front().image;
+  if (set.result->missed.size() != size_t(any.width) * any.height) return {};
+  Image mask(any.width, any.height, 1);
+  for (size_t i = 0; i < set.result->missed.size(); ++i) mask.pixels[i] = set.result->missed[i];
+  return mask;
+}
 
 const BakedMap* find_map(const MapSet& set, const std::string& name) {
   for (const auto& [stem, m] : set.maps)
@@ -398,6 +409,7 @@ std::string maps_section(Page& page, const MapSet& set, const std::vector<Writte
   const std::string key = set.label + "#";
   const BakedMap* coverage = find_map(set, "coverage");
   const BakedMap* miss = find_map(set, "miss");
+  const Image missed = miss ? Image{} : missed_mask(set);  // without the miss map, the bake's own record
   std::optional<UvOverlays> uv;
   for (const auto& [stem, m] : set.maps) {
     const ShownMap shown = shown_map(*m, o.max_image_size);
@@ -412,6 +424,8 @@ std::string maps_section(Page& page, const MapSet& set, const std::vector<Writte
       refs.push_back({"coverage", "coverage (UV triangles)", page.overlay_id(size_key + "uvfill", uv->filled)});
     if (miss && miss->image.width == m->image.width)
       refs.push_back({"misses", "misses", page.overlay_id(size_key + "miss", mask_overlay(miss->image, magenta, shown.factor, false))});
+    else if (!missed.empty() && missed.width == m->image.width && missed.height == m->image.height)
+      refs.push_back({"misses", "misses", page.overlay_id(size_key + "missed", mask_overlay(missed, magenta, shown.factor, false))});
     if (const BakedMap* err = find_map(set, m->name + "-error"); err && err->image.width == m->image.width)
       refs.push_back({"error", "error map (0 .. " + num(value_range(err->image).hi) + ")",
                       page.overlay_id(size_key + err->name, mask_overlay(err->image, green, shown.factor, true))});
@@ -589,6 +603,7 @@ MapSet geometry_set(const GeometryBake& bake, const std::string& label, const Ba
   if (part && bake.layout.split_by != SplitBy::None) uv.material = part->material;
   if (part) uv.tile = part->tile;
   set.uvs = uv;
+  set.result = &result;
   return set;
 }
 

@@ -147,6 +147,21 @@ TEST(HtmlReport, LargeMapsAreEmbeddedDownscaledWithALinkAndThePageIsOffline) {
   expect_offline(html);
 }
 
+// Without the miss map, the misses overlay comes from the bake's own record of texels whose rays
+// missed the high; a bake without a high has none to show.
+TEST(HtmlReport, MissesAreShownWithoutTheMissMapWhenAHighWasTraced) {
+  const fs::path dir = test::temp_dir("html_misses");
+  auto with_high = test::run_kiln("bake --quiet --low " + test::shell_quote(kLow) + " --high " + test::shell_quote(kHigh) +
+                                  " --maps normal --size 32 --out " + test::shell_quote(dir / "a") + " --html " +
+                                  test::shell_quote(dir / "a.html"));
+  ASSERT_EQ(with_high.exit_code, 0) << with_high.err;
+  EXPECT_NE(text_of(dir / "a.html").find("ov-misses"), std::string::npos);
+  auto low_only = test::run_kiln("bake --quiet --low " + test::shell_quote(kLow) + " --maps position --size 32 --out " +
+                                 test::shell_quote(dir / "b") + " --html " + test::shell_quote(dir / "b.html"));
+  ASSERT_EQ(low_only.exit_code, 0) << low_only.err;
+  EXPECT_EQ(text_of(dir / "b.html").find("ov-misses"), std::string::npos);
+}
+
 TEST(HtmlReport, AFailedBakeWritesNoPage) {
   const fs::path dir = test::temp_dir("html_failed");
   auto r = test::run_kiln("bake --low " + test::shell_quote(kLow) + " --high " + test::shell_quote(dir / "missing.obj") +

@@ -114,6 +114,9 @@ struct BakeResult {
   double seconds_raster = 0, seconds_scene = 0, seconds_maps = 0;
   // Primary rays (shared by the maps read off the high's hit points).
   size_t primary_rays = 0, covered_samples = 0, missed_samples = 0, missed_texels = 0;
+  // With a high mesh: per texel (row-major, the maps' size), 1 where the texel is covered and
+  // none of its rays hit the high (what the miss map shows); empty without a high.
+  std::vector<uint8_t> missed;
   double seconds_primary = 0;
   size_t matched_pairs = 0;           // low objects baked from name-matched high objects
   std::vector<std::string> warnings;  // run-level (matching); map-level ones are in BakedMap
