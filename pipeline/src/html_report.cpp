@@ -17,6 +17,7 @@
 
 #include <unistd.h>
 
+#include "html_text.h"
 #include "kiln/bake/plan.h"
 #include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
@@ -29,40 +30,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
+using detail::base64;
+using detail::html_escape;
 
 // ---- text ---------------------------------------------------------------------------------
-
-std::string escape(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
-std::string base64(const std::vector<uint8_t>& bytes) {
-  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    uint32_t v = uint32_t(bytes[i]) << 16;
-    if (i + 1 < bytes.size()) v |= uint32_t(bytes[i + 1]) << 8;
-    if (i + 2 < bytes.size()) v |= bytes[i + 2];
-    out += k[(v >> 18) & 63];
-    out += k[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? k[(v >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? k[v & 63] : '=';
-  }
-  return out;
-}
 
 std::string num(double v, int digits = 4) {
   char buf[64];
@@ -324,11 +295,11 @@ struct Page {
 std::string document(const std::string& title, const Page& page, const std::string& scripts) {
   json ov = json::object();
   for (const auto& [id, uri] : page.overlays) ov[id] = uri;
-  std::string out = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + escape(title) +
+  std::string out = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + html_escape(title) +
                     "</title>\n" + kStyle + "</head><body>\n";
   // The viewer's scripts (three.js) come before the sections whose inline scripts call them.
   out += scripts;
-  out += "<h1>" + escape(title) + "</h1>\n" + page.body;
+  out += "<h1>" + html_escape(title) + "</h1>\n" + page.body;
   out += "<script>const kilnOverlays=" + ov.dump() + ";</script>\n";
   out += kOverlayScript;
   out += "</body></html>\n";
@@ -346,12 +317,12 @@ std::string color_space_name(const BakedMap& m) {
 // One map: the image, its overlays and toggles, and its caption.
 std::string map_figure(const BakedMap& m, const ShownMap& s, const std::vector<OverlayRef>& overlays,
                        const std::string& file_link, const std::string& stem) {
-  std::string f = "<figure class=\"map\" data-map=\"" + escape(stem) + "\"><div class=\"stack\"><img class=\"map\" alt=\"" +
-                  escape(stem) + "\" width=\"" + std::to_string(s.image.width) + "\" height=\"" +
+  std::string f = "<figure class=\"map\" data-map=\"" + html_escape(stem) + "\"><div class=\"stack\"><img class=\"map\" alt=\"" +
+                  html_escape(stem) + "\" width=\"" + std::to_string(s.image.width) + "\" height=\"" +
                   std::to_string(s.image.height) + "\" src=\"" + png_uri(s.image) + "\">";
   for (const OverlayRef& o : overlays)
-    f += "<img class=\"overlay ov-" + o.kind + "\" alt=\"" + escape(o.label) + "\" data-overlay=\"" + o.id + "\">";
-  f += "</div><figcaption><b>" + escape(stem) + "</b> " + std::to_string(m.image.width) + "&times;" +
+    f += "<img class=\"overlay ov-" + o.kind + "\" alt=\"" + html_escape(o.label) + "\" data-overlay=\"" + o.id + "\">";
+  f += "</div><figcaption><b>" + html_escape(stem) + "</b> " + std::to_string(m.image.width) + "&times;" +
        std::to_string(m.image.height) + ", " + std::to_string(m.image.channels) + " channel" +
        (m.image.channels == 1 ? "" : "s") + ", " + color_space_name(m) + "; values " + num(s.range.lo) + " .. " +
        num(s.range.hi);
@@ -359,11 +330,11 @@ std::string map_figure(const BakedMap& m, const ShownMap& s, const std::vector<O
   if (s.factor > 1)
     f += "; shown at " + std::to_string(s.image.width) + "&times;" + std::to_string(s.image.height) + " (1/" +
          std::to_string(s.factor) + ")";
-  if (!file_link.empty()) f += "<br>file: <a href=\"" + escape(file_link) + "\">" + escape(file_link) + "</a>";
+  if (!file_link.empty()) f += "<br>file: <a href=\"" + html_escape(file_link) + "\">" + html_escape(file_link) + "</a>";
   if (!overlays.empty()) {
     f += "<br>";
     for (const OverlayRef& o : overlays)
-      f += "<label><input type=\"checkbox\" class=\"toggle\" data-kind=\"" + o.kind + "\"> " + escape(o.label) + "</label>";
+      f += "<label><input type=\"checkbox\" class=\"toggle\" data-kind=\"" + o.kind + "\"> " + html_escape(o.label) + "</label>";
   }
   return f + "</figcaption></figure>\n";
 }
@@ -405,7 +376,7 @@ const BakedMap* find_map(const MapSet& set, const std::string& name) {
 }
 
 std::string maps_section(Page& page, const MapSet& set, const std::vector<WrittenFile>& files, const HtmlOptions& o) {
-  std::string s = "<h2>Maps" + (set.label.empty() ? std::string() : " of " + escape(set.label)) + "</h2>\n<div class=\"maps\">\n";
+  std::string s = "<h2>Maps" + (set.label.empty() ? std::string() : " of " + html_escape(set.label)) + "</h2>\n<div class=\"maps\">\n";
   const std::string key = set.label + "#";
   const BakedMap* coverage = find_map(set, "coverage");
   const BakedMap* miss = find_map(set, "miss");
@@ -442,7 +413,7 @@ std::string stats_table(const json& maps) {
       "<table class=\"stats\"><tr><th class=\"name\">map</th><th>samples/texel</th><th>max</th><th>rays</th>"
       "<th>seconds</th><th>rays/s</th><th>est. RMS error</th><th>misses</th></tr>\n";
   for (const json& m : maps) {
-    s += "<tr data-map=\"" + escape(m.value("name", "")) + "\"><td class=\"name\">" + escape(m.value("name", "")) +
+    s += "<tr data-map=\"" + html_escape(m.value("name", "")) + "\"><td class=\"name\">" + html_escape(m.value("name", "")) +
          (m.contains("shared_with") ? " (shares the primary rays)" : "") + "</td><td>" +
          num(m.value("samples_per_texel_mean", 0.0)) + "</td><td>" + value_text(m.value("samples_per_texel_max", json(0))) +
          "</td><td class=\"rays\">" + value_text(m.value("rays", json(0))) + "</td><td>" + num(m.value("seconds", 0.0)) +
@@ -454,11 +425,11 @@ std::string stats_table(const json& maps) {
 
 // "key value, key value" of a JSON object (nested objects in parentheses).
 std::string flat(const json& j) {
-  if (!j.is_object()) return escape(j.is_number_float() ? num(j.get<double>()) : value_text(j));
+  if (!j.is_object()) return html_escape(j.is_number_float() ? num(j.get<double>()) : value_text(j));
   std::string s;
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (!s.empty()) s += ", ";
-    s += escape(it.key()) + " " + (it->is_object() ? "(" + flat(*it) + ")" : flat(*it));
+    s += html_escape(it.key()) + " " + (it->is_object() ? "(" + flat(*it) + ")" : flat(*it));
   }
   return s;
 }
@@ -507,14 +478,14 @@ std::string convergence_plot(const std::vector<std::pair<std::string, json>>& se
       if (!(n > 0) || !(e > 0)) continue;
       poly += num(X(n), 6) + "," + num(Y(e), 6) + " ";
       s += "<circle cx=\"" + num(X(n), 6) + "\" cy=\"" + num(Y(e), 6) + "\" r=\"3.5\" fill=\"" + c + "\"><title>" +
-           escape(name) + ": " + num(n) + " rays, error " + num(e) + "</title></circle>\n";
+           html_escape(name) + ": " + num(n) + " rays, error " + num(e) + "</title></circle>\n";
     }
     s += "<polyline points=\"" + poly + "\" fill=\"none\" stroke=\"" + c + "\"/>\n";
     const double n0 = pts[0][0].get<double>(), e0 = pts[0][1].get<double>();
     if (n0 > 0 && e0 > 0)
       s += "<line x1=\"" + num(X(n0), 6) + "\" y1=\"" + num(Y(e0), 6) + "\" x2=\"" + num(X(nhi), 6) + "\" y2=\"" +
            num(Y(e0 * std::sqrt(n0 / nhi)), 6) + "\" stroke=\"" + c + "\" stroke-dasharray=\"4 3\"/>\n";
-    s += "<text x=\"" + num(W - 130) + "\" y=\"" + num(20 + 14 * k) + "\" fill=\"" + c + "\">" + escape(name) + "</text>\n";
+    s += "<text x=\"" + num(W - 130) + "\" y=\"" + num(20 + 14 * k) + "\" fill=\"" + c + "\">" + html_escape(name) + "</text>\n";
   }
   return s + "</svg>\n";
 }
@@ -536,7 +507,7 @@ std::vector<std::pair<std::string, json>> convergence_series(const json& maps, c
 std::string warnings_section(const std::vector<std::string>& warnings) {
   if (warnings.empty()) return "";
   std::string s = "<h2>Warnings</h2>\n<ul>\n";
-  for (const std::string& w : warnings) s += "<li>" + escape(w) + "</li>\n";
+  for (const std::string& w : warnings) s += "<li>" + html_escape(w) + "</li>\n";
   return s + "</ul>\n";
 }
 
@@ -544,7 +515,7 @@ std::string files_section(const std::vector<WrittenFile>& files, const HtmlOptio
   std::string s = "<h2>Files</h2>\n<ul>\n";
   for (const WrittenFile& f : files) {
     const std::string link = relative_link(f.path, o.path);
-    s += "<li><a href=\"" + escape(link) + "\">" + escape(link) + "</a>" + (f.note.empty() ? "" : " (" + escape(f.note) + ")") + "</li>\n";
+    s += "<li><a href=\"" + html_escape(link) + "\">" + html_escape(link) + "</a>" + (f.note.empty() ? "" : " (" + html_escape(f.note) + ")") + "</li>\n";
   }
   return s + "</ul>\n";
 }
@@ -622,7 +593,7 @@ std::string html_report(const GeometryBake& bake, const std::vector<WrittenFile>
     const json& parts = report["parts"];
     for (size_t i = 0; i < bake.parts.size(); ++i) {
       const BakePart& p = bake.parts[i];
-      page.body += "<h2>Figures of " + escape(p.label()) + "</h2>\n" + totals_list(parts[i]) + stats_table(parts[i]["maps"]);
+      page.body += "<h2>Figures of " + html_escape(p.label()) + "</h2>\n" + totals_list(parts[i]) + stats_table(parts[i]["maps"]);
       for (auto& s : convergence_series(parts[i]["maps"], p.label() + ": ")) series.push_back(std::move(s));
     }
     for (const BakePart& p : bake.parts) page.body += maps_section(page, geometry_set(bake, p.label(), p.result, &p), files, o);
@@ -644,7 +615,7 @@ std::string light_figures(const json& r) {
        value_text(r["covered_texels"]) + "</td></tr>\n</table>\n";
   s += "<table class=\"passes\"><tr><th class=\"name\">pass</th><th>rays</th></tr>\n";
   for (const json& p : r["passes"])
-    s += "<tr><td class=\"name\">" + escape(p.value("name", "")) + "</td><td class=\"rays\">" + value_text(p["rays"]) +
+    s += "<tr><td class=\"name\">" + html_escape(p.value("name", "")) + "</td><td class=\"rays\">" + value_text(p["rays"]) +
          "</td></tr>\n";
   s += "</table>\n<p>leaks: " + flat(r["leaks"]) + "</p>\n";
   return s;
@@ -653,7 +624,7 @@ std::string light_figures(const json& r) {
 std::string plan_section(const LightBake& bake) {
   return "<h2>The plan</h2>\n<p>Which lights, shadow rays, environment sampling and indirect passes ran for which "
          "receiver, and what was culled and why.</p>\n<pre class=\"plan\">" +
-         escape(plan_text(bake.result.plan, *bake.scene)) + "</pre>\n";
+         html_escape(plan_text(bake.result.plan, *bake.scene)) + "</pre>\n";
 }
 
 std::vector<ViewerModel> light_models(const LightBake& bake, const HtmlOptions& o) {
@@ -706,7 +677,7 @@ std::string html_report(const LightBake& bake, const std::vector<WrittenFile>& f
   const json report = json::parse(report_json(bake));
   Page page;
   std::string scripts;
-  page.body += "<p>" + escape(bake.uvs.message) + "</p>\n";
+  page.body += "<p>" + html_escape(bake.uvs.message) + "</p>\n";
   page.body += light_figures(report) + plan_section(bake);
   if (report.contains("convergence") && !report["convergence"].empty())
     page.body += convergence_plot({{"irradiance (relative)", report["convergence"]}});
@@ -726,7 +697,7 @@ std::string param_figures(const json& r) {
   std::string s = "<h2>Figures</h2>\n<table class=\"figures\">\n";
   for (const char* k : keys)
     if (r.contains(k))
-      s += "<tr><th class=\"name\">" + std::string(k) + "</th><td id=\"" + k + "\">" + escape(value_text(r[k])) + "</td></tr>\n";
+      s += "<tr><th class=\"name\">" + std::string(k) + "</th><td id=\"" + k + "\">" + html_escape(value_text(r[k])) + "</td></tr>\n";
   if (r.contains("seconds")) s += "<tr><th class=\"name\">seconds</th><td>" + flat(r["seconds"]) + "</td></tr>\n";
   return s + "</table>\n";
 }
@@ -747,7 +718,7 @@ std::string html_report(const Model& model, const ParamResult& result, const Par
                         const std::vector<std::string>& inputs, const HtmlOptions& o) {
   const json report = json::parse(param_report_json(result, options, model, inputs));
   Page page;
-  page.body += "<p>input: " + escape(report["input"].is_string() ? report["input"].get<std::string>() : report["input"].dump()) + "</p>\n";
+  page.body += "<p>input: " + html_escape(report["input"].is_string() ? report["input"].get<std::string>() : report["input"].dump()) + "</p>\n";
   page.body += param_figures(report) + atlas_section(model, result);
   page.body += warnings_section(result.warnings);
   return document(o.title.empty() ? "kiln param" : o.title, page, "");
