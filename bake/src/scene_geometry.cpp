@@ -27,7 +27,8 @@ const Material* material_of(const Scene& s, uint32_t object, uint32_t t) {
 // when the texture is absent or unread (the factor alone then, as load_material_textures warned).
 Vec3 texture_at(const Scene& s, const TextureSlot& slot, uint32_t object, uint32_t t, double b1, double b2) {
   if (slot.empty()) return {1, 1, 1};
-  auto it = s.textures.find(texture_key(slot));
+  // Called per hit: a file's key is its URI, looked up without building a copy.
+  auto it = slot.embedded >= 0 ? s.textures.find(texture_key(slot)) : s.textures.find(slot.uri);
   const Object& o = s.model.objects[object];
   if (it == s.textures.end() || !o.has_uvs(slot.uv_set)) return {1, 1, 1};
   const CornerAttribute<Vec2>& uvs = o.uvs[size_t(slot.uv_set)];
