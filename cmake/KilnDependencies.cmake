@@ -9,7 +9,12 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(CGAL REQUIRED)
+# nanoflann: the k-d tree of exemplar synthesis (raster/src/synth_exemplar.cpp).
+find_package(nanoflann REQUIRED)
 find_package(PNG REQUIRED)
 # OpenImageIO's CMake config names a missing /usr/include/opencv4; its pkg-config file is sound.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# xxHash (libxxhash-dev): the content hashes in kiln batch's stamps (pipeline/src/farm.cpp).
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+find_library(XXHASH_LIBRARY xxhash REQUIRED)

@@ -6,11 +6,16 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libopenmesh-dev libcgal-dev libeigen3-dev libembree-dev libopenimageio-dev openimageio-tools libpng-dev
-  libtinygltf-dev libtbb-dev libcli11-dev nlohmann-json3-dev
+  libtinygltf-dev libtbb-dev libcli11-dev nlohmann-json3-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-pytest
   # three.js (r111), embedded in the glTF viewer pages (kiln view); chromium renders them in the tests.
   libjs-three chromium
+  # xxHash: the content hashes of kiln batch's stamps.
+  libxxhash-dev
+  # A one-node Slurm that the farm tests (ctest -L slurm) start on this machine: kiln submit
+  # submits job arrays to it (tests/slurm/).
+  slurm-wlm munge
 )
 
 # node and npm run the Khronos glTF validator in the tests (a node from elsewhere, e.g.

@@ -1,9 +1,9 @@
-// Solid textures (kiln/bake/solid.h). Implemented here from Perlin's 2002 paper and Worley 1996:
-// no library Debian packages offers seeded, thread-safe 3D improved noise with these patterns.
+// Solid textures (kiln/bake/solid.h). Implemented here from Perlin 1985 and Worley 1996: no library
+// Debian packages offers these seeded, thread-safe patterns. The noise itself is raster's
+// (kiln/raster/noise.h), shared with kiln synth.
 #include "kiln/bake/solid.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 
 #include "kiln/mesh/error.h"
@@ -22,40 +22,6 @@ SolidPattern parse_solid_pattern(const std::string& n) {
 }
 
 namespace {
-
-// The lattice hash of one seed: Perlin's permutation of 0..255, shuffled by the seed.
-struct Permutation {
-  std::array<uint8_t, 512> p;
-  explicit Permutation(uint32_t seed) {
-    std::array<uint8_t, 256> q;
-    for (int i = 0; i < 256; ++i) q[i] = uint8_t(i);
-    uint32_t h = detail::hash32(seed ^ 0x2545f491U);
-    for (int i = 255; i > 0; --i) {  // Fisher-Yates
-      h = detail::hash32(h + uint32_t(i));
-      std::swap(q[i], q[h % uint32_t(i + 1)]);
-    }
-    for (int i = 0; i < 512; ++i) p[i] = q[i & 255];
-  }
-};
-
-const Permutation& permutation(uint32_t seed) {
-  // One table per thread and seed: a bake uses one seed, so this is built once per thread.
-  thread_local uint32_t cached_seed = 0;
-  thread_local Permutation table(0);
-  if (seed != cached_seed) table = Permutation(seed), cached_seed = seed;
-  return table;
-}
-
-double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
-double lerp(double t, double a, double b) { return a + t * (b - a); }
-
-// The dot product of the offset (x, y, z) with one of the 12 cube-edge gradients (Perlin 2002).
-double grad(int hash, double x, double y, double z) {
-  const int h = hash & 15;
-  const double u = h < 8 ? x : y;
-  const double v = h < 4 ? y : h == 12 || h == 14 ? x : z;
-  return ((h & 1) ? -u : u) + ((h & 2) ? -v : v);
-}
 
 // The mean of |n| over space: what a faded turbulence octave is replaced by. Measured once on a
 // fixed grid of 32^3 points at irrational offsets (deterministic; about 0.19).
@@ -117,23 +83,6 @@ double worley_f1(Vec3 p, uint32_t seed) {
 }
 
 }  // namespace
-
-double gradient_noise(Vec3 pos, uint32_t seed) {
-  const auto& P = permutation(seed).p;
-  const double fx = std::floor(pos.x), fy = std::floor(pos.y), fz = std::floor(pos.z);
-  // Lattice coordinates wrap every 256 cells, as in Perlin's reference.
-  const int X = int(int64_t(fx) & 255), Y = int(int64_t(fy) & 255), Z = int(int64_t(fz) & 255);
-  const double x = pos.x - fx, y = pos.y - fy, z = pos.z - fz;
-  const double u = fade(x), v = fade(y), w = fade(z);
-  const int A = P[X] + Y, AA = P[A] + Z, AB = P[A + 1] + Z;
-  const int B = P[X + 1] + Y, BA = P[B] + Z, BB = P[B + 1] + Z;
-  const double n = lerp(w,
-                        lerp(v, lerp(u, grad(P[AA], x, y, z), grad(P[BA], x - 1, y, z)),
-                             lerp(u, grad(P[AB], x, y - 1, z), grad(P[BB], x - 1, y - 1, z))),
-                        lerp(v, lerp(u, grad(P[AA + 1], x, y, z - 1), grad(P[BA + 1], x - 1, y, z - 1)),
-                             lerp(u, grad(P[AB + 1], x, y - 1, z - 1), grad(P[BB + 1], x - 1, y - 1, z - 1))));
-  return std::clamp(n, -1.0, 1.0);
-}
 
 double solid_value(Vec3 p, const SolidSettings& s, double footprint, double* used) {
   if (!std::isfinite(footprint)) footprint = 1e300;  // a texel without a world size: everything fades

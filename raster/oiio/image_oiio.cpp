@@ -65,7 +65,8 @@ bool write_pixels(OIIO::ImageOutput* out, const Image& image, PixelType type, bo
   return out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
 }
 
-std::string write(const Image& image, const std::string& tmp, const std::string& name, PixelType requested) try {
+std::string write(const Image& image, const std::string& tmp, const std::string& name, PixelType requested,
+                  const ImageMetadata& metadata) try {
   auto out = OIIO::ImageOutput::create(name);  // the format comes from the real name's extension
   if (!out) return name + ": cannot write image: " + oiio_error(static_cast<OIIO::ImageOutput*>(nullptr));
   const PixelType type = file_type(out->format_name(), requested);
@@ -77,6 +78,7 @@ std::string write(const Image& image, const std::string& tmp, const std::string&
   // OpenEXR output stamps the current time unless DateTime is set; empty writes none, so the
   // same bake gives byte-identical files.
   spec.attribute("DateTime", "");
+  for (const auto& [key, value] : metadata) spec.attribute(key, value);
   if (!out->open(tmp, spec)) return name + ": cannot write image: " + oiio_error(out.get());
   if (!write_pixels(out.get(), image, type, srgb_file)) {
     std::string e = oiio_error(out.get());

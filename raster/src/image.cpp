@@ -145,10 +145,23 @@ std::vector<Image> read_with_module(const std::filesystem::path& path, bool all_
   return levels;
 }
 
+// PNG's tEXt keyword rule (1-79 printable Latin-1, no leading, trailing or double spaces; ASCII
+// here), checked before anything is written so libpng never drops a pair with only a warning.
+void check_metadata(const ImageMetadata& metadata, const std::string& name) {
+  for (const auto& [key, value] : metadata) {
+    bool ok = !key.empty() && key.size() <= 79 && key.front() != ' ' && key.back() != ' ' &&
+              key.find("  ") == std::string::npos;
+    for (char c : key) ok = ok && c >= 0x20 && c < 0x7f;
+    if (!ok) throw Error(name + ": metadata key '" + key + "' is not 1-79 printable ASCII characters without outer spaces");
+    if (value.find('\0') != std::string::npos) throw Error(name + ": metadata value of '" + key + "' holds a NUL byte");
+  }
+}
+
 }  // namespace
 
 void write_image(const Image& image, const std::filesystem::path& path, const ImageWriteOptions& options) {
   const std::string name = path.string();
+  check_metadata(options.metadata, name);
   if (image.width <= 0 || image.height <= 0 || image.channels <= 0 ||
       image.pixels.size() != size_t(image.width) * image.height * image.channels)
     throw Error(name + ": cannot write an empty or inconsistent image (" + std::to_string(image.width) + "x" +
@@ -160,10 +173,10 @@ void write_image(const Image& image, const std::filesystem::path& path, const Im
     if (png) {
       // PNG has no float: float types are written as 16-bit.
       const PixelType type = options.type == PixelType::UInt8 ? PixelType::UInt8 : PixelType::UInt16;
-      detail::write_png(image, tmp, name, type);
+      detail::write_png(image, tmp, name, type, options.metadata);
       return;
     }
-    std::string e = module->write(image, tmp.string(), name, options.type);
+    std::string e = module->write(image, tmp.string(), name, options.type, options.metadata);
     if (!e.empty()) throw Error(e);
   });
 }

@@ -14,13 +14,14 @@
 
 namespace kiln::detail {
 
-inline constexpr int kImageModuleVersion = 2;
+inline constexpr int kImageModuleVersion = 3;
 
 // Each function returns "" on success, else one line naming `name` and the problem.
 struct ImageModuleApi {
   int version;
-  // Writes `image` to `tmp` in the format of `name`'s extension.
-  std::string (*write)(const Image& image, const std::string& tmp, const std::string& name, PixelType type);
+  // Writes `image` to `tmp` in the format of `name`'s extension, `metadata` as string attributes.
+  std::string (*write)(const Image& image, const std::string& tmp, const std::string& name, PixelType type,
+                       const ImageMetadata& metadata);
   // Reads level 0, or every MIP level, of an existing file.
   std::string (*read)(const std::string& name, bool all_levels, std::vector<Image>& levels);
   // Level 0 of an encoded image in memory; `format_hint` is OpenImageIO's format name ("jpeg").

@@ -144,7 +144,7 @@ std::vector<std::vector<uint8_t>> deflate_image(const Image& image, bool srgb) {
 // Writes the PNG around IDAT payloads from deflate_image. Returns false with errors.message set
 // on failure.
 bool write_rows(FILE* f, const std::vector<uint8_t>* idat, size_t idat_chunks, int width, int height, int channels,
-                int depth, bool srgb, PngErrors& errors) {
+                int depth, bool srgb, const ImageMetadata& metadata, PngErrors& errors) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &errors, on_error, on_warning);
   if (!png) return std::snprintf(errors.message, sizeof errors.message, "out of memory"), false;
   png_infop info = png_create_info_struct(png);
@@ -161,11 +161,16 @@ bool write_rows(FILE* f, const std::vector<uint8_t>* idat, size_t idat_chunks, i
     png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   else
     png_set_gAMA_fixed(png, info, PNG_FP_1);
-  png_text text{};
-  text.compression = PNG_TEXT_COMPRESSION_NONE;
-  text.key = const_cast<png_charp>("oiio:ColorSpace");
-  text.text = const_cast<png_charp>(srgb ? "sRGB" : "Linear");
-  png_set_text(png, info, &text, 1);
+  std::vector<png_text> texts(1 + metadata.size());
+  texts[0].compression = PNG_TEXT_COMPRESSION_NONE;
+  texts[0].key = const_cast<png_charp>("oiio:ColorSpace");
+  texts[0].text = const_cast<png_charp>(srgb ? "sRGB" : "Linear");
+  for (size_t i = 0; i < metadata.size(); ++i) {
+    texts[i + 1].compression = PNG_TEXT_COMPRESSION_NONE;
+    texts[i + 1].key = const_cast<png_charp>(metadata[i].first.c_str());
+    texts[i + 1].text = const_cast<png_charp>(metadata[i].second.c_str());
+  }
+  png_set_text(png, info, texts.data(), int(texts.size()));
   png_write_info(png, info);
   for (size_t c = 0; c < idat_chunks; ++c) png_write_chunk(png, reinterpret_cast<png_const_bytep>("IDAT"), idat[c].data(), idat[c].size());
   // png_write_end would refuse image data it did not compress itself.
@@ -241,7 +246,8 @@ bool has_png_signature(const std::filesystem::path& path) {
   return f.f && std::fread(sig, 1, 8, f.f) == 8 && png_sig_cmp(sig, 0, 8) == 0;
 }
 
-void write_png(const Image& image, const std::filesystem::path& tmp, const std::string& name, PixelType type) {
+void write_png(const Image& image, const std::filesystem::path& tmp, const std::string& name, PixelType type,
+               const ImageMetadata& metadata) {
   if (image.channels > 4) throw Error(name + ": PNG holds at most 4 channels, the image has " + std::to_string(image.channels));
   const bool srgb = image.color_space == ColorSpace::sRGB;
   const int depth = type == PixelType::UInt8 ? 8 : 16;
@@ -251,7 +257,7 @@ void write_png(const Image& image, const std::filesystem::path& tmp, const std::
   FileCloser f{std::fopen(tmp.c_str(), "wb")};
   if (!f.f) throw Error(name + ": cannot write image: " + std::strerror(errno));
   PngErrors errors;
-  if (!write_rows(f.f, idat.data(), idat.size(), image.width, image.height, image.channels, depth, srgb, errors))
+  if (!write_rows(f.f, idat.data(), idat.size(), image.width, image.height, image.channels, depth, srgb, metadata, errors))
     throw Error(name + ": cannot write image: " + errors.message);
   if (std::fflush(f.f) != 0 || std::ferror(f.f)) throw Error(name + ": cannot write image: " + std::strerror(errno));
 }

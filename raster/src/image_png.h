@@ -16,8 +16,9 @@ bool has_png_signature(const std::filesystem::path& path);
 
 // 8- or 16-bit PNG of `image` at `tmp` (float types become 16-bit). Linear files carry gAMA 1.0,
 // sRGB ones an sRGB chunk; both also say so in an "oiio:ColorSpace" text chunk, as OpenImageIO
-// writes and reads it. Throws kiln::Error naming `name`.
-void write_png(const Image& image, const std::filesystem::path& tmp, const std::string& name, PixelType type);
+// writes and reads it, then `metadata` as tEXt chunks. Throws kiln::Error naming `name`.
+void write_png(const Image& image, const std::filesystem::path& tmp, const std::string& name, PixelType type,
+               const ImageMetadata& metadata = {});
 
 // Any PNG (palette, grey, alpha, 1- to 16-bit) as linear floats in [0,1]. sRGB-decoded unless the
 // file says it is linear (gAMA 1.0 or an "oiio:ColorSpace" text chunk of Linear) or has another

@@ -82,7 +82,7 @@ TEST(ImageCodecs, OpenImageIOPngsReadTheSameThroughLibpng) {
     for (ColorSpace cs : {ColorSpace::Linear, ColorSpace::sRGB}) {
       const fs::path f = dir / "b.png";
       const Image img = random_image(9, 11, c, 7u + unsigned(c), cs);
-      ASSERT_EQ(detail::image_module().write(img, f.string(), f.string(), PixelType::UInt16), "");
+      ASSERT_EQ(detail::image_module().write(img, f.string(), f.string(), PixelType::UInt16, {}), "");
       expect_same(read_image(f), module_read(f));
     }
 }

@@ -2,7 +2,7 @@
 // the lecture's "How do you design textures?"): a map computed on the surface itself has no UV
 // seams and no UV stretch.
 //
-// Noise is gradient noise: Perlin's improved noise (Perlin 2002, "Improving Noise"): a hashed
+// Noise is gradient noise (kiln/raster/noise.h): Perlin's improved noise (Perlin 2002, "Improving Noise"): a hashed
 // permutation of the lattice picks one of the 12 cube-edge gradients at each lattice point, and
 // the quintic fade 6t^5 - 15t^4 + 10t^3 blends the corners' dot products, so the noise has
 // continuous second derivatives. It is 0 at every lattice point and lies in [-1, 1].
@@ -26,6 +26,7 @@
 #include <string>
 
 #include "kiln/mesh/math.h"
+#include "kiln/raster/noise.h"  // gradient_noise
 
 namespace kiln {
 
@@ -44,9 +45,6 @@ struct SolidSettings {
 
 // "noise" | "fbm" | "turbulence" | "marble" | "wood" | "cells"; throws kiln::Error otherwise.
 SolidPattern parse_solid_pattern(const std::string& name);
-
-// Improved gradient noise at p for a seed, in [-1, 1]; 0 on the integer lattice.
-double gradient_noise(Vec3 p, uint32_t seed);
 
 // The pattern's value in [0, 1] at object-space point p, antialiased for a texel footprint of
 // `footprint` world units (0: no clamping). `octaves_used` receives the effective octave count.

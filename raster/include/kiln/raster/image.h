@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "kiln/mesh/memory.h"
@@ -34,13 +35,20 @@ struct Image {
   bool empty() const { return pixels.empty(); }
 };
 
+// Text key/value pairs stored in a file beside the pixels (how an image was made).
+using ImageMetadata = std::vector<std::pair<std::string, std::string>>;
+
 struct ImageWriteOptions {
   PixelType type = PixelType::Float;
+  // Written in this order: PNG tEXt chunks, in other formats OpenImageIO attributes (EXR header
+  // strings, TIFF tags where the format has them). Keys are 1-79 printable ASCII characters
+  // without leading or trailing spaces (PNG's rule), values have no NUL; else write_image throws.
+  ImageMetadata metadata = {};
 };
 
 // Format from the extension (.png .exr .tif/.tiff, plus anything OpenImageIO writes). Integer
 // types clamp to [0,1] (sRGB-encoded when image.color_space is sRGB); EXR stores half or float.
-// The image's color space is recorded in the file's metadata. Atomic: written to a temporary
+// The image's color space is recorded in the file's metadata, then options.metadata. Atomic: written to a temporary
 // name and renamed. Throws kiln::Error naming the file.
 void write_image(const Image& image, const std::filesystem::path& path, const ImageWriteOptions& options = {});
 

@@ -48,10 +48,18 @@ Image synthesize_reaction_diffusion(const ReactionDiffusionSettings& settings, S
 
 // Exemplar-based synthesis (Wei-Levoy 2000, multi-resolution neighbourhood matching): an image
 // like `exemplar`, tileable, not a copy of it.
+// Lefebvre-Hoppe 2005 parallel synthesis over a Gaussian stack of the exemplar (see
+// synth_exemplar.cpp); the output copies exemplar pixels, in the exemplar's colour space.
+// Neighbourhoods are compared in the exemplar's values as its file holds them (sRGB-encoded
+// colour for an sRGB image) and wrap around the output.
 struct ExemplarSynthSettings {
   int size = 512;
   int neighborhood = 7;  // odd window width at each level
   uint32_t seed = 0;
+  int levels = 0;               // stack levels, the coarsest of scale 2^(levels-1); 0: automatic
+  int coherence = 2;            // k of the k-coherence candidate sets (1: Ashikhmin's coherence only)
+  int correction_passes = 2;    // per level, each of four interleaved sub-passes
+  double jitter = 0.4;          // per level, in units of the level's scale
 };
 Image synthesize_exemplar(const Image& exemplar, const ExemplarSynthSettings& settings, SynthInfo* info = nullptr);
 
