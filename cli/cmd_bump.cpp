@@ -12,7 +12,7 @@ namespace kiln::cli {
 namespace {
 struct BumpArgs {
   std::string height, low, out, normal_y = "+";
-  int uv_set = 0, supersample = 1;
+  int uv_set = 0, supersample = 1, channels = 3;
   double height_scale = 1, strength = 1;
   CLI::Option *height_scale_opt = nullptr, *strength_opt = nullptr, *uv_set_opt = nullptr;
 };
@@ -38,7 +38,9 @@ int run_bump(const BumpArgs& a, const GlobalOptions& global) {
   }
   ImageWriteOptions options;
   options.type = PixelType::UInt16;  // a normal map keeps 16 bits, as kiln bake writes them
-  write_image(normal, a.out, options);
+  // Two channels: the (r, g), stored as kiln bake stores them (kiln/bake/bump.h).
+  if (a.channels == 2) normal = two_channel_normal(normal);
+  write_image(a.channels == 2 ? two_channel_normal_file(normal, a.out) : normal, a.out, options);
   if (!global.quiet) std::printf("wrote %s (%dx%d)\n", a.out.c_str(), normal.width, normal.height);
   return 0;
 }
@@ -53,6 +55,7 @@ Command add_bump(CLI::App& app, const GlobalOptions& global) {
   args->height_scale_opt = app.add_option("--height-scale", args->height_scale, "World units per height unit (with --low)")->capture_default_str();
   args->strength_opt = app.add_option("--strength", args->strength, "Image space (without --low): slope per height unit per texel")->capture_default_str();
   app.add_option("--normal-y", args->normal_y, "Green channel: + (OpenGL, glTF) or - (DirectX)")->check(CLI::IsMember({"+", "-"}))->capture_default_str();
+  app.add_option("--channels", args->channels, "Channels: 3, or 2 (x, y; z rebuilt by the consumer): EXR keeps 2 channels, PNG/TIFF get RGB with B = 0")->check(CLI::IsMember({2, 3}))->capture_default_str();
   app.add_option("--supersample", args->supersample, "Samples per texel on --low (chart borders)")->check(CLI::Range(1, 256))->capture_default_str();
   return [args, &global] { return run_bump(*args, global); };
 }

@@ -11,6 +11,7 @@
 
 #include "embree_scene.h"
 #include "high_normal_map.h"
+#include "kiln/bake/bump.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/timer.h"
 #include "kiln/mesh/normals.h"
@@ -19,6 +20,7 @@
 #include "name_match.h"
 #include "primary_rays.h"
 #include "ray_maps.h"
+#include "reaction_diffusion_map.h"
 #include "solid_map.h"
 
 namespace kiln {
@@ -77,6 +79,17 @@ namespace {
 
 bool has(const BakeSettings& s, MapKind k) { return std::find(s.maps.begin(), s.maps.end(), k) != s.maps.end(); }
 
+// Two channels only for the tangent-space map, whose z is never negative (so it can be rebuilt).
+void check_normal_channels(const BakeSettings& st) {
+  if (st.normal_channels != 2 && st.normal_channels != 3)
+    throw Error("normal map channels must be 2 or 3, not " + std::to_string(st.normal_channels));
+  if (st.normal_channels == 3) return;
+  const auto has = [&](MapKind k) { return std::find(st.maps.begin(), st.maps.end(), k) != st.maps.end(); };
+  if (has(MapKind::NormalObject))
+    throw Error("two-channel normal maps are tangent-space only: normal-object's z can be negative, so it keeps 3 channels");
+  if (!has(MapKind::Normal)) throw Error("two-channel normal maps need the normal map in the maps");
+}
+
 void check_settings(const Model& low, const BakeSettings& settings) {
   for (MapKind m : settings.maps) {
     const MapTraits& t = traits(m);
@@ -94,6 +107,7 @@ void check_settings(const Model& low, const BakeSettings& settings) {
     if (!std::isfinite(e) || e < 0) throw Error("occlusion target error must be finite and >= 0");
   if (settings.occlusion.target_error > 0 && settings.occlusion.target_rmse > 0)
     throw Error("occlusion takes a per-texel target error or a map RMS target, not both");
+  check_normal_channels(settings);
 }
 
 // What every map of a run shares: the G-buffer, the ray scene and the primary rays.
@@ -169,10 +183,12 @@ class MapBaker {
   MapBaker(const Model& low, const BakeSettings& settings, const Shared& sh, const BakeResult& result)
       : low_(low), st_(settings), sh_(sh), result_(result) {}
 
-  detail::RayMap bake(MapKind kind) {
+  // The map as evaluated (finish_map does the rest).
+  UnfinishedMap bake(MapKind kind) {
     Stopwatch time;
     bool ray_map = true;
-    detail::RayMap rm = evaluate(kind, ray_map);
+    UnfinishedMap um;
+    detail::RayMap rm = evaluate(kind, ray_map, um);
     const MapTraits& t = traits(kind);
     rm.map.name = t.name;
     rm.map.extension = t.extension;
@@ -180,25 +196,21 @@ class MapBaker {
     if (!(kind == MapKind::Texture && rm.map.image.color_space == ColorSpace::Linear)) rm.map.type = t.type;
     rm.map.pad = t.padded;
     if (!ray_map) rm.filled = covered();
-    // id values are labels: padding copies the nearest one (jump flooding), never a mean.
-    const PaddingMode mode = kind == MapKind::Id ? PaddingMode::Jump : st_.padding_mode;
-    if (t.padded && st_.padding > 0) pad(rm.map.image, rm.filled, st_.padding, mode);
-    if (st_.stitch_seams > 0 && t.stitchable) {
-      if (!seams_) seams_ = std::make_unique<std::vector<SeamEdge>>(find_seams(low_, st_.uv_set));
-      rm.stats.seams_before = measure_seams(rm.map.image, *seams_);
-      rm.stats.seams_after = stitch_seams(rm.map.image, *seams_, st_.stitch_seams);
-    }
     rm.stats.name = t.name;
     if (rm.stats.seconds == 0) rm.stats.seconds = time.seconds();  // ray maps timed themselves, with their tracing
     if (st_.high && t.reads_hits && !t.traces_rays) count_primary_rays(rm.stats);
-    if (rm.stats.seconds > 0) rm.stats.rays_per_second = double(rm.stats.rays) / rm.stats.seconds;
-    return rm;
+    um.kind = kind;
+    um.map = std::move(rm.map);
+    um.filled = std::move(rm.filled);
+    um.stats = std::move(rm.stats);
+    if (!um.raw.empty()) um.map.image = Image();  // rebuilt from `raw` by finish_map
+    return um;
   }
 
   const detail::OcclusionMaps* occlusion() const { return occlusion_.get(); }
 
  private:
-  detail::RayMap evaluate(MapKind kind, bool& ray_map) {
+  detail::RayMap evaluate(MapKind kind, bool& ray_map, UnfinishedMap& um) {
     const GBuffer& g = sh_.g;
     const detail::PrimaryTrace& trace = sh_.trace;
     const bool high = st_.high != nullptr;
@@ -210,7 +222,7 @@ class MapBaker {
                                          high_normal_map());
         note_high_normal_map(rm);
         return rm;
-      case MapKind::Height: return detail::bake_height(g, trace, st_.height_range);
+      case MapKind::Height: return detail::bake_height(g, trace, um.raw, um.raw_range);
       case MapKind::Ao:
       case MapKind::BentNormal:
         if (!occlusion_)
@@ -229,8 +241,11 @@ class MapBaker {
       case MapKind::Metallic:
       case MapKind::Emissive: return detail::transfer_high_material(kind, g, trace, *st_.high, st_);
       case MapKind::Curvature:
-      case MapKind::Id: return surface_label_map(kind);
+      case MapKind::Id: return surface_label_map(kind, um);
       case MapKind::Solid: return detail::bake_solid(*sh_.surface, low_, g, hits_on_surface(), st_.solid, st_.uv_set);
+      case MapKind::ReactionDiffusion:
+        return detail::bake_reaction_diffusion(*sh_.surface, low_, g, hits_on_surface(), st_.reaction_diffusion,
+                                               st_.uv_set, st_.progress);
       case MapKind::NormalObject:
         if (high) {
           rm = detail::bake_high_normal_object(low_, g, trace, *st_.high, *sh_.scene, high_normal_map());
@@ -271,16 +286,17 @@ class MapBaker {
 
   // curvature, id: read where each sample lands on the surface (the high's hit, or the low's
   // sample); the primary rays they read are counted by count_primary_rays.
-  detail::RayMap surface_label_map(MapKind kind) {
+  detail::RayMap surface_label_map(MapKind kind, UnfinishedMap& um) {
     detail::RayMap rm;
-    SurfaceMap sm;
     if (kind == MapKind::Curvature) {
-      CurvatureMap cm = bake_curvature(*sh_.surface, sh_.g, hits_on_surface(), st_.curvature_scale);
-      rm.stats.range = std::pair{-0.5 / cm.scale, 0.5 / cm.scale};
-      sm = std::move(cm);
-    } else {
-      sm = bake_id(*sh_.surface, sh_.g, hits_on_surface(), st_.id_source);
+      CurvatureValues cv = curvature_values(*sh_.surface, sh_.g, hits_on_surface());
+      rm.map = {"curvature", Image(), PixelType::UInt16, ".png", true, {}};
+      rm.filled = std::move(cv.filled);
+      rm.stats.misses = cv.misses;
+      um.raw = std::move(cv.k);
+      return rm;
     }
+    SurfaceMap sm = bake_id(*sh_.surface, sh_.g, hits_on_surface(), st_.id_source);
     rm.map = std::move(sm.map);
     rm.map.warnings.insert(rm.map.warnings.end(), sm.warnings.begin(), sm.warnings.end());
     rm.filled = std::move(sm.filled);
@@ -321,9 +337,69 @@ class MapBaker {
   std::unique_ptr<Model> low_tangents_;
   std::unique_ptr<detail::HighNormalMap> high_normal_map_;
   std::unique_ptr<detail::OcclusionMaps> occlusion_;
-  std::unique_ptr<std::vector<SeamEdge>> seams_;  // found once, for every map that stitches
   std::unique_ptr<std::vector<TexelSample>> surface_hits_;
 };
+
+// Finishes one map as the whole bake's last steps: the encoding that needs the whole image
+// (height's range, curvature's scale), padding, seam stitching (seams found once, in `seams`).
+void finish_map(const Model& low, const BakeSettings& st, UnfinishedMap& um,
+                std::unique_ptr<std::vector<SeamEdge>>& seams, BakedMap& map, MapStats& stats) {
+  map = std::move(um.map);
+  stats = std::move(um.stats);
+  if (!um.kind) return;  // ao-error: as evaluated
+  const MapKind kind = *um.kind;
+  const MapTraits& t = traits(kind);
+  if (kind == MapKind::Height) {
+    const std::pair<double, double> range = st.height_range ? *st.height_range : detail::height_range(um.raw_range);
+    map.image = Image(st.width, st.height, 1);
+    detail::encode_height(map, um.raw, um.filled, range);
+    stats.range = range;
+  } else if (kind == MapKind::Curvature) {
+    CurvatureMap cm = encode_curvature({std::move(um.raw), std::move(um.filled), 0}, st.width, st.height,
+                                       st.curvature_scale);
+    map.image = std::move(cm.map.image);
+    um.filled = std::move(cm.filled);
+    stats.range = std::pair{-0.5 / cm.scale, 0.5 / cm.scale};
+  }
+  Stopwatch time;
+  // id values are labels: padding copies the nearest one (jump flooding), never a mean.
+  const PaddingMode mode = kind == MapKind::Id ? PaddingMode::Jump : st.padding_mode;
+  if (t.padded && st.padding > 0) pad(map.image, um.filled, st.padding, mode);
+  if (st.stitch_seams > 0 && t.stitchable) {
+    if (!seams) seams = std::make_unique<std::vector<SeamEdge>>(find_seams(low, st.uv_set));
+    stats.seams_before = measure_seams(map.image, *seams);
+    stats.seams_after = stitch_seams(map.image, *seams, st.stitch_seams);
+  }
+  if (kind == MapKind::Normal && st.normal_channels == 2) map.image = two_channel_normal(map.image);
+  stats.seconds += time.seconds();
+  if (stats.seconds > 0) stats.rays_per_second = double(stats.rays) / stats.seconds;
+}
+
+void finish_in_this_arena(const Model& low, const BakeSettings& settings, BakeResult& result) {
+  std::unique_ptr<std::vector<SeamEdge>> seams;
+  result.maps.resize(result.unfinished.size());
+  result.stats.resize(result.unfinished.size());
+  for (size_t i = 0; i < result.unfinished.size(); ++i) {
+    finish_map(low, settings, result.unfinished[i], seams, result.maps[i], result.stats[i]);
+    result.unfinished[i] = UnfinishedMap();  // frees it before the next map is padded
+  }
+  result.unfinished.clear();
+}
+
+// Leaves only the samples of rows [rows.begin, rows.end) covered, so nothing outside the band
+// is traced or evaluated; the raster statistics stay the whole image's.
+void keep_rows(GBuffer& g, TexelSettings::Rows rows) {
+  const size_t row = size_t(g.width) * g.samples_per_texel;
+  const size_t begin = size_t(std::clamp(rows.begin, 0, g.height)) * row;
+  const size_t end = size_t(std::clamp(rows.end, 0, g.height)) * row;
+  auto clear = [&](size_t from, size_t to) {
+    for (size_t i = from; i < to; ++i) g.samples[i] = TexelSample{};
+    if (g.covered_bits.empty()) return;
+    for (size_t i = from; i < to; ++i) g.covered_bits[i / 64] &= ~(uint64_t(1) << (i % 64));
+  };
+  clear(0, begin);
+  clear(end, g.samples.size());
+}
 
 BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
   check_settings(low, settings);
@@ -341,6 +417,7 @@ BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
   ro.supersample = settings.supersample;
   ro.uv_set = settings.uv_set;
   Shared sh{rasterize(low, ro, settings.progress), {}, {}, nullptr};
+  if (!settings.rows.whole()) keep_rows(sh.g, settings.rows);
   result.raster = sh.g.stats;
   result.seconds_raster = time.seconds();
   trace_for_maps(low, settings, sh, result);
@@ -350,17 +427,17 @@ BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
   for (size_t i = 0; i < settings.maps.size(); ++i) {
     if (settings.progress)
       settings.progress(std::string("bake ") + map_name(settings.maps[i]), double(i) / settings.maps.size());
-    detail::RayMap rm = baker.bake(settings.maps[i]);
-    result.maps.push_back(std::move(rm.map));
-    result.stats.push_back(rm.stats);
+    result.unfinished.push_back(baker.bake(settings.maps[i]));
   }
   if (settings.error_map && baker.occlusion()) {
-    MapStats s = baker.occlusion()->ao.stats;
-    s.name = "ao-error";
-    s.seconds = 0;
-    result.maps.push_back(baker.occlusion()->error);
-    result.stats.push_back(s);
+    UnfinishedMap e;
+    e.stats = baker.occlusion()->ao.stats;
+    e.stats.name = "ao-error";
+    e.stats.seconds = 0;
+    e.map = baker.occlusion()->error;
+    result.unfinished.push_back(std::move(e));
   }
+  if (settings.rows.whole()) finish_in_this_arena(low, settings, result);
   if (settings.progress) settings.progress("bake", 1.0);
   result.seconds_maps = time.seconds();
   return result;
@@ -374,6 +451,18 @@ BakeResult bake(const Model& low, const BakeSettings& settings) {
   // An arena of its own, so concurrent runs with different thread counts do not interfere.
   tbb::task_arena arena(settings.threads);
   return arena.execute([&] { return bake_in_this_arena(low, settings); });
+}
+
+void finish_bake(const Model& low, const BakeSettings& settings, BakeResult& result) {
+  if (settings.threads < 0) throw Error("threads must be >= 0 (0 = all cores)");
+  for (const UnfinishedMap& um : result.unfinished)
+    if ((um.map.image.width != settings.width || um.map.image.height != settings.height) &&
+        !(um.map.image.pixels.empty() && um.raw.size() == size_t(settings.width) * settings.height))
+      throw Error("map '" + um.map.name + "': not of the bake's size " + std::to_string(settings.width) + "x" +
+                  std::to_string(settings.height));
+  if (settings.threads == 0) return finish_in_this_arena(low, settings, result);
+  tbb::task_arena arena(settings.threads);
+  arena.execute([&] { finish_in_this_arena(low, settings, result); });
 }
 
 std::filesystem::path write_map(const BakedMap& map, const std::filesystem::path& dir,
@@ -390,7 +479,10 @@ std::filesystem::path write_map(const BakedMap& map, const std::filesystem::path
       options.type = PixelType::Float;
   }
   std::filesystem::path path = dir / (map.name + ext);
-  write_image(map.image, path, options);
+  if (map.image.channels == 2 && map.name.rfind("normal", 0) == 0)
+    write_image(two_channel_normal_file(map.image, path), path, options);
+  else
+    write_image(map.image, path, options);
   return path;
 }
 

@@ -2,6 +2,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "kiln/mesh/error.h"
@@ -130,6 +132,35 @@ Image bump_to_normal_image(const Image& height, double strength, bool y_down) {
     }
   });
   return out;
+}
+
+Image two_channel_normal(const Image& normal) {
+  if (normal.channels < 3) throw Error("a two-channel normal map is made from a 3-channel one, not " + std::to_string(normal.channels));
+  Image rg(normal.width, normal.height, 2);
+  rg.color_space = normal.color_space;
+  for (size_t i = 0, n = size_t(normal.width) * normal.height; i < n; ++i) {
+    rg.pixels[2 * i] = normal.pixels[i * normal.channels];
+    rg.pixels[2 * i + 1] = normal.pixels[i * normal.channels + 1];
+  }
+  return rg;
+}
+
+Image two_channel_normal_file(const Image& rg, const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".exr" || rg.channels != 2) return rg;
+  Image rgb(rg.width, rg.height, 3);
+  rgb.color_space = rg.color_space;
+  for (size_t i = 0, n = size_t(rg.width) * rg.height; i < n; ++i) {
+    rgb.pixels[3 * i] = rg.pixels[2 * i];
+    rgb.pixels[3 * i + 1] = rg.pixels[2 * i + 1];
+  }
+  return rgb;
+}
+
+double rebuilt_normal_b(double r, double g) {
+  const double x = 2 * r - 1, y = 2 * g - 1;
+  return 0.5 * std::sqrt(std::max(0.0, 1 - x * x - y * y)) + 0.5;
 }
 
 }  // namespace kiln

@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cotangent.h"
 #include "kiln/bake/geometry_maps.h"
 #include "kiln/mesh/weld.h"
 
@@ -31,8 +32,6 @@ namespace {
 
 constexpr double kMaxCot = 100.0;
 constexpr double kFlat = 1e-9;  // |H| * diagonal below this is rounding noise of a flat surface
-
-double clamp_cot(double c) { return std::clamp(c, -kMaxCot, kMaxCot); }
 
 std::vector<double> object_curvature(const Object& o) {
   const size_t nv = o.positions.size();
@@ -65,26 +64,14 @@ std::vector<double> object_curvature(const Object& o) {
       edges.push_back(uint64_t(std::min(a, b)) << 32 | std::max(a, b));
     }
     const Vec3 x[3] = {wp[i[0]], wp[i[1]], wp[i[2]]};
-    Vec3 n2 = cross(x[1] - x[0], x[2] - x[0]);
-    double twice_area = length(n2);
-    double longest = std::max({dot(x[1] - x[0], x[1] - x[0]), dot(x[2] - x[1], x[2] - x[1]), dot(x[0] - x[2], x[0] - x[2])});
-    if (!std::isfinite(twice_area) || !(twice_area > 1e-12 * longest)) continue;  // zero area: no angles, no area
-    double cot[3], dots[3];
-    for (int c = 0; c < 3; ++c) {
-      Vec3 u = x[(c + 1) % 3] - x[c], v = x[(c + 2) % 3] - x[c];
-      dots[c] = dot(u, v);
-      cot[c] = clamp_cot(dots[c] / twice_area);
-    }
-    const bool obtuse = dots[0] < 0 || dots[1] < 0 || dots[2] < 0;
+    const detail::CotangentTriangle ct = detail::cotangent_triangle(x, kMaxCot);
+    if (!ct.valid) continue;  // zero area: no angles, no area
     for (int c = 0; c < 3; ++c) {
       int j = (c + 1) % 3, k = (c + 2) % 3;
       // Edge c-j is opposite corner k, edge c-k opposite corner j.
-      K[i[c]] += (x[c] - x[j]) * cot[k] + (x[c] - x[k]) * cot[j];
-      normal[i[c]] += n2;
-      if (!obtuse)
-        area[i[c]] += (dot(x[c] - x[j], x[c] - x[j]) * cot[k] + dot(x[c] - x[k], x[c] - x[k]) * cot[j]) / 8;
-      else
-        area[i[c]] += twice_area / 2 * (dots[c] < 0 ? 0.5 : 0.25);
+      K[i[c]] += (x[c] - x[j]) * ct.cot[k] + (x[c] - x[k]) * ct.cot[j];
+      normal[i[c]] += ct.twice_normal;
+      area[i[c]] += ct.mixed_area[c];
     }
   }
   std::sort(edges.begin(), edges.end());
@@ -134,12 +121,12 @@ std::vector<std::vector<double>> vertex_mean_curvature(const Model& model) {
   return out;
 }
 
-CurvatureMap bake_curvature(const Model& surface, const GBuffer& g, const std::vector<TexelSample>& hits,
-                            double scale) {
+CurvatureValues curvature_values(const Model& surface, const GBuffer& g, const std::vector<TexelSample>& hits) {
   const std::vector<std::vector<double>> H = vertex_mean_curvature(surface);
-  CurvatureMap cm;
+  CurvatureValues cm;
   const size_t texels = size_t(g.width) * g.height;
-  std::vector<double> k(texels, 0.0);
+  std::vector<double>& k = cm.k;
+  k.assign(texels, 0.0);
   cm.filled.assign(texels, 0);
   std::vector<size_t> row_misses(g.height, 0);
   tbb::parallel_for(0, g.height, [&](int y) {
@@ -163,7 +150,15 @@ CurvatureMap bake_curvature(const Model& surface, const GBuffer& g, const std::v
     }
   });
   for (size_t m : row_misses) cm.misses += m;
+  return cm;
+}
 
+CurvatureMap encode_curvature(const CurvatureValues& v, int width, int height, double scale) {
+  CurvatureMap cm;
+  cm.filled = v.filled;
+  cm.misses = v.misses;
+  const std::vector<double>& k = v.k;
+  const size_t texels = size_t(width) * height;
   if (!(scale > 0)) {
     std::vector<double> mags;
     for (size_t t = 0; t < texels; ++t)
@@ -180,10 +175,15 @@ CurvatureMap bake_curvature(const Model& surface, const GBuffer& g, const std::v
   }
   cm.scale = scale;
   // Background (never filled, beyond the padding) reads as flat.
-  cm.map = {"curvature", Image(g.width, g.height, 1, 0.5f), PixelType::UInt16, ".png", true, {}};
+  cm.map = {"curvature", Image(width, height, 1, 0.5f), PixelType::UInt16, ".png", true, {}};
   for (size_t t = 0; t < texels; ++t)
     if (cm.filled[t]) cm.map.image.pixels[t] = float(std::clamp(0.5 + k[t] * scale, 0.0, 1.0));
   return cm;
+}
+
+CurvatureMap bake_curvature(const Model& surface, const GBuffer& g, const std::vector<TexelSample>& hits,
+                            double scale) {
+  return encode_curvature(curvature_values(surface, g, hits), g.width, g.height, scale);
 }
 
 }  // namespace kiln

@@ -3,7 +3,7 @@
 // Estimator. At a receiver point x (normal n, geometric normal n_g) the irradiance
 // E(x) = ∫ L_i(x, ω) (n·ω)⁺ dω is split by source. Punctual lights are exact: I·cos θ/d²
 // (directional: E₀ cos θ) times the spot and range windows of KHR_lights_punctual and one
-// shadow ray. Area lights (emissive triangles) and the environment are estimated with one
+// shadow ray, and a projector's slide tint (kiln/bake/scene.h). Area lights (emissive triangles) and the environment are estimated with one
 // light sample and one cosine-distributed direction per sample, weighted by the power heuristic
 // (Veach & Guibas 1995, "Optimally combining sampling techniques"); a uniform environment is
 // its own cosine importance sampling, or exact (π L (1 + n·n_g)/2) where nothing can shadow it.
@@ -115,7 +115,10 @@ Vec3 punctual_irradiance(const Light& l, Vec3 x, Vec3 n, Vec3 ng, double eps, Ve
   if (c <= 0 || dot(ng, to_light) <= 0) return {};
   double w = punctual_window(l, to_light, dist);
   if (w <= 0) return {};
-  return l.color * (l.intensity * c * w / (dist * dist));
+  // A projector tints the light's emission towards x, wherever x is on the path.
+  const Vec3 color = l.projector ? mul(l.color, projector_tint(l, x)) : l.color;
+  if (color == Vec3{}) return {};
+  return color * (l.intensity * c * w / (dist * dist));
 }
 
 class Baker {

@@ -22,6 +22,7 @@ const std::vector<MapTraits> kTable{
     {MapKind::Curvature, "curvature", false, false, true, true, true, false, P::UInt16, ".png"},
     {MapKind::Id, "id", false, false, true, true, false, false, P::UInt8, ".png"},
     {MapKind::Solid, "solid", false, false, true, true, true, false, P::UInt8, ".png"},
+    {MapKind::ReactionDiffusion, "reaction-diffusion", false, false, true, true, true, false, P::UInt8, ".png"},
     {MapKind::BaseColor, "base-color", true, false, true, true, true, false, P::UInt8, ".png"},
     {MapKind::Roughness, "roughness", true, false, true, true, true, false, P::UInt8, ".png"},
     {MapKind::Metallic, "metallic", true, false, true, true, true, false, P::UInt8, ".png"},

@@ -129,6 +129,8 @@ Reach light_reach(const Context& c, const Light& l, size_t r, std::string& why) 
       double angle = std::acos(std::clamp(dot(to_center / d, l.direction), -1.0, 1.0));
       if (angle - std::asin(std::min(1.0, radius / d)) >= l.outer_cone) return why = "outside the cone", Reach::None;
     }
+    if (outside_projector_frustum(l, g.bounds))
+      return why = "outside the frustum of projector '" + l.projector->image + "'", Reach::None;
   }
   if (faces_away_from_point(g, o, l.position)) return why = "faces away", Reach::None;
   if (c.self_shadows(r)) return Reach::Shadowed;
@@ -453,6 +455,10 @@ std::string plan_json(const BakePlan& p, const Scene& scene) {
   for (const PlannedSource& s : p.sources) {
     nlohmann::ordered_json e{{"name", s.name}, {"kind", kind_label(s.kind)}};
     if (s.kind == SourceKind::Light) e["light"] = s.light;
+    if (s.kind == SourceKind::Light && scene.lights[s.light].projector) {
+      const Light::Projector& pr = *scene.lights[s.light].projector;
+      e["projector"] = {{"image", pr.image}, {"fov", pr.fov_deg}};
+    }
     nlohmann::ordered_json reach = nlohmann::ordered_json::object();
     for (uint32_t r : p.receivers) reach[scene.model.objects[r].name] = reach_name(s.reach[r]);
     e["receivers"] = reach;
@@ -506,6 +512,14 @@ std::string plan_text(const BakePlan& p, const Scene& scene) {
                   kind_label(s.kind), s.name.c_str(), shadowed, unshadowed, s.estimated_rays,
                   s.kind == SourceKind::Environment ? (std::string(" (") + env_name(p.env) + ")").c_str() : "");
     out += line;
+    if (s.kind == SourceKind::Light && scene.lights[s.light].projector) {
+      const Light::Projector& pr = *scene.lights[s.light].projector;
+      std::string reached;
+      for (uint32_t r : p.receivers)
+        if (s.reach[r] != Reach::None) reached += (reached.empty() ? "" : ", ") + scene.model.objects[r].name;
+      std::snprintf(line, sizeof line, "%g", pr.fov_deg);
+      out += "               projects '" + pr.image + "' (fov " + line + " deg) onto: " + reached + "\n";
+    }
   }
   if (p.sources.empty()) out += "  no light source reaches a receiver: the maps are black\n";
   if (!p.direct) out += "  direct light: not baked (indirect only)\n";

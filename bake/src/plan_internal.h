@@ -23,4 +23,8 @@ std::string file_safe_name(const std::string& name, const std::string& fallback)
 // The light's illuminance factor of the environment or emission: zero means it adds nothing.
 bool environment_has_power(const Environment& env);
 
+// The box lies wholly outside the frustum of the light's projector (bake/src/projector.cpp);
+// false without a projector.
+bool outside_projector_frustum(const Light& light, const Bounds3& box);
+
 }  // namespace kiln::detail

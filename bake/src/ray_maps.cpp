@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "high_normal_map.h"
 #include "kiln/mesh/timer.h"
@@ -56,7 +57,10 @@ RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, cons
       }
       for (int c = 0; c < channels; ++c) sum[c] /= n;
       rm.filled[size_t(y) * g.width + x] = 1;
-      finish(sum);
+      if constexpr (std::is_invocable_v<Finish, size_t, double*>)
+        finish(size_t(y) * g.width + x, sum);
+      else
+        finish(sum);
       float* out = rm.map.image.at(x, y);
       for (int c = 0; c < channels; ++c) out[c] = float(sum[c]);
     }
@@ -192,28 +196,38 @@ RayMap bake_high_normal_object(const Model& low, const GBuffer& g, const Primary
   return rm;
 }
 
-RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::optional<std::pair<double, double>> range) {
-  if (!range) {
-    double lo = INFINITY, hi = -INFINITY;
-    for (size_t i = 0; i < tr.hits.size(); ++i)
-      if (tr.hits[i].hit()) {
-        const double h = tr.hits.height(i);
-        lo = std::min(lo, h), hi = std::max(hi, h);
-      }
-    if (!(lo <= hi)) lo = hi = 0;
-    // A flat result still needs a non-empty range; keep 0 at mid-grey then.
-    if (hi - lo < 1e-12) lo -= 1e-6, hi += 1e-6;
-    range = std::pair{lo, hi};
-  }
-  const double lo = range->first, scale = 1.0 / (range->second - range->first);
+RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::vector<double>& raw,
+                   std::pair<double, double>& sample_range) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (size_t i = 0; i < tr.hits.size(); ++i)
+    if (tr.hits[i].hit()) {
+      const double h = tr.hits.height(i);
+      lo = std::min(lo, h), hi = std::max(hi, h);
+    }
+  sample_range = {lo, hi};
+  raw.assign(size_t(g.width) * g.height, 0.0);
   auto value = [&](size_t i, const HitPoint&, double* out) { out[0] = tr.hits.height(i); };
-  auto finish = [&](double* v) { v[0] = std::clamp((v[0] - lo) * scale, 0.0, 1.0); };
-  RayMap rm = average_hits(g, tr, 1, value, finish);
+  auto keep = [&](size_t texel, const double* v) { raw[texel] = v[0]; };
+  RayMap rm = average_hits(g, tr, 1, value, keep);
   rm.map.name = "height";
   rm.map.type = PixelType::UInt16;
   rm.map.extension = ".png";
-  rm.stats.range = range;
   return rm;
+}
+
+std::pair<double, double> height_range(std::pair<double, double> sample_range) {
+  auto [lo, hi] = sample_range;
+  if (!(lo <= hi)) lo = hi = 0;
+  // A flat result still needs a non-empty range; keep 0 at mid-grey then.
+  if (hi - lo < 1e-12) lo -= 1e-6, hi += 1e-6;
+  return {lo, hi};
+}
+
+void encode_height(BakedMap& map, const std::vector<double>& raw, const std::vector<uint8_t>& filled,
+                   std::pair<double, double> range) {
+  const double lo = range.first, scale = 1.0 / (range.second - range.first);
+  for (size_t t = 0; t < raw.size(); ++t)
+    if (filled[t]) map.image.pixels[t] = float(std::clamp((raw[t] - lo) * scale, 0.0, 1.0));
 }
 
 RayMap bake_high_position(const GBuffer& g, const PrimaryTrace& tr, const EmbreeScene& scene) {

@@ -35,8 +35,17 @@ RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrac
 // object space, 0.5 n + 0.5.
 RayMap bake_high_normal_object(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
                                const EmbreeScene& scene, const HighNormalMap* normal_map = nullptr);
-// Signed distance along the ray (outward +), mapped from `range` (default: baked min..max) to [0,1].
-RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::optional<std::pair<double, double>> range);
+// Signed distance along the ray (outward +): each filled texel's mean distance in `raw` (the
+// image holds it as float until encode_height), the least and largest sample distance in `sample_range` (+inf, -inf without
+// a hit). encode_height maps them to [0,1] once the whole image's range is known.
+RayMap bake_height(const GBuffer& g, const PrimaryTrace& tr, std::vector<double>& raw,
+                   std::pair<double, double>& sample_range);
+// The range the height map is mapped from when none is given: the samples' min..max, widened
+// to 2e-6 about a flat result.
+std::pair<double, double> height_range(std::pair<double, double> sample_range);
+// map's filled texels = clamp((raw - lo) / (hi - lo), 0, 1).
+void encode_height(BakedMap& map, const std::vector<double>& raw, const std::vector<uint8_t>& filled,
+                   std::pair<double, double> range);
 // The hit point (world space, float EXR).
 RayMap bake_high_position(const GBuffer& g, const PrimaryTrace& tr, const EmbreeScene& scene);
 // The high's interpolated vertex color at the hit (white where it has none).

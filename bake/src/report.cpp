@@ -65,6 +65,12 @@ std::string report_json(const BakeResult& r, const BakeSettings& s) {
       if (!m.high_normal_materials->empty()) e["high_normal_map_materials"] = *m.high_normal_materials;
     }
     if (m.octaves) e["octaves"] = {{"requested", s.solid.octaves}, {"mean", m.octaves->first}, {"fewest", m.octaves->second}};
+    if (const auto& rd = m.reaction_diffusion)
+      e["reaction_diffusion"] = {{"vertices", rd->vertices},       {"triangles", rd->triangles},
+                                 {"refinements", rd->refinements}, {"edge_length", rd->edge_length},
+                                 {"steps", rd->steps},             {"dt", rd->dt},
+                                 {"diffusion_u", rd->diffusion_u}, {"grid_wavelength_cells", rd->grid_wavelength},
+                                 {"wavelength", rd->scale},        {"v_range", {rd->v_min, rd->v_max}}};
     if (m.seams_before && m.seams_after)
       e["seams"] = {{"edges", m.seams_before->edges},
                     {"before", {{"mean", m.seams_before->mean}, {"max", m.seams_before->max}}},
@@ -105,6 +111,11 @@ std::string report_table(const BakeResult& r) {
     if (m.octaves) {
       std::snprintf(line, sizeof line, "  %s octaves after frequency clamping: mean %.2f, fewest %.2f\n", m.name.c_str(),
                     m.octaves->first, m.octaves->second);
+      out += line;
+    }
+    if (const auto& rd = m.reaction_diffusion) {
+      std::snprintf(line, sizeof line, "  %s: %zu vertices (edges <= %.4g), %d steps of dt %.4g, wavelength %.4g\n",
+                    m.name.c_str(), rd->vertices, rd->edge_length, rd->steps, rd->dt, rd->scale);
       out += line;
     }
   }

@@ -65,6 +65,21 @@ std::string light_where(const Scene& s, size_t i) {
 
 bool nonneg_finite(Vec3 v) { return isfinite(v) && v.x >= 0 && v.y >= 0 && v.z >= 0; }
 
+void validate_projector(const Light& l, const std::string& where) {
+  const Light::Projector& p = *l.projector;
+  const std::string what = where + ": projector";
+  if (l.type != LightType::Spot) throw Error(what + ": only spot lights carry a projector");
+  if (!(p.fov_deg > 0 && p.fov_deg < 180))
+    throw Error(what + ": fov must be in (0, 180) degrees (it is " + std::to_string(p.fov_deg) + ")");
+  if (!isfinite(p.up) || length(cross(p.up, l.direction)) < 1e-9 * length(p.up))
+    throw Error(what + ": up must be finite and not along the light's direction");
+  const Image& im = p.slide;
+  if (im.empty() || im.width < 1 || im.height < 1 || im.channels < 1)
+    throw Error(what + ": image '" + p.image + "' is empty or was not read");
+  for (float v : im.pixels)
+    if (!std::isfinite(v) || v < 0) throw Error(what + ": image '" + p.image + "' has a negative or non-finite texel");
+}
+
 }  // namespace
 
 void validate_scene(const Scene& s) {
@@ -83,6 +98,7 @@ void validate_scene(const Scene& s) {
         !(l.inner_cone >= 0 && l.inner_cone < l.outer_cone && l.outer_cone <= M_PI / 2))
       throw Error(where + ": spot cones need 0 <= inner < outer <= pi/2 (inner " + std::to_string(l.inner_cone) +
                   ", outer " + std::to_string(l.outer_cone) + ")");
+    if (l.projector) validate_projector(l, where);
   }
   for (size_t o = 0; o < s.model.objects.size(); ++o)
     for (double v : s.model.objects[o].transform.m)
@@ -161,6 +177,7 @@ Scene load_scene(const std::filesystem::path& path, const SceneOptions& options)
   // JSON scenes hold absolute texture paths already (each relative to its own mesh file).
   if (options.load_textures) detail::load_material_textures(scene);
   scene.source = path;
+  load_projector_images(scene);
   apply_scene_options(scene, options);
   return scene;
 }

@@ -118,8 +118,37 @@ Light json_light(const json& j, const std::string& where) {
   return l;
 }
 
+Light::Projector projector_of(const json& j, const std::filesystem::path& base, Vec3 direction, bool up_allowed,
+                              const std::string& where) {
+  const std::string what = where + ": projector";
+  if (!j.is_object()) throw Error(what + ": is not an object {\"image\": ..., \"fov\": degrees}");
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (it.key() != "image" && it.key() != "fov" && !(up_allowed && it.key() == "up"))
+      throw Error(what + ": unknown key '" + it.key() + "'" +
+                  (it.key() == "up" ? " (in glTF the light node's +Y is image up)" : ""));
+  Light::Projector p;
+  if (!j.contains("image") || !j["image"].is_string() || j["image"].get<std::string>().empty())
+    throw Error(what + ": has no \"image\" file name");
+  p.image = j["image"].get<std::string>();
+  std::filesystem::path file = p.image;
+  p.file = file.is_relative() ? base / file : file;
+  if (!j.contains("fov")) throw Error(what + ": has no \"fov\" (full angle across the image's width, degrees)");
+  p.fov_deg = number(j, "fov", 0.0, what);
+  // The up of a light turned from -Z to `direction` without roll: +Y, or for a light straight
+  // down or up -Z or +Z (as a glTF node turned about X).
+  p.up = length(cross(direction, Vec3{0, 1, 0})) > 1e-6 ? Vec3{0, 1, 0}
+         : direction.y < 0                             ? Vec3{0, 0, -1}
+                                                       : Vec3{0, 0, 1};
+  if (j.contains("up")) {
+    auto u = numbers(j["up"], 3, what + ": up");
+    p.up = normalize(Vec3{u[0], u[1], u[2]});
+  }
+  return p;
+}
+
 std::vector<Light> gltf_lights(const json& gltf, const Mat4& parent, const std::string& file) {
   std::vector<Light> defs;
+  std::vector<const json*> projectors;  // per light: its extras.projector, or null
   std::vector<char> unnamed;  // the light has no name of its own: its node's name is used
   const json* ext = nullptr;
   if (gltf.contains("extensions") && gltf["extensions"].is_object() &&
@@ -136,6 +165,8 @@ std::vector<Light> gltf_lights(const json& gltf, const Mat4& parent, const std::
       unnamed.push_back(l.name.empty());
       if (l.name.empty()) l.name = "light" + std::to_string(i);
       defs.push_back(l);
+      const json* extras = lights[i].contains("extras") && lights[i]["extras"].is_object() ? &lights[i]["extras"] : nullptr;
+      projectors.push_back(extras && extras->contains("projector") ? &(*extras)["projector"] : nullptr);
     }
   }
   std::vector<Light> out;
@@ -183,6 +214,15 @@ std::vector<Light> gltf_lights(const json& gltf, const Mat4& parent, const std::
         throw Error(where + ": light '" + l.name + "' has a degenerate or non-finite transform");
       if (unnamed[li] && node.contains("name") && node["name"].is_string() && !node["name"].get<std::string>().empty())
         l.name = node["name"].get<std::string>();
+      // The light's own projector, else its node's (scene.h, "Projectors").
+      const json* projector = projectors[li];
+      std::string projector_where = file + ": KHR_lights_punctual light " + std::to_string(li) + " ('" + l.name + "')";
+      if (!projector && node.contains("extras") && node["extras"].is_object() && node["extras"].contains("projector"))
+        projector = &node["extras"]["projector"], projector_where = where + " ('" + l.name + "')";
+      if (projector) {
+        l.projector = projector_of(*projector, std::filesystem::path(file).parent_path(), l.direction, false, projector_where);
+        l.projector->up = normalize(transform_vector(m, {0, 1, 0}));
+      }
       out.push_back(l);
     }
     const json children = node.value("children", json::array());

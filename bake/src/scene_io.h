@@ -24,6 +24,12 @@ std::vector<Light> gltf_lights(const nlohmann::json& gltf, const Mat4& parent, c
 // A light object of the JSON scene schema (scene.h). `where` is "scene.json: lights[2]".
 Light json_light(const nlohmann::json& j, const std::string& where);
 
+// A projector object {"image", "fov"[, "up"]} (kiln/bake/scene.h, "Projectors"); the image
+// resolved against `base`. "up" only where `up_allowed` (JSON scenes; glTF takes the node's +Y),
+// else the default for `direction`. The slide is read later (load_projector_images).
+Light::Projector projector_of(const nlohmann::json& j, const std::filesystem::path& base, Vec3 direction,
+                              bool up_allowed, const std::string& where);
+
 // Loads the JSON scene file (schema in scene.h) without options or validation.
 Scene read_json_scene(const std::filesystem::path& path);
 

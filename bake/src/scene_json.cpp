@@ -131,8 +131,10 @@ Scene read_json_scene(const std::filesystem::path& path) {
       const std::string where = file + ": lights[" + std::to_string(i) + "]";
       if (j["lights"][i].is_object())
         check_keys(j["lights"][i], {"type", "name", "color", "intensity", "position", "direction", "range",
-                                    "inner_cone_angle", "outer_cone_angle"}, where);
+                                    "inner_cone_angle", "outer_cone_angle", "projector"}, where);
       Light l = json_light(j["lights"][i], where);
+      if (j["lights"][i].contains("projector"))
+        l.projector = projector_of(j["lights"][i]["projector"], base, l.direction, true, where);
       if (l.name.empty()) l.name = "light" + std::to_string(scene.lights.size());
       scene.lights.push_back(l);
     }

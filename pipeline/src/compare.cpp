@@ -60,12 +60,19 @@ constexpr double kDegrees = 57.29577951308232;
 
 // Angle in degrees between the normals stored in a and b (v = n*0.5+0.5); a zero vector is
 // 0° from another zero vector and 180° from anything else.
-double normal_angle(const float* a, const float* b, int channels, bool a_down, bool b_down) {
-  double u[3] = {0, 0, 0}, v[3] = {0, 0, 0};
-  for (int c = 0; c < std::min(channels, 3); ++c) {
-    u[c] = 2.0 * a[c] - 1.0;
-    v[c] = 2.0 * b[c] - 1.0;
-  }
+// A tangent-space texel of a two-channel map (2 channels, or B = 0: z = -1, which no
+// tangent-space normal has; kiln/bake/bump.h) has its z rebuilt, z = sqrt(1 - x² - y²).
+void decode_normal(const float* p, int channels, bool tangent, double n[3]) {
+  n[0] = n[1] = n[2] = 0;
+  for (int c = 0; c < std::min(channels, 3); ++c) n[c] = 2.0 * p[c] - 1.0;
+  if (tangent && (channels == 2 || p[2] == 0.0f)) n[2] = std::sqrt(std::max(0.0, 1 - n[0] * n[0] - n[1] * n[1]));
+}
+
+double normal_angle(const float* a, const float* b, int a_channels, int b_channels, bool tangent, bool a_down,
+                    bool b_down) {
+  double u[3], v[3];
+  decode_normal(a, a_channels, tangent, u);
+  decode_normal(b, b_channels, tangent, v);
   if (a_down) u[1] = -u[1];
   if (b_down) v[1] = -v[1];
   double lu = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
@@ -78,11 +85,11 @@ double normal_angle(const float* a, const float* b, int channels, bool a_down, b
   return std::atan2(cross, dot) * kDegrees;
 }
 
-double texel_error(Measure m, const float* a, const float* b, int channels, const CompareOptions& o) {
+double texel_error(Measure m, const float* a, const float* b, int channels, int b_channels, const CompareOptions& o) {
   switch (m) {
     case Measure::Normal:
     case Measure::NormalObject:
-      return normal_angle(a, b, channels, o.normal_y_down_a, o.normal_y_down_b);
+      return normal_angle(a, b, channels, b_channels, m == Measure::Normal, o.normal_y_down_a, o.normal_y_down_b);
     case Measure::Color: {
       int rgb = std::min(channels, 3);
       double sq = 0;
@@ -173,15 +180,18 @@ Comparison compare_images(const Image& a, const Image& b, const CompareOptions& 
   const std::string both = a_name + " and " + b_name;
   if (a.width != b.width || a.height != b.height)
     throw Error(both + ": sizes differ: " + size_text(a) + " and " + size_text(b));
-  if (a.channels != b.channels)
+  const Measure m = options.measure.value_or(Measure::Data);
+  // A two-channel tangent-space map (2 channels) compares with a 3-channel one.
+  const bool two_and_three = m == Measure::Normal && std::min(a.channels, b.channels) == 2 && std::max(a.channels, b.channels) >= 3;
+  if (a.channels != b.channels && !two_and_three)
     throw Error(both + ": channel counts differ: " + std::to_string(a.channels) + " and " + std::to_string(b.channels));
   for (size_t i = 0; i < options.masks.size(); ++i)
     if (options.masks[i].width != a.width || options.masks[i].height != a.height)
       throw Error(both + ": mask " + std::to_string(i + 1) + " is " + size_text(options.masks[i]) + ", the maps " +
                   size_text(a));
-  const Measure m = options.measure.value_or(Measure::Data);
-  if ((m == Measure::Normal || m == Measure::NormalObject) && a.channels < 3)
-    throw Error(both + ": a normal map needs 3 channels, these have " + std::to_string(a.channels));
+  if ((m == Measure::Normal && std::min(a.channels, b.channels) < 2) || (m == Measure::NormalObject && a.channels < 3))
+    throw Error(both + ": a normal map needs 3 channels (2 for a tangent-space map), these have " +
+                std::to_string(a.channels));
 
   Comparison r;
   r.width = a.width;
@@ -205,7 +215,7 @@ Comparison compare_images(const Image& a, const Image& b, const CompareOptions& 
     if (options.masks.empty() || options.include_padding)
       covered = covered || nonzero(pa, a.channels) || nonzero(pb, b.channels);
     if (!covered) continue;
-    double e = texel_error(m, pa, pb, a.channels, options);
+    double e = texel_error(m, pa, pb, a.channels, b.channels, options);
     r.error[i] = float(e);
     values.push_back(e);
     sum += e;

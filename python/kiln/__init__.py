@@ -63,11 +63,12 @@ def param(model, method="lscm", size=1024, padding=4, lightmap=False, *, texels_
 
 def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_mode="flood",
          stitch_seams=0, uv_set=0, cage=None, extrusion=None, max_distance=None, front=None,
-         back=None, relative=False, normal_y="+", high_normal_map="on", height_range=None,
+         back=None, relative=False, normal_y="+", channels=3, high_normal_map="on", height_range=None,
          ao_distance=0, samples=None, target_error=None, target_rmse=None, max_samples=1024,
          error_map=False, curvature_scale=0, id_by="object", high_texture=None, filter="bilinear",
          pairs=None, solid="fbm", solid_frequency=4.0, solid_octaves=5, solid_lacunarity=2.0,
-         solid_gain=0.5, solid_seed=0, solid_colors=None, solid_axis=(0, 0, 1), udim=False,
+         solid_gain=0.5, solid_seed=0, solid_colors=None, solid_axis=(0, 0, 1), rd_feed=0.0367,
+         rd_kill=0.0649, rd_scale=0.1, rd_seed=0, udim=False,
          split_by=None, threads=None, progress=None):
     """``kiln bake --low``: bakes geometry maps of `low` (a kiln.Model or a mesh path).
 
@@ -76,9 +77,11 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
     each, relative to the high's bounding-box diagonal; absolute when given unless `relative`),
     or a `cage`. samples: hemisphere rays per texel (default 64), or adaptive with
     `target_error` or `target_rmse` (at most `max_samples`). height_range: (lo, hi).
+    channels: 2 makes the tangent-space normal map two-channel (x, y; ``--channels 2``).
     high_normal_map: "on"/"off" (or True/False): composite the high's own normal textures into
     normal and normal-object. pairs: ["LOW=HIGH", ...] or [(low, high), ...]. solid_*: the
     "solid" map's pattern and parameters (solid_colors: ((r, g, b), (r, g, b)), linear).
+    rd_*: the "reaction-diffusion" map's feed, kill, wavelength in world units and seed.
     udim: one image per occupied UDIM tile; split_by="material": one set of maps per material
     (``--udim``, ``--split-by``); the result's maps are then keyed by their file's path without
     extension ("wood/normal.1002"). Returns a kiln.BakeResult.
@@ -86,13 +89,14 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
     return _kiln._bake(low, high, cage, maps, dict(
         size=size, supersample=supersample, padding=padding, padding_mode=padding_mode,
         stitch_seams=stitch_seams, uv_set=uv_set, extrusion=extrusion, max_distance=max_distance,
-        front=front, back=back, relative=relative, normal_y=normal_y, high_normal_map=high_normal_map,
-        height_range=height_range, ao_distance=ao_distance, samples=samples,
+        front=front, back=back, relative=relative, normal_y=normal_y, channels=channels,
+        high_normal_map=high_normal_map, height_range=height_range, ao_distance=ao_distance, samples=samples,
         target_error=target_error, target_rmse=target_rmse, max_samples=max_samples, error_map=error_map,
         curvature_scale=curvature_scale, id_by=id_by, high_texture=high_texture, filter=filter,
         pairs=pairs, solid=solid, solid_frequency=solid_frequency, solid_octaves=solid_octaves,
         solid_lacunarity=solid_lacunarity, solid_gain=solid_gain, solid_seed=solid_seed,
-        solid_colors=solid_colors, solid_axis=solid_axis, udim=udim, split_by=split_by,
+        solid_colors=solid_colors, solid_axis=solid_axis, rd_feed=rd_feed, rd_kill=rd_kill,
+        rd_scale=rd_scale, rd_seed=rd_seed, udim=udim, split_by=split_by,
         threads=threads, progress=progress))
 
 

@@ -77,6 +77,19 @@ SolidSettings solid_settings(const py::dict& d) {
   return s;
 }
 
+// cli/cmd_bake.cpp's rd_settings: --rd-feed, --rd-kill, --rd-scale, --rd-seed.
+SurfaceRdSettings rd_settings(const py::dict& d) {
+  SurfaceRdSettings s;
+  s.feed = get<double>(d, "rd_feed", s.feed);
+  if (!(s.feed > 0 && s.feed <= kRdMaxFeed)) throw py::value_error("rd_feed must be within (0, 0.1]");
+  s.kill = get<double>(d, "rd_kill", s.kill);
+  if (!(s.kill > 0 && s.kill <= kRdMaxKill)) throw py::value_error("rd_kill must be within (0, 0.1]");
+  s.scale = get<double>(d, "rd_scale", s.scale);
+  if (!(s.scale > 0) || !std::isfinite(s.scale)) throw py::value_error("rd_scale must be a positive wavelength");
+  s.seed = get<uint32_t>(d, "rd_seed", 0);
+  return s;
+}
+
 // cli/cmd_bake.cpp's ray_settings: extrusion/max_distance, front/back or a cage, never two.
 RaySettings ray_settings(const py::dict& d, bool cage) {
   const bool extrusion = given(d, "extrusion") || given(d, "max_distance");
@@ -155,6 +168,8 @@ BakeSettings geometry_settings(const py::dict& d, std::vector<MapKind> maps, boo
   std::string normal_y = get<std::string>(d, "normal_y", "+");
   check_choice(normal_y, "normal_y", {"+", "-"});
   s.normal_y_down = normal_y == "-";
+  s.normal_channels = get<int>(d, "channels", 3);
+  if (s.normal_channels != 2 && s.normal_channels != 3) throw py::value_error("channels: 2 or 3 (of the tangent-space normal map)");
   s.high_normal_map = high_normal_map(d);
   if (given(d, "height_range")) s.height_range = height_range(d["height_range"]);
   s.occlusion.distance = get<double>(d, "ao_distance", 0);
@@ -176,6 +191,7 @@ BakeSettings geometry_settings(const py::dict& d, std::vector<MapKind> maps, boo
   check_choice(id_by, "id_by", {"object", "material"});
   s.id_source = parse_id_source(id_by);
   s.solid = solid_settings(d);
+  s.reaction_diffusion = rd_settings(d);
   if (given(d, "pairs")) {
     for (const py::handle& p : py::reinterpret_borrow<py::iterable>(d["pairs"])) {
       std::string low, hi;

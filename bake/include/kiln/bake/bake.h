@@ -3,6 +3,7 @@
 // images for the caller to write.
 #pragma once
 
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -11,6 +12,7 @@
 
 #include "kiln/bake/geometry_maps.h"
 #include "kiln/bake/maps.h"
+#include "kiln/bake/reaction_diffusion.h"
 #include "kiln/bake/settings.h"
 #include "kiln/bake/solid.h"
 #include "kiln/mesh/model.h"
@@ -57,6 +59,9 @@ struct BakeSettings : TexelSettings {
   const Model* cage = nullptr;    // RayMode::Cage: same objects, positions and triangles as the low
   RaySettings rays;
   bool normal_y_down = false;     // DirectX green channel (tangent-space normal map)
+  // normal: 3 channels (x, y, z), or 2 (x, y; z rebuilt by the consumer: kiln/bake/bump.h,
+  // "Two-channel normal maps"). 2 needs `normal` in maps and refuses normal-object.
+  int normal_channels = 3;
   // normal, normal-object: composite the high's own normal maps (each material's glTF
   // normalTexture, in the high's tangent frame) into its normal at each hit. A missing or
   // undecodable texture then stops the bake (kiln::Error naming it).
@@ -75,6 +80,7 @@ struct BakeSettings : TexelSettings {
   double curvature_scale = 0;
   IdSource id_source = IdSource::Object;  // id: what a colour stands for (geometry_maps.h)
   SolidSettings solid;                    // solid: the pattern and its parameters (solid.h)
+  SurfaceRdSettings reaction_diffusion;   // reaction-diffusion: feed, kill, wavelength, seed (reaction_diffusion.h)
 };
 
 // Cost and accuracy of one map, for --report.
@@ -94,6 +100,8 @@ struct MapStats {
   // solid: the effective octave count after frequency clamping (solid.h), mean and fewest over
   // the covered texels, of `solid.octaves` asked for.
   std::optional<std::pair<double, double>> octaves;
+  // reaction-diffusion: the simulation mesh, steps, dt and diffusion (reaction_diffusion.h).
+  std::optional<SurfaceRdStats> reaction_diffusion;
   // normal, normal-object with a high mesh: the high's materials whose normal textures were
   // composited (BakeSettings::high_normal_map); empty when off or none has one.
   std::optional<std::vector<std::string>> high_normal_materials;
@@ -104,6 +112,20 @@ struct MapStats {
   // the mean rays per covered texel and the map's estimated RMS standard error then, in pass
   // order; one point for a fixed sample count. Empty for other maps.
   std::vector<std::pair<double, double>> convergence;
+};
+
+// A map as evaluated, before the steps that need the whole image: normalising height and
+// curvature, padding, seam stitching. A band bake (TexelSettings::rows) stops here, so that the
+// bands of one image, assembled, finish exactly as the whole bake would (kiln/pipeline/tiles.h).
+struct UnfinishedMap {
+  std::optional<MapKind> kind;  // nullopt: ao-error (written as it is)
+  BakedMap map;                 // height and curvature: left empty, rebuilt from `raw`
+  std::vector<uint8_t> filled;  // texels padding grows from (row-major, the map's size)
+  // height, curvature: each filled texel's mean distance / mean curvature H, before encoding.
+  std::vector<double> raw;
+  // height: the least and largest sample distance (+inf, -inf when nothing was hit).
+  std::pair<double, double> raw_range{INFINITY, -INFINITY};
+  MapStats stats;               // seconds: evaluation only
 };
 
 struct BakeResult {
@@ -120,6 +142,9 @@ struct BakeResult {
   double seconds_primary = 0;
   size_t matched_pairs = 0;           // low objects baked from name-matched high objects
   std::vector<std::string> warnings;  // run-level (matching); map-level ones are in BakedMap
+  // A band bake (settings.rows): the maps before finish_bake, parallel to settings.maps (then
+  // ao-error); `maps` and `stats` are empty. Empty after a whole bake.
+  std::vector<UnfinishedMap> unfinished;
 };
 
 // Throws kiln::Error when no object of `low` has the UV set, for a lighting map, a map that
@@ -127,8 +152,15 @@ struct BakeResult {
 // when settings.progress cancels.
 BakeResult bake(const Model& low, const BakeSettings& settings);
 
+// Finishes result.unfinished into result.maps and result.stats as bake() does for a whole
+// image: height mapped from settings.height_range or the samples' range, curvature by
+// settings.curvature_scale or the 99th percentile, padding, seam stitching of the low's seams.
+// `low` is the mesh baked into. The unfinished maps must have the settings' image size.
+void finish_bake(const Model& low, const BakeSettings& settings, BakeResult& result);
+
 // Writes `map` to dir/<name><ext>, where ext is the map's default or `format` ("png", "exr",
-// "tif"). Atomic. Returns the path written.
+// "tif"); a two-channel normal map in the layout of two_channel_normal_file (bump.h). Atomic.
+// Returns the path written.
 std::filesystem::path write_map(const BakedMap& map, const std::filesystem::path& dir,
                                 const std::optional<std::string>& format = std::nullopt);
 

@@ -61,6 +61,15 @@ struct CurvatureMap : SurfaceMap {
 };
 CurvatureMap bake_curvature(const Model& surface, const GBuffer& gbuffer, const std::vector<TexelSample>& hits,
                             double scale = 0);
+// The same in two steps (a tiled bake encodes once the whole image is assembled): each filled
+// texel's mean H (`k`, row-major), then its encoding at `scale` (<= 0: automatic, as above).
+struct CurvatureValues {
+  std::vector<double> k;
+  std::vector<uint8_t> filled;
+  size_t misses = 0;
+};
+CurvatureValues curvature_values(const Model& surface, const GBuffer& gbuffer, const std::vector<TexelSample>& hits);
+CurvatureMap encode_curvature(const CurvatureValues& values, int width, int height, double scale = 0);
 
 // id: a flat colour per object or per material, never filtered.
 enum class IdSource { Object, Material };

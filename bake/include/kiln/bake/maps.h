@@ -28,6 +28,7 @@ enum class MapKind : uint8_t {
   Curvature,
   Id,
   Solid,       // a solid texture at each sample's surface point (kiln/bake/solid.h)
+  ReactionDiffusion,  // a Gray-Scott pattern simulated on the surface (kiln/bake/reaction_diffusion.h)
   BaseColor,   // material transfer: the high's material at each hit, factor x texture
   Roughness,
   Metallic,

@@ -8,7 +8,8 @@
 // - a light of zero power (intensity 0 or black color), a black or zero-intensity environment,
 //   emission only when some triangle emits;
 // - per receiver: a point/spot light whose range ends before the receiver's bounding box, a spot
-//   whose outer cone misses its bounding sphere, a light (or all emitters) behind the plane of
+//   whose outer cone misses its bounding sphere or whose projector's frustum misses its bounding
+//   box (all corners beyond one frustum plane), a light (or all emitters) behind the plane of
 //   every receiver triangle;
 // - shadow rays for (source, receiver) only when a caster can lie between them: the receiver is
 //   not convex (some vertex in front of one of its own triangle planes), or another caster's

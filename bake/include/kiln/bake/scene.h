@@ -30,12 +30,31 @@
 //       "lights": [ {"type": "directional"|"point"|"spot", "name": "sun",
 //                    "color": [r,g,b], "intensity": lux|cd,
 //                    "position": [x,y,z], "direction": [x,y,z],      // direction of travel
-//                    "range": m, "inner_cone_angle": rad, "outer_cone_angle": rad} ],
+//                    "range": m, "inner_cone_angle": rad, "outer_cone_angle": rad,
+//                    "projector": {"image": "slide.png", "fov": deg,       // spot lights only
+//                                  "up": [x,y,z]} } ],                    // image up, optional
 //       "env": "sky.hdr", "env_intensity": 1, "env_rotation": 0,      // degrees
 //       "env_color": [r,g,b]                                          // uniform, instead of env
 //     }
 //   Relative paths are relative to the scene file. Lights of glTF objects listed there are
 //   read too (transformed by the object's transform).
+//
+// Projectors (a gobo or slide in front of a spot light: light through a translucent surface
+// whose colour is an image). JSON: the light's "projector"; glTF: the same object under
+// "extras" of the KHR_lights_punctual light, else under "extras" of the node that places it
+// (the light's wins when both have one); its image is relative to the file that names it.
+// The light's direction is the optical axis; `fov` (degrees, in (0, 180)) is the full angle
+// across the image's width, the height's follows from the image's aspect. Image up is the
+// light node's local +Y in glTF; in JSON "up" (a world vector, default +Y; for a light
+// pointing straight down or up, -Z or +Z: the glTF node turned about X), made orthogonal to the
+// direction. The image shows as a slide projector shows it on a wall in front: seen from behind
+// the light, its top row toward up and its left column on the left. A point x is lit through
+// the slide at the perspective projection of x onto the image plane, bilinearly filtered
+// (edge texels clamped); outside the image's rectangle (and behind the light) no light passes,
+// as a slide's opaque frame. The tint is the image's RGB (a grey image tints all three
+// channels alike, alpha is ignored), linear: 8-bit and 16-bit files decoded from sRGB or not by
+// their own tag (kiln::read_image). It multiplies the light's emission towards x, so the cone
+// falloff, per-light maps and the light reflected by indirect bounces all carry it.
 // - a bare mesh (--low): one object, no lights.
 #pragma once
 
@@ -63,6 +82,15 @@ struct Light {
   double range = 0;          // 0 = infinite; else glTF's recommended window (1 - (d/range)^4) clamped to [0,1]
   double inner_cone = 0;     // spot, radians, glTF defaults
   double outer_cone = 0.7853981633974483;
+  // A projected slide (spot lights; see "Projectors" above).
+  struct Projector {
+    std::string image;           // as the scene file names it (messages, the plan)
+    std::filesystem::path file;  // resolved
+    double fov_deg = 0;          // full angle across the image's width
+    Vec3 up{0, 1, 0};            // world: image up (its part orthogonal to the direction)
+    Image slide;                 // linear; read by load_scene (load_projector_images)
+  };
+  std::optional<Projector> projector;
 };
 
 struct Environment {
@@ -111,10 +139,22 @@ Scene load_scene(const std::filesystem::path& path, const SceneOptions& options 
 // A scene of one model, every object receiving and casting, no lights (the --low case).
 Scene scene_from_model(Model model);
 
+// Reads every projector's slide (Light::Projector::file) not read yet. Throws kiln::Error
+// "<scene file>: light N ('name'): projector image '<image>': <problem>" for a missing or
+// undecodable file.
+void load_projector_images(Scene& scene);
+
+// Where the ray from a projector light to x crosses its slide, in kiln UVs (v up; see
+// kiln/raster/sample.h), or nothing when x is behind the light or outside the image's rectangle.
+std::optional<Vec2> projector_uv(const Light& light, Vec3 x);
+// The projector's linear RGB tint towards x (bilinear; 0 outside), (1, 1, 1) without one.
+Vec3 projector_tint(const Light& light, Vec3 x);
+
 // Applies options (env) to a scene and validates it; load_scene calls this. Throws kiln::Error.
 void apply_scene_options(Scene& scene, const SceneOptions& options);
 
-// Checks lights and environment (finite, non-negative, cones ordered). Throws kiln::Error
+// Checks lights and environment (finite, non-negative, cones ordered; projectors on spot
+// lights only, fov in (0, 180), up not along the direction, a non-empty finite, non-negative slide). Throws kiln::Error
 // naming `scene.source` and the light.
 void validate_scene(const Scene& scene);
 

@@ -17,6 +17,14 @@ struct TexelSettings {
   int stitch_seams = 0;
   int uv_set = 0;                 // the UV set to bake into (light bakes: -1 chooses, see plan.h)
   int threads = 0;                // worker threads for this run; 0 = all cores
+  // A band of image rows [begin, end) for a tiled bake (kiln/pipeline/tiles.h); begin == end:
+  // the whole image. Only the band's texels are traced (the G-buffer is rasterized whole and
+  // cleared outside it, so coverage and sample points are the untiled bake's), and the maps
+  // come back unfinished (geometry: BakeResult::unfinished; finish_bake pads and stitches).
+  struct Rows {
+    int begin = 0, end = 0;
+    bool whole() const { return end <= begin; }
+  } rows;
   // Called with (stage, fraction in [0, 1]); a callback made with cancellable() (progress.h)
   // stops the run by throwing kiln::Cancelled.
   ProgressFn progress;
