@@ -40,6 +40,10 @@ App make_app() {
   add("compare", "Compare two baked maps texel by texel with the measure that fits them", add_compare);
   add("test", "Run regression cases (kiln command lines) against reference maps", add_test);
   add("view", "Write a 3D viewer page (three.js, offline) of a glTF kiln wrote", add_view);
+  add("batch", "Run a slice of a jobs file (one kiln command per line), skipping lines already done", add_batch);
+  add("submit", "Submit a tiled bake or a jobs file to Slurm as a job array", add_submit);
+  add("merge", "Merge the tiles of a `kiln bake --tile I/N` run into the untiled bake's files", add_merge);
+  add("synth", "Synthesize a seamlessly tiling texture (perlin, fourier, reaction-diffusion, exemplar)", add_synth);
   return a;
 }
 

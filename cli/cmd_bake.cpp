@@ -9,6 +9,7 @@
 #include "kiln/pipeline/geometry_bake.h"
 #include "kiln/pipeline/html_report.h"
 #include "kiln/pipeline/light_bake.h"
+#include "kiln/pipeline/tiles.h"
 #include "parse.h"
 #include "scene_args.h"
 #include "terminal.h"
@@ -22,6 +23,7 @@ struct BakeArgs {
   // Rays to a high mesh.
   std::string high, cage, normal_y = "+", height_range, report, out_gltf, high_normal_map = "on", html;
   bool pack_orm = false;  // --pack-orm: DIR/orm.png (occlusion, roughness, metallic)
+  int channels = 3;       // --channels: of the tangent-space normal map (2: x, y; kiln/bake/bump.h)
   double extrusion = 0, max_distance = 0, front = 0.02, back = 0.02;
   bool relative = false;
   // Hemisphere sampling (and the light bake's samples).
@@ -36,10 +38,12 @@ struct BakeArgs {
   // Solid textures.
   std::string solid = "fbm", solid_colors, solid_axis = "0,0,1";
   SolidSettings solid_settings;
+  SurfaceRdSettings rd_settings;  // reaction-diffusion: --rd-feed, --rd-kill, --rd-scale, --rd-seed
   CLI::Option *extrusion_opt = nullptr, *max_distance_opt = nullptr, *front_opt = nullptr, *back_opt = nullptr;
   CLI::Option* uv_set_opt = nullptr;
   // Lit scenes (irradiance, lightmap).
   SceneArgs scene;
+  std::string tile;  // --tile I/N (kiln/pipeline/tiles.h)
 };
 
 // What geometry and light bakes share, from bake's own flags.
@@ -119,6 +123,7 @@ void write_html(const BakeArgs& args, const Bake& b, std::vector<WrittenFile>& w
 
 // Irradiance and light maps of a lit scene (--scene, or the --low mesh alone under --env).
 int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const GlobalOptions& global) {
+  if (!args.tile.empty()) throw UsageError{"--tile: light bakes (--scene, irradiance, lightmap) do not tile yet"};
   if (args.udim || !args.split_by.empty())
     throw UsageError{std::string(args.udim ? "--udim" : "--split-by") +
                      ": only for geometry maps; a light bake (irradiance, lightmap) writes one atlas, or one image per "
@@ -135,6 +140,7 @@ int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const
   settings.error_map = args.error_map;
   apply_scene_flags(args.scene, settings);
   if (args.pack_orm) throw UsageError{"--pack-orm: only for geometry bakes with ao in --maps"};
+  if (args.channels != 3) throw UsageError{"--channels: for the tangent-space normal map of geometry bakes"};
   const OutputOptions out = output_options(args);
   check_output_dir(out.dir);
   check_html_dir(args);
@@ -213,6 +219,37 @@ SolidSettings solid_settings(const BakeArgs& a) {
   return s;
 }
 
+// --rd-*: the ranges of kiln/bake/reaction_diffusion.h, as usage errors naming the flag.
+SurfaceRdSettings rd_settings(const BakeArgs& a) {
+  const SurfaceRdSettings& s = a.rd_settings;
+  auto number = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%g", v);
+    return std::string(text);
+  };
+  auto out_of = [&](const char* flag, double v, double hi) {
+    return UsageError{std::string(flag) + ": must be within (0, " + number(hi) + "], got " + number(v)};
+  };
+  if (!(s.feed > 0 && s.feed <= kRdMaxFeed)) throw out_of("--rd-feed", s.feed, kRdMaxFeed);
+  if (!(s.kill > 0 && s.kill <= kRdMaxKill)) throw out_of("--rd-kill", s.kill, kRdMaxKill);
+  if (!(s.scale > 0) || !std::isfinite(s.scale))
+    throw UsageError{"--rd-scale: must be a positive wavelength in world units, got " + number(s.scale)};
+  return s;
+}
+
+// --channels 2: the tangent-space normal map only (its z >= 0 is rebuilt from x, y); glTF's
+// normalTexture is RGB by the spec, so not with --out-gltf.
+int normal_channels(const BakeArgs& args, const std::vector<MapKind>& maps) {
+  if (args.channels == 3) return 3;
+  const auto has = [&](MapKind k) { return std::find(maps.begin(), maps.end(), k) != maps.end(); };
+  if (has(MapKind::NormalObject))
+    throw UsageError{"--channels 2: tangent-space normal maps only; normal-object's z can be negative, so it keeps 3 channels"};
+  if (!has(MapKind::Normal)) throw UsageError{"--channels 2: needs normal in --maps (the tangent-space normal map)"};
+  if (!args.out_gltf.empty())
+    throw UsageError{"--channels 2: not with --out-gltf (glTF's normalTexture is a 3-channel RGB image); bake the glTF's maps with 3 channels"};
+  return 2;
+}
+
 BakeSettings geometry_settings(const BakeArgs& args, std::vector<MapKind> maps, const GlobalOptions& global) {
   if (args.high.empty()) {
     for (MapKind m : maps)
@@ -228,6 +265,7 @@ BakeSettings geometry_settings(const BakeArgs& args, std::vector<MapKind> maps, 
   settings.texture_filter = args.filter == "nearest" ? Filter::Nearest : args.filter == "trilinear" ? Filter::Trilinear : Filter::Bilinear;
   settings.rays = ray_settings(args);
   settings.normal_y_down = args.normal_y == "-";
+  settings.normal_channels = normal_channels(args, settings.maps);
   settings.high_normal_map = args.high_normal_map == "on";
   if (!args.height_range.empty()) settings.height_range = parse_range(args.height_range);
   settings.occlusion.distance = args.ao_distance;
@@ -240,6 +278,7 @@ BakeSettings geometry_settings(const BakeArgs& args, std::vector<MapKind> maps, 
   settings.curvature_scale = args.curvature_scale;
   settings.id_source = parse_id_source(args.id_by);
   settings.solid = solid_settings(args);
+  settings.reaction_diffusion = rd_settings(args);
   for (const std::string& p : args.pairs) {
     size_t eq = p.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == p.size())
@@ -280,7 +319,7 @@ void print_bake_summary(const BakeArgs& args, const GeometryBake& b, const std::
       std::printf("seams of %s: %zu edges, mean difference %.4g -> %.4g, max %.4g -> %.4g\n", m.name.c_str(),
                   m.seams_before->edges, m.seams_before->mean, m.seams_after->mean, m.seams_before->max,
                   m.seams_after->max);
-  const bool octaves = std::any_of(result.stats.begin(), result.stats.end(), [](const MapStats& m) { return m.octaves; });
+  const bool octaves = std::any_of(result.stats.begin(), result.stats.end(), [](const MapStats& m) { return m.octaves || m.reaction_diffusion; });
   if (!result.stats.empty() && (verbose || octaves || b.high || result.primary_rays || result.covered_samples))
     std::fputs(report_table(result).c_str(), stdout);
 }
@@ -288,6 +327,31 @@ void print_bake_summary(const BakeArgs& args, const GeometryBake& b, const std::
 void print_geometry_summary(const BakeArgs& args, const GeometryBake& b, bool verbose) {
   if (b.parts.empty()) print_bake_summary(args, b, "", 0, b.result, verbose);
   for (const BakePart& p : b.parts) print_bake_summary(args, b, p.label(), p.triangles, p.result, verbose);
+}
+
+// --tile I/N: one band of the bake, stored raw for `kiln merge` (kiln/pipeline/tiles.h).
+int run_tile_bake(const BakeArgs& args, BakeSettings settings, const BakeLayout& layout, const OutputOptions& out,
+                  const GlobalOptions& global) {
+  TileIndex tile;
+  try {
+    tile = parse_tile(args.tile);
+    tile_rows(tile, settings.height);
+  } catch (const Error& e) {
+    throw UsageError{std::string("--tile ") + e.what()};
+  }
+  if (layout.split()) throw UsageError{std::string("--tile: not with ") + (layout.udim ? "--udim" : "--split-by")};
+  if (!args.html.empty()) throw UsageError{"--tile: not with --html (write the page from an untiled bake)"};
+  if (args.target_error > 0 || args.target_rmse > 0)
+    throw UsageError{"--tile: takes a fixed --samples, not --target-error or --target-rmse (the adaptive pass needs the whole map)"};
+  if (trilinear_transfer(settings))
+    throw UsageError{"--tile: not with --filter trilinear (its MIP level reads the neighbouring texels, across the tile's edge)"};
+  GeometryTile t = bake_geometry_tile(args.low, args.high, args.cage, std::move(settings), out, tile);
+  end_progress();
+  for (const std::string& w : t.bake.warnings) warn(w);
+  if (global.quiet) return 0;
+  print_written(t.written);
+  std::printf("tile %d of %d: %zu rays, %.3f s\n", tile.index, tile.count, t.report.rays, t.report.seconds);
+  return 0;
 }
 
 int run_bake(const BakeArgs& args, const GlobalOptions& global) {
@@ -303,6 +367,7 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   check_output_dir(out.dir);
   check_html_dir(args);
 
+  if (!args.tile.empty()) return run_tile_bake(args, std::move(settings), layout, out, global);
   GeometryBake b = bake_geometry_files(args.low, args.high, args.cage, std::move(settings), layout);
   end_progress();
   for (const std::string& w : b.warnings) warn(w);
@@ -340,6 +405,7 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   args->back_opt = app.add_option("--back", args->back, "Search this far inward from the low surface")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_flag("--relative", args->relative, "--front/--back are fractions of the high's bounding-box diagonal (the default when neither is given)");
   app.add_option("--normal-y", args->normal_y, "Green channel of the tangent-space normal map: + (OpenGL, glTF) or - (DirectX)")->check(CLI::IsMember({"+", "-"}))->capture_default_str();
+  app.add_option("--channels", args->channels, "Channels of the tangent-space normal map: 3, or 2 (x, y; z = sqrt(1 - x^2 - y^2) rebuilt by the consumer): EXR keeps 2 channels, PNG/TIFF get RGB with B = 0")->check(CLI::IsMember({2, 3}))->capture_default_str();
   app.add_option("--high-normal-map", args->high_normal_map,
                  "normal, normal-object: composite the high's own normal maps (its materials' normalTexture) into its normals")
       ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
@@ -373,6 +439,12 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--solid-seed", args->solid_settings.seed, "solid: another seed, another texture")->capture_default_str();
   app.add_option("--solid-colors", args->solid_colors, "solid: R,G,B:R,G,B, the linear colours at the two ends of the ramp (default near black to near white)");
   app.add_option("--solid-axis", args->solid_axis, "solid: x,y,z, the axis of marble veins and wood rings")->capture_default_str();
+  app.add_option("--rd-feed", args->rd_settings.feed, "reaction-diffusion: Gray-Scott feed rate F, within (0, 0.1]")->capture_default_str();
+  app.add_option("--rd-kill", args->rd_settings.kill, "reaction-diffusion: Gray-Scott kill rate K, within (0, 0.1]")->capture_default_str();
+  app.add_option("--rd-scale", args->rd_settings.scale,
+                 "reaction-diffusion: the pattern's wavelength in world units (1 / its power-weighted mean spatial frequency)")
+      ->capture_default_str();
+  app.add_option("--rd-seed", args->rd_settings.seed, "reaction-diffusion: another seed, another pattern")->capture_default_str();
   app.add_option("--pair", args->pairs, "LOWNAME=HIGHNAME: this low object bakes from that high object (repeatable; default: x_low from x_high)");
   app.add_flag("--udim", args->udim,
                "Bake every occupied UDIM tile of the UV set (1001 + u + 10 v) into <map>.<tile>.<ext>, each padded on its own; "
@@ -392,6 +464,8 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_flag("--pack-orm", args->pack_orm,
                "Also write orm.png: R ao, G roughness, B metallic (the baked roughness/metallic maps, else the low's "
                "material); the glTF's occlusion and metallicRoughness texture. Needs ao in --maps");
+  app.add_option("--tile", args->tile,
+                 "I/N: bake only tile I (0 .. N-1) of N, a band of rows, into DIR/tiles/ for `kiln merge DIR`");
   add_scene_flags(app, args->scene, false);
   low->excludes(app.get_option("--scene"));
   app.get_option("--scene")->excludes(low);

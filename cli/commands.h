@@ -26,5 +26,9 @@ Command add_bump(CLI::App& app, const GlobalOptions& global);
 Command add_compare(CLI::App& app, const GlobalOptions& global);
 Command add_test(CLI::App& app, const GlobalOptions& global);
 Command add_view(CLI::App& app, const GlobalOptions& global);
+Command add_batch(CLI::App& app, const GlobalOptions& global);
+Command add_submit(CLI::App& app, const GlobalOptions& global);
+Command add_merge(CLI::App& app, const GlobalOptions& global);
+Command add_synth(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace kiln::cli

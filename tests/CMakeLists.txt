@@ -30,3 +30,20 @@ kiln_test_suite(pipeline kiln_pipeline kiln_bake kiln_param kiln_raster kiln_mes
 add_test(NAME regression COMMAND kiln test ${CMAKE_CURRENT_SOURCE_DIR}/regression/cases.json --jobs 2
          --out ${CMAKE_CURRENT_BINARY_DIR}/regression-failures --junit ${CMAKE_CURRENT_BINARY_DIR}/regression.xml)
 set_tests_properties(regression PROPERTIES TIMEOUT 600)
+
+# kiln submit and kiln batch through a real one-node Slurm on this machine (tests/slurm/): the
+# fixture starts munged, slurmctld and slurmd as root and stops them afterwards, also after a
+# failure. Without root or the slurm-wlm and munge packages the fixture fails saying so, and the
+# tests with it; `ctest -LE slurm` runs the rest.
+set(KILN_SLURM_ENV ${CMAKE_CURRENT_BINARY_DIR}/slurm.env)
+add_test(NAME slurm_up COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_up.sh ${KILN_SLURM_ENV})
+add_test(NAME slurm_down COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_down.sh ${KILN_SLURM_ENV})
+set_tests_properties(slurm_up PROPERTIES FIXTURES_SETUP slurm LABELS slurm TIMEOUT 60)
+set_tests_properties(slurm_down PROPERTIES FIXTURES_CLEANUP slurm LABELS slurm TIMEOUT 60)
+foreach(check tiles batch cancel failure)
+  add_test(NAME slurm_${check} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/farm_test.sh $<TARGET_FILE:kiln>
+           ${KILN_SLURM_ENV} ${CMAKE_CURRENT_BINARY_DIR}/slurm-work ${check})
+  # RESOURCE_LOCK: one at a time, so a check's timings and job states are its own.
+  set_tests_properties(slurm_${check} PROPERTIES FIXTURES_REQUIRED slurm LABELS slurm TIMEOUT 180
+                       RESOURCE_LOCK slurm FAIL_REGULAR_EXPRESSION "FAIL:")
+endforeach()

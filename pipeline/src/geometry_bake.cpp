@@ -7,6 +7,7 @@
 #include <optional>
 #include <string_view>
 
+#include "bake_warnings.h"
 #include "files.h"
 #include "gltf_outputs.h"
 #include "kiln/mesh/atomic_file.h"
@@ -45,11 +46,6 @@ void add_bake_warnings(const std::string& low, const std::string& where, const B
                         " covered texels found no high surface (filled by padding)");
 }
 
-void add_bake_warnings(const GeometryBake& b, std::vector<std::string>& out) {
-  const std::string low = detail::source_name(b.low->source, "low mesh");
-  if (b.parts.empty()) add_bake_warnings(low, "", b.result, b.settings, out);
-  for (const BakePart& p : b.parts) add_bake_warnings(low, " (" + p.label() + ")", p.result, b.settings, out);
-}
 
 // What a part holds before it is baked: its set and tile, and which triangles are its own.
 struct PartPlan {
@@ -161,6 +157,12 @@ std::vector<BakePart> bake_parts(const Model& whole, const BakeSettings& setting
 
 }  // namespace
 
+void detail::add_geometry_bake_warnings(const GeometryBake& b, std::vector<std::string>& out) {
+  const std::string low = detail::source_name(b.low->source, "low mesh");
+  if (b.parts.empty()) add_bake_warnings(low, "", b.result, b.settings, out);
+  for (const BakePart& p : b.parts) add_bake_warnings(low, " (" + p.label() + ")", p.result, b.settings, out);
+}
+
 std::string BakePart::file_stem(const std::string& map) const {
   std::string stem = set.empty() ? map : set + "/" + map;
   if (tile) stem += '.', stem += std::to_string(tile);
@@ -191,7 +193,7 @@ GeometryBake bake_geometry(std::shared_ptr<const Model> low, std::shared_ptr<con
   add_load_warnings(b.low, b.warnings);
   add_load_warnings(b.high, b.warnings);
   add_load_warnings(b.cage, b.warnings);
-  add_bake_warnings(b, b.warnings);
+  detail::add_geometry_bake_warnings(b, b.warnings);
   return b;
 }
 
@@ -236,6 +238,8 @@ std::vector<WrittenFile> write_outputs(const GeometryBake& b, const OutputOption
                                        std::vector<std::string>* warnings) {
   if (!out.gltf.empty() && b.layout.udim)
     throw Error(out.gltf.string() + ": glTF has no UDIM tiles: a UDIM bake writes no glTF");
+  if (!out.gltf.empty() && b.settings.normal_channels == 2)
+    throw Error(out.gltf.string() + ": glTF's normalTexture is a 3-channel image: a two-channel normal bake writes no glTF");
   if (out.pack_orm && b.layout.split())
     throw Error("the packed ORM image is not supported for bakes split into UDIM tiles or texture sets yet");
   std::vector<WrittenFile> written;

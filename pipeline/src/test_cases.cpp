@@ -1,9 +1,5 @@
 #include "kiln/pipeline/test_cases.h"
 
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -19,6 +15,7 @@
 #include <thread>
 
 #include "files.h"
+#include "process.h"
 #include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
 
@@ -83,45 +80,6 @@ std::vector<std::string> last_lines(const std::string& text, size_t n) {
     if (!l.empty()) lines.push_back(l);
   if (lines.size() > n) lines.erase(lines.begin(), lines.end() - n);
   return lines;
-}
-
-// Runs exe with args in cwd, stdin from /dev/null, stdout and stderr to the files. Returns the
-// exit code (128 + signal when killed).
-int run_process(const fs::path& exe, const std::vector<std::string>& args, const fs::path& cwd, const fs::path& out,
-                const fs::path& err) {
-  std::vector<std::string> words;
-  words.push_back(exe.string());
-  words.insert(words.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  const std::string exe_s = exe.string(), cwd_s = cwd.string();
-  int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  int fe = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  int fi = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
-  if (fo < 0 || fe < 0 || fi < 0) {
-    for (int f : {fo, fe, fi})
-      if (f >= 0) ::close(f);
-    throw Error(out.parent_path().string() + ": cannot create the command's output files");
-  }
-  pid_t pid = ::fork();
-  if (pid == 0) {
-    // Only async-signal-safe calls between fork and exec.
-    ::dup2(fi, 0);
-    ::dup2(fo, 1);
-    ::dup2(fe, 2);
-    if (::chdir(cwd_s.c_str()) != 0) ::_exit(126);
-    ::execv(exe_s.c_str(), argv.data());
-    ::_exit(127);
-  }
-  ::close(fo);
-  ::close(fe);
-  ::close(fi);
-  if (pid < 0) throw Error(exe_s + ": cannot start: fork failed");
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return 127;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 void copy_atomically(const fs::path& from, const fs::path& to) {
@@ -223,7 +181,7 @@ struct Runner {
     if (options.threads > 0) args.push_back("--threads"), args.push_back(std::to_string(options.threads));
     const fs::path out_log = scratch / (c.name + ".stdout"), err_log = scratch / (c.name + ".stderr");
     auto t0 = std::chrono::steady_clock::now();
-    int code = run_process(options.kiln, args, suite.dir, out_log, err_log);
+    int code = detail::run_process(options.kiln, args, suite.dir, out_log, err_log);
     o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (code == 0) return true;
     std::vector<std::string> lines = last_lines(slurp(err_log), 20);

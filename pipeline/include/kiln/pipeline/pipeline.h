@@ -11,3 +11,4 @@
 #include "kiln/pipeline/param.h"
 #include "kiln/pipeline/test_cases.h"
 #include "kiln/pipeline/texture_sets.h"
+#include "kiln/pipeline/tiles.h"
