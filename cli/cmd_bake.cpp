@@ -121,9 +121,28 @@ void write_html(const BakeArgs& args, const Bake& b, std::vector<WrittenFile>& w
   written.push_back({args.html, "the HTML report"});
 }
 
+// --tile I/N of a light bake: one band's texels, stored for `kiln merge` (kiln/pipeline/tiles.h).
+int run_light_tile(const BakeArgs& args, LightBakeSettings settings, const OutputOptions& out,
+                   const GlobalOptions& global) {
+  TileIndex tile;
+  try {
+    tile = parse_tile(args.tile);
+    tile_rows(tile, settings.height);
+  } catch (const Error& e) {
+    throw UsageError{std::string("--tile ") + e.what()};
+  }
+  if (!args.html.empty()) throw UsageError{"--tile: not with --html (write the page from an untiled bake)"};
+  LightTile t = bake_light_tile(args.scene.scene, args.low, scene_options(args.scene), std::move(settings), out, tile);
+  end_progress();
+  for (const std::string& w : t.bake.warnings) warn(w);
+  if (global.quiet) return 0;
+  print_written(t.written);
+  std::printf("tile %d of %d: %zu rays, %.3f s\n", tile.index, tile.count, t.report.rays, t.report.seconds);
+  return 0;
+}
+
 // Irradiance and light maps of a lit scene (--scene, or the --low mesh alone under --env).
 int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const GlobalOptions& global) {
-  if (!args.tile.empty()) throw UsageError{"--tile: light bakes (--scene, irradiance, lightmap) do not tile yet"};
   if (args.udim || !args.split_by.empty())
     throw UsageError{std::string(args.udim ? "--udim" : "--split-by") +
                      ": only for geometry maps; a light bake (irradiance, lightmap) writes one atlas, or one image per "
@@ -145,6 +164,7 @@ int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const
   check_output_dir(out.dir);
   check_html_dir(args);
 
+  if (!args.tile.empty()) return run_light_tile(args, std::move(settings), out, global);
   LightBake b = bake_scene(load_scene_or_mesh(args.scene.scene, args.low, scene_options(args.scene)), settings);
   end_progress();
   for (const std::string& w : b.warnings) warn(w);

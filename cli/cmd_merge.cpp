@@ -19,7 +19,7 @@ Command add_merge(CLI::App& app, const GlobalOptions& global) {
   app.add_option("dir", args->dir, "The --out directory of the tiled bake (its tiles are in DIR/tiles/)")->required();
   return [args, &global] {
     MergedBake m = merge_tiles(args->dir, global.threads);
-    for (const std::string& w : m.bake.warnings) warn(w);
+    for (const std::string& w : m.light ? m.light->warnings : m.bake.warnings) warn(w);
     if (global.quiet) return 0;
     size_t rays = 0;
     double seconds = 0;

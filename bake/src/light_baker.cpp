@@ -38,6 +38,7 @@
 #include "kiln/mesh/timer.h"
 #include "kiln/raster/padding.h"
 #include "light_leaks.h"
+#include "light_texels.h"
 #include "plan_internal.h"
 #include "primary_rays.h"
 #include "sampling.h"
@@ -47,6 +48,10 @@ namespace kiln {
 namespace {
 
 using detail::EmbreeScene;
+using detail::ImageTexels;
+using detail::Sh;
+using detail::kY00;
+using detail::kY1;
 using detail::Hit;
 using detail::Ray;
 using detail::luminance;
@@ -56,19 +61,6 @@ struct SurfacePoint {
   Vec3 p, n, ng;
   uint32_t object = 0;
   Vec3 albedo;
-};
-
-// Accumulated L1 SH of cosine-weighted incident radiance (kiln/bake/lighting.h): a contribution
-// v (an irradiance estimate) arriving from `dir` adds v Y(dir).
-constexpr double kY00 = 0.28209479177387814, kY1 = 0.4886025119029199;
-struct Sh {
-  Vec3 c[4];
-  void add(Vec3 v, Vec3 dir) {
-    c[0] += v * kY00, c[1] += v * (kY1 * dir.x), c[2] += v * (kY1 * dir.y), c[3] += v * (kY1 * dir.z);
-  }
-  void add_scaled(const Sh& o, Vec3 s) {
-    for (int k = 0; k < 4; ++k) c[k] += mul(o.c[k], s);
-  }
 };
 
 double power_heuristic(double a, double b) { return a * a / (a * a + b * b); }
@@ -375,6 +367,8 @@ struct BakeContext {
   const std::vector<detail::ObjectGeometry>& geo;
   const Baker& baker;
   const EmbreeScene* rays;
+  // finish_lighting: every band bake's LightBakeResult::bands, read instead of baking texels.
+  const std::vector<std::vector<std::string>>* bands = nullptr;
 };
 
 // What the images of one bake add up: rays per group, paths at [groups], then the rays shared
@@ -451,25 +445,6 @@ GBuffer rasterize_receivers(const BakeContext& cx, const std::vector<uint32_t>& 
   }
   return g;
 }
-
-// What one image accumulates, per texel (and per group: texel * groups + group) and per row.
-struct ImageTexels {
-  ImageTexels(size_t texels, int rows, size_t G, bool directional)
-      : irr(texels * std::max<size_t>(G, 1)), lit(texels * std::max<size_t>(G, 1)), error(texels, 0.0f),
-        rel_error2(texels, -1.0f), used(texels, 0), filled(texels, 0), sh_irr(directional ? texels : 0),
-        sh_lit(directional ? texels : 0), row_rays(size_t(rows), std::vector<size_t>(G + 1, 0)),
-        row_shared(size_t(rows), std::vector<size_t>(G, 0)), row_leaks(size_t(rows)), row_conv_sum(size_t(rows)),
-        row_conv_n(size_t(rows)) {}
-  std::vector<Vec3> irr, lit;  // irradiance and lightmap (RGB, double until the end)
-  std::vector<float> error, rel_error2;  // standard error of the luminance; its square relative (-1: none)
-  std::vector<int> used;  // samples taken
-  std::vector<uint8_t> filled;
-  std::vector<Sh> sh_irr, sh_lit;  // with directional maps
-  std::vector<std::vector<size_t>> row_rays, row_shared;  // per row: Counters::rays and ::shared
-  std::vector<LeakStats> row_leaks;
-  std::vector<std::vector<double>> row_conv_sum;  // per row: TexelWork::conv_sum, ::conv_n
-  std::vector<std::vector<size_t>> row_conv_n;
-};
 
 // Leak probes of one image: the probe length per receiver triangle (world units), for the
 // receivers the plan probes.
@@ -639,6 +614,7 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
   const LightBakeSettings& st = cx.st;
   const size_t G = cx.baker.groups();
   auto bake_row = [&](int y) {
+    if (!st.rows.whole() && (y < st.rows.begin || y >= st.rows.end)) return;  // another band's row
     TexelWork w(G, st.directional);
     for (int x = 0; x < g.width; ++x) {
       const size_t texel = size_t(y) * g.width + x;
@@ -764,13 +740,34 @@ void make_maps(const BakeContext& cx, const std::vector<uint32_t>& receivers, co
 }
 
 // Bakes `receivers` into one image; its maps are appended to result.maps as <prefix><map>.
-void bake_image(const BakeContext& cx, const std::vector<uint32_t>& receivers, const std::string& prefix,
+// The texels of image `image` from every band bake, each row from exactly one band.
+void assemble_bands(const BakeContext& cx, size_t image, ImageTexels& t) {
+  std::vector<uint8_t> claimed(size_t(t.rows()), 0);
+  for (size_t k = 0; k < cx.bands->size(); ++k) {
+    const std::string what = "band " + std::to_string(k) + " of the light bake";
+    if ((*cx.bands)[k].size() <= image) throw Error(what + ": has no texels of image " + std::to_string(image));
+    detail::read_band((*cx.bands)[k][image], t, claimed, what);
+  }
+  for (size_t y = 0; y < claimed.size(); ++y)
+    if (!claimed[y]) throw Error("light bake image " + std::to_string(image) + ": row " + std::to_string(y) + " is in no band");
+}
+
+// Bakes `receivers` into image `image`; its maps are appended to result.maps as <prefix><map>
+// (a band bake appends the band's texels to result.bands instead).
+void bake_image(const BakeContext& cx, size_t image, const std::vector<uint32_t>& receivers, const std::string& prefix,
                 LightBakeResult& result, BakeTotals& totals) {
   GBuffer g = rasterize_receivers(cx, receivers, prefix, result);
   const size_t G = cx.baker.groups();
-  ImageTexels t(size_t(g.width) * g.height, g.height, G, cx.st.directional);
-  bake_texels(cx, g, leak_probes(cx, receivers, g.width, g.height), prefix, t);
+  ImageTexels t(g.width, g.height, G, cx.st.directional);
+  if (cx.bands)
+    assemble_bands(cx, image, t);
+  else
+    bake_texels(cx, g, leak_probes(cx, receivers, g.width, g.height), prefix, t);
   add_statistics(t, G, totals, result);
+  if (!cx.st.rows.whole()) {
+    result.bands.push_back(detail::band_bytes(t, cx.st.rows));
+    return;
+  }
   make_maps(cx, receivers, prefix, g.width, g.height, t, result);
 }
 
@@ -811,7 +808,8 @@ void add_passes(const BakePlan& plan, size_t G, const BakeTotals& totals, LightB
     if (totals.conv_n[k]) result.convergence.emplace_back(double(16 << k), std::sqrt(totals.conv_sum[k] / double(totals.conv_n[k])));
 }
 
-LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeSettings& st) {
+LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeSettings& st,
+                                            const std::vector<std::vector<std::string>>* bands = nullptr) {
   Stopwatch timer;
   validate_scene(scene);
   LightBakeResult result;
@@ -823,7 +821,10 @@ LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeS
 
   std::unique_ptr<Model> rays_of;
   std::unique_ptr<EmbreeScene> rays;
-  if (plan.needs_ray_scene) {
+  if (st.rows.begin < 0 || st.rows.end > plan.height || (bands && !st.rows.whole()))
+    throw Error("light bake rows " + std::to_string(st.rows.begin) + ".." + std::to_string(st.rows.end) +
+                " are not a band of the " + std::to_string(plan.height) + "-row image");
+  if (plan.needs_ray_scene && !bands) {  // assembling bands traces nothing
     rays_of = ray_model(scene, emitters);
     if (st.progress) st.progress("build ray scene", 0.0);
     rays = std::make_unique<EmbreeScene>(*rays_of, scene.source.string());
@@ -835,14 +836,14 @@ LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeS
 
   Baker baker(scene, st, plan, rays.get(), env.get(), emit.get());
   const size_t G = baker.groups();
-  BakeContext cx{scene, st, plan, geo, baker, rays.get()};
+  BakeContext cx{scene, st, plan, geo, baker, rays.get(), bands};
   BakeTotals totals;
   totals.rays.assign(2 * G + 1, 0);
   if (plan.per_object) {
     for (size_t i = 0; i < plan.receivers.size(); ++i)
-      bake_image(cx, {plan.receivers[i]}, plan.images[i] + "_", result, totals);
+      bake_image(cx, i, {plan.receivers[i]}, plan.images[i] + "_", result, totals);
   } else {
-    bake_image(cx, plan.receivers, "", result, totals);
+    bake_image(cx, 0, plan.receivers, "", result, totals);
   }
   add_passes(plan, G, totals, result);
   for (const auto& w : scene.warnings) result.warnings.push_back(w);
@@ -857,6 +858,15 @@ LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
   if (st.threads == 0) return bake_lighting_in_this_arena(scene, st);
   tbb::task_arena arena(st.threads);  // its own, as bake() does
   return arena.execute([&] { return bake_lighting_in_this_arena(scene, st); });
+}
+
+LightBakeResult finish_lighting(const Scene& scene, const LightBakeSettings& st,
+                                const std::vector<std::vector<std::string>>& bands) {
+  if (st.threads < 0) throw Error("threads must be >= 0 (0 = all cores)");
+  if (bands.empty()) throw Error("finish_lighting: no bands to assemble");
+  if (st.threads == 0) return bake_lighting_in_this_arena(scene, st, &bands);
+  tbb::task_arena arena(st.threads);
+  return arena.execute([&] { return bake_lighting_in_this_arena(scene, st, &bands); });
 }
 
 Image combine_images(const std::vector<Image>& images, const std::vector<double>& weights,

@@ -120,18 +120,34 @@ ScenePlan plan_scene(Scene& scene, LightBakeSettings settings) {
   return p;
 }
 
-LightBake bake_scene(Scene scene, LightBakeSettings settings) {
+namespace {
+
+// Chooses the UVs, then `run` bakes (or assembles) the maps.
+template <class Run>
+LightBake scene_bake(Scene scene, LightBakeSettings settings, const Run& run) {
   LightBake b;
   b.warnings = scene.warnings;
   auto own = std::make_shared<Scene>(std::move(scene));
   b.uvs = choose_lightmap_uvs(*own, settings);
   settings.uv_set = b.uvs.uv_set;
-  b.result = bake_lighting(*own, settings);
+  b.result = run(*own, settings);
   b.settings = std::move(settings);
   for (const std::string& w : b.result.warnings)
     if (std::find(b.warnings.begin(), b.warnings.end(), w) == b.warnings.end()) b.warnings.push_back(w);
   b.scene = std::move(own);
   return b;
+}
+
+}  // namespace
+
+LightBake bake_scene(Scene scene, LightBakeSettings settings) {
+  return scene_bake(std::move(scene), std::move(settings),
+                    [](const Scene& s, const LightBakeSettings& st) { return bake_lighting(s, st); });
+}
+
+LightBake finish_scene_bake(Scene scene, LightBakeSettings settings, const std::vector<std::vector<std::string>>& bands) {
+  return scene_bake(std::move(scene), std::move(settings),
+                    [&](const Scene& s, const LightBakeSettings& st) { return finish_lighting(s, st, bands); });
 }
 
 std::vector<WrittenFile> write_outputs(const LightBake& b, const OutputOptions& out, std::vector<std::string>* warnings) {

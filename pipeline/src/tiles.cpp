@@ -13,6 +13,7 @@
 #include <map>
 
 #include "bake_warnings.h"
+#include "tile_files.h"
 #include "files.h"
 #include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
@@ -354,11 +355,7 @@ GeometryTile bake_geometry_tile(const fs::path& low, const fs::path& high, const
 
 namespace {
 
-struct Manifest {
-  fs::path path;
-  json j;
-  int index() const { return j["tile"]; }
-};
+using Manifest = detail::TileManifest;
 
 std::vector<Manifest> read_manifests(const fs::path& dir) {
   const fs::path tiles = dir / "tiles";
@@ -399,12 +396,15 @@ void check_tiles(const std::vector<Manifest>& m, const fs::path& dir) {
       throw Error("tile " + std::to_string(i) + " of " + std::to_string(n) + ": missing (no manifest in " +
                   (dir / "tiles").string() + "; bake it with --tile " + std::to_string(i) + "/" + std::to_string(n) + ")");
   for (const Manifest& t : m) {
-    for (const char* input : {"low", "high", "cage", "high_texture"})
-      if (t.j["inputs"][input] != m[0].j["inputs"][input])
-        throw Error(name(t) + ": baked from another " + std::string(input) + " than tile 0 (" +
-                    t.j["inputs"][input].dump() + " against " + m[0].j["inputs"][input].dump() + ")");
+    if (t.j["kind"] != m[0].j["kind"])
+      throw Error(name(t) + ": a " + t.j["kind"].get<std::string>() + " tile, tile 0 a " + m[0].j["kind"].get<std::string>() + " tile");
+    for (const auto& [input, value] : m[0].j["inputs"].items())
+      if (t.j["inputs"][input] != value)
+        throw Error(name(t) + ": baked from another " + input + " than tile 0 (" + t.j["inputs"][input].dump() +
+                    " against " + value.dump() + ")");
     if (t.j["settings_hash"] != m[0].j["settings_hash"] || t.j["settings"] != m[0].j["settings"] ||
-        t.j["outputs"] != m[0].j["outputs"] || t.j["result"]["maps"].size() != m[0].j["result"]["maps"].size())
+        t.j["outputs"] != m[0].j["outputs"] ||
+        (t.j.contains("result") && t.j["result"]["maps"].size() != m[0].j["result"]["maps"].size()))
       throw Error(name(t) + ": baked with other settings than tile 0");
   }
 }
@@ -474,6 +474,7 @@ MergedBake merge_tiles(const fs::path& dir, int threads) {
   std::vector<Manifest> tiles = read_manifests(dir);
   check_tiles(tiles, dir);
   const json& first = tiles[0].j;
+  if (first["kind"] == "light") return detail::merge_light_tiles(tiles, dir, threads);
   BakeSettings settings = settings_from_json(first["settings"]);
   settings.threads = threads;
   const size_t texels = size_t(settings.width) * settings.height;
@@ -488,8 +489,7 @@ MergedBake merge_tiles(const fs::path& dir, int threads) {
   }
   const json& low_j = first["inputs"]["low"];
   const fs::path low_path = low_j["path"].get<std::string>();
-  if (file_hash(low_path) != low_j["hash"])
-    throw Error(low_path.string() + ": changed since the tiles were baked (content hash differs): bake them again");
+  detail::check_input_unchanged(low_j);
 
   MergedBake out;
   GeometryBake& b = out.bake;
@@ -564,11 +564,7 @@ MergedBake merge_tiles(const fs::path& dir, int threads) {
   detail::add_geometry_bake_warnings(b, b.warnings);
 
   const json& o = first["outputs"];
-  OutputOptions opt;
-  opt.dir = dir;
-  if (!o["format"].is_null()) opt.format = o["format"].get<std::string>();
-  opt.gltf = o["gltf"].get<std::string>();
-  opt.pack_orm = o["pack_orm"];
+  const OutputOptions opt = detail::tile_outputs_from_json(o, dir);
   out.written = write_outputs(b, opt, &b.warnings);
   const fs::path report = o["report"].get<std::string>();
   if (!report.empty()) {
@@ -579,7 +575,7 @@ MergedBake merge_tiles(const fs::path& dir, int threads) {
 }
 
 std::string merged_report_json(const MergedBake& merged) {
-  json j = json::parse(report_json(merged.bake));
+  json j = json::parse(merged.light ? report_json(*merged.light) : report_json(merged.bake));
   json per = json::array();
   size_t rays = 0;
   double seconds = 0;
@@ -590,5 +586,36 @@ std::string merged_report_json(const MergedBake& merged) {
   j["tiles"] = {{"count", merged.tiles.size()}, {"rays", rays}, {"seconds", seconds}, {"per_tile", per}};
   return j.dump(2) + "\n";
 }
+
+namespace detail {
+
+std::string tile_hash(const std::string& bytes) { return text_hash(bytes); }
+std::string tile_file_hash(const fs::path& file) { return file_hash(file); }
+json tile_input_json(const fs::path& path) { return input_json(path); }
+json tile_outputs_json(const OutputOptions& out) { return outputs_json(out); }
+void write_tile_bytes(const fs::path& path, const std::string& bytes, const std::string& what) {
+  write_bytes(path, bytes, what);
+}
+std::vector<TileManifest> read_tile_manifests(const fs::path& dir) { return read_manifests(dir); }
+void check_tile_set(const std::vector<TileManifest>& tiles, const fs::path& dir) { check_tiles(tiles, dir); }
+std::string read_tile_data(const TileManifest& tile) { return read_data(tile); }
+
+OutputOptions tile_outputs_from_json(const json& o, const fs::path& dir) {
+  OutputOptions opt;
+  opt.dir = dir;
+  if (!o["format"].is_null()) opt.format = o["format"].get<std::string>();
+  opt.gltf = o["gltf"].get<std::string>();
+  opt.pack_orm = o["pack_orm"];
+  return opt;
+}
+
+void check_input_unchanged(const json& input) {
+  if (input.is_null()) return;
+  const fs::path path = input["path"].get<std::string>();
+  if (file_hash(path) != input["hash"])
+    throw Error(path.string() + ": changed since the tiles were baked (content hash differs): bake them again");
+}
+
+}  // namespace detail
 
 }  // namespace kiln

@@ -202,5 +202,55 @@ TEST(TileCli, BadTileArgumentsAreUsageErrors) {
   EXPECT_NE(r.err.find("no tiles"), std::string::npos) << r.err;
 }
 
+// Light bakes tile too: Blender's crate scene (per object, directional and per-light maps, the
+// error map, seams stitched) and a bare mesh under a uniform sky, each in 5 tiles baked in a
+// shuffled order with 1 or 2 threads: the merged maps, and the generated lightmap UVs, are the
+// untiled bake's bytes, and the report's figures are its figures.
+TEST(TileCli, LightBakesMergeToTheUntiledBytes) {
+  const fs::path dir = test::temp_dir("tile_light");
+  const std::string crate = "bake --scene " + q(test::data_dir() / "blender" / "crate_scene.glb") +
+                            " --maps irradiance,lightmap --size 48 --samples 8 --per-object --directional"
+                            " --per-light --error-map --stitch-seams 2 --quiet";
+  const std::string sky = "bake --low " + q(test::data_dir() / "meshes" / "spot.obj") +
+                          " --env-color 0.5,0.6,0.7 --maps irradiance,lightmap --size 40 --samples 8 --quiet";
+  for (const auto& [name, args] : {std::pair{"crate", crate}, std::pair{"sky", sky}}) {
+    SCOPED_TRACE(name);
+    const fs::path whole = dir / name / "whole", tiled = dir / name / "tiled";
+    test::Run r = test::run_kiln(args + " --out " + q(whole) + " --report " + q(whole / "report.json"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    int k = 0;
+    for (int i : {3, 0, 4, 1, 2}) {
+      r = test::run_kiln(args + " --out " + q(tiled) + " --report " + q(tiled / "report.json") + " --tile " +
+                         std::to_string(i) + "/5 --threads " + std::to_string(1 + k++ % 2));
+      ASSERT_EQ(r.exit_code, 0) << i << ": " << r.err;
+    }
+    EXPECT_FALSE(fs::exists(tiled / "irradiance.exr") || fs::exists(tiled / "lightmap.exr"));  // nothing before the merge
+    r = test::run_kiln("merge " + q(tiled));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto a = map_files(whole), b = map_files(tiled);
+    EXPECT_GE(a.size(), 2u);
+    EXPECT_TRUE(a == b);
+    nlohmann::json ra = read_json(whole / "report.json"), rb = read_json(tiled / "report.json");
+    EXPECT_EQ(rb["tiles"]["count"], 5);
+    for (auto* j : {&ra, &rb}) j->erase("tiles"), j->erase("seconds"), j->erase("rays_per_second");
+    EXPECT_EQ(ra, rb);
+  }
+  // A missing light tile is refused by number, nothing written.
+  const fs::path tiled = dir / "crate" / "tiled";
+  fs::remove(tiled / "irradiance.exr");
+  fs::rename(tiled / "tiles" / "tile-3-of-5.json", dir / "kept.json");
+  test::Run r = test::run_kiln("merge " + q(tiled));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("tile 3 of 5: missing"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(tiled / "irradiance.exr"));
+  // A geometry tile among light tiles is refused too.
+  fs::rename(dir / "kept.json", tiled / "tiles" / "tile-3-of-5.json");
+  r = test::run_kiln(bake_args(tiled) + " --tile 3/5");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::run_kiln("merge " + q(tiled));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("tile 3 ("), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace kiln

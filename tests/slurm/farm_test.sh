@@ -43,7 +43,7 @@ bake=(bake --low "$samples/bunny_low.obj" --high "$samples/bunny.obj" --maps nor
 
 case "$check" in
 tiles)
-  # A tiled normal + AO bake through Slurm equals the local untiled one.
+  # A tiled normal + AO bake through Slurm equals the local untiled one, and so does a light bake.
   "$kiln" "${bake[@]}" --out local --quiet
   "$kiln" submit --tiles 3 --max-running 2 --wait -- "${bake[@]}" --out farm | tee submit.log
   same_maps local farm
@@ -53,6 +53,11 @@ tiles)
   # The scripts name kiln by its absolute path and ask for kiln's own memory estimate.
   grep -q "^exec '$kiln' 'batch'" farm/slurm/array.sbatch || fail "array.sbatch does not run $kiln batch"
   grep -q '^#SBATCH --mem=[0-9]*M$' farm/slurm/array.sbatch || fail "array.sbatch has no --mem estimate"
+  # A tiled light bake (per-object irradiance and light maps of Blender's crate scene) too.
+  light=(bake --scene "$data/blender/crate_scene.glb" --maps irradiance,lightmap --size 48 --samples 16 --per-object)
+  "$kiln" "${light[@]}" --out light_local --quiet
+  "$kiln" submit --tiles 4 --max-running 2 --wait -- "${light[@]}" --out light_farm | tee light_submit.log
+  same_maps light_local light_farm
   ;;
 batch)
   # A batch of several assets (geometry and light bakes), two lines per element: every status

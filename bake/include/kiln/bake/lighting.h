@@ -96,12 +96,25 @@ struct LightBakeResult {
   LeakStats leaks;
   double seconds = 0;
   std::vector<std::string> warnings;
+  // A band bake (settings.rows, kiln/pipeline/tiles.h): no maps, but per image (one atlas, or
+  // one per receiver) the band's texels as evaluated, opaque bytes for finish_lighting. The
+  // figures above (rays, samples, errors) are the band's.
+  std::vector<std::string> bands;
 };
 
 // Bakes the maps of settings.maps ("irradiance", "lightmap") into one atlas of the receivers,
 // or with settings.per_object into one image per receiver (maps <object>_<map>).
 // Throws kiln::Error for unknown maps, no receiver with the UV set, bad settings.
 LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& settings);
+
+// The bake of `settings` (rows: the whole image) made from band bakes instead of tracing: each
+// bands[k] is the `bands` of a bake of the same scene and settings but for rows, and together
+// they hold every row once. Each texel's samples depend only on the seed and the texel, so the
+// maps are the untiled bake's bytes; seams, padding and the figures are computed as bake_lighting
+// does (rays and samples are the bands' sums). Throws kiln::Error for a missing or doubled row,
+// or bands of another image size or source count.
+LightBakeResult finish_lighting(const Scene& scene, const LightBakeSettings& settings,
+                                const std::vector<std::vector<std::string>>& bands);
 
 // The JSON report of a lighting bake (--report): the plan, rays per pass, samples, error, time.
 void write_light_report(const LightBakeResult& result, const Scene& scene, const std::filesystem::path& path);

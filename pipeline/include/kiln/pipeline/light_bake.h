@@ -56,6 +56,9 @@ struct LightBake {
 // Throws kiln::Error for bad settings or scenes, kiln::Cancelled when the progress callback
 // cancels.
 LightBake bake_scene(Scene scene, LightBakeSettings settings);
+// The same with the texels assembled from band bakes (finish_lighting, kiln/bake/lighting.h):
+// bands[k] is the LightBakeResult::bands of bake_scene with settings.rows a band.
+LightBake finish_scene_bake(Scene scene, LightBakeSettings settings, const std::vector<std::vector<std::string>>& bands);
 
 // Writes the maps to out.dir, DIR/lightmap-uvs.glb when the UVs were generated (the maps are
 // only usable with them), the report to out.report, and with out.gltf the receivers with their

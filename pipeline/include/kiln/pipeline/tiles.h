@@ -20,11 +20,15 @@
 //     still has the hash recorded), then pads, stitches and writes the maps to DIR, the
 //     --report and --out-gltf given at bake time. A missing, duplicated or mismatching tile is
 //     refused naming its number, before anything is written (exit 1). DIR/tiles/ is left as it is.
+//   * Light bakes (--scene, irradiance and lightmap) tile the same way: a tile stores its band's
+//     texel sums and counters as evaluated, and the merge makes the maps from them
+//     (finish_lighting, kiln/bake/lighting.h); the scene and --env files are hashed as inputs,
+//     and a light bake's --target-error tiles (each texel stops on its own samples).
 //   * --tile refuses (exit 2) what needs the whole image before tracing or writes per part:
-//     --target-error and --target-rmse (the adaptive AO pass judges texels by their neighbours
-//     and by the whole map's pilot), --filter trilinear with a texture or material map (its MIP
-//     level comes from the neighbouring texels' hits), --udim, --split-by, --html; light bakes
-//     (--scene) too. --out-gltf and --pack-orm are written at merge.
+//     for geometry maps --target-error and --target-rmse (the adaptive AO pass judges texels by
+//     their neighbours and by the whole map's pilot), --filter trilinear with a texture or material map (its MIP
+//     level comes from the neighbouring texels' hits), --udim, --split-by, --html. --out-gltf
+//     and --pack-orm are written at merge.
 //
 // The data file: for each map in manifest order, its band of rows: float32 texels (channels
 // interleaved), or float64 values for the maps encoded at merge (height, curvature), then one
@@ -34,10 +38,12 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "kiln/pipeline/geometry_bake.h"
+#include "kiln/pipeline/light_bake.h"
 
 namespace kiln {
 
@@ -78,7 +84,20 @@ GeometryTile bake_geometry_tile(const std::filesystem::path& low, const std::fil
                                 const std::filesystem::path& cage, BakeSettings settings, const OutputOptions& out,
                                 TileIndex tile);
 
+// Bakes tile `tile` of the light bake of `scene` (a scene file), or of the mesh `low` lit by
+// options' environment, into out.dir/tiles/ as above: the band's texels as evaluated
+// (LightBakeResult::bands), the manifest with the scene's (and environment's) content hash.
+struct LightTile {
+  LightBake bake;
+  TileReport report;
+  std::vector<WrittenFile> written;
+};
+LightTile bake_light_tile(const std::filesystem::path& scene, const std::filesystem::path& low,
+                          const SceneOptions& options, LightBakeSettings settings, const OutputOptions& out,
+                          TileIndex tile);
+
 struct MergedBake {
+  std::optional<LightBake> light;   // light tiles: the merged light bake (`bake` is then empty)
   GeometryBake bake;                // as bake_geometry would return it (timings: summed over tiles)
   std::vector<TileReport> tiles;    // in tile order
   std::vector<WrittenFile> written;  // as write_outputs returns them
