@@ -386,21 +386,6 @@ void finish_in_this_arena(const Model& low, const BakeSettings& settings, BakeRe
   result.unfinished.clear();
 }
 
-// Leaves only the samples of rows [rows.begin, rows.end) covered, so nothing outside the band
-// is traced or evaluated; the raster statistics stay the whole image's.
-void keep_rows(GBuffer& g, TexelSettings::Rows rows) {
-  const size_t row = size_t(g.width) * g.samples_per_texel;
-  const size_t begin = size_t(std::clamp(rows.begin, 0, g.height)) * row;
-  const size_t end = size_t(std::clamp(rows.end, 0, g.height)) * row;
-  auto clear = [&](size_t from, size_t to) {
-    for (size_t i = from; i < to; ++i) g.samples[i] = TexelSample{};
-    if (g.covered_bits.empty()) return;
-    for (size_t i = from; i < to; ++i) g.covered_bits[i / 64] &= ~(uint64_t(1) << (i % 64));
-  };
-  clear(0, begin);
-  clear(end, g.samples.size());
-}
-
 BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
   check_settings(low, settings);
   BakeResult result;
@@ -416,8 +401,15 @@ BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
   ro.height = settings.height;
   ro.supersample = settings.supersample;
   ro.uv_set = settings.uv_set;
+  // A band bake rasterizes, traces and holds only its rows (the G-buffer, hits and maps are the
+  // band's), with the whole image's sample points.
+  if (!settings.rows.whole()) {
+    if (settings.rows.begin < 0 || settings.rows.end > settings.height)
+      throw Error("bake rows " + std::to_string(settings.rows.begin) + ".." + std::to_string(settings.rows.end) +
+                  " are outside the image's " + std::to_string(settings.height));
+    ro.row_begin = settings.rows.begin, ro.row_end = settings.rows.end;
+  }
   Shared sh{rasterize(low, ro, settings.progress), {}, {}, nullptr};
-  if (!settings.rows.whole()) keep_rows(sh.g, settings.rows);
   result.raster = sh.g.stats;
   result.seconds_raster = time.seconds();
   trace_for_maps(low, settings, sh, result);

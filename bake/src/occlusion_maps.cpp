@@ -222,7 +222,7 @@ class AoTracer {
     if (pts.empty() || from >= to) return;
     const size_t texel = size_t(y) * g_.width + x;
     const uint32_t m = uint32_t(pts.size());
-    const uint32_t texel_seed = hash32(uint32_t(texel) ^ 0x5bd1e995U);
+    const uint32_t texel_seed = hash32(uint32_t(g_.image_texel(x, y)) ^ 0x5bd1e995U);
     origins.clear();
     for (uint32_t p = 0; p < m; ++p) origins.push_back(ray_origin(scene_, pts[p], eps_, hash_combine(texel_seed, p)));
     RayPacket rays;
@@ -474,7 +474,7 @@ RayMap bake_thickness(const Model& surface, const EmbreeScene& scene, const GBuf
         continue;
       }
       const uint32_t m = uint32_t(pts.size());
-      const uint32_t seed = hash32(uint32_t(texel) ^ 0x27d4eb2fU);
+      const uint32_t seed = hash32(uint32_t(g.image_texel(x, y)) ^ 0x27d4eb2fU);
       double sum = 0, sum2 = 0;
       for (int n = 0; n < samples; n += 16) {
         int batch = std::min(16, samples - n);

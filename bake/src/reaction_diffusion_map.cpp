@@ -37,7 +37,7 @@ RayMap bake_reaction_diffusion(const Model& surface, const Model& low, const GBu
                                const std::vector<TexelSample>& hits, const SurfaceRdSettings& settings, int uv_set,
                                const ProgressFn& progress) {
   const SurfaceReactionDiffusion rd =
-      simulate_reaction_diffusion(surface, settings, mean_texel_footprint(low, uv_set, g.width, g.height), progress);
+      simulate_reaction_diffusion(surface, settings, mean_texel_footprint(low, uv_set, g.width, g.image_height), progress);
   RayMap rm;
   rm.map = {"reaction-diffusion", Image(g.width, g.height, 1), PixelType::UInt8, ".png", true, {}};
   rm.filled.assign(size_t(g.width) * g.height, 0);

@@ -36,7 +36,7 @@ RayMap bake_solid(const Model& surface, const Model& low, const GBuffer& g, cons
   rm.map = {"solid", Image(g.width, g.height, 3), PixelType::UInt8, ".png", true, {}};
   rm.map.image.color_space = ColorSpace::sRGB;  // stored linear, written sRGB
   rm.filled.assign(size_t(g.width) * g.height, 0);
-  const auto footprint = texel_footprints(low, uv_set, g.width, g.height);
+  const auto footprint = texel_footprints(low, uv_set, g.width, g.image_height);
   struct Row {
     double octaves_sum = 0, octaves_min = 1e300;
     size_t texels = 0, misses = 0;

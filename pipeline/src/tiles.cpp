@@ -202,8 +202,9 @@ void put_band(std::string& out, const std::vector<T>& v, size_t first, size_t co
   out.append(reinterpret_cast<const char*>(v.data() + first), count * sizeof(T));
 }
 
+// A band bake's maps hold the band's rows only (TexelSettings::rows).
 std::string tile_data(const BakeResult& r, const TexelSettings::Rows& rows, int width) {
-  const size_t first = size_t(rows.begin) * width, n = band_texels(rows, width);
+  const size_t first = 0, n = band_texels(rows, width);
   std::string out;
   for (const UnfinishedMap& um : r.unfinished) {
     if (!um.raw.empty())
@@ -502,7 +503,8 @@ MergedBake merge_tiles(const fs::path& dir, int threads) {
   const json& res = first["result"];
   const json& rs = res["raster"];
   auto z = [&](int i) { return rs[size_t(i)].get<size_t>(); };
-  r.raster = {z(0), z(1), z(2), z(3), z(4), z(5), z(6)};
+  // Per triangle the same in every tile; per texel and sample each tile's own (summed below).
+  r.raster = {z(0), z(1), z(2), z(3), 0, 0, 0};
   r.objects_without_uvs = res["objects_without_uvs"];
   r.matched_pairs = res["matched_pairs"];
   r.warnings = res["warnings"].get<std::vector<std::string>>();
@@ -546,6 +548,9 @@ MergedBake merge_tiles(const fs::path& dir, int threads) {
       stats[i].push_back(stats_from_json(tm["stats"]));
     }
     if (!r.missed.empty()) get_band(bytes, at, r.missed, at0, n);
+    r.raster.covered_texels += tr["raster"][4].get<size_t>();
+    r.raster.overlapping_samples += tr["raster"][5].get<size_t>();
+    r.raster.conservative_samples += tr["raster"][6].get<size_t>();
     r.primary_rays += tr["primary"][0].get<size_t>();
     r.covered_samples += tr["primary"][1].get<size_t>();
     r.missed_samples += tr["primary"][2].get<size_t>();

@@ -311,14 +311,21 @@ class TileRasterizer {
   TileRasterizer(const Model& model, const RasterOptions& options, const Setups& setups, const Bins& bins,
                  const std::vector<int64_t>& off_x, const std::vector<int64_t>& off_y, GBuffer& g)
       : model_(model), options_(options), setups_(setups), bins_(bins), off_x_(off_x), off_y_(off_y), g_(g),
-        w_(g.width), h_(g.height), n_(g.samples_per_texel), pu_(int64_t(w_) * kSubTexel), pv_(int64_t(h_) * kSubTexel) {}
+        w_(g.width), h_(g.image_height), n_(g.samples_per_texel), y0_(g.first_row), y1_(g.first_row + g.height - 1),
+        pu_(int64_t(w_) * kSubTexel), pv_(int64_t(h_) * kSubTexel) {}
+
+  // Whether tile row ty holds any stored row.
+  bool stores_tile_row(int ty) const { return ty * kTile <= y1_ && (ty + 1) * kTile > y0_; }
 
   // Pass 0: exact coverage. Pass 1 (conservative mode): every still uncovered sample of a
   // texel whose open square the triangle's interior overlaps. Running it after the exact pass
   // of the whole tile keeps every exact claim, whatever the triangle order.
   void raster(int tile, TileStats& st) const {
     const int tx = tile % bins_.tiles_x, ty = tile / bins_.tiles_x;
-    const Rect tile_rect{tx * kTile, ty * kTile, std::min(w_, (tx + 1) * kTile) - 1, std::min(h_, (ty + 1) * kTile) - 1};
+    // Only the stored rows (image rows; samples are stored at y - y0_).
+    const Rect tile_rect{tx * kTile, std::max(ty * kTile, y0_), std::min(w_, (tx + 1) * kTile) - 1,
+                         std::min({h_, (ty + 1) * kTile, y1_ + 1}) - 1};
+    if (tile_rect.y0 > tile_rect.y1) return;
     for (int pass = 0; pass < (options_.conservative ? 2 : 1); ++pass)
       for (size_t e = bins_.start[tile]; e < bins_.start[tile + 1]; ++e) {
         const BinEntry& be = bins_.entries[e];
@@ -373,7 +380,7 @@ class TileRasterizer {
           ev[k] = ed.dx[k] * (py - ed.ay[k]) - ed.dy[k] * (px0 - ed.ax[k]) + ed.bias[k];
           step[k] = -ed.dy[k] * kSubTexel;
         }
-        TexelSample* out = &g_.samples[(size_t(y) * w_ + r.x0) * n_ + si];
+        TexelSample* out = &g_.samples[(size_t(y - y0_) * w_ + r.x0) * n_ + si];
         for (int x = r.x0; x <= r.x1; ++x, out += n_) {
           if ((ev[0] | ev[1] | ev[2]) >= 0) {
             if (out->covered())
@@ -392,7 +399,7 @@ class TileRasterizer {
     for (int y = r.y0; y <= r.y1; ++y)
       for (int x = r.x0; x <= r.x1; ++x) {
         if (!overlaps_texel(ed, s, be, pu_, pv_, x, y)) continue;
-        TexelSample* out = &g_.samples[(size_t(y) * w_ + x) * n_];
+        TexelSample* out = &g_.samples[(size_t(y - y0_) * w_ + x) * n_];
         for (int si = 0; si < n_; ++si)
           if (!out[si].covered()) {
             out[si] = sample_at(ip, x, y, si, true);
@@ -404,7 +411,8 @@ class TileRasterizer {
   // The tile's covered bits (a word at a tile's edge is shared with its neighbour) and texels.
   void mark_covered(const Rect& tile_rect, TileStats& st) const {
     for (int y = tile_rect.y0; y <= tile_rect.y1; ++y) {
-      const size_t first = (size_t(y) * w_ + tile_rect.x0) * n_, last = (size_t(y) * w_ + tile_rect.x1 + 1) * n_;
+      const size_t row = size_t(y - y0_) * w_;
+      const size_t first = (row + tile_rect.x0) * n_, last = (row + tile_rect.x1 + 1) * n_;
       for (size_t i = first; i < last;) {
         uint64_t bits = 0;
         const size_t word = i / 64, end = std::min(last, (word + 1) * 64);
@@ -412,7 +420,7 @@ class TileRasterizer {
         if (bits) std::atomic_ref<uint64_t>(g_.covered_bits[word]).fetch_or(bits, std::memory_order_relaxed);
       }
       for (int x = tile_rect.x0; x <= tile_rect.x1; ++x) {
-        const TexelSample* t = &g_.samples[(size_t(y) * w_ + x) * n_];
+        const TexelSample* t = &g_.samples[(row + x) * n_];
         for (int si = 0; si < n_; ++si)
           if (t[si].covered()) {
             ++st.covered_texels;
@@ -429,7 +437,8 @@ class TileRasterizer {
   const std::vector<int64_t>& off_x_;
   const std::vector<int64_t>& off_y_;
   GBuffer& g_;
-  const int w_, h_, n_;
+  const int w_, h_, n_;  // h_: the image's height (the UV scale), not the rows stored
+  const int y0_, y1_;    // the image rows stored
   const int64_t pu_, pv_;
 };
 
@@ -443,15 +452,20 @@ float GBuffer::coverage(int x, int y) const {
 
 Vec2 GBuffer::sample_uv(int x, int y, int s) const {
   const Vec2& o = sample_offsets[s];
-  return {(x + o.x) / width, 1.0 - (y + o.y) / height};
+  return {(x + o.x) / width, 1.0 - (first_row + y + o.y) / image_height};
 }
 
 GBuffer rasterize(const Model& model, const RasterOptions& options, const ProgressFn& progress) {
   const int w = options.width, h = options.height, n = options.supersample;
   check_size(w, h, n);
+  if (options.row_end > options.row_begin && (options.row_begin < 0 || options.row_end > h))
+    throw Error("rasterize: rows " + std::to_string(options.row_begin) + ".." + std::to_string(options.row_end) +
+                " are outside the image's " + std::to_string(h));
   GBuffer g;
   g.width = w;
-  g.height = h;
+  g.image_height = h;
+  g.first_row = options.row_end > options.row_begin ? options.row_begin : 0;
+  g.height = options.row_end > options.row_begin ? options.row_end - options.row_begin : h;
   g.samples_per_texel = n;
 
   // Sample positions (sample_pattern.h), already on the fixed-point grid, so coverage is
@@ -468,8 +482,8 @@ GBuffer rasterize(const Model& model, const RasterOptions& options, const Progre
   g.stats.triangles = setups.setup.size();
   const Bins bins = bin_setups(setups, pu, pv, w, h, g.stats);
 
-  allocate_samples(g.samples, size_t(w) * h * n);
-  g.covered_bits.assign((size_t(w) * h * n + 63) / 64, 0);
+  allocate_samples(g.samples, size_t(w) * g.height * n);
+  g.covered_bits.assign((size_t(w) * g.height * n + 63) / 64, 0);
   const int tiles = bins.tiles_x * bins.tiles_y;
   std::vector<TileStats> tile_stats(static_cast<size_t>(tiles));
   std::vector<std::atomic<int>> row_left(bins.tiles_y);

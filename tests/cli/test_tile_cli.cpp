@@ -111,6 +111,30 @@ TEST(TileCli, MergedTilesAreTheUntiledBakesBytes) {
   }
 }
 
+// Every other geometry map tiles too, supersampled: each tile rasterizes only its rows, with
+// the whole image's sample points, and samples each texel with its own sequence.
+TEST(TileCli, EveryGeometryMapMergesToTheUntiledBytes) {
+  const fs::path dir = test::temp_dir("tile_every_map");
+  const std::string args = "bake --low " + q(kLow) + " --high " + q(kHigh) +
+                           " --maps position,normal-object,bent-normal,thickness,miss,id,solid,reaction-diffusion,color"
+                           " --size 96 --supersample 2 --samples 8 --padding 3 --extrusion 0.01 --max-distance 0.02"
+                           " --solid marble --solid-frequency 30 --rd-scale 0.05 --quiet --out ";
+  test::Run r = test::run_kiln(args + q(dir / "whole"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (int i : {1, 3, 0, 2}) {
+    r = test::run_kiln(args + q(dir / "tiled") + " --tile " + std::to_string(i) + "/4");
+    ASSERT_EQ(r.exit_code, 0) << i << ": " << r.err;
+  }
+  r = test::run_kiln("merge " + q(dir / "tiled"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto whole = map_files(dir / "whole"), merged = map_files(dir / "tiled");
+  EXPECT_EQ(whole.size(), 9u);
+  for (const auto& [name, bytes] : whole) {
+    ASSERT_TRUE(merged.count(name)) << name;
+    EXPECT_TRUE(merged.at(name) == bytes) << name << " differs after merging";
+  }
+}
+
 TEST(TileCli, ATileIsTheSameBytesWhateverBakesIt) {
   const fs::path dir = test::temp_dir("tile_same");
   bake_tiles(dir / "a", {1}, 3);

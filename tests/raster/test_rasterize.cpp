@@ -508,6 +508,52 @@ TEST(Rasterize, SameResultForOneAndTwoThreads) {
   EXPECT_EQ(one.stats.covered_texels, two.stats.covered_texels);
 }
 
+// A band of rows (a tile of a tiled bake) holds exactly those rows of the whole image's
+// G-buffer: the same samples, barycentrics, covered bits and UVs, exact and conservative, with
+// bands that cut the rasterizer's own tiles anywhere; its texel statistics sum to the whole's.
+TEST(Rasterize, ABandOfRowsIsThoseRowsOfTheWholeImage) {
+  Model m = test::unit_square(40, 9);
+  Model extra = test::unit_square(13, 4);  // overlapping: first-wins must hold in every band
+  m.objects.push_back(extra.objects[0]);
+  for (bool conservative : {false, true}) {
+    RasterOptions opt;
+    opt.width = 150, opt.height = 97, opt.supersample = 3, opt.conservative = conservative;
+    const GBuffer whole = rasterize(m, opt);
+    size_t covered = 0, overlapping = 0, conservative_samples = 0;
+    for (auto [begin, end] : {std::pair{0, 13}, std::pair{13, 14}, std::pair{14, 70}, std::pair{70, 97}}) {
+      SCOPED_TRACE("rows " + std::to_string(begin) + ".." + std::to_string(end));
+      opt.row_begin = begin, opt.row_end = end;
+      const GBuffer band = rasterize(m, opt);
+      ASSERT_EQ(band.height, end - begin);
+      ASSERT_EQ(band.first_row, begin);
+      ASSERT_EQ(band.image_height, whole.height);
+      const size_t row = size_t(whole.width) * whole.samples_per_texel, first = size_t(begin) * row;
+      ASSERT_EQ(band.samples.size(), size_t(end - begin) * row);
+      size_t differ = 0;
+      for (size_t i = 0; i < band.samples.size(); ++i) {
+        const TexelSample &a = band.samples[i], &b = whole.samples[first + i];
+        differ += a.object != b.object || a.triangle != b.triangle || a.b1 != b.b1 || a.b2 != b.b2;
+        const bool bit = band.covered_bits[i / 64] >> (i % 64) & 1;
+        differ += bit != a.covered();
+      }
+      EXPECT_EQ(differ, 0u);
+      EXPECT_EQ(band.sample_uv(7, 0, 2).x, whole.sample_uv(7, begin, 2).x);
+      EXPECT_EQ(band.sample_uv(7, 0, 2).y, whole.sample_uv(7, begin, 2).y);
+      EXPECT_EQ(band.image_texel(7, 0), whole.image_texel(7, begin));
+      EXPECT_EQ(band.stats.triangles, whole.stats.triangles);
+      covered += band.stats.covered_texels, overlapping += band.stats.overlapping_samples;
+      conservative_samples += band.stats.conservative_samples;
+    }
+    EXPECT_EQ(covered, whole.stats.covered_texels);
+    EXPECT_EQ(overlapping, whole.stats.overlapping_samples);
+    EXPECT_EQ(conservative_samples, whole.stats.conservative_samples);
+  }
+  RasterOptions bad;
+  bad.width = bad.height = 16;
+  bad.row_begin = 10, bad.row_end = 17;
+  EXPECT_THROW(rasterize(m, bad), Error);
+}
+
 TEST(Rasterize, DegenerateAndHugeTrianglesCoverNothingAndAreCounted) {
   std::vector<Vec2> p = {{0.1, 0.1}, {0.5, 0.5}, {0.9, 0.9},  // collinear
                          {0.2, 0.2}, {NAN, 0.3}, {0.4, 0.2},  // NaN

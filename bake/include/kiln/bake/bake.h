@@ -142,8 +142,9 @@ struct BakeResult {
   double seconds_primary = 0;
   size_t matched_pairs = 0;           // low objects baked from name-matched high objects
   std::vector<std::string> warnings;  // run-level (matching); map-level ones are in BakedMap
-  // A band bake (settings.rows): the maps before finish_bake, parallel to settings.maps (then
-  // ao-error); `maps` and `stats` are empty. Empty after a whole bake.
+  // A band bake (settings.rows): the band's rows of the maps before finish_bake, parallel to
+  // settings.maps (then ao-error); `maps` and `stats` are empty, `missed` and `raster` are the
+  // band's. Empty after a whole bake.
   std::vector<UnfinishedMap> unfinished;
 };
 

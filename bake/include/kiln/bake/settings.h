@@ -18,9 +18,10 @@ struct TexelSettings {
   int uv_set = 0;                 // the UV set to bake into (light bakes: -1 chooses, see plan.h)
   int threads = 0;                // worker threads for this run; 0 = all cores
   // A band of image rows [begin, end) for a tiled bake (kiln/pipeline/tiles.h); begin == end:
-  // the whole image. Only the band's texels are traced (the G-buffer is rasterized whole and
-  // cleared outside it, so coverage and sample points are the untiled bake's), and the maps
-  // come back unfinished (geometry: BakeResult::unfinished; finish_bake pads and stitches).
+  // the whole image. Only the band's texels are traced, each with the random sequence of its
+  // place in the whole image, and the maps come back unfinished: geometry bakes rasterize and
+  // hold only the band's rows (BakeResult::unfinished is band-sized; finish_bake pads and
+  // stitches the assembled image), light bakes the band's texel sums (LightBakeResult::bands).
   struct Rows {
     int begin = 0, end = 0;
     bool whole() const { return end <= begin; }

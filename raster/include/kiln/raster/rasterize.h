@@ -55,6 +55,10 @@ struct RasterOptions {
   // superset of exact, and a triangle smaller than a texel still owns the texels it touches
   // (unless its UVs snap to zero area on the 1/4096-texel grid: counted as degenerate).
   bool conservative = false;
+  // Only the image rows [row_begin, row_end) are stored (a band of a tiled bake; its memory is
+  // the band's); the coverage and sample points are those of the whole image's rows.
+  // row_end <= row_begin: every row.
+  int row_begin = 0, row_end = 0;
 };
 
 struct RasterStats {
@@ -68,7 +72,10 @@ struct RasterStats {
 };
 
 struct GBuffer {
+  // The rows held: height rows of the image, from image row first_row of image_height.
+  // Everything indexed by (x, y) counts y from first_row (0 unless RasterOptions::row_begin).
   int width = 0, height = 0, samples_per_texel = 1;
+  int first_row = 0, image_height = 0;
   std::vector<TexelSample> samples;  // samples[(y * width + x) * samples_per_texel + s]
   // Bit i % 64 of covered_bits[i / 64]: samples[i].covered(), as rasterize left them, so that
   // passes over covered samples need not read the whole G-buffer to find them. Code that edits
@@ -84,6 +91,9 @@ struct GBuffer {
   float coverage(int x, int y) const;
   // The UV (kiln convention, v up) of sample s of texel (x, y).
   Vec2 sample_uv(int x, int y, int s) const;
+  // Texel (x, y)'s index in the whole image, whatever band is held: what per-texel random
+  // sequences are keyed by, so a band samples each texel as the whole image does.
+  size_t image_texel(int x, int y) const { return size_t(first_row + y) * width + x; }
 };
 
 // Rasterizes every object of `model` that has UV set options.uv_set (objects without it are
