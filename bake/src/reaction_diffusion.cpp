@@ -104,15 +104,23 @@ struct GrayScott {
   double feed, kill, diffusion_u;  // D_v = D_u / 2
 };
 
-// Explicit Euler for `steps` steps of dt. Stable while dt * D_u * lambda_max < 2; every
-// eigenvalue of the (nonnegative-weight) operator lies within [0, 2 max diag] (Gershgorin), so
-// callers take dt <= 0.8 / (D_u max diag), and at most 1 for the reaction terms (|d(uv^2)/dv|
-// and F + K stay below 1 for u, v in [0, 1]).
+// Euler steps of dt. Explicit where it is stable: dt * D_u * lambda_max < 2, and every
+// eigenvalue of a vertex's nonnegative-weight row lies within [0, 2 diag] (Gershgorin), so a
+// vertex with dt D_u diag <= 0.8 steps explicitly (and dt <= 1 keeps the reaction terms stable:
+// |d(uv^2)/dv| and F + K stay below 1 for u, v in [0, 1]). A stiffer vertex (a sliver's corner,
+// whose tiny area makes its weights large) takes its own diffusion term implicitly:
+//   x' = (x + dt (D sum_j w_ij x_j + R(x))) / (1 + dt D diag_i),
+// a convex combination of x and its neighbours for any dt, so one sliver no longer dictates the
+// step of the whole mesh (the step is set by the 90th percentile of diag: see
+// simulate_reaction_diffusion), at the cost of less diffusion at those few vertices.
 void integrate(const Laplacian& L, const GrayScott& gs, double dt, int steps, std::vector<float>& u,
                std::vector<float>& v, const ProgressFn& progress, const char* stage) {
   std::vector<float> u2(u.size()), v2(v.size());
   const float F = float(gs.feed), FK = float(gs.feed + gs.kill), Du = float(gs.diffusion_u),
               Dv = float(gs.diffusion_u / 2), h = float(dt);
+  std::vector<uint8_t> stiff(L.size());
+  // (The margin keeps the calibration grid's dt D diag = 0.8, rounded in float, explicit.)
+  for (size_t i = 0; i < L.size(); ++i) stiff[i] = double(h) * Du * L.diag[i] > 0.8 * (1 + 1e-5);
   detail::RowProgress report(progress, stage, steps);
   for (int s = 0; s < steps; ++s) {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, L.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
@@ -123,8 +131,14 @@ void integrate(const Laplacian& L, const GrayScott& gs, double dt, int steps, st
           lv += L.weight[k] * v[L.col[k]];
         }
         const float uvv = u[i] * v[i] * v[i];
-        u2[i] = u[i] + h * (Du * lu - uvv + F * (1 - u[i]));
-        v2[i] = v[i] + h * (Dv * lv + uvv - FK * v[i]);
+        if (!stiff[i]) {
+          u2[i] = u[i] + h * (Du * lu - uvv + F * (1 - u[i]));
+          v2[i] = v[i] + h * (Dv * lv + uvv - FK * v[i]);
+        } else {  // sum_j w_ij x_j = lap + diag x
+          const float su = lu + L.diag[i] * u[i], sv = lv + L.diag[i] * v[i];
+          u2[i] = (u[i] + h * (Du * su - uvv + F * (1 - u[i]))) / (1 + h * Du * L.diag[i]);
+          v2[i] = (v[i] + h * (Dv * sv + uvv - FK * v[i])) / (1 + h * Dv * L.diag[i]);
+        }
       }
     });
     u.swap(u2);
@@ -208,6 +222,23 @@ RdGrid simulate_rd_grid(double feed, double kill, int size, uint32_t seed, doubl
   return g;
 }
 
+namespace {
+
+// The diagonal the time step is set by: the 90th percentile of the vertices' (those that
+// diffuse), so the stiffest tenth, slivers' corners in a scan, step implicitly (integrate).
+// On a regular mesh (and the calibration grid, where every diagonal is 4) it is the largest.
+double stiff_diagonal(const Laplacian& L) {
+  std::vector<float> d;
+  for (float x : L.diag)
+    if (x > 0) d.push_back(x);
+  if (d.empty()) return 1e-30;
+  const size_t k = std::min(d.size() - 1, size_t(std::ceil(0.9 * double(d.size() - 1))));
+  std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(k), d.end());
+  return std::max(double(d[k]), 1e-30);
+}
+
+}  // namespace
+
 SurfaceReactionDiffusion simulate_reaction_diffusion(const Model& surface, const SurfaceRdSettings& settings,
                                                      double texel_footprint, const ProgressFn& progress) {
   check_rd_settings(settings);
@@ -223,8 +254,7 @@ SurfaceReactionDiffusion simulate_reaction_diffusion(const Model& surface, const
   detail::build_rd_mesh(surface, edge, settings.max_vertices, rd);
   const Laplacian L = cotangent_laplacian(rd.positions, rd.triangles);
   GrayScott gs{settings.feed, settings.kill, kGridDiffusion * (S / grid.wavelength) * (S / grid.wavelength)};
-  const float max_diag = L.size() ? *std::max_element(L.diag.begin(), L.diag.end()) : 0.0f;
-  const double dt = std::min(1.0, max_diag > 0 ? 0.8 / (gs.diffusion_u * max_diag) : 1.0);
+  const double dt = std::min(1.0, 0.8 / (gs.diffusion_u * stiff_diagonal(L)));
   const int steps = int(std::ceil(settings.duration / dt));
   std::vector<Vec3> noise_points(rd.positions.size());
   for (size_t i = 0; i < noise_points.size(); ++i) noise_points[i] = rd.positions[i] / S;  // one noise cell per wavelength

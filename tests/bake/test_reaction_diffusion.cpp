@@ -173,6 +173,35 @@ TEST(RdMap, TheWavelengthIsInWorldUnitsOnAStretchedAndAnUnstretchedChart) {
   EXPECT_LT(naive, 0.9 * right);
 }
 
+// Slivers, as scans have them, set the explicit step's bound (a vertex's weights grow as its
+// area shrinks); they are stepped implicitly instead, so the time step stays the regular mesh's
+// and the pattern's wavelength is still the one asked for. The plane with one interior vertex
+// pushed to 1/500 of a cell from its neighbour: its six triangles are slivers or near-flat.
+TEST(RdMap, SliversDoNotSetTheTimeStep) {
+  const int N = 128;
+  BakeSettings s;
+  s.maps = {MapKind::ReactionDiffusion};
+  s.width = s.height = N;
+  s.padding = 0;
+  s.reaction_diffusion.scale = 0.2;
+  Model regular = two_chart_plane(), slivers = two_chart_plane();
+  Object& o = slivers.objects[0];
+  const uint32_t v = 1 * 9 + 1;  // vertex (1, 1) of the 9 x 5 grid, at (0.25, 0.25)
+  o.positions[v] = {0.25, 0.0005, 0};
+  for (size_t c = 0; c < o.uvs[0].index.size(); ++c)  // its UVs follow (the left chart's map)
+    if (o.triangles[c / 3][c % 3] == v) o.uvs[0].values[o.uvs[0].index[c]] = {0.02 + 0.45 * 0.25, 0.02 + 0.45 * 0.0005};
+  const BakeResult a = bake(regular, s), b = bake(slivers, s);
+  const SurfaceRdStats &ra = *a.stats[0].reaction_diffusion, &rb = *b.stats[0].reaction_diffusion;
+  std::printf("dt: regular %.4g, with slivers %.4g (%d steps)\n", ra.dt, rb.dt, rb.steps);
+  EXPECT_GT(rb.dt, 0.5 * ra.dt);
+  const Image& img = b.maps[0].image;
+  const int m = 2, lx = int(std::ceil(0.02 * N)) + m, lw = int(0.47 * N) - lx - m, ly = N - int(0.47 * N) + m;
+  const double left = pattern_wavelength(region(img, lx, ly, lw, lw), lw, lw, 1.0 / N / 0.45, 1.0 / N / 0.45, false);
+  EXPECT_NEAR(left, 0.2, 0.2 * 0.15);
+  for (float x : img.pixels) ASSERT_TRUE(std::isfinite(x));
+}
+
+
 // An open tube of circumference 2 and height 1, UV u = angle / 2 pi, v = height: the UV seam at
 // u = 0 | 1 runs through the pattern. Every corner is a vertex of its own (as an exporter splits
 // them), so the simulation sees one surface only by welding.
