@@ -192,5 +192,52 @@ TEST(Synth, FourierIsNormalizedToTheUnitRange) {
   EXPECT_EQ(*hi, 1.0f);
 }
 
+TEST(Synth, ReactionDiffusionTilesFormsAPatternAndStatesItsStableStep) {
+  SynthInfo info;
+  const Image im = synthesize_reaction_diffusion(gray_scott(96, 0.037, 0.06, 6000, 2), &info);
+  expect_tiles(im, "gray-scott");
+  // A pattern, not a uniform state: the values span the unit range (normalized) with a spread.
+  double mean = 0, dev = 0;
+  for (float v : im.pixels) mean += v;
+  mean /= double(im.pixels.size());
+  for (float v : im.pixels) dev += std::abs(v - mean);
+  dev /= double(im.pixels.size());
+  EXPECT_GT(dev, 0.15);
+  // The explicit step and the 5-point stencil's bound h^2 / (4 max D) it stays below.
+  auto m = as_map(info);
+  EXPECT_EQ(m["steps"], "6000");
+  const double dt = std::stod(m["time_step"]), bound = std::stod(m["stability_bound"]);
+  EXPECT_NEAR(bound, 1.0 / (4 * std::stod(m["diffusion_u"])), 1e-9);
+  EXPECT_LE(dt, bound);
+}
+
+TEST(Synth, SameSeedSameBytesForAnyThreadCountAnotherSeedAnotherTexture) {
+  const std::vector<std::pair<std::string, std::function<Image(uint32_t)>>> generators{
+      {"perlin", [](uint32_t seed) { return synthesize_perlin(perlin(64, seed)); }},
+      {"fourier", [](uint32_t seed) { return synthesize_fourier(fourier(64, 2.0, seed)); }},
+      {"reaction-diffusion", [](uint32_t seed) { return synthesize_reaction_diffusion(gray_scott(48, 0.037, 0.06, 1500, seed)); }},
+  };
+  for (const auto& [name, run] : generators) {
+    SCOPED_TRACE(name);
+    Image one;
+    {
+      tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+      one = run(7);
+    }
+    const Image many = run(7);
+    EXPECT_TRUE(one.pixels == many.pixels);
+    EXPECT_FALSE(run(8).pixels == many.pixels);
+  }
+}
+
+TEST(Synth, BadSettingsAreRefused) {
+  EXPECT_THROW(synthesize_perlin(perlin(0, 1)), Error);
+  EXPECT_THROW(synthesize_fourier(fourier(64, -1.0, 1)), Error);
+  EXPECT_THROW(synthesize_reaction_diffusion(gray_scott(32, -0.1, 0.06, 10, 1)), Error);
+  ReactionDiffusionSettings unstable = gray_scott(32, 0.037, 0.06, 10, 1);
+  unstable.diffusion_ratio = 0;
+  EXPECT_THROW(synthesize_reaction_diffusion(unstable), Error);
+}
+
 }  // namespace
 }  // namespace kiln
