@@ -31,6 +31,9 @@ Command add_merge(CLI::App& app, const GlobalOptions& global) {
     for (const WrittenFile& f : m.written)
       std::printf(f.note.empty() || f.note == "report" ? "wrote %s\n" : "wrote %s (%s)\n", f.path.string().c_str(), f.note.c_str());
     std::printf("merged %zu tiles: %zu rays, %.3f s of baking\n", m.tiles.size(), rays, seconds);
+    if (global.verbose)
+      std::printf("merge: read %.3f s, finish (pad, seams) %.3f s, write %.3f s\n", m.seconds_read, m.seconds_finish,
+                  m.seconds_write);
     return 0;
   };
 }

@@ -13,7 +13,7 @@
 
 namespace kiln::detail {
 
-// FNV-1a 64 of bytes / of a file's bytes, as 16 hex digits.
+// XXH3-64 of bytes / of a file's bytes, as 16 hex digits.
 std::string tile_hash(const std::string& bytes);
 std::string tile_file_hash(const std::filesystem::path& file);
 // {"path": absolute, "hash"} of an input file, null for "".

@@ -4,6 +4,7 @@
 #include "kiln/pipeline/tiles.h"
 
 #include <nlohmann/json.hpp>
+#include <xxhash.h>
 
 #include <algorithm>
 #include <charconv>
@@ -11,6 +12,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <memory>
 
 #include "bake_warnings.h"
 #include "tile_files.h"
@@ -30,36 +32,28 @@ namespace fs = std::filesystem;
 
 constexpr int kTileFormat = 1;
 
-// FNV-1a, 64-bit: no hashing library is among kiln's dependencies, and this only has to tell a
-// changed input or data file from the one a tile recorded (not resist forgery).
-struct Fnv64 {
-  uint64_t h = 0xcbf29ce484222325ULL;
-  void add(const char* p, size_t n) {
-    for (size_t i = 0; i < n; ++i) h = (h ^ uint8_t(p[i])) * 0x100000001b3ULL;
-  }
-  std::string hex() const {
-    char s[17];
-    std::snprintf(s, sizeof s, "%016llx", static_cast<unsigned long long>(h));
-    return s;
-  }
-};
-
-std::string text_hash(const std::string& text) {
-  Fnv64 f;
-  f.add(text.data(), text.size());
-  return f.hex();
+// XXH3-64 (libxxhash, as kiln batch's stamps): it only has to tell a changed input or data
+// file from the one a tile recorded, and at tens of GB/s it costs the merge nothing next to
+// reading the gigabytes of a large bake's tiles.
+std::string hex64(XXH64_hash_t h) {
+  char s[17];
+  std::snprintf(s, sizeof s, "%016llx", static_cast<unsigned long long>(h));
+  return s;
 }
+
+std::string text_hash(const std::string& text) { return hex64(XXH3_64bits(text.data(), text.size())); }
 
 std::string file_hash(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string() + ": cannot read");
-  Fnv64 f;
+  std::unique_ptr<XXH3_state_t, decltype(&XXH3_freeState)> state(XXH3_createState(), &XXH3_freeState);
+  XXH3_64bits_reset(state.get());
   std::vector<char> buf(1 << 20);
   while (in) {
     in.read(buf.data(), std::streamsize(buf.size()));
-    f.add(buf.data(), size_t(in.gcount()));
+    XXH3_64bits_update(state.get(), buf.data(), size_t(in.gcount()));
   }
-  return f.hex();
+  return hex64(XXH3_64bits_digest(state.get()));
 }
 
 // Every setting that changes a bake's bytes (not threads or progress), by field.
@@ -472,6 +466,7 @@ void get_band(const std::string& bytes, size_t& at, std::vector<T>& v, size_t fi
 }  // namespace
 
 MergedBake merge_tiles(const fs::path& dir, int threads) {
+  Stopwatch read_time;
   std::vector<Manifest> tiles = read_manifests(dir);
   check_tiles(tiles, dir);
   const json& first = tiles[0].j;
@@ -562,7 +557,10 @@ MergedBake merge_tiles(const fs::path& dir, int threads) {
     out.tiles.push_back({{t.index(), t.j["tiles"]}, rows, t.j["report"]["rays"], t.j["report"]["seconds"], t.path});
   }
   for (size_t i = 0; i < maps_j.size(); ++i) r.unfinished[i].stats = merge_stats(stats[i]);
+  out.seconds_read = read_time.seconds();
+  Stopwatch finish_time;
   finish_bake(*b.low, settings, r);
+  out.seconds_finish = finish_time.seconds();
   b.settings = std::move(settings);
   for (const auto& m : {b.low, b.high, b.cage})  // as bake_geometry orders them
     if (m) b.warnings.insert(b.warnings.end(), m->warnings.begin(), m->warnings.end());
@@ -570,7 +568,9 @@ MergedBake merge_tiles(const fs::path& dir, int threads) {
 
   const json& o = first["outputs"];
   const OutputOptions opt = detail::tile_outputs_from_json(o, dir);
+  Stopwatch write_time;
   out.written = write_outputs(b, opt, &b.warnings);
+  out.seconds_write = write_time.seconds();
   const fs::path report = o["report"].get<std::string>();
   if (!report.empty()) {
     write_text_atomically(report, merged_report_json(out), "the report");

@@ -12,7 +12,7 @@
 //     same bytes whoever bakes it.
 //   * A tile writes two files and nothing else: DIR/tiles/tile-I-of-N.bin (the band's raw maps)
 //     then DIR/tiles/tile-I-of-N.json (the manifest: format "kiln_tile" 1, kiln version, tile,
-//     tiles, rows, inputs with their paths and FNV-1a 64 content hashes, every setting and its
+//     tiles, rows, inputs with their paths and XXH3-64 content hashes, every setting and its
 //     hash, the outputs to write at merge, the tile's own report: rays, seconds, per map). The
 //     manifest is written last (atomically): a tile is done when its .json exists.
 //   * `kiln merge DIR` reads every DIR/tiles/*.json, checks that tiles 0 .. N-1 are each there
@@ -100,6 +100,9 @@ struct MergedBake {
   std::optional<LightBake> light;   // light tiles: the merged light bake (`bake` is then empty)
   GeometryBake bake;                // as bake_geometry would return it (timings: summed over tiles)
   std::vector<TileReport> tiles;    // in tile order
+  // The merge's own time: reading and checking the tiles, assembling and finishing the maps
+  // (padding, seams), writing the files.
+  double seconds_read = 0, seconds_finish = 0, seconds_write = 0;
   std::vector<WrittenFile> written;  // as write_outputs returns them
 };
 
