@@ -3,12 +3,13 @@
 // displaced sphere (high, .glb) onto a coarse sphere with spherical UVs (low, .obj).
 //
 //   tile_bench [--kiln PATH] [--size 8192] [--tiles 16] [--merge-tiles 64] [--samples 4]
-//              [--rings 708] [--maps normal,ao] [--dir DIR]
+//              [--rings 708] [--maps normal,ao] [--dir DIR] [--no-untiled]
 //
 // 1. the untiled bake; 2. --tiles tiles, one process each, then `kiln merge`: each tile's peak
 // RSS against the untiled bake's; 3. --merge-tiles tiles and their merge: the merge's wall time
 // against the untiled bake's. The merged files are compared with the untiled bake's bytes.
-// --kiln defaults to the kiln beside this executable.
+// --kiln defaults to the kiln beside this executable. --no-untiled: for a bake larger than this
+// machine's memory, only the tiles and their merge (nothing to compare them with).
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -87,8 +88,18 @@ int main(int argc, char** argv) {
   int size = 8192, tiles = 16, merge_tiles = 64, samples = 4, rings = 708;
   std::string maps = "normal,ao";
   fs::path dir = fs::temp_directory_path() / "kiln_tile_bench";
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
+  bool untiled = true;
+  for (int i = 1; i < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--no-untiled") {
+      untiled = false, --i;
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "tile_bench: %s needs a value\n", a.c_str());
+      return 2;
+    }
+    const std::string v = argv[i + 1];
     if (a == "--kiln") kiln = v;
     else if (a == "--size") size = std::atoi(v.c_str());
     else if (a == "--tiles") tiles = std::atoi(v.c_str());
@@ -119,8 +130,13 @@ int main(int argc, char** argv) {
                                     "--size", std::to_string(size), "--samples", std::to_string(samples),
                                     "--ao-distance", "0.1", "--out", out.string(), "--quiet"};
   };
-  const ProcessRun whole = run(bake_args(dir / "whole"));
-  std::printf("untiled bake: %.1f s wall, peak RSS %.2f GiB\n", whole.seconds, gib(whole.peak_kb));
+  ProcessRun whole;
+  if (untiled) {
+    whole = run(bake_args(dir / "whole"));
+    std::printf("untiled bake: %.1f s wall, peak RSS %.2f GiB\n", whole.seconds, gib(whole.peak_kb));
+  } else {
+    std::printf("untiled bake: not run (--no-untiled)\n");
+  }
   std::fflush(stdout);
 
   auto tiled = [&](int n, bool print_tiles) {
@@ -136,6 +152,13 @@ int main(int argc, char** argv) {
       if (print_tiles) std::printf("  tile %2d/%d: %.1f s, peak RSS %.2f GiB\n", i, n, t.seconds, gib(t.peak_kb));
     }
     const ProcessRun merge = run({kiln, "merge", out.string(), "--quiet"});
+    if (!untiled) {
+      std::printf("%d tiles: %.1f s of tile processes, largest peak RSS %.2f GiB; merge %.1f s, peak RSS %.2f GiB\n", n,
+                  seconds, gib(peak), merge.seconds, gib(merge.peak_kb));
+      std::fflush(stdout);
+      fs::remove_all(out);
+      return;
+    }
     std::printf("%d tiles: %.1f s of tile processes, largest peak RSS %.2f GiB (%.0f %% of the untiled bake's); "
                 "merge %.1f s (%.1f %% of the untiled bake's time), peak RSS %.2f GiB; merged maps %s the untiled bytes\n",
                 n, seconds, gib(peak), 100.0 * peak / whole.peak_kb, merge.seconds, 100.0 * merge.seconds / whole.seconds,

@@ -151,6 +151,7 @@ LightTile bake_light_tile(const fs::path& scene, const fs::path& low, const Scen
 namespace detail {
 
 MergedBake merge_light_tiles(const std::vector<TileManifest>& tiles, const fs::path& dir, int threads) {
+  Stopwatch read_time;
   const json& first = tiles[0].j;
   LightBakeSettings settings = light_settings_from_json(first["settings"]);
   settings.threads = threads;
@@ -176,16 +177,21 @@ MergedBake merge_light_tiles(const std::vector<TileManifest>& tiles, const fs::p
   }
   Scene scene = load_scene_or_mesh(path_of(inputs["scene"]), path_of(inputs["low"]),
                                    scene_options_from_json(first["settings"]["scene_options"], inputs["env"]));
+  out.seconds_read = read_time.seconds();
+  Stopwatch finish_time;
   try {
     out.light = finish_scene_bake(std::move(scene), std::move(settings), bands);
   } catch (const Error& e) {
     throw Error((dir / "tiles").string() + ": " + e.what());
   }
+  out.seconds_finish = finish_time.seconds();
   // The bake's time is its tiles' (as a merged geometry bake's): the merge's own is not baking.
   out.light->result.seconds = 0;
   for (const TileReport& t : out.tiles) out.light->result.seconds += t.seconds;
   const json& o = first["outputs"];
+  Stopwatch write_time;
   out.written = write_outputs(*out.light, tile_outputs_from_json(o, dir), &out.light->warnings);
+  out.seconds_write = write_time.seconds();
   const fs::path report = o["report"].get<std::string>();
   if (!report.empty()) {
     write_text_atomically(report, merged_report_json(out), "the report");

@@ -311,16 +311,21 @@ std::pair<double, double> bake_size(const std::vector<std::string>& args) {
 }  // namespace
 
 size_t estimate_bake_mib(const std::vector<std::string>& args, size_t tiles, const fs::path& cwd) {
-  // Coarse constants, chosen as upper bounds of what the bake allocates (checked against peak
-  // RSS in bench/results/2026-12-18-farm.md): per G-buffer sample its position, normal,
+  // Coarse constants, chosen as upper bounds of what the bake allocates (against the peak RSS
+  // of bench/results/2026-12-22-tiles-8k.txt: 7.2 GiB measured untiled, 0.85 GiB per 16th tile,
+  // where this gives about 11.7 and 1.4): per G-buffer sample its position, normal,
   // tangent frame, UVs, barycentrics and ids plus its primary hit, ~128 bytes; per texel and
   // map up to 4 float channels and a padding mask, 20 bytes; each mesh file expands about 8×
   // into the model, its welded topology and the BVH; the process itself (libraries, TBB) 200 MiB.
   const double kSampleBytes = 128, kMapTexelBytes = 20, kMeshExpansion = 8, kBaseMiB = 200;
   auto [w, h] = bake_size(args);
-  const double rows = std::ceil(h / double(std::max<size_t>(tiles, 1)));
-  const double supersample = std::stod(flag_value(args, "--supersample").value_or("1"));
   std::string maps = flag_value(args, "--maps").value_or("");
+  // A geometry tile holds only its rows; a light tile still the whole image's G-buffer and
+  // texel sums (kiln/pipeline/tiles.h), so tiling does not shrink its estimate.
+  const bool light = flag_value(args, "--scene").has_value() || maps.find("irradiance") != std::string::npos ||
+                     maps.find("lightmap") != std::string::npos;
+  const double rows = light ? h : std::ceil(h / double(std::max<size_t>(tiles, 1)));
+  const double supersample = std::stod(flag_value(args, "--supersample").value_or("1"));
   const double map_count = maps.empty() ? 1 : 1 + double(std::count(maps.begin(), maps.end(), ','));
   double bytes = w * rows * (supersample * kSampleBytes + map_count * kMapTexelBytes);
   for (const fs::path& input : command_files([&] {
