@@ -429,6 +429,8 @@ GBuffer rasterize_receivers(const BakeContext& cx, const std::vector<uint32_t>& 
                             LightBakeResult& result) {
   RasterOptions ro;
   ro.width = cx.plan.width, ro.height = cx.plan.height, ro.supersample = cx.plan.supersample, ro.uv_set = cx.plan.uv_set;
+  // A band bake rasterizes and accumulates only its rows (its memory is the band's).
+  if (!cx.st.rows.whole()) ro.row_begin = cx.st.rows.begin, ro.row_end = cx.st.rows.end;
   GBuffer g = rasterize(receivers_model(cx.scene, receivers), ro, cx.st.progress);
   add_stats(result.raster, g.stats);
   if (g.stats.overlapping_samples) {
@@ -614,7 +616,6 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
   const LightBakeSettings& st = cx.st;
   const size_t G = cx.baker.groups();
   auto bake_row = [&](int y) {
-    if (!st.rows.whole() && (y < st.rows.begin || y >= st.rows.end)) return;  // another band's row
     TexelWork w(G, st.directional);
     for (int x = 0; x < g.width; ++x) {
       const size_t texel = size_t(y) * g.width + x;
@@ -622,7 +623,10 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
       if (w.pts.empty()) continue;
       out.filled[texel] = 1;
       const bool any_sampled = exact_terms(cx.baker, w);
-      const int n = any_sampled && G > 0 ? sampled_terms(cx, texel, w, out.error[texel], out.rel_error2[texel]) : 0;
+      // Seeded by the texel's place in the whole image, whatever band g holds.
+      const int n = any_sampled && G > 0
+                        ? sampled_terms(cx, g.image_texel(x, y), w, out.error[texel], out.rel_error2[texel])
+                        : 0;
       store_texel(texel, n, w, out);  // w.sto* are read only when n > 0
     }
     out.row_rays[size_t(y)] = w.k.rays;
@@ -762,10 +766,10 @@ void bake_image(const BakeContext& cx, size_t image, const std::vector<uint32_t>
   if (cx.bands)
     assemble_bands(cx, image, t);
   else
-    bake_texels(cx, g, leak_probes(cx, receivers, g.width, g.height), prefix, t);
+    bake_texels(cx, g, leak_probes(cx, receivers, g.width, g.image_height), prefix, t);
   add_statistics(t, G, totals, result);
   if (!cx.st.rows.whole()) {
-    result.bands.push_back(detail::band_bytes(t, cx.st.rows));
+    result.bands.push_back(detail::band_bytes(t, g.first_row, g.image_height));
     return;
   }
   make_maps(cx, receivers, prefix, g.width, g.height, t, result);

@@ -43,14 +43,13 @@ class Reader {
 
 }  // namespace
 
-std::string band_bytes(const ImageTexels& t, TexelSettings::Rows rows) {
-  const BandHeader h{t.width, t.rows(), rows.begin, rows.end, t.groups, uint8_t(!t.sh_irr.empty())};
+std::string band_bytes(const ImageTexels& t, int first_row, int image_rows) {
+  const BandHeader h{t.width, image_rows, first_row, first_row + t.rows(), t.groups, uint8_t(!t.sh_irr.empty())};
   std::string out;
   for (int32_t v : {h.width, h.rows, h.begin, h.end}) put(out, &v, 1);
   put(out, &h.groups, 1);
   put(out, &h.directional, 1);
-  const size_t k = std::max<size_t>(t.groups, 1), first = size_t(rows.begin) * t.width;
-  const size_t n = size_t(rows.end - rows.begin) * t.width;
+  const size_t k = std::max<size_t>(t.groups, 1), first = 0, n = t.filled.size();
   put(out, t.irr.data() + first * k, n * k);
   put(out, t.lit.data() + first * k, n * k);
   put(out, t.error.data() + first, n);
@@ -58,7 +57,7 @@ std::string band_bytes(const ImageTexels& t, TexelSettings::Rows rows) {
   put(out, t.used.data() + first, n);
   put(out, t.filled.data() + first, n);
   if (h.directional) put(out, t.sh_irr.data() + first, n), put(out, t.sh_lit.data() + first, n);
-  for (int y = rows.begin; y < rows.end; ++y) {
+  for (int y = 0; y < t.rows(); ++y) {
     put(out, t.row_rays[y].data(), t.row_rays[y].size());
     put(out, t.row_shared[y].data(), t.row_shared[y].size());
     put(out, &t.row_leaks[y], 1);

@@ -49,12 +49,13 @@ struct ImageTexels {
   int rows() const { return int(row_rays.size()); }
 };
 
-// Rows [rows.begin, rows.end) of `t`, every per-texel and per-row value, as bytes (host order:
-// written and read by the same kiln build, which the tile manifest checks).
-std::string band_bytes(const ImageTexels& t, TexelSettings::Rows rows);
-// Copies a band written by band_bytes into its rows of `t`; `claimed` (one byte per row) marks
-// the rows read so far. Throws kiln::Error (naming `what`) for bytes of another image shape or
-// groups, or rows claimed twice.
+// The texels of a band bake, `t` holding image rows [first_row, first_row + t.rows()) of an
+// image `image_rows` high: every per-texel and per-row value, as bytes (host order: written and
+// read by the same kiln build, which the tile manifest checks).
+std::string band_bytes(const ImageTexels& t, int first_row, int image_rows);
+// Copies a band written by band_bytes into its rows of the whole image's `t`; `claimed` (one
+// byte per row) marks the rows read so far. Throws kiln::Error (naming `what`) for bytes of
+// another image shape or groups, or rows claimed twice.
 void read_band(const std::string& bytes, ImageTexels& t, std::vector<uint8_t>& claimed, const std::string& what);
 
 }  // namespace kiln::detail

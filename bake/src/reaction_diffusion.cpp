@@ -225,16 +225,22 @@ RdGrid simulate_rd_grid(double feed, double kill, int size, uint32_t seed, doubl
 namespace {
 
 // The diagonal the time step is set by: the 90th percentile of the vertices' (those that
-// diffuse), so the stiffest tenth, slivers' corners in a scan, step implicitly (integrate).
-// On a regular mesh (and the calibration grid, where every diagonal is 4) it is the largest.
+// diffuse), so the stiffest tenth, slivers' corners in a scan, step implicitly (integrate); but
+// at most 4 times the median, so a mesh with more slivers than that still takes a bounded number
+// of steps (its stiff vertices diffuse less: the price of the bound). On a regular mesh (and the
+// calibration grid, where every diagonal is 4) it is the largest.
 double stiff_diagonal(const Laplacian& L) {
   std::vector<float> d;
   for (float x : L.diag)
     if (x > 0) d.push_back(x);
   if (d.empty()) return 1e-30;
-  const size_t k = std::min(d.size() - 1, size_t(std::ceil(0.9 * double(d.size() - 1))));
-  std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(k), d.end());
-  return std::max(double(d[k]), 1e-30);
+  auto percentile = [&](double q) {
+    const size_t k = std::min(d.size() - 1, size_t(std::ceil(q * double(d.size() - 1))));
+    std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(k), d.end());
+    return double(d[k]);
+  };
+  const double p90 = percentile(0.9), p50 = percentile(0.5);
+  return std::max(std::min(p90, 4 * p50), 1e-30);
 }
 
 }  // namespace

@@ -161,16 +161,9 @@ MergedBake merge_light_tiles(const std::vector<TileManifest>& tiles, const fs::p
   MergedBake out;
   std::vector<std::vector<std::string>> bands;
   for (const TileManifest& t : tiles) {
-    const std::string bytes = read_tile_data(t);
-    std::vector<std::string> images;
-    size_t at = 0;
-    for (const json& n : t.j["data"]["bands"]) {
-      const size_t size = n.get<size_t>();
-      if (at + size > bytes.size())
-        throw Error("tile " + std::to_string(t.index()) + " (" + t.path.string() + "): its bands exceed its data");
-      images.push_back(bytes.substr(at, size));
-      at += size;
-    }
+    std::vector<size_t> sizes;
+    for (const json& n : t.j["data"]["bands"]) sizes.push_back(n.get<size_t>());
+    std::vector<std::string> images = read_tile_data_parts(t, sizes);
     bands.push_back(std::move(images));
     const TexelSettings::Rows rows{t.j["rows"][0], t.j["rows"][1]};
     out.tiles.push_back({{t.index(), t.j["tiles"]}, rows, t.j["report"]["rays"], t.j["report"]["seconds"], t.path});

@@ -32,7 +32,10 @@ namespace {
 
 std::string command_line(const std::vector<std::string>& words) {
   std::string s;
-  for (const std::string& w : words) s += (s.empty() ? "" : " ") + shell_quote(w);
+  for (const std::string& w : words) {
+    if (!s.empty()) s += ' ';
+    s += shell_quote(w);
+  }
   return s;
 }
 
@@ -320,11 +323,7 @@ size_t estimate_bake_mib(const std::vector<std::string>& args, size_t tiles, con
   const double kSampleBytes = 128, kMapTexelBytes = 20, kMeshExpansion = 8, kBaseMiB = 200;
   auto [w, h] = bake_size(args);
   std::string maps = flag_value(args, "--maps").value_or("");
-  // A geometry tile holds only its rows; a light tile still the whole image's G-buffer and
-  // texel sums (kiln/pipeline/tiles.h), so tiling does not shrink its estimate.
-  const bool light = flag_value(args, "--scene").has_value() || maps.find("irradiance") != std::string::npos ||
-                     maps.find("lightmap") != std::string::npos;
-  const double rows = light ? h : std::ceil(h / double(std::max<size_t>(tiles, 1)));
+  const double rows = std::ceil(h / double(std::max<size_t>(tiles, 1)));  // a tile holds only its rows
   const double supersample = std::stod(flag_value(args, "--supersample").value_or("1"));
   const double map_count = maps.empty() ? 1 : 1 + double(std::count(maps.begin(), maps.end(), ','));
   double bytes = w * rows * (supersample * kSampleBytes + map_count * kMapTexelBytes);

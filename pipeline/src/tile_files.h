@@ -36,6 +36,8 @@ std::vector<TileManifest> read_tile_manifests(const std::filesystem::path& dir);
 void check_tile_set(const std::vector<TileManifest>& tiles, const std::filesystem::path& dir);
 // The tile's data file, checked against its manifest's size and hash.
 std::string read_tile_data(const TileManifest& tile);
+// The same read into consecutive pieces of `sizes` bytes (which must sum to the file's size).
+std::vector<std::string> read_tile_data_parts(const TileManifest& tile, const std::vector<size_t>& sizes);
 // Refuses to merge when an input changed on disk since the tiles were baked.
 void check_input_unchanged(const nlohmann::ordered_json& input);
 

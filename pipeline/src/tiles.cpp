@@ -408,12 +408,43 @@ void check_tiles(const std::vector<Manifest>& m, const fs::path& dir) {
 std::string read_data(const Manifest& t) {
   const fs::path path = t.path.parent_path() / t.j["data"]["file"].get<std::string>();
   const std::string what = "tile " + std::to_string(t.index()) + " (" + path.string() + ")";
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw Error(what + ": data file missing");
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // One read of the whole file: a stream iterator moves a byte at a time (~100 MB/s), which
+  // made reading a large bake's tiles most of the merge.
+  std::string bytes(size_t(in.tellg()), '\0');
+  in.seekg(0);
+  in.read(bytes.data(), std::streamsize(bytes.size()));
+  if (!in) throw Error(what + ": cannot read the data file");
   if (bytes.size() != t.j["data"]["bytes"].get<size_t>() || text_hash(bytes) != t.j["data"]["hash"])
     throw Error(what + ": data file does not match its manifest (size or hash)");
   return bytes;
+}
+
+// The data file read straight into pieces of the given sizes (no copy of the whole file: at
+// gigabytes, page faults are most of the cost), its hash checked as it streams.
+std::vector<std::string> read_data_parts(const Manifest& t, const std::vector<size_t>& sizes) {
+  const fs::path path = t.path.parent_path() / t.j["data"]["file"].get<std::string>();
+  const std::string what = "tile " + std::to_string(t.index()) + " (" + path.string() + ")";
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw Error(what + ": data file missing");
+  size_t total = 0;
+  for (size_t n : sizes) total += n;
+  if (size_t(in.tellg()) != t.j["data"]["bytes"].get<size_t>() || total != size_t(in.tellg()))
+    throw Error(what + ": data file does not match its manifest (size)");
+  in.seekg(0);
+  std::unique_ptr<XXH3_state_t, decltype(&XXH3_freeState)> state(XXH3_createState(), &XXH3_freeState);
+  XXH3_64bits_reset(state.get());
+  std::vector<std::string> parts;
+  for (size_t n : sizes) {
+    std::string& p = parts.emplace_back(n, '\0');
+    in.read(p.data(), std::streamsize(n));
+    if (!in) throw Error(what + ": cannot read the data file");
+    XXH3_64bits_update(state.get(), p.data(), n);
+  }
+  if (hex64(XXH3_64bits_digest(state.get())) != t.j["data"]["hash"])
+    throw Error(what + ": data file does not match its manifest (hash)");
+  return parts;
 }
 
 // Merges the tiles' figures of one map into the whole image's, as the whole bake counts them:
@@ -604,6 +635,9 @@ void write_tile_bytes(const fs::path& path, const std::string& bytes, const std:
 std::vector<TileManifest> read_tile_manifests(const fs::path& dir) { return read_manifests(dir); }
 void check_tile_set(const std::vector<TileManifest>& tiles, const fs::path& dir) { check_tiles(tiles, dir); }
 std::string read_tile_data(const TileManifest& tile) { return read_data(tile); }
+std::vector<std::string> read_tile_data_parts(const TileManifest& tile, const std::vector<size_t>& sizes) {
+  return read_data_parts(tile, sizes);
+}
 
 OutputOptions tile_outputs_from_json(const json& o, const fs::path& dir) {
   OutputOptions opt;

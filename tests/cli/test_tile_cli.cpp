@@ -6,6 +6,7 @@
 
 #include <fstream>
 #include <iterator>
+#include <tuple>
 
 #include "test_support.h"
 
@@ -115,23 +116,31 @@ TEST(TileCli, MergedTilesAreTheUntiledBakesBytes) {
 // the whole image's sample points, and samples each texel with its own sequence.
 TEST(TileCli, EveryGeometryMapMergesToTheUntiledBytes) {
   const fs::path dir = test::temp_dir("tile_every_map");
-  const std::string args = "bake --low " + q(kLow) + " --high " + q(kHigh) +
-                           " --maps position,normal-object,bent-normal,thickness,miss,id,solid,reaction-diffusion,color"
+  // From the high (supersampled), and on the low itself (the surface patterns: reaction-diffusion
+  // is simulated on the surface the samples land on, here the low).
+  const std::string high = "bake --low " + q(kLow) + " --high " + q(kHigh) +
+                           " --maps position,normal-object,bent-normal,thickness,miss,id,solid,color"
                            " --size 96 --supersample 2 --samples 8 --padding 3 --extrusion 0.01 --max-distance 0.02"
-                           " --solid marble --solid-frequency 30 --rd-scale 0.05 --quiet --out ";
-  test::Run r = test::run_kiln(args + q(dir / "whole"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (int i : {1, 3, 0, 2}) {
-    r = test::run_kiln(args + q(dir / "tiled") + " --tile " + std::to_string(i) + "/4");
-    ASSERT_EQ(r.exit_code, 0) << i << ": " << r.err;
-  }
-  r = test::run_kiln("merge " + q(dir / "tiled"));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto whole = map_files(dir / "whole"), merged = map_files(dir / "tiled");
-  EXPECT_EQ(whole.size(), 9u);
-  for (const auto& [name, bytes] : whole) {
-    ASSERT_TRUE(merged.count(name)) << name;
-    EXPECT_TRUE(merged.at(name) == bytes) << name << " differs after merging";
+                           " --solid marble --solid-frequency 30 --quiet --out ";
+  const std::string low = "bake --low " + q(kLow) + " --maps solid,reaction-diffusion,id --size 64 --solid cells"
+                          " --rd-scale 0.15 --quiet --out ";
+  for (const auto& [name, args, count] : {std::tuple{"high", high, size_t(8)}, std::tuple{"low", low, size_t(3)}}) {
+    SCOPED_TRACE(name);
+    const fs::path whole = dir / name / "whole", tiled = dir / name / "tiled";
+    test::Run r = test::run_kiln(args + q(whole));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (int i : {1, 3, 0, 2}) {
+      r = test::run_kiln(args + q(tiled) + " --tile " + std::to_string(i) + "/4");
+      ASSERT_EQ(r.exit_code, 0) << i << ": " << r.err;
+    }
+    r = test::run_kiln("merge " + q(tiled));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto a = map_files(whole), b = map_files(tiled);
+    EXPECT_EQ(a.size(), count);
+    for (const auto& [file, bytes] : a) {
+      ASSERT_TRUE(b.count(file)) << file;
+      EXPECT_TRUE(b.at(file) == bytes) << file << " differs after merging";
+    }
   }
 }
 
