@@ -121,16 +121,21 @@ void write_html(const BakeArgs& args, const Bake& b, std::vector<WrittenFile>& w
   written.push_back({args.html, "the HTML report"});
 }
 
-// --tile I/N of a light bake: one band's texels, stored for `kiln merge` (kiln/pipeline/tiles.h).
-int run_light_tile(const BakeArgs& args, LightBakeSettings settings, const OutputOptions& out,
-                   const GlobalOptions& global) {
-  TileIndex tile;
+// --tile I/N, checked against the image height; a usage error naming the flag otherwise.
+TileIndex tile_flag(const BakeArgs& args, int height) {
   try {
-    tile = parse_tile(args.tile);
-    tile_rows(tile, settings.height);
+    const TileIndex tile = parse_tile(args.tile);
+    tile_rows(tile, height);
+    return tile;
   } catch (const Error& e) {
     throw UsageError{std::string("--tile ") + e.what()};
   }
+}
+
+// --tile I/N of a light bake: one band's texels, stored for `kiln merge` (kiln/pipeline/tiles.h).
+int run_light_tile(const BakeArgs& args, LightBakeSettings settings, const OutputOptions& out,
+                   const GlobalOptions& global) {
+  const TileIndex tile = tile_flag(args, settings.height);
   if (!args.html.empty()) throw UsageError{"--tile: not with --html (write the page from an untiled bake)"};
   LightTile t = bake_light_tile(args.scene.scene, args.low, scene_options(args.scene), std::move(settings), out, tile);
   end_progress();
@@ -352,13 +357,7 @@ void print_geometry_summary(const BakeArgs& args, const GeometryBake& b, bool ve
 // --tile I/N: one band of the bake, stored raw for `kiln merge` (kiln/pipeline/tiles.h).
 int run_tile_bake(const BakeArgs& args, BakeSettings settings, const BakeLayout& layout, const OutputOptions& out,
                   const GlobalOptions& global) {
-  TileIndex tile;
-  try {
-    tile = parse_tile(args.tile);
-    tile_rows(tile, settings.height);
-  } catch (const Error& e) {
-    throw UsageError{std::string("--tile ") + e.what()};
-  }
+  const TileIndex tile = tile_flag(args, settings.height);
   if (layout.split()) throw UsageError{std::string("--tile: not with ") + (layout.udim ? "--udim" : "--split-by")};
   if (!args.html.empty()) throw UsageError{"--tile: not with --html (write the page from an untiled bake)"};
   if (args.target_error > 0 || args.target_rmse > 0)

@@ -24,13 +24,8 @@ Vec3 vec3_of(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[
 json light_settings_json(const LightBakeSettings& s) {
   json maps = json::array();
   for (MapKind m : s.maps) maps.push_back(map_name(m));
-  return {{"size", {s.width, s.height}},
-          {"supersample", s.supersample},
-          {"padding", s.padding},
-          {"padding_mode", int(s.padding_mode)},
-          {"stitch_seams", s.stitch_seams},
-          {"uv_set", s.uv_set},
-          {"maps", maps},
+  json j = detail::texel_settings_json(s);
+  j.update(json{{"maps", maps},
           {"bounces", s.bounces},
           {"samples", s.samples},
           {"target_error", s.target_error},
@@ -46,17 +41,13 @@ json light_settings_json(const LightBakeSettings& s) {
           {"leak_rays", s.leak_rays},
           {"error_map", s.error_map},
           {"seed", s.seed},
-          {"rays_per_second", s.rays_per_second}};
+          {"rays_per_second", s.rays_per_second}});
+  return j;
 }
 
 LightBakeSettings light_settings_from_json(const json& j) {
   LightBakeSettings s;
-  s.width = j["size"][0], s.height = j["size"][1];
-  s.supersample = j["supersample"];
-  s.padding = j["padding"];
-  s.padding_mode = PaddingMode(j["padding_mode"].get<int>());
-  s.stitch_seams = j["stitch_seams"];
-  s.uv_set = j["uv_set"];
+  detail::texel_settings_from_json(j, s);
   s.maps.clear();
   for (const json& m : j["maps"]) {
     const std::optional<MapKind> k = parse_map(m.get<std::string>());

@@ -13,6 +13,11 @@
 
 namespace kiln::detail {
 
+// The fields of TexelSettings that change a bake's bytes (not threads, rows or progress), as
+// the first keys of a manifest's "settings", and back.
+nlohmann::ordered_json texel_settings_json(const TexelSettings& settings);
+void texel_settings_from_json(const nlohmann::ordered_json& j, TexelSettings& settings);
+
 // XXH3-64 of bytes / of a file's bytes, as 16 hex digits.
 std::string tile_hash(const std::string& bytes);
 std::string tile_file_hash(const std::filesystem::path& file);

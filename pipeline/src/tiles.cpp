@@ -58,13 +58,7 @@ std::string file_hash(const fs::path& path) {
 
 // Every setting that changes a bake's bytes (not threads or progress), by field.
 json settings_json(const BakeSettings& s) {
-  json j;
-  j["size"] = {s.width, s.height};
-  j["supersample"] = s.supersample;
-  j["padding"] = s.padding;
-  j["padding_mode"] = int(s.padding_mode);
-  j["stitch_seams"] = s.stitch_seams;
-  j["uv_set"] = s.uv_set;
+  json j = detail::texel_settings_json(s);
   json maps = json::array();
   for (MapKind m : s.maps) maps.push_back(map_name(m));
   j["maps"] = maps;
@@ -100,12 +94,7 @@ Vec3 vec3(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].
 
 BakeSettings settings_from_json(const json& j) {
   BakeSettings s;
-  s.width = j["size"][0], s.height = j["size"][1];
-  s.supersample = j["supersample"];
-  s.padding = j["padding"];
-  s.padding_mode = PaddingMode(j["padding_mode"].get<int>());
-  s.stitch_seams = j["stitch_seams"];
-  s.uv_set = j["uv_set"];
+  detail::texel_settings_from_json(j, s);
   for (const json& m : j["maps"]) {
     const std::optional<MapKind> k = parse_map(m.get<std::string>());
     if (!k) throw Error("unknown map '" + m.get<std::string>() + "'");
@@ -624,6 +613,20 @@ std::string merged_report_json(const MergedBake& merged) {
 }
 
 namespace detail {
+
+json texel_settings_json(const TexelSettings& s) {
+  return {{"size", {s.width, s.height}}, {"supersample", s.supersample},   {"padding", s.padding},
+          {"padding_mode", int(s.padding_mode)}, {"stitch_seams", s.stitch_seams}, {"uv_set", s.uv_set}};
+}
+
+void texel_settings_from_json(const json& j, TexelSettings& s) {
+  s.width = j["size"][0], s.height = j["size"][1];
+  s.supersample = j["supersample"];
+  s.padding = j["padding"];
+  s.padding_mode = PaddingMode(j["padding_mode"].get<int>());
+  s.stitch_seams = j["stitch_seams"];
+  s.uv_set = j["uv_set"];
+}
 
 std::string tile_hash(const std::string& bytes) { return text_hash(bytes); }
 std::string tile_file_hash(const fs::path& file) { return file_hash(file); }

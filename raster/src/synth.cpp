@@ -3,6 +3,7 @@
 // frequencies, toroidal stencil), so the image tiles with no blending, and every pixel is a
 // function of the seed and settings alone, so any thread count gives the same bytes.
 #include "kiln/raster/synth.h"
+#include "synth_util.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -39,23 +40,8 @@ void record(SynthInfo* info, const std::string& key, const std::string& value) {
   if (info) info->metadata.emplace_back(key, value);
 }
 
-// A uniform number in [0, 1) from a seed and an index (the mixer of noise.cpp's permutation).
-double hash_unit(uint32_t seed, uint64_t index) {
-  uint64_t x = index * 0x9e3779b97f4a7c15ULL + (uint64_t(seed) << 1 | 1) * 0xbf58476d1ce4e5b9ULL;
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ULL;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebULL;
-  x ^= x >> 31;
-  return double(x >> 11) * (1.0 / 9007199254740992.0);
-}
-
-template <class Body>
-void for_rows(int rows, const Body& body) {
-  tbb::parallel_for(tbb::blocked_range<int>(0, rows), [&](const tbb::blocked_range<int>& r) {
-    for (int y = r.begin(); y < r.end(); ++y) body(y);
-  });
-}
+double hash_unit(uint32_t seed, uint64_t index) { return detail::hash_unit(seed, index, 0xbf58476d1ce4e5b9ULL); }
+using detail::for_rows;
 
 // (v - lo) / (hi - lo) over the image; a constant image becomes 0. min and max are exact in any
 // order, so this is deterministic.

@@ -23,6 +23,7 @@
 
 #include "kiln/mesh/error.h"
 #include "kiln/raster/synth.h"
+#include "synth_util.h"
 #include "pixel_encoding.h"
 
 namespace kiln {
@@ -35,23 +36,8 @@ struct Coord {
   int x = 0, y = 0;
 };
 
-// A uniform number in [0, 1) from the seed and a pixel's index within a level and stream.
-double hash_unit(uint32_t seed, uint64_t index) {
-  uint64_t x = index * 0x9e3779b97f4a7c15ULL + (uint64_t(seed) << 1 | 1) * 0xd1b54a32d192ed03ULL;
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ULL;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebULL;
-  x ^= x >> 31;
-  return double(x >> 11) * (1.0 / 9007199254740992.0);
-}
-
-template <class Body>
-void for_rows(int rows, const Body& body) {
-  tbb::parallel_for(tbb::blocked_range<int>(0, rows), [&](const tbb::blocked_range<int>& r) {
-    for (int y = r.begin(); y < r.end(); ++y) body(y);
-  });
-}
+double hash_unit(uint32_t seed, uint64_t index) { return detail::hash_unit(seed, index, 0xd1b54a32d192ed03ULL); }
+using detail::for_rows;
 
 int wrap(int v, int n) { return ((v % n) + n) % n; }
 
