@@ -7,4 +7,7 @@ if(benchmark_FOUND AND _bench_sources)
     target_link_libraries(${name} PRIVATE kiln_pipeline kiln_bake kiln_param kiln_raster kiln_mesh kiln_options benchmark::benchmark TBB::tbb embree)
     target_compile_definitions(${name} PRIVATE KILN_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
   endforeach()
+  if(TARGET param_bench)
+    target_link_libraries(param_bench PRIVATE OpenMeshCore OpenMeshTools)  # the sweep's decimation and subdivision
+  endif()
 endif()

@@ -1,14 +1,25 @@
 // Atlas benchmark: every reference mesh at 1024^2 with 4 texels of padding, the report table of
 // issue 3 (charts, utilization, stretch, flips, overlapping texels, seconds), and the machine.
 // `param_bench --big` also builds a procedural ~1M-triangle mesh and reports time and peak
-// memory. Plain main: the numbers are the report's, not a google-benchmark loop.
+// memory; `--sweep` the size sweep of one subdivided scan (the Stanford bunny decimated to 25k
+// triangles by OpenMesh's quadric decimater, then 1 to 4 Loop subdivisions: 0.1M, 0.4M, 1.6M,
+// 6.4M triangles), each size in its own process so that its peak memory is its own. Plain main:
+// the numbers are the report's, not a google-benchmark loop.
+#include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <sys/utsname.h>
 #include <tbb/info.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -40,11 +51,45 @@ void row(const std::string& name, kiln::Model& model) {
   kiln::AtlasReport r = kiln::build_atlas(model, {});
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const kiln::UvMetrics& m = r.metrics;
-  std::printf("| %s | %zu | %zu | %.3f | %.4f | %.2f | %.4f | %zu | %zu | %.3f | %.2f (seg %.2f, param %.2f, pack %.2f) | %.0f |\n",
+  std::printf("| %s | %zu | %zu | %.3f | %.4f | %.2f | %.4f | %zu | %zu | %.3f | %.1f | %.2f (seg %.2f, param %.2f, pack %.2f) | %.2f | %.0f |\n",
               name.c_str(), model.triangle_count(), r.charts, m.utilization, m.stretch_l2, m.stretch_linf,
-              m.angle_distortion, m.flipped, m.overlaps, m.seam_ratio, wall, r.seconds_segment, r.seconds_parametrize,
-              r.seconds_pack, peak_mb());
+              m.angle_distortion, m.flipped, m.overlaps, m.seam_ratio, m.seam_length, wall, r.seconds_segment,
+              r.seconds_parametrize, r.seconds_pack, wall / double(model.triangle_count()) * 1e6, peak_mb());
   std::fflush(stdout);
+}
+
+using OmMesh = OpenMesh::TriMesh_ArrayKernelT<>;
+
+// The sweep's scan: the bunny decimated to 25k triangles, Loop-subdivided `levels` times.
+kiln::Model subdivided_scan(int levels) {
+  OmMesh mesh;
+  std::string path = std::string(KILN_TEST_DATA) + "/meshes/stanford-bunny.obj";
+  if (!OpenMesh::IO::read_mesh(mesh, path)) throw std::runtime_error(path + ": cannot read");
+  OpenMesh::Decimater::DecimaterT<OmMesh> decimater(mesh);
+  OpenMesh::Decimater::ModQuadricT<OmMesh>::Handle quadric;
+  decimater.add(quadric);
+  decimater.initialize();
+  decimater.decimate_to_faces(0, 25000);
+  mesh.garbage_collection();
+  OpenMesh::Subdivider::Uniform::LoopT<OmMesh> loop;
+  loop.attach(mesh);
+  loop(size_t(levels));
+  loop.detach();
+  kiln::Object o;
+  o.name = "bunny-loop" + std::to_string(levels);
+  for (auto v : mesh.vertices()) {
+    auto p = mesh.point(v);
+    o.positions.push_back({p[0], p[1], p[2]});
+  }
+  for (auto f : mesh.faces()) {
+    std::array<uint32_t, 3> t{};
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) t[k++] = uint32_t(v.idx());
+    o.triangles.push_back(t);
+  }
+  kiln::Model m;
+  m.objects.push_back(std::move(o));
+  return m;
 }
 
 // A bumpy sphere of about `triangles` triangles (rings x segments grid, poles as fans).
@@ -79,22 +124,25 @@ kiln::Model bumpy_sphere(size_t triangles) {
 int main(int argc, char** argv) {
   // Arguments: --big adds the 1M-triangle sphere; other arguments are reference mesh names (or
   // paths) to run instead of all of them, e.g. for `valgrind --tool=callgrind param_bench woody`.
-  bool big = false;
+  bool big = false, sweep = false;
   std::vector<std::string> names;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--big") == 0)
       big = true;
+    else if (std::strcmp(argv[i], "--sweep") == 0)
+      sweep = true;
     else
       names.push_back(argv[i]);
   }
+  if (names.empty() && sweep) names = {"none"};
   if (names.empty())
     names = {"spot", "stanford-bunny", "fandisk", "rocker-arm", "cheburashka", "teapot", "suzanne", "woody"};
   utsname u{};
   uname(&u);
   std::printf("kiln param_bench: %s, %d threads, %s %s\n\n", cpu_model().c_str(), tbb::info::default_concurrency(),
               u.sysname, u.release);
-  std::printf("| mesh | triangles | charts | utilization | L2 stretch | Linf stretch | angle | flipped | overlapping texels | seam ratio | seconds | peak MB |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| mesh | triangles | charts | utilization | L2 stretch | Linf stretch | angle | flipped | overlapping texels | seam ratio | seam length | seconds | us/triangle | peak MB |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& name : names) {
     try {
       std::filesystem::path path = name;
@@ -102,8 +150,21 @@ int main(int argc, char** argv) {
       kiln::Model m = kiln::load_mesh(path);
       row(name, m);
     } catch (const std::exception& e) {
-      std::printf("| %s | failed: %s |\n", name.c_str(), e.what());
+      if (name != "none") std::printf("| %s | failed: %s |\n", name.c_str(), e.what());
     }
+  }
+  int sweep_from = 1, sweep_to = 4;
+  if (const char* only = std::getenv("KILN_SWEEP_LEVEL")) sweep_from = sweep_to = std::atoi(only);  // for profiling one size
+  for (int levels = sweep_from; sweep && levels <= sweep_to; ++levels) {
+    std::fflush(stdout);
+    pid_t child = fork();
+    if (child == 0) {
+      kiln::Model m = subdivided_scan(levels);
+      row(m.objects[0].name, m);
+      _exit(0);
+    }
+    int status = 0;
+    waitpid(child, &status, 0);
   }
   if (big) {
     kiln::Model m = bumpy_sphere(1000000);

@@ -14,9 +14,9 @@ namespace kiln::cli {
 namespace {
 struct ParamArgs {
   std::vector<std::string> inputs;
-  std::string output, method = "lscm", center, axis = "0,0,1", size = "1024", report, preview, html;
+  std::string output, method = "lscm", pack_rotate = "free", center, axis = "0,0,1", size = "1024", report, preview, html;
   int uv_set = -1;  // -1: 0, or 1 with --lightmap
-  int padding = 4;
+  int padding = 4, pack_effort = 4;
   double texels_per_unit = 0, max_stretch = 4.0;
   bool reparam = false, lightmap = false;
 };
@@ -53,6 +53,10 @@ ParamOptions param_options(const ParamArgs& args, const GlobalOptions& global) {
   o.atlas.padding = args.padding;
   o.atlas.max_stretch = args.max_stretch;
   o.atlas.reparam = args.reparam;
+  o.atlas.pack_rotate = args.pack_rotate == "none" ? PackRotate::None
+                        : args.pack_rotate == "90" ? PackRotate::Quarter
+                                                   : PackRotate::Free;
+  o.atlas.pack_effort = args.pack_effort;
   o.lightmap = args.lightmap;
   o.uv_set = args.uv_set;
   o.threads = global.threads;
@@ -67,11 +71,17 @@ void print_summary(const ParamArgs& args, const ParamOptions& o, const ParamResu
     const AtlasReport& a = r.atlas;
     std::printf("%s: %s atlas, %zu triangles -> %s\n"
                 "  charts %zu  size %dx%d  utilization %.3f  stretch L2 %.4f  Linf %.2f  angle %.4f\n"
-                "  flipped %zu  overlapping texels %zu  seam ratio %.3f\n"
-                "  seconds: segment %.3f  parametrize %.3f  pack %.3f  total %.3f\n",
+                "  flipped %zu  overlapping texels %zu  seam ratio %.3f  seam length %.4g\n",
                 input.c_str(), args.method.c_str(), model.triangle_count(), args.output.c_str(), a.charts, r.width,
                 r.height, m.utilization, m.stretch_l2, m.stretch_linf, m.angle_distortion, m.flipped, m.overlaps,
-                m.seam_ratio, a.seconds_segment, a.seconds_parametrize, a.seconds_pack, a.seconds_total);
+                m.seam_ratio, m.seam_length);
+    if (!a.utilization_by_effort.empty()) {
+      std::printf("  pack: rotate %s, effort %d, utilization by effort", args.pack_rotate.c_str(), args.pack_effort);
+      for (double u : a.utilization_by_effort) std::printf(" %.3f", u);
+      std::printf("\n");
+    }
+    std::printf("  seconds: segment %.3f  parametrize %.3f  pack %.3f  total %.3f\n", a.seconds_segment,
+                a.seconds_parametrize, a.seconds_pack, a.seconds_total);
     return;
   }
   if (args.method == "planar")
@@ -123,6 +133,13 @@ Command add_param(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--padding", args->padding, "Texels between charts")->check(CLI::Range(0, 256))->capture_default_str();
   app.add_option("--max-stretch", args->max_stretch, "Split charts whose L-inf stretch exceeds this")
       ->check(CLI::Range(1.0, 1e9))
+      ->capture_default_str();
+  app.add_option("--pack-rotate", args->pack_rotate,
+                 "Turns the packer may give a chart: free (16 angles), 90 (quarter turns) or none")
+      ->check(CLI::IsMember({"free", "90", "none"}))
+      ->capture_default_str();
+  app.add_option("--pack-effort", args->pack_effort, "Placement orders the packer tries: more is denser and slower")
+      ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_flag("--reparam", args->reparam, "Replace existing UVs of the written set");
   app.add_flag("--lightmap", args->lightmap, "Pack all inputs into one atlas at one density, as UV set 1");

@@ -108,6 +108,12 @@ ChartStretch chart_stretch(const AtlasMesh& mesh, const Chart& c) {
   return r;
 }
 
+// Charts above this many faces are split before their first solve, and merged unions above it
+// are solved from their parts by conjugate gradients: a direct solve's time per triangle grows
+// with the chart (about 2 us at 10k faces, 20 us at 190k on the bench machine), CG's does not.
+constexpr size_t kDirectSolveFaces = 20000;
+constexpr int kMergeIterations = 100;  // 30 gave more charts and angle distortion, 300 took 1.5x longer for little
+
 // Merging by flattened distortion: neighbouring charts, most shared boundary first, are joined
 // when the union is a disk that flattens validly with L2 stretch within tolerance and L-inf
 // stretch within linf_limit (or its parts' own). With the
@@ -148,7 +154,14 @@ size_t merge_charts(const AtlasMesh& mesh, std::vector<Chart>& charts, std::vect
         std::vector<uint32_t> faces = charts[chosen[i].a].faces;
         faces.insert(faces.end(), charts[chosen[i].b].faces.begin(), charts[chosen[i].b].faces.end());
         Chart c = make_chart(mesh, std::move(faces), owner, chosen[i].a);
-        if (!c.is_disk() || !parametrize_chart(mesh, c, solver, max_stretch).ok) continue;
+        if (!c.is_disk()) continue;
+        // Large unions start from their flattened parts (linear time); small ones solve exactly.
+        std::vector<Vec2> guess;
+        bool from_parts = solver == SolverMethod::LSCM && c.faces.size() > kDirectSolveFaces &&
+                          union_guess(charts[chosen[i].a], charts[chosen[i].b], c, guess);
+        ChartCheck check = from_parts ? parametrize_chart_from(mesh, c, guess, kMergeIterations, max_stretch)
+                                      : parametrize_chart(mesh, c, solver, max_stretch);
+        if (!check.ok) continue;
         ChartStretch u = chart_stretch(mesh, c);
         if (u.l2() > 1 + tolerance) continue;
         // The worst triangle must not get much worse than either part's (L-inf of the atlas).
@@ -215,6 +228,16 @@ std::vector<Chart> split_flattened(const AtlasMesh& mesh, const Chart& chart, st
   return out;
 }
 
+// The summed 3D length of every chart's boundary.
+double total_perimeter(const AtlasMesh& mesh, const std::vector<Chart>& charts) {
+  double sum = 0;
+  for (const Chart& c : charts)
+    for (size_t i = 0; i < c.faces.size(); ++i)
+      for (int e = 0; e < 3; ++e)
+        if (!c.linked[i][e]) sum += mesh.edge_length(c.faces[i], e);
+  return sum;
+}
+
 double packed_utilization(const std::vector<Chart>& charts, const PackResult& packed) {
   double area = 0;
   for (const Chart& c : charts)
@@ -224,8 +247,14 @@ double packed_utilization(const std::vector<Chart>& charts, const PackResult& pa
 
 // The charts' UVs handed to the packer (pointers into `charts`).
 PackResult pack(const std::vector<Chart>& charts, const PackOptions& options) {
-  std::vector<PackChart> in;
-  for (const Chart& c : charts) in.push_back({&c.uv, &c.tris});
+  std::vector<PackChart> in(charts.size());
+  for (size_t i = 0; i < charts.size(); ++i) {
+    const Chart& c = charts[i];
+    in[i].uv = &c.uv, in[i].tris = &c.tris;
+    for (size_t f = 0; f < c.tris.size(); ++f)
+      for (int e = 0; e < 3; ++e)
+        if (!c.linked[f][e]) in[i].boundary.push_back({c.tris[f][e], c.tris[f][(e + 1) % 3]});
+  }
   return pack_charts(in, options);
 }
 
@@ -239,6 +268,7 @@ void validate(const AtlasOptions& options) {
     throw Error("atlas: texels per unit must be a positive number");
   if (options.padding < 0 || options.padding > 256) throw Error("atlas: padding must be in 0..256");
   if (!(options.max_stretch >= 1)) throw Error("atlas: max stretch must be at least 1");
+  if (options.pack_effort < 1 || options.pack_effort > 64) throw Error("atlas: pack effort must be in 1..64");
 }
 
 // Segmentation: the faces of each chart to be.
@@ -250,12 +280,39 @@ std::vector<std::vector<uint32_t>> segment_charts(const AtlasMesh& mesh, const A
   return segment(mesh, seg);
 }
 
+// Charts above kDirectSolveFaces halved (geodesically) until none is: the merge rounds join
+// what flattens well together again, from the halves' solutions.
+std::vector<std::vector<uint32_t>> halve_large(const AtlasMesh& mesh, std::vector<std::vector<uint32_t>> pending,
+                                               std::vector<uint32_t>& owner) {
+  const uint32_t id = kNone - 1;  // a temporary label: split_faces walks faces carrying it
+  std::vector<std::vector<uint32_t>> out;
+  while (!pending.empty()) {
+    std::vector<uint32_t> faces = std::move(pending.back());
+    pending.pop_back();
+    if (faces.size() <= kDirectSolveFaces) {
+      out.push_back(std::move(faces));
+      continue;
+    }
+    for (uint32_t f : faces) owner[f] = id;
+    std::vector<std::vector<uint32_t>> parts = split_faces(mesh, faces, owner, id);
+    for (uint32_t f : faces) owner[f] = kNone;
+    if (parts.size() < 2) {
+      out.push_back(std::move(faces));
+      continue;
+    }
+    for (auto& p : parts) pending.push_back(std::move(p));
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.front() < b.front(); });
+  return out;
+}
+
 // Flattening: rounds of parallel solves; charts that fail are split and go to the next round.
 // Sets owner[f] to the chart each face ended in (ids of this stage, not the returned order).
 std::vector<Chart> flatten_charts(const AtlasMesh& mesh, std::vector<std::vector<uint32_t>> pending,
                                   std::vector<uint32_t>& owner, const AtlasOptions& options, AtlasReport& report) {
   std::vector<Chart> charts;
   const SolverMethod solver = solver_of(options.method);
+  if (solver == SolverMethod::LSCM && options.method != AtlasMethod::Box) pending = halve_large(mesh, std::move(pending), owner);
   uint32_t next_id = 0;
   while (!pending.empty()) {
     for (size_t i = 0; i < pending.size(); ++i)
@@ -310,6 +367,10 @@ void scale_to_one_density(const AtlasMesh& mesh, std::vector<Chart>& charts) {
 // chart): splitting the largest one lets the pieces nest. Kept only when the packing improves.
 // The trials are compared on packings at half resolution (a quarter of the work each); only the
 // chosen layout is packed again at full resolution. Leaves owner[f] = the chart index of face f.
+constexpr size_t kSplitMaxCharts = 12;
+constexpr double kSplitBelow = 0.78;  // the utilization issue 19 aims at
+constexpr int kSplitAttempts = 6;
+
 PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::vector<uint32_t>& owner,
                       const AtlasOptions& options) {
   PackOptions pack_options;
@@ -317,8 +378,13 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
   pack_options.height = options.height;
   pack_options.texels_per_unit = options.texels_per_unit;
   pack_options.padding = options.padding;
+  pack_options.effort = options.pack_effort;
+  pack_options.rotation = options.pack_rotate == PackRotate::None      ? PackRotation::None
+                          : options.pack_rotate == PackRotate::Quarter ? PackRotation::Quarter
+                                                                       : PackRotation::Free;
   PackResult packed = pack(charts, pack_options);
-  if (options.texels_per_unit <= 0 && !charts.empty() && charts.size() <= 8 && packed_utilization(charts, packed) < 0.7) {
+  if (options.texels_per_unit <= 0 && !charts.empty() &&
+      charts.size() <= kSplitMaxCharts && packed_utilization(charts, packed) < kSplitBelow) {
     bool coarse = options.width >= 256 && options.height >= 256;
     PackOptions trial_options = pack_options;
     if (coarse) {
@@ -334,7 +400,7 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
     double best = packed_utilization(charts, base);
     std::vector<Chart> trial = charts;
     bool changed = false;
-    for (int attempt = 0; attempt < 4 && best < 0.7; ++attempt) {
+    for (int attempt = 0; attempt < kSplitAttempts && best < kSplitBelow; ++attempt) {
       size_t largest = 0;
       for (size_t i = 1; i < trial.size(); ++i)
         if (trial[i].faces.size() > trial[largest].faces.size()) largest = i;
@@ -346,7 +412,11 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
       for (Chart& p : parts) trial.push_back(std::move(p));
       PackResult trial_packed = pack_trial(trial, base.scale);
       double u = packed_utilization(trial, trial_packed);
-      if (u > best * 1.01) {
+      // A box atlas's charts are the cube's faces: split one only when density gains more,
+      // relatively, than the charts' outline grows (a cube keeps its six).
+      bool worth = options.method == AtlasMethod::Box ? u / best > total_perimeter(mesh, trial) / total_perimeter(mesh, charts)
+                                                      : u > best * 1.01;
+      if (worth) {
         best = u;
         charts = trial;
         base = std::move(trial_packed);
@@ -477,6 +547,7 @@ AtlasReport build_atlas(Model& model, const AtlasOptions& options, const Progres
   report_progress("pack", 0);
   PackResult packed = pack_atlas(mesh, charts, owner, options);
   report.charts = charts.size();
+  report.utilization_by_effort = packed.fill_by_effort;
   report.width = packed.width;
   report.height = packed.height;
   report.seconds_pack = stage.seconds();

@@ -14,6 +14,7 @@
 #include <unordered_map>
 
 #include "kiln/param/metrics.h"
+#include "lscm.h"
 
 namespace kiln::detail {
 
@@ -38,6 +39,27 @@ uint32_t local_index(const std::vector<uint32_t>& faces, uint32_t f) {
   return it != faces.end() && *it == f ? uint32_t(it - faces.begin()) : kNone;
 }
 
+// The same in constant time: a per-thread table face -> position in `faces`, filled for one
+// list (a binary search per neighbour was a tenth of a million-triangle atlas). Entries of
+// faces outside the list are stale, so every lookup is checked against the list.
+class LocalIndex {
+ public:
+  LocalIndex(const AtlasMesh& mesh, const std::vector<uint32_t>& faces) : faces_(faces) {
+    thread_local std::vector<uint32_t> table;
+    if (table.size() < mesh.face_count()) table.resize(mesh.face_count());
+    for (uint32_t i = 0; i < faces.size(); ++i) table[faces[i]] = i;
+    table_ = table.data();
+  }
+  uint32_t operator()(uint32_t f) const {
+    uint32_t i = table_[f];
+    return i < faces_.size() && faces_[i] == f ? i : kNone;
+  }
+
+ private:
+  const std::vector<uint32_t>& faces_;
+  const uint32_t* table_;
+};
+
 // Dijkstra over the chart's face adjacency by centroid distance from `sources`; returns per
 // local face the distance and the source index that reached it first.
 void geodesic(const AtlasMesh& mesh, const std::vector<uint32_t>& faces, const std::vector<uint32_t>& owner,
@@ -47,6 +69,7 @@ void geodesic(const AtlasMesh& mesh, const std::vector<uint32_t>& faces, const s
   label.assign(faces.size(), kNone);
   using Item = std::pair<double, uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  const LocalIndex local(mesh, faces);
   for (uint32_t s = 0; s < sources.size(); ++s) {
     dist[sources[s]] = 0;
     label[sources[s]] = s;
@@ -60,7 +83,7 @@ void geodesic(const AtlasMesh& mesh, const std::vector<uint32_t>& faces, const s
     for (int c = 0; c < 3; ++c) {
       uint32_t g = mesh.neighbor[f][c];
       if (g == kNone || owner[g] != id) continue;
-      uint32_t j = local_index(faces, g);
+      uint32_t j = local(g);
       if (j == kNone) continue;
       double nd = d + length(mesh.centroid[g] - mesh.centroid[f]);
       if (nd < dist[j]) {
@@ -148,13 +171,14 @@ Chart make_chart(const AtlasMesh& mesh, std::vector<uint32_t> faces, const std::
   chart.faces = std::move(faces);
   size_t n = chart.faces.size();
   UnionFind uf(3 * n);
+  const LocalIndex local(mesh, chart.faces);
   chart.linked.assign(n, {0, 0, 0});
   for (uint32_t i = 0; i < n; ++i) {
     uint32_t f = chart.faces[i];
     for (int c = 0; c < 3; ++c) {
       uint32_t g = mesh.neighbor[f][c];
       if (g == kNone || owner[g] != id) continue;
-      uint32_t j = local_index(chart.faces, g);
+      uint32_t j = local(g);
       if (j == kNone) continue;
       int e = mesh.neighbor_edge[f][c];
       uf.join(3 * i + c, 3 * j + (e + 1) % 3);
@@ -209,7 +233,7 @@ Chart make_chart(const AtlasMesh& mesh, std::vector<uint32_t> faces, const std::
     ++count;
     for (int c = 0; c < 3; ++c) {
       if (!chart.linked[i][c]) continue;
-      uint32_t j = local_index(chart.faces, mesh.neighbor[chart.faces[i]][c]);
+      uint32_t j = local(mesh.neighbor[chart.faces[i]][c]);
       if (!reached[j]) reached[j] = 1, stack.push_back(j);
     }
   }
@@ -330,12 +354,76 @@ ChartCheck parametrize_chart(const AtlasMesh& mesh, Chart& chart, SolverMethod m
   positions.reserve(chart.vertex.size());
   for (uint32_t v : chart.vertex) positions.push_back(mesh.positions[v] - origin);
   std::string why;
-  if (!cgal_parametrize(positions, chart.tris, method, chart.uv, why)) return {false, why};
+  bool solved = method == SolverMethod::LSCM ? lscm(positions, chart.tris, chart.uv, why)
+                                             : cgal_parametrize(positions, chart.tris, method, chart.uv, why);
+  if (!solved) return {false, why};
   double signed_area = 0;
   for (const auto& t : chart.tris) signed_area += cross(chart.uv[t[1]] - chart.uv[t[0]], chart.uv[t[2]] - chart.uv[t[0]]);
   if (signed_area < 0)
     for (Vec2& p : chart.uv) p.x = -p.x;
   return check_chart(mesh, chart, max_stretch);
+}
+
+}  // namespace kiln::detail
+
+namespace kiln::detail {
+
+ChartCheck parametrize_chart_from(const AtlasMesh& mesh, Chart& chart, const std::vector<Vec2>& guess, int iterations,
+                                  double max_stretch) {
+  Vec3 origin = mesh.positions[chart.vertex[0]];
+  std::vector<Vec3> positions;
+  positions.reserve(chart.vertex.size());
+  for (uint32_t v : chart.vertex) positions.push_back(mesh.positions[v] - origin);
+  std::string why;
+  if (!lscm(positions, chart.tris, chart.uv, why, &guess, iterations)) return {false, why};
+  return check_chart(mesh, chart, max_stretch);
+}
+
+bool union_guess(const Chart& a, const Chart& b, const Chart& merged, std::vector<Vec2>& guess) {
+  const size_t n = merged.vertex.size();
+  std::vector<Vec2> from_a(n), from_b(n);
+  std::vector<uint8_t> has(n, 0);  // bit 0: a gave a value, bit 1: b did
+  for (size_t i = 0; i < merged.faces.size(); ++i) {
+    uint32_t f = merged.faces[i];
+    uint32_t j = local_index(a.faces, f);
+    const Chart& part = j != kNone ? a : b;
+    if (j == kNone) j = local_index(b.faces, f);
+    if (j == kNone) return false;
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = merged.tris[i][k];
+      if (&part == &a)
+        from_a[v] = a.uv[a.tris[j][k]], has[v] |= 1;
+      else
+        from_b[v] = b.uv[b.tris[j][k]], has[v] |= 2;
+    }
+  }
+  // Complex least squares: alpha z_b + beta ~ z_a over the shared vertices.
+  Vec2 ma{0, 0}, mb{0, 0};
+  size_t shared = 0;
+  for (size_t v = 0; v < n; ++v)
+    if (has[v] == 3) ma = ma + from_a[v], mb = mb + from_b[v], ++shared;
+  if (shared < 2) return false;
+  ma = ma * (1.0 / double(shared)), mb = mb * (1.0 / double(shared));
+  double re = 0, im = 0, norm = 0;
+  for (size_t v = 0; v < n; ++v) {
+    if (has[v] != 3) continue;
+    Vec2 za = from_a[v] - ma, zb = from_b[v] - mb;
+    re += za.x * zb.x + za.y * zb.y;  // za conj(zb)
+    im += za.y * zb.x - za.x * zb.y;
+    norm += zb.x * zb.x + zb.y * zb.y;
+  }
+  if (!(norm > 0)) return false;
+  double ar = re / norm, ai = im / norm;
+  guess.resize(n);
+  for (size_t v = 0; v < n; ++v) {
+    if (has[v] & 1) {
+      guess[v] = from_a[v];
+    } else {
+      Vec2 z = from_b[v] - mb;
+      guess[v] = Vec2{ar * z.x - ai * z.y, ai * z.x + ar * z.y} + ma;
+    }
+  }
+  return true;
 }
 
 }  // namespace kiln::detail

@@ -45,6 +45,16 @@ struct ChartCheck {
 // around every vertex), per-triangle stretch at most max_stretch times the chart's mean.
 ChartCheck parametrize_chart(const AtlasMesh& mesh, Chart& chart, SolverMethod method, double max_stretch);
 
+// The same from a guess (one UV per chart vertex, counter-clockwise): LSCM by conjugate
+// gradients from it, in linear time (lscm.h); used for the union of two flattened charts.
+ChartCheck parametrize_chart_from(const AtlasMesh& mesh, Chart& chart, const std::vector<Vec2>& guess, int iterations,
+                                  double max_stretch);
+
+// A guess for `merged`, the union of flattened charts a and b: a's UVs, and b's moved by the
+// similarity that best lays its side of their shared vertices onto a's (least squares). False
+// when they share fewer than two vertices.
+bool union_guess(const Chart& a, const Chart& b, const Chart& merged, std::vector<Vec2>& guess);
+
 // Checks an already flattened chart the same way (used for projections).
 ChartCheck check_chart(const AtlasMesh& mesh, const Chart& chart, double max_stretch);
 

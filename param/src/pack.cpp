@@ -46,6 +46,7 @@ struct Mask {
   std::vector<std::array<int, 2>> spans;      // [a, b] inclusive
   std::vector<int> widest;                    // per row, the longest span (0 if none)
   size_t texels = 0;
+  double center_y = 0;                        // mean row of its texels (texel centers)
 };
 
 // Rows of 64-bit words, bit x of row y at word y * words + x / 64.
@@ -107,10 +108,26 @@ Mask mask_of(const BitRows& bits, Vec2 origin) {
       m.spans.push_back({a, b});
       m.texels += size_t(b - a + 1);
       m.widest[r] = std::max(m.widest[r], b - a + 1);
+      m.center_y += double(b - a + 1) * (r + 0.5);
     });
   }
   m.row_start[m.h] = uint32_t(m.spans.size());
+  if (m.texels) m.center_y /= double(m.texels);
   return m;
+}
+
+// Widens [xa, xb] by the x extent of segment pq clipped to the slab r <= y <= r + 1.
+void clip_to_slab(Vec2 p, Vec2 q, int r, double& xa, double& xb) {
+  if (q.y < p.y) std::swap(p, q);
+  double a = std::max(p.y, double(r)), b = std::min(q.y, double(r + 1));
+  if (a > b) return;
+  double x0 = p.x, x1 = q.x;
+  if (q.y > p.y) {
+    double slope = (q.x - p.x) / (q.y - p.y);
+    x0 = a == p.y ? p.x : p.x + (a - p.y) * slope;
+    x1 = b == q.y ? q.x : p.x + (b - p.y) * slope;
+  }
+  xa = std::min({xa, x0, x1}), xb = std::max({xb, x0, x1});
 }
 
 // Conservative rasterization: every texel a triangle touches. Per triangle and texel row, the
@@ -123,31 +140,12 @@ Mask make_mask(const std::vector<Vec2>& pts, const std::vector<std::array<uint32
   int w = int(std::floor(hx) - origin.x) + 1, h = int(std::floor(hy) - origin.y) + 1;
   BitRows core(w, h);
   for (const auto& t : tris) {
-    struct Edge {
-      double y0, y1, x0, x1, slope;  // y0 <= y1; x0, x1 at y0, y1
-    } edge[3];
     Vec2 v[3] = {pts[t[0]] - origin, pts[t[1]] - origin, pts[t[2]] - origin};
-    for (int e = 0; e < 3; ++e) {
-      Vec2 p = v[e], q = v[(e + 1) % 3];
-      if (q.y < p.y) std::swap(p, q);
-      edge[e] = {p.y, q.y, p.x, q.x, q.y > p.y ? (q.x - p.x) / (q.y - p.y) : 0.0};
-    }
     double y0 = std::min({v[0].y, v[1].y, v[2].y}), y1 = std::max({v[0].y, v[1].y, v[2].y});
     int r0 = std::max(0, int(std::floor(y0))), r1 = std::min(h - 1, int(std::floor(y1)));
     for (int r = r0; r <= r1; ++r) {
       double xa = INFINITY, xb = -INFINITY;
-      for (const Edge& e : edge) {
-        double a = std::max(e.y0, double(r)), b = std::min(e.y1, double(r + 1));
-        if (a > b) continue;
-        double xa_e, xb_e;
-        if (e.y1 > e.y0) {
-          xa_e = a == e.y0 ? e.x0 : e.x0 + (a - e.y0) * e.slope;
-          xb_e = b == e.y1 ? e.x1 : e.x0 + (b - e.y0) * e.slope;
-        } else {
-          xa_e = e.x0, xb_e = e.x1;  // horizontal edge inside the slab
-        }
-        xa = std::min({xa, xa_e, xb_e}), xb = std::max({xb, xa_e, xb_e});
-      }
+      for (int e = 0; e < 3; ++e) clip_to_slab(v[e], v[(e + 1) % 3], r, xa, xb);
       if (!(xa <= xb)) continue;
       core.set(r, std::max(0, int(std::floor(xa))), std::min(w - 1, int(std::floor(xb))));
     }
@@ -155,10 +153,48 @@ Mask make_mask(const std::vector<Vec2>& pts, const std::vector<std::array<uint32
   return mask_of(core, origin);
 }
 
+// The same footprint from the boundary alone: a texel touches the region iff a boundary edge
+// touches it or its center lies inside (even-odd crossings of the row through the centers).
+Mask make_mask(const std::vector<Vec2>& pts, const std::vector<std::array<uint32_t, 2>>& edges) {
+  double lx = INFINITY, ly = INFINITY, hx = -INFINITY, hy = -INFINITY;
+  for (const auto& e : edges)
+    for (uint32_t i : e) {
+      Vec2 p = pts[i];
+      lx = std::min(lx, p.x), ly = std::min(ly, p.y), hx = std::max(hx, p.x), hy = std::max(hy, p.y);
+    }
+  Vec2 origin{std::floor(lx), std::floor(ly)};
+  int w = int(std::floor(hx) - origin.x) + 1, h = int(std::floor(hy) - origin.y) + 1;
+  BitRows core(w, h);
+  std::vector<std::pair<int, double>> crossings;  // (row, x) where the row's center line crosses
+  for (const auto& e : edges) {
+    Vec2 p = pts[e[0]] - origin, q = pts[e[1]] - origin;
+    if (q.y < p.y) std::swap(p, q);
+    int r0 = std::max(0, int(std::floor(p.y))), r1 = std::min(h - 1, int(std::floor(q.y)));
+    for (int r = r0; r <= r1; ++r) {
+      double xa = INFINITY, xb = -INFINITY;
+      clip_to_slab(p, q, r, xa, xb);
+      if (xa <= xb) core.set(r, std::max(0, int(std::floor(xa))), std::min(w - 1, int(std::floor(xb))));
+      double yc = r + 0.5;  // half-open [p.y, q.y): a vertex on the line counts once
+      if (p.y <= yc && yc < q.y) crossings.push_back({r, p.x + (yc - p.y) * (q.x - p.x) / (q.y - p.y)});
+    }
+  }
+  std::sort(crossings.begin(), crossings.end());
+  for (size_t i = 0; i + 1 < crossings.size(); i += 2) {
+    if (crossings[i + 1].first != crossings[i].first) {  // odd count on a row (rounding): skip one
+      --i;
+      continue;
+    }
+    // Texel x has its center x + 1/2 in [xa, xb].
+    int a = int(std::ceil(crossings[i].second - 0.5)), b = int(std::floor(crossings[i + 1].second - 0.5));
+    if (a <= b) core.set(crossings[i].first, std::max(a, 0), std::min(b, w - 1));
+  }
+  return mask_of(core, origin);
+}
+
 // The mask turned by a half turn: point p maps to -p, texel (x, y) to (w - 1 - x, h - 1 - y).
 Mask half_turn(const Mask& m) {
   Mask o;
-  o.w = m.w, o.h = m.h, o.texels = m.texels;
+  o.w = m.w, o.h = m.h, o.texels = m.texels, o.center_y = m.h - m.center_y;
   o.origin = Vec2{-m.origin.x - m.w, -m.origin.y - m.h};
   o.row_start.assign(m.h + 1, 0);
   o.widest.assign(m.h, 0);
@@ -317,58 +353,74 @@ struct Atlas {
 
 struct Oriented {
   double angle;
-  Mask mask, grown;
+  Mask mask;
 };
 
-// Masks of every chart at every orientation, made in parallel (they do not depend on the
-// placement); the placement itself is sequential. Orientations 0 and 1 are rasterized, 2 and 3
-// are their half turns (exact: the conservative footprint of -p is the mirrored footprint).
-std::vector<std::array<Oriented, 4>> make_masks(const std::vector<PackChart>& charts,
-                                                const std::vector<double>& base_angle, double scale) {
-  std::vector<std::array<Oriented, 4>> out(charts.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, charts.size() * 2, 1), [&](const tbb::blocked_range<size_t>& r) {
+// The turns tried: n evenly spaced from the chart's base angle, n even so that the second half
+// are half turns of the first (exact: the conservative footprint of -p is the mirrored one).
+// None keeps the chart as it is.
+int turns_of(PackRotation rotation) {
+  switch (rotation) {
+    case PackRotation::None: return 1;
+    case PackRotation::Quarter: return 4;
+    default: return 16;
+  }
+}
+
+// Masks of every chart at every turn, made in parallel (they do not depend on the placement);
+// the placement itself is sequential.
+std::vector<std::vector<Oriented>> make_masks(const std::vector<PackChart>& charts,
+                                              const std::vector<double>& base_angle, double scale, int turns) {
+  std::vector<std::vector<Oriented>> out(charts.size(), std::vector<Oriented>(turns));
+  int rasterized = turns == 1 ? 1 : turns / 2;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, charts.size() * rasterized, 1), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t n = r.begin(); n != r.end(); ++n) {
-      size_t i = n / 2;
-      int k = int(n % 2);
+      size_t i = n / rasterized;
+      int k = int(n % rasterized);
       Oriented& o = out[i][k];
-      o.angle = base_angle[i] + k * M_PI / 2;
+      o.angle = turns == 1 ? 0.0 : base_angle[i] + k * 2 * M_PI / turns;
       double c = std::cos(o.angle), s = std::sin(o.angle);
       std::vector<Vec2> pts(charts[i].uv->size());
       for (size_t v = 0; v < pts.size(); ++v) pts[v] = rotate((*charts[i].uv)[v], c, s) * scale;
-      o.mask = make_mask(pts, *charts[i].tris);
-      out[i][k + 2].angle = o.angle + M_PI;
-      out[i][k + 2].mask = half_turn(o.mask);
+      o.mask = charts[i].boundary.empty() ? make_mask(pts, *charts[i].tris) : make_mask(pts, charts[i].boundary);
+      if (turns == 1) continue;
+      out[i][k + rasterized].angle = o.angle + M_PI;
+      out[i][k + rasterized].mask = half_turn(o.mask);
     }
   });
   return out;
 }
 
-// Packs at one scale into width x height; fills result on success.
-bool pack_at(const std::vector<PackChart>& charts, const std::vector<double>& base_angle,
-             const std::vector<uint32_t>& order, double scale, int width, int height, int padding,
-             PackResult& result) {
-  std::vector<std::array<Oriented, 4>> masks = make_masks(charts, base_angle, scale);
+// Places every chart in `order` into width x height at one scale: each at the first position in
+// scan order that fits, at the turn whose footprint's center of mass then lies lowest (a
+// gravity rule: it settles charts into the hollows the others left, where lowest-top favours
+// tall thin turns). Returns false when a chart finds no room; else fills result, whose height is
+// the rows used.
+bool pack_at(const std::vector<std::vector<Oriented>>& masks, const std::vector<uint32_t>& order, int width,
+             int height, int padding, double scale, PackResult& result) {
   Atlas atlas(width, height);
-  result.angle.assign(charts.size(), 0);
-  result.offset.assign(charts.size(), {});
+  result.angle.assign(masks.size(), 0);
+  result.offset.assign(masks.size(), {});
   for (uint32_t i : order) {
     int best_x = 0, best_y = 0, best_k = -1;
-    long best_cost = 0;
-    for (int k = 0; k < 4; ++k) {
-      const Oriented& o = masks[i][k];
-      if (o.mask.w > width || o.mask.h > height) continue;
+    double best_cost = 0;
+    for (int k = 0; k < int(masks[i].size()); ++k) {
+      const Mask& m = masks[i][k].mask;
+      if (m.w > width || m.h > height) continue;
+      // A turn whose best possible center (at row 0) is not lower cannot win; nor can one whose
+      // top row would have to start lower than the best cost allows.
+      if (best_k >= 0 && m.center_y >= best_cost) continue;
+      int limit = best_k < 0 ? height : std::min(height, int(best_cost - m.center_y) + 1 + m.h);
       int x, y;
-      // A worse orientation cannot win once its top would pass the best one's.
-      int limit = best_k < 0 ? height : int(std::min<long>(height, best_cost / (long(width) + 1) + 1));
-      if (!atlas.find(o.mask, x, y, limit)) continue;
-      long cost = long(y + o.mask.h) * (width + 1) + x;
-      if (best_k < 0 || cost < best_cost) best_x = x, best_y = y, best_k = k, best_cost = cost;
+      if (!atlas.find(m, x, y, limit)) continue;
+      double cost = y + m.center_y;
+      if (best_k < 0 || cost < best_cost || (cost == best_cost && x < best_x))
+        best_x = x, best_y = y, best_k = k, best_cost = cost;
     }
     if (best_k < 0) return false;
-    Oriented& best = masks[i][best_k];
-    best.grown = grow_mask(best.mask, padding);
+    const Oriented& best = masks[i][best_k];
     // The grown mask starts `padding` texels before the mask.
-    atlas.place(best.grown, best_x - padding, best_y - padding);
+    atlas.place(grow_mask(best.mask, padding), best_x - padding, best_y - padding);
     atlas.used_height = std::max(atlas.used_height, best_y + best.mask.h);
     result.angle[i] = best.angle;
     result.offset[i] = Vec2{double(best_x), double(best_y)} - best.mask.origin;
@@ -378,6 +430,27 @@ bool pack_at(const std::vector<PackChart>& charts, const std::vector<double>& ba
   result.scale = scale;
   result.ok = true;
   return true;
+}
+
+// A deterministic value in [0, 1) for (trial, chart).
+double jitter(uint32_t trial, uint32_t chart) {
+  uint64_t x = (uint64_t(trial) << 32 | chart) * 0x9E3779B97F4A7C15ull;
+  x ^= x >> 29, x *= 0xBF58476D1CE4E5B9ull, x ^= x >> 32;
+  return double(x >> 11) * 0x1p-53;
+}
+
+// Placement order `trial`: 0 is largest area first (the classic rule); 1 largest extent first
+// (long charts before they can only go where nothing else fits); later ones perturb the areas
+// by up to a factor of 1.6 either way, so that charts of similar size trade places.
+std::vector<uint32_t> placement_order(const std::vector<double>& area, const std::vector<double>& extent,
+                                      uint32_t trial) {
+  std::vector<double> key(area.size());
+  for (uint32_t i = 0; i < area.size(); ++i)
+    key[i] = trial == 0 ? area[i] : trial == 1 ? extent[i] : area[i] * std::exp(0.9 * (jitter(trial, i) - 0.5));
+  std::vector<uint32_t> order(area.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key[a] > key[b]; });
+  return order;
 }
 
 }  // namespace
@@ -406,6 +479,55 @@ double best_orientation(const std::vector<Vec2>& points) {
   return best;
 }
 
+namespace {
+
+// One placement order's search for the largest scale at which the charts fit the fixed atlas:
+// pack into the atlas width with room to spare in height and correct the scale by the height it
+// needed (height grows like scale^2 at a fixed width). `floor` is the best scale of earlier
+// orders: an order that does not fit just above it is dropped after one packing.
+struct ScaleSearch {
+  const std::vector<PackChart>& charts;
+  const std::vector<double>& base_angle;
+  const PackOptions& options;
+  double total_area;
+  int turns;
+
+  bool try_scale(const std::vector<uint32_t>& order, double s, PackResult& r) const {
+    std::vector<std::vector<Oriented>> masks = make_masks(charts, base_angle, s, turns);
+    return pack_at(masks, order, options.width, 2 * options.height, options.padding, s, r);
+  }
+
+  // Returns the largest fitting scale found (0 if none) and its packing in `good`.
+  double run(const std::vector<uint32_t>& order, double s, double floor, PackResult& good) const {
+    double good_scale = 0, fail_scale = INFINITY;
+    if (floor > 0) s = floor * 1.004;
+    for (int it = 0; it < 12; ++it) {
+      PackResult r;
+      bool placed = try_scale(order, s, r);
+      bool fits = placed && r.height <= options.height;
+      if (fits && s > good_scale) good = r, good_scale = s;
+      if (!fits) fail_scale = std::min(fail_scale, s);
+      if (floor > 0 && good_scale == 0) break;  // cannot beat the earlier orders
+      double next;
+      if (placed)
+        next = s * std::sqrt(double(options.height) / r.height) * (fits ? 1.0 : 0.998);
+      else
+        next = s * 0.8;
+      // Stay inside the bracket of known results.
+      if (next >= fail_scale) next = std::sqrt(std::max(good_scale, s * 0.5) * fail_scale);
+      if (good_scale > 0 && next <= good_scale)
+        next = std::sqrt(good_scale * std::min(fail_scale, good_scale * 1.05));
+      if (good_scale > 0 && fail_scale / good_scale < 1.006) break;
+      if (std::fabs(next / s - 1) < 0.002) break;
+      s = next;
+      if (s * std::sqrt(total_area) < 1e-6) break;
+    }
+    return good_scale;
+  }
+};
+
+}  // namespace
+
 PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& options) {
   PackResult result;
   if (charts.empty()) {
@@ -415,68 +537,59 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
     result.scale = options.texels_per_unit > 0 ? options.texels_per_unit : 1;
     return result;
   }
-  std::vector<double> base_angle(charts.size());
-  std::vector<double> area(charts.size(), 0);
+  const int turns = turns_of(options.rotation);
+  const int effort = std::max(1, options.effort);
+  std::vector<double> base_angle(charts.size(), 0.0), area(charts.size(), 0.0), extent(charts.size(), 0.0);
   double total_area = 0;
   for (size_t i = 0; i < charts.size(); ++i) {
-    base_angle[i] = best_orientation(*charts[i].uv);
-    for (const auto& t : *charts[i].tris) {
-      const auto& p = *charts[i].uv;
-      area[i] += 0.5 * std::fabs(cross(p[t[1]] - p[t[0]], p[t[2]] - p[t[0]]));
-    }
+    const auto& p = *charts[i].uv;
+    if (options.rotation != PackRotation::None) base_angle[i] = best_orientation(p);
+    for (const auto& t : *charts[i].tris) area[i] += 0.5 * std::fabs(cross(p[t[1]] - p[t[0]], p[t[2]] - p[t[0]]));
+    double c = std::cos(base_angle[i]), sn = std::sin(base_angle[i]), lx = INFINITY, hx = -INFINITY;
+    for (Vec2 q : p) lx = std::min(lx, rotate(q, c, sn).x), hx = std::max(hx, rotate(q, c, sn).x);
+    extent[i] = p.empty() ? 0 : hx - lx;  // the longer side of the minimum-area rectangle
     total_area += area[i];
   }
-  std::vector<uint32_t> order(charts.size());
-  std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return area[a] > area[b]; });
 
   if (options.texels_per_unit > 0) {
-    // Fixed density: try a few widths around the square estimate, keep the smallest atlas.
+    // Fixed density: try a few widths around the square estimate and every order, keep the
+    // smallest atlas.
     double s = options.texels_per_unit;
+    std::vector<std::vector<Oriented>> masks = make_masks(charts, base_angle, s, turns);
     double estimate = std::sqrt(total_area) * s * 1.25 + 2 * options.padding;
     PackResult best;
-    for (double f : {0.9, 1.0, 1.15, 1.35, 1.6, 2.0, 3.0}) {
-      int w = std::clamp(int(std::ceil(estimate * f)), 1, options.max_size);
-      PackResult r;
-      if (pack_at(charts, base_angle, order, s, w, options.max_size, options.padding, r) &&
-          (!best.ok || double(r.width) * r.height < double(best.width) * best.height))
-        best = r;
+    for (int trial = 0; trial < effort; ++trial) {
+      std::vector<uint32_t> order = placement_order(area, extent, uint32_t(trial));
+      for (double f : {0.9, 1.0, 1.15, 1.35, 1.6, 2.0, 3.0}) {
+        int w = std::clamp(int(std::ceil(estimate * f)), 1, options.max_size);
+        PackResult r;
+        if (pack_at(masks, order, w, options.max_size, options.padding, s, r) &&
+            (!best.ok || double(r.width) * r.height < double(best.width) * best.height))
+          best = r;
+      }
     }
     if (!best.ok) throw Error("atlas: charts do not fit into " + std::to_string(options.max_size) + "^2 at " +
                               std::to_string(s) + " texels per unit");
     return best;
   }
 
-  // Fixed size: pack into the atlas width with room to spare in height, and correct the scale
-  // by the height it needed (height grows like scale^2 at a fixed width); keep the largest
-  // scale that fitted.
-  double s = options.initial_scale > 0
-                 ? options.initial_scale
-                 : std::sqrt(0.7 * double(options.width) * options.height / std::max(total_area, 1e-300));
+  ScaleSearch search{charts, base_angle, options, total_area, turns};
+  double s0 = options.initial_scale > 0
+                  ? options.initial_scale
+                  : std::sqrt(0.7 * double(options.width) * options.height / std::max(total_area, 1e-300));
   PackResult good;
-  double good_scale = 0, fail_scale = INFINITY;
-  for (int it = 0; it < 12; ++it) {
+  double good_scale = 0;
+  std::vector<double> fill;
+  for (int trial = 0; trial < effort; ++trial) {
     PackResult r;
-    bool placed = pack_at(charts, base_angle, order, s, options.width, 2 * options.height, options.padding, r);
-    bool fits = placed && r.height <= options.height;
-    if (fits && s > good_scale) good = r, good_scale = s;
-    if (!fits) fail_scale = std::min(fail_scale, s);
-    double next;
-    if (placed)
-      next = s * std::sqrt(double(options.height) / r.height) * (fits ? 1.0 : 0.998);
-    else
-      next = s * 0.8;
-    // Stay inside the bracket of known results.
-    if (next >= fail_scale) next = std::sqrt(std::max(good_scale, s * 0.5) * fail_scale);
-    if (good_scale > 0 && next <= good_scale) next = std::sqrt(good_scale * std::min(fail_scale, good_scale * 1.05));
-    if (good_scale > 0 && fail_scale / good_scale < 1.006) break;
-    if (std::fabs(next / s - 1) < 0.002) break;
-    s = next;
-    if (s * std::sqrt(total_area) < 1e-6) break;
+    double sc = search.run(placement_order(area, extent, uint32_t(trial)), s0, good_scale, r);
+    if (sc > good_scale) good = std::move(r), good_scale = sc;
+    fill.push_back(total_area * good_scale * good_scale / (double(options.width) * options.height));
   }
   if (!good.ok) throw Error("atlas: charts do not fit into the atlas");
   good.width = options.width;
   good.height = options.height;
+  good.fill_by_effort = std::move(fill);
   return good;
 }
 

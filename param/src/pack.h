@@ -12,7 +12,12 @@ namespace kiln::detail {
 struct PackChart {
   const std::vector<Vec2>* uv = nullptr;                   // chart vertices, at the common density
   const std::vector<std::array<uint32_t, 3>>* tris = nullptr;
+  // The chart's boundary edges (vertex pairs): its footprint is the region they enclose, so the
+  // masks cost the boundary's length, not the triangle count. Empty: rasterize the triangles.
+  std::vector<std::array<uint32_t, 2>> boundary;
 };
+
+enum class PackRotation { Free, Quarter, None };
 
 struct PackOptions {
   int width = 1024, height = 1024;  // the atlas, when texels_per_unit is 0
@@ -20,6 +25,8 @@ struct PackOptions {
   int padding = 4;                  // empty texels between any two charts' footprints
   int max_size = 16384;
   double initial_scale = 0;         // fixed size: first scale tried (0 = from the chart area)
+  PackRotation rotation = PackRotation::Free;
+  int effort = 4;                   // placement orders tried (1 = largest first only)
 };
 
 // Chart i's UV: (R(angle[i]) p * scale + offset[i]) / (width, height).
@@ -29,12 +36,17 @@ struct PackResult {
   double scale = 0;  // texels per unit of the chart coordinates
   std::vector<double> angle;
   std::vector<Vec2> offset;  // in texels
+  // Fixed size: after order k (0 = largest first), the best scale so far as the fraction of the
+  // square the charts' area covers at it (conservative footprints aside).
+  std::vector<double> fill_by_effort;
 };
 
-// Every chart is rasterized conservatively (every texel its triangles touch), dilated by the
-// padding, and placed first-fit in scan order at the best of four orientations, largest chart
-// first; no two footprints come closer than `padding` texels. With a fixed atlas size the scale
-// is the largest (to 1/256) at which everything fits. Deterministic.
+// Every chart is rasterized conservatively (every texel it touches) at each orientation the
+// rotation mode allows (16 turns for Free, 4 for Quarter, as given for None), and placed in an
+// order (largest first, then effort - 1 perturbed orders) at the orientation and position of
+// lowest gravity (see pack.cpp); no two footprints come closer than `padding` texels, and
+// charts nest into each other's concavities and holes. With a fixed atlas size the scale is the
+// largest found (to about 0.5 %) at which everything fits. Deterministic.
 PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& options);
 
 // Angle turning the chart's minimum-area bounding rectangle axis-aligned, wider than tall.

@@ -53,16 +53,19 @@ struct Grower {
   std::vector<Cone> cones;
   std::vector<double> area;
 
-  // Grows one new chart from seed over unowned faces.
+  // Grows one new chart from seed over unowned faces. `dist` is all infinite between calls
+  // (the faces a growth reached are reset after it), so each costs what it reaches.
+  std::vector<double> dist;
+  std::vector<uint32_t> reached;
   void grow_one(uint32_t seed) {
+    if (dist.empty()) dist.assign(mesh.face_count(), INFINITY);
     uint32_t id = uint32_t(cones.size());
     cones.push_back({mesh.normal[seed], 0});
     area.push_back(0);
-    std::vector<std::pair<uint32_t, double>> touched;  // faces reached, for the distance map
-    std::map<uint32_t, double> dist;
     Queue queue;
     queue.push({0.0, seed});
     dist[seed] = 0;
+    reached.push_back(seed);
     while (!queue.empty()) {
       auto [d, f] = queue.top();
       queue.pop();
@@ -76,13 +79,15 @@ struct Grower {
         uint32_t g = mesh.neighbor[f][c];
         if (g == kNone || owner[g] != kNone) continue;
         double nd = d + length(mesh.centroid[g] - mesh.centroid[f]);
-        auto it = dist.find(g);
-        if (it == dist.end() || nd < it->second) {
+        if (nd < dist[g]) {
+          if (std::isinf(dist[g])) reached.push_back(g);
           dist[g] = nd;
           queue.push({nd, g});
         }
       }
     }
+    for (uint32_t f : reached) dist[f] = INFINITY;
+    reached.clear();
   }
 
   // Grows all charts at once from their seeds; faces go to the chart that reaches them first
@@ -155,14 +160,73 @@ std::vector<uint32_t> chart_centers(const AtlasMesh& mesh, const std::vector<uin
   return center;
 }
 
+
+// Whether the faces around welded vertex v from g1 to g2, not through f, all lie in chart b
+// (then giving f to b fills a notch; otherwise it would close a loop of b around something).
+bool fan_in_chart(const AtlasMesh& mesh, const std::vector<uint32_t>& label, uint32_t f, int c1, uint32_t g2,
+                  uint32_t v, uint32_t b) {
+  uint32_t g = mesh.neighbor[f][c1];
+  int e = mesh.neighbor_edge[f][c1];
+  for (int step = 0; step < 64; ++step) {
+    if (g == kNone || label[g] != b) return false;
+    if (g == g2) return true;
+    // The other edge of g at v.
+    const auto& t = mesh.triangles[g];
+    int next = mesh.welded[t[e]] == v ? (e + 2) % 3 : (e + 1) % 3;
+    uint32_t h = mesh.neighbor[g][next];
+    if (h == f) return false;
+    e = h == kNone ? 0 : mesh.neighbor_edge[g][next];
+    g = h;
+  }
+  return false;
+}
+
+// Boundary smoothing: region growing leaves saw-tooth boundaries (a face joins the chart whose
+// front reaches it first), which lengthen the seams and keep packed charts apart by their
+// teeth. A face with two or three sides on one other chart moves to it when its normal is
+// within the merge cone of that chart's mean normal and the move neither disconnects its chart
+// nor closes a loop; passes repeat until nothing moves. Each move shortens the boundary.
+void smooth_boundaries(const AtlasMesh& mesh, std::vector<uint32_t>& label, size_t charts, double limit) {
+  std::vector<Vec3> mean(charts, Vec3{0, 0, 0});
+  for (uint32_t f = 0; f < mesh.face_count(); ++f)
+    if (label[f] != kNone) mean[label[f]] = mean[label[f]] + mesh.normal[f] * mesh.area[f];
+  for (Vec3& m : mean) m = length(m) > 0 ? normalize(m) : m;
+  const double cos_limit = std::cos(limit);
+  for (int pass = 0; pass < 16; ++pass) {
+    size_t moved = 0;
+    for (uint32_t f = 0; f < mesh.face_count(); ++f) {
+      uint32_t a = label[f];
+      if (a == kNone) continue;
+      uint32_t n[3];
+      int own = 0;
+      for (int c = 0; c < 3; ++c) {
+        n[c] = mesh.neighbor[f][c] == kNone ? kNone : label[mesh.neighbor[f][c]];
+        own += n[c] == a;
+      }
+      if (own > 1) continue;  // a face with one side on its own chart is a leaf of it
+      for (int c = 0; c < 3; ++c) {
+        uint32_t b = n[c];
+        if (b == kNone || b == a || n[(c + 1) % 3] != b) continue;
+        // Sides c and c + 1 lie on b; they meet at corner c + 1.
+        if (dot(mesh.normal[f], mean[b]) < cos_limit) break;
+        uint32_t v = mesh.welded[mesh.triangles[f][(c + 1) % 3]];
+        if (n[(c + 2) % 3] != b && !fan_in_chart(mesh, label, f, c, mesh.neighbor[f][(c + 1) % 3], v, b)) break;
+        label[f] = b;
+        ++moved;
+        break;
+      }
+    }
+    if (!moved) break;
+  }
+}
+
 }  // namespace
 
 std::vector<std::vector<uint32_t>> segment(const AtlasMesh& mesh, const SegmentOptions& options) {
   size_t n = mesh.face_count();
   std::vector<uint32_t> owner(n, kNone);
-  Grower grower{mesh, options.cone_degrees * M_PI / 180, owner, {}, {}};
+  Grower grower{mesh, options.cone_degrees * M_PI / 180, owner, {}, {}, {}, {}};
   grower.grow_rest();
-
   for (int it = 0; it < options.relax_iterations; ++it) {
     std::vector<uint32_t> seeds = chart_centers(mesh, owner, grower.cones.size());
     seeds.erase(std::remove(seeds.begin(), seeds.end(), kNone), seeds.end());
@@ -204,12 +268,17 @@ std::vector<std::vector<uint32_t>> segment(const AtlasMesh& mesh, const SegmentO
     if (!merged) break;
   }
 
+  std::vector<uint32_t> label(n, kNone);
+  for (uint32_t f = 0; f < n; ++f)
+    if (owner[f] != kNone) label[f] = find(owner[f]);
+  if (options.smooth_boundaries) smooth_boundaries(mesh, label, k, merge_limit);
+
   // Charts in order of their first face.
   std::vector<uint32_t> index(k, kNone);
   std::vector<std::vector<uint32_t>> charts;
   for (uint32_t f = 0; f < n; ++f) {
-    if (owner[f] == kNone) continue;
-    uint32_t r = find(owner[f]);
+    if (label[f] == kNone) continue;
+    uint32_t r = label[f];
     if (index[r] == kNone) index[r] = uint32_t(charts.size()), charts.emplace_back();
     charts[index[r]].push_back(f);
   }

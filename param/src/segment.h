@@ -13,6 +13,7 @@ struct SegmentOptions {
   double merge_cone_degrees = 50;   // ... when merging neighbouring charts
   int relax_iterations = 2;         // Lloyd re-seeding passes
   double small_chart_fraction = 0.002;  // charts below this fraction of the area merge more eagerly
+  bool smooth_boundaries = true;    // move saw teeth to the chart they poke into (segment.cpp)
 };
 
 // Charts as lists of atlas faces, each connected over mesh.neighbor. Degenerate faces are in no

@@ -150,15 +150,18 @@ UvMetrics measure_uvs(const Model& model, int uv_set, int width, int height) {
     // Seams: an undirected edge of the welded surface (kiln/mesh/weld.h: vertices split only
     // because an attribute differs are one) is cut when two triangles on it disagree on an
     // endpoint's UV.
-    struct Side {
-      uint32_t a, b;  // positions, welded[a] < welded[b]
+    // One entry per edge, in order of first use (so the sums do not depend on how the vertices
+    // are numbered), holding the first side's UVs and whether another side disagreed.
+    struct Edge {
+      uint32_t a, b;  // positions of the first side, welded[a] < welded[b]
       Vec2 ua, ub;
+      bool cut;
     };
-    // Edges in order of first use, so the sums do not depend on how the vertices are numbered.
     const std::vector<uint32_t> welded = weld_positions(o.positions);
     std::unordered_map<uint64_t, uint32_t> slot;
     slot.reserve(o.triangles.size() * 2);
-    std::vector<std::vector<Side>> edges;
+    std::vector<Edge> edges;
+    edges.reserve(o.triangles.size() * 3 / 2 + 16);
     for (size_t t = 0; t < o.triangles.size(); ++t)
       for (int c = 0; c < 3; ++c) {
         int d = (c + 1) % 3;
@@ -167,18 +170,15 @@ UvMetrics measure_uvs(const Model& model, int uv_set, int width, int height) {
         if (welded[a] > welded[b]) std::swap(a, b), std::swap(ua, ub);
         if (welded[a] == welded[b]) continue;
         auto [it, inserted] = slot.try_emplace((uint64_t(welded[a]) << 32) | welded[b], uint32_t(edges.size()));
-        if (inserted) edges.emplace_back();
-        edges[it->second].push_back({a, b, ua, ub});
+        if (inserted)
+          edges.push_back({a, b, ua, ub, false});
+        else if (Edge& e = edges[it->second]; !(ua == e.ua) || !(ub == e.ub))
+          e.cut = true;
       }
-    for (const std::vector<Side>& sides : edges) {
-      double len = length(transform_point(o.transform, o.positions[sides[0].a]) -
-                          transform_point(o.transform, o.positions[sides[0].b]));
+    for (const Edge& e : edges) {
+      double len = length(transform_point(o.transform, o.positions[e.a]) - transform_point(o.transform, o.positions[e.b]));
       edge_total += len;
-      for (size_t i = 1; i < sides.size(); ++i)
-        if (!(sides[i].ua == sides[0].ua) || !(sides[i].ub == sides[0].ub)) {
-          edge_cut += len;
-          break;
-        }
+      if (e.cut) edge_cut += len;
     }
   }
   if (sum_a3 > 0 && sum_a2 > 0) {
@@ -188,6 +188,7 @@ UvMetrics measure_uvs(const Model& model, int uv_set, int width, int height) {
     m.angle_distortion = sum_angle / sum_a3;
   }
   m.seam_ratio = edge_total > 0 ? edge_cut / edge_total : 0.0;
+  m.seam_length = edge_cut;
   if (width > 0 && height > 0) m.overlaps = count_overlapping_texels(model, uv_set, width, height);
   return m;
 }

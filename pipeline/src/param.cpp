@@ -154,11 +154,19 @@ std::string param_report_json(const ParamResult& r, const ParamOptions& o, const
   j["flipped"] = r.metrics.flipped;
   j["overlaps"] = r.metrics.overlaps;
   j["seam_ratio"] = r.metrics.seam_ratio;
+  j["seam_length"] = r.metrics.seam_length;
   j["degenerate_triangles"] = r.projection ? r.metrics.degenerate_3d : r.atlas.degenerate_triangles;
   j["objects_kept"] = r.objects_kept;
   if (!r.projection) {
     j["nonmanifold_edges"] = r.atlas.nonmanifold_edges;
     j["split_charts"] = r.atlas.split_charts;
+    j["merged_charts"] = r.atlas.merged_charts;
+    const char* rotate = o.atlas.pack_rotate == PackRotate::None      ? "none"
+                         : o.atlas.pack_rotate == PackRotate::Quarter ? "90"
+                                                                      : "free";
+    j["pack"] = {{"rotate", rotate},
+                 {"effort", o.atlas.pack_effort},
+                 {"utilization_by_effort", r.atlas.utilization_by_effort}};
     j["seconds"] = {{"segment", r.atlas.seconds_segment},
                     {"parametrize", r.atlas.seconds_parametrize},
                     {"pack", r.atlas.seconds_pack},

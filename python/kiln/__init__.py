@@ -41,12 +41,13 @@ __all__ = [
 
 def param(model, method="lscm", size=1024, padding=4, lightmap=False, *, texels_per_unit=None,
           max_stretch=4.0, reparam=False, uv_set=None, center=None, axis=(0, 0, 1), threads=None,
-          progress=None):
+          progress=None, pack_rotate="free", pack_effort=4):
     """``kiln param``: gives `model` UVs (UV set 0, or 1 with `lightmap`; `uv_set` to choose).
 
     method: lscm, arap, conformal, authalic, mvc, box (atlases) or spherical, cylindrical,
     planar (projections). size: N, "WxH" or (W, H). Objects that already have the UV set keep it
-    unless `reparam`. The model is changed only when the call succeeds. Returns the report of
+    unless `reparam`. pack_rotate: free, 90 or none; pack_effort: placement orders the packer
+    tries (1..64). The model is changed only when the call succeeds. Returns the report of
     ``kiln param --report`` as a dict (charts, utilization, stretch, ...); the run's warnings are
     issued as RuntimeWarning.
     """
@@ -55,7 +56,7 @@ def param(model, method="lscm", size=1024, padding=4, lightmap=False, *, texels_
     report, warnings = _kiln._param(model, dict(
         method=method, size=size, padding=padding, lightmap=lightmap, texels_per_unit=texels_per_unit,
         max_stretch=max_stretch, reparam=reparam, uv_set=uv_set, center=center, axis=axis,
-        threads=threads, progress=progress))
+        threads=threads, progress=progress, pack_rotate=pack_rotate, pack_effort=pack_effort))
     for w in warnings:
         _warnings.warn(w, RuntimeWarning, stacklevel=2)
     return report

@@ -28,6 +28,11 @@ ParamOptions param_options(const py::dict& d) {
   o.atlas.max_stretch = get<double>(d, "max_stretch", 4.0);
   if (!(o.atlas.max_stretch >= 1.0 && o.atlas.max_stretch <= 1e9)) throw py::value_error("max_stretch: must be within 1..1e9");
   o.atlas.reparam = get<bool>(d, "reparam", false);
+  std::string rotate = get<std::string>(d, "pack_rotate", "free");
+  check_choice(rotate, "pack_rotate", {"free", "90", "none"});
+  o.atlas.pack_rotate = rotate == "none" ? PackRotate::None : rotate == "90" ? PackRotate::Quarter : PackRotate::Free;
+  o.atlas.pack_effort = get<int>(d, "pack_effort", 4);
+  check_range(o.atlas.pack_effort, 1, 64, "pack_effort");
   o.lightmap = lightmap;
   o.uv_set = get<int>(d, "uv_set", -1);
   if (o.uv_set != -1) check_range(o.uv_set, 0, 7, "uv_set");

@@ -69,7 +69,8 @@ TEST_P(ReferenceMesh, ChartsAreValidDisks) {
   EXPECT_EQ(count_overlapping_texels(m, 0, 1024, 1024), 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Meshes, ReferenceMesh, testing::Values("spot", "teapot", "rocker-arm", "fandisk"));
+// The bunny is a scan (69k triangles, irregular): the boundary smoothing and free turns on real data.
+INSTANTIATE_TEST_SUITE_P(Meshes, ReferenceMesh, testing::Values("spot", "teapot", "rocker-arm", "fandisk", "stanford-bunny"));
 
 // Chart of the triangle covering each texel center of a width x height atlas (-1: none).
 std::vector<int> chart_per_texel(const Object& o, const std::vector<int>& chart_of, int width, int height) {

@@ -112,7 +112,10 @@ TEST(ParamCli, BoxAtlasPacksWithoutOverlaps) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::ifstream f(dir / "r.json");
   nlohmann::json j = nlohmann::json::parse(f);
-  EXPECT_GE(j["charts"].get<int>(), 3);  // one per box face some triangle faces most (woody: 5)
+  // Woody is flat: every triangle faces +z, so the box gives one chart, an exact projection. A
+  // split would lengthen its outline by more than it gains in density, so it stays whole.
+  EXPECT_EQ(j["charts"].get<int>(), 1);
+  EXPECT_NEAR(j["stretch_l2"].get<double>(), 1.0, 1e-9);
   EXPECT_EQ(j["overlaps"], 0);
   EXPECT_EQ(j["flipped"], 0);
   EXPECT_GT(j["utilization"].get<double>(), 0.2);

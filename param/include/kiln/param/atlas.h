@@ -22,6 +22,10 @@ enum class AtlasMethod {
   Box,                // each triangle projected onto the cube face its normal points at
 };
 
+// Turns the packer may give a chart (`--pack-rotate free|90|none`): any of 16 evenly spaced
+// ones, the four quarter turns, or none (charts keep the orientation their solve gave them).
+enum class PackRotate { Free, Quarter, None };
+
 struct AtlasOptions {
   AtlasMethod method = AtlasMethod::LSCM;
   int uv_set = 0;                 // written here; lower sets are created empty if absent
@@ -32,6 +36,8 @@ struct AtlasOptions {
   bool reparam = false;           // false: objects that already have UV set uv_set keep it
   double cone_degrees = 40;       // segmentation normal cone half-angle
   double merge_tolerance = 0.004; // neighbours merge while the union's L2 stretch stays below 1 + this
+  PackRotate pack_rotate = PackRotate::Free;
+  int pack_effort = 4;            // placement orders the packer tries (1..64); more is denser and slower
 };
 
 struct AtlasReport {
@@ -46,6 +52,9 @@ struct AtlasReport {
   size_t nonmanifold_edges = 0;
   size_t split_charts = 0;         // charts split after a failed, flipped or stretched solve
   size_t merged_charts = 0;        // merges accepted after flattening
+  // Fixed size: the charts' UV area over the atlas area reached after each placement order
+  // (pack_effort entries; the last is the layout kept, before the final conservative masks).
+  std::vector<double> utilization_by_effort;
   double seconds_segment = 0, seconds_parametrize = 0, seconds_pack = 0, seconds_total = 0;
   // Per parametrized object (model.objects order), per triangle: its chart, -1 for degenerate
   // triangles; empty for objects that were kept. For previews.
@@ -54,7 +63,8 @@ struct AtlasReport {
 
 // Builds the atlas into UV set options.uv_set of every object (all objects share one atlas,
 // which is what lightmaps need). Deterministic for any thread count. Throws kiln::Error for bad
-// options (size outside 1..16384, negative padding, max_stretch < 1).
+// options (size outside 1..16384, negative padding, max_stretch < 1, pack_effort
+// outside 1..64).
 AtlasReport build_atlas(Model& model, const AtlasOptions& options, const ProgressFn& progress = {});
 
 }  // namespace kiln

@@ -42,6 +42,7 @@ struct UvMetrics {
   // Length of interior edges whose two sides have different UVs / length of all edges; edges of
   // the welded surface (kiln/mesh/weld.h), so vertices split at UV seams are one vertex.
   double seam_ratio = 0.0;
+  double seam_length = 0.0;     // the length of those cut edges (world units, through the transforms)
   size_t overlaps = 0;          // texels whose center more than one triangle covers (count_overlapping_texels)
 };
 

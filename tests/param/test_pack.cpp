@@ -1,0 +1,319 @@
+// The packer (param/src/pack.h), the LSCM solver (param/src/lscm.h) and the segmentation's
+// boundary smoothing (param/src/segment.h), all private to kiln_param, on inputs whose answers
+// are known: footprints from the boundary equal footprints from the triangles, a chart nests in
+// another's hole, turns stay within the rotation mode, effort never loses density, a planar
+// patch flattens isometrically, and a solve from a guess reaches the direct solution.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "../../param/src/atlas_mesh.h"
+#include "../../param/src/lscm.h"
+#include "../../param/src/pack.h"
+#include "../../param/src/segment.h"
+#include "kiln/mesh/io.h"
+#include "kiln/param/atlas.h"
+#include "kiln/param/metrics.h"
+#include "test_support.h"
+
+namespace kiln {
+namespace {
+
+using detail::PackChart;
+using detail::PackOptions;
+using detail::PackResult;
+using detail::PackRotation;
+
+// A chart as the packer sees it, owning its arrays.
+struct OwnedChart {
+  std::vector<Vec2> uv;
+  std::vector<std::array<uint32_t, 3>> tris;
+  std::vector<std::array<uint32_t, 2>> boundary;
+  PackChart view(bool with_boundary) const {
+    PackChart c;
+    c.uv = &uv, c.tris = &tris;
+    if (with_boundary) c.boundary = boundary;
+    return c;
+  }
+};
+
+// An annulus (or, with inner = 0, a disk as a fan) of `segments` wedges, counter-clockwise,
+// its vertices jittered so that edges meet texel rows at arbitrary heights.
+OwnedChart ring(double inner, double outer, int segments, Vec2 center, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
+  OwnedChart c;
+  for (int i = 0; i < segments; ++i) {
+    double a = 2 * M_PI * (i + jitter(rng)) / segments;
+    c.uv.push_back(center + Vec2{std::cos(a), std::sin(a)} * (outer + jitter(rng)));
+  }
+  if (inner > 0) {
+    for (int i = 0; i < segments; ++i) {
+      double a = 2 * M_PI * (i + 0.5 + jitter(rng)) / segments;
+      c.uv.push_back(center + Vec2{std::cos(a), std::sin(a)} * (inner + jitter(rng)));
+    }
+    auto o = [&](int i) { return uint32_t(i % segments); };
+    auto n = [&](int i) { return uint32_t(segments + i % segments); };
+    for (int i = 0; i < segments; ++i) {
+      c.tris.push_back({o(i), o(i + 1), n(i)});
+      c.tris.push_back({n(i), o(i + 1), n(i + 1)});
+      c.boundary.push_back({o(i), o(i + 1)});
+      c.boundary.push_back({n(i + 1), n(i)});
+    }
+  } else {
+    c.uv.push_back(center);
+    for (int i = 0; i < segments; ++i) {
+      c.tris.push_back({uint32_t(i), uint32_t((i + 1) % segments), uint32_t(segments)});
+      c.boundary.push_back({uint32_t(i), uint32_t((i + 1) % segments)});
+    }
+  }
+  return c;
+}
+
+OwnedChart square(double side, Vec2 center) {
+  OwnedChart c;
+  double h = side / 2;
+  c.uv = {center + Vec2{-h, -h}, center + Vec2{h, -h}, center + Vec2{h, h}, center + Vec2{-h, h}};
+  c.tris = {{0, 1, 2}, {0, 2, 3}};
+  c.boundary = {{0, 1}, {1, 2}, {2, 3}, {3, 0}};
+  return c;
+}
+
+std::vector<PackChart> views(const std::vector<OwnedChart>& charts, bool with_boundary) {
+  std::vector<PackChart> out;
+  for (const OwnedChart& c : charts) out.push_back(c.view(with_boundary));
+  return out;
+}
+
+std::vector<OwnedChart> assorted_charts() {
+  std::vector<OwnedChart> charts;
+  for (int i = 0; i < 12; ++i)
+    charts.push_back(i % 3 == 0 ? ring(3 + i, 9 + 2 * i, 17 + i, {0.37 * i, -1.3 * i}, unsigned(i))
+                                : ring(0, 4 + 1.7 * i, 11 + i, {2.0 * i, 0.5}, unsigned(100 + i)));
+  return charts;
+}
+
+TEST(Pack, FootprintFromTheBoundaryIsTheTrianglesFootprint) {
+  // The packer rasterizes a chart from its boundary (even-odd fill plus every texel an edge
+  // touches); the layout must be exactly the one from rasterizing every triangle.
+  std::vector<OwnedChart> charts = assorted_charts();
+  for (int padding : {0, 3}) {
+    PackOptions o;
+    o.width = o.height = 256;
+    o.padding = padding;
+    PackResult a = detail::pack_charts(views(charts, true), o);
+    PackResult b = detail::pack_charts(views(charts, false), o);
+    ASSERT_TRUE(a.ok && b.ok);
+    EXPECT_EQ(a.scale, b.scale) << padding;
+    EXPECT_EQ(a.angle, b.angle) << padding;
+    for (size_t i = 0; i < charts.size(); ++i) {
+      EXPECT_EQ(a.offset[i].x, b.offset[i].x) << padding << " chart " << i;
+      EXPECT_EQ(a.offset[i].y, b.offset[i].y) << padding << " chart " << i;
+    }
+  }
+}
+
+TEST(Pack, ASmallChartNestsInTheHoleOfARing) {
+  // At a fixed density the packer picks the smallest atlas: the square fits only inside the
+  // ring's hole (radius 30 texels) when the atlas is not wide enough to hold it beside the ring.
+  std::vector<OwnedChart> charts = {ring(30, 50, 64, {0, 0}, 7), square(20, {200, 200})};
+  PackOptions o;
+  o.texels_per_unit = 1;
+  o.padding = 2;
+  o.rotation = PackRotation::None;
+  PackResult r = detail::pack_charts(views(charts, true), o);
+  ASSERT_TRUE(r.ok);
+  // Chart coordinates map to texels by p * scale + offset (angle 0).
+  Vec2 ring_center = r.offset[0];
+  Vec2 square_center = Vec2{200, 200} + r.offset[1];
+  EXPECT_LT(length(square_center - ring_center), 30 - 10 * std::sqrt(2.0) + 1e-9);  // measured: 15 texels off the center, atlas 111 x 101
+  EXPECT_LE(double(r.width) * r.height, 110.0 * 110.0);
+}
+
+TEST(Pack, TurnsStayWithinTheRotationMode) {
+  std::vector<OwnedChart> charts = assorted_charts();
+  for (PackRotation mode : {PackRotation::None, PackRotation::Quarter, PackRotation::Free}) {
+    PackOptions o;
+    o.width = o.height = 256;
+    o.rotation = mode;
+    PackResult r = detail::pack_charts(views(charts, true), o);
+    ASSERT_TRUE(r.ok);
+    double step = mode == PackRotation::Free ? M_PI / 8 : M_PI / 2;
+    for (size_t i = 0; i < charts.size(); ++i) {
+      if (mode == PackRotation::None) {
+        EXPECT_EQ(r.angle[i], 0.0) << i;
+        continue;
+      }
+      double turns = (r.angle[i] - detail::best_orientation(charts[i].uv)) / step;
+      EXPECT_NEAR(turns, std::round(turns), 1e-9) << i;
+    }
+  }
+}
+
+TEST(Pack, MoreEffortNeverLosesDensity) {
+  std::vector<OwnedChart> charts = assorted_charts();
+  PackOptions o;
+  o.width = o.height = 256;
+  o.effort = 6;
+  PackResult many = detail::pack_charts(views(charts, true), o);
+  ASSERT_EQ(many.fill_by_effort.size(), 6u);
+  for (size_t k = 1; k < many.fill_by_effort.size(); ++k)
+    EXPECT_GE(many.fill_by_effort[k], many.fill_by_effort[k - 1]);
+  o.effort = 1;
+  PackResult one = detail::pack_charts(views(charts, true), o);
+  ASSERT_EQ(one.fill_by_effort.size(), 1u);
+  EXPECT_EQ(one.fill_by_effort[0], many.fill_by_effort[0]);  // the same first order, the same result
+  EXPECT_GE(many.scale, one.scale);
+}
+
+TEST(Pack, AtlasReportsTheEffortAndRefusesBadEffort) {
+  Model m = load_mesh(test::data_dir() / "meshes" / "suzanne.obj");
+  for (Object& o : m.objects) o.uvs.clear();
+  AtlasOptions o;
+  o.width = o.height = 512;
+  o.pack_effort = 3;
+  AtlasReport r = build_atlas(m, o);
+  ASSERT_EQ(r.utilization_by_effort.size(), 3u);
+  // The reported fill is the charts' UV area over the square at the kept scale: what the
+  // metrics measure on the written UVs.
+  EXPECT_NEAR(r.utilization_by_effort.back(), r.metrics.utilization, 1e-9);
+  o.pack_effort = 0;
+  EXPECT_THROW(build_atlas(m, o), Error);
+  o.pack_effort = 65;
+  EXPECT_THROW(build_atlas(m, o), Error);
+}
+
+// Conformal stretch of a flattening: the mean of sigma_max / sigma_min over its triangles.
+double worst_anisotropy(const std::vector<Vec3>& p, const std::vector<std::array<uint32_t, 3>>& tris,
+                        const std::vector<Vec2>& uv) {
+  double worst = 1;
+  for (const auto& t : tris) {
+    Vec3 q[3] = {p[t[0]], p[t[1]], p[t[2]]};
+    Vec2 u[3] = {uv[t[0]], uv[t[1]], uv[t[2]]};
+    TriangleStretch s = triangle_stretch(q, u);
+    worst = std::max(worst, s.sigma_max / s.sigma_min);
+  }
+  return worst;
+}
+
+// A randomly triangulated unit square, tilted into 3D.
+void planar_patch(std::vector<Vec3>& p, std::vector<std::array<uint32_t, 3>>& tris, bool curved) {
+  Model m = test::unit_square(20, 3);
+  const Object& o = m.objects[0];
+  tris = o.triangles;
+  p.clear();
+  for (Vec3 q : o.positions) {
+    double z = curved ? 0.4 * std::sin(2.5 * q.x) * std::cos(1.5 * q.y) : 0;
+    p.push_back(Vec3{0.6 * q.x + 5, 0.8 * q.x - 2, q.y + 1} + Vec3{0.8, -0.6, 0} * z);
+  }
+}
+
+TEST(Lscm, APlanarPatchFlattensIsometricallyUpToScale) {
+  std::vector<Vec3> p;
+  std::vector<std::array<uint32_t, 3>> tris;
+  planar_patch(p, tris, false);
+  std::vector<Vec2> uv;
+  std::string why;
+  ASSERT_TRUE(detail::lscm(p, tris, uv, why)) << why;
+  EXPECT_LT(worst_anisotropy(p, tris, uv), 1 + 1e-7);
+  // Pinned at their 3D distance: the map is an isometry, so every edge keeps its length.
+  for (const auto& t : tris) EXPECT_NEAR(length(uv[t[1]] - uv[t[0]]), length(p[t[1]] - p[t[0]]), 1e-7);
+}
+
+TEST(Lscm, ASolveFromAGuessReachesTheDirectSolution) {
+  std::vector<Vec3> p;
+  std::vector<std::array<uint32_t, 3>> tris;
+  planar_patch(p, tris, true);
+  std::vector<Vec2> direct, guess, solved;
+  std::string why;
+  ASSERT_TRUE(detail::lscm(p, tris, direct, why)) << why;
+  // A guess off by a smooth bend and noise, but with the two pinned vertices (the extremes of
+  // the longest bounding-box axis, here y) where the direct solve put them.
+  guess = direct;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.01);
+  double lo = INFINITY, hi = -INFINITY;
+  for (const Vec3& q : p) lo = std::min(lo, q.y), hi = std::max(hi, q.y);
+  for (size_t i = 0; i < p.size(); ++i)
+    if (p[i].y != lo && p[i].y != hi) guess[i] = guess[i] + Vec2{0.05 * std::sin(3 * direct[i].y) + noise(rng), noise(rng)};
+  ASSERT_TRUE(detail::lscm(p, tris, solved, why, &guess, 2000)) << why;
+  double worst = 0;
+  for (size_t i = 0; i < p.size(); ++i) worst = std::max(worst, length(solved[i] - direct[i]));
+  EXPECT_LT(worst, 1e-5);
+}
+
+TEST(Lscm, ADegenerateChartIsRefused) {
+  std::vector<Vec3> p(3, Vec3{1, 2, 3});
+  std::vector<std::array<uint32_t, 3>> tris = {{0, 1, 2}};
+  std::vector<Vec2> uv;
+  std::string why;
+  EXPECT_FALSE(detail::lscm(p, tris, uv, why));
+  EXPECT_FALSE(why.empty());
+}
+
+TEST(Atlas, ALargePlanarPatchIsHalvedAndMergedBackIntoOneChart) {
+  // 80k triangles: above the direct solve's limit, so it is halved before flattening and the
+  // merge rounds join the halves from their solutions (conjugate gradients).
+  Model m = test::unit_square(200, 11);
+  for (Object& o : m.objects) o.uvs.clear(), o.normals = {};
+  AtlasOptions o;
+  o.width = o.height = 512;
+  AtlasReport r = build_atlas(m, o);
+  EXPECT_EQ(r.charts, 1u);
+  EXPECT_GE(r.merged_charts, 1u);
+  EXPECT_LT(r.metrics.stretch_l2, 1 + 1e-6);
+  EXPECT_EQ(r.metrics.flipped, 0u);
+  EXPECT_EQ(r.metrics.overlaps, 0u);
+}
+
+// The summed length of chart boundaries (edges between two faces of different charts).
+double boundary_length(const detail::AtlasMesh& mesh, const std::vector<std::vector<uint32_t>>& charts) {
+  std::vector<uint32_t> owner(mesh.face_count(), detail::kNone);
+  for (uint32_t c = 0; c < charts.size(); ++c)
+    for (uint32_t f : charts[c]) owner[f] = c;
+  double sum = 0;
+  for (uint32_t f = 0; f < mesh.face_count(); ++f)
+    for (int e = 0; e < 3; ++e) {
+      uint32_t g = mesh.neighbor[f][e];
+      if (g != detail::kNone && owner[g] != owner[f]) sum += mesh.edge_length(f, e);
+    }
+  return sum / 2;
+}
+
+bool connected(const detail::AtlasMesh& mesh, const std::vector<uint32_t>& faces) {
+  std::vector<uint8_t> in(mesh.face_count(), 0), seen(mesh.face_count(), 0);
+  for (uint32_t f : faces) in[f] = 1;
+  std::vector<uint32_t> stack = {faces[0]};
+  seen[faces[0]] = 1;
+  size_t count = 0;
+  while (!stack.empty()) {
+    uint32_t f = stack.back();
+    stack.pop_back();
+    ++count;
+    for (uint32_t g : mesh.neighbor[f])
+      if (g != detail::kNone && in[g] && !seen[g]) seen[g] = 1, stack.push_back(g);
+  }
+  return count == faces.size();
+}
+
+TEST(Segment, SmoothingShortensTheSeamsAndKeepsChartsConnected) {
+  Model m = load_mesh(test::data_dir() / "meshes" / "stanford-bunny.obj");
+  detail::AtlasMesh mesh = detail::build_atlas_mesh(m, {0});
+  detail::SegmentOptions rough, smooth;
+  rough.smooth_boundaries = false;
+  auto a = detail::segment(mesh, rough), b = detail::segment(mesh, smooth);
+  double la = boundary_length(mesh, a), lb = boundary_length(mesh, b);
+  EXPECT_LT(lb, 0.9 * la) << la << " -> " << lb;  // measured: 0.87 of the length
+  size_t faces = 0;
+  for (const auto& c : b) {
+    EXPECT_TRUE(connected(mesh, c));
+    faces += c.size();
+  }
+  size_t faces_before = 0;
+  for (const auto& c : a) faces_before += c.size();
+  EXPECT_EQ(faces, faces_before);
+}
+
+}  // namespace
+}  // namespace kiln
