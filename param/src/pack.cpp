@@ -517,7 +517,7 @@ struct ScaleSearch {
       if (next >= fail_scale) next = std::sqrt(std::max(good_scale, s * 0.5) * fail_scale);
       if (good_scale > 0 && next <= good_scale)
         next = std::sqrt(good_scale * std::min(fail_scale, good_scale * 1.05));
-      if (good_scale > 0 && fail_scale / good_scale < 1.006) break;
+      if (good_scale > 0 && fail_scale / good_scale < 1.002) break;
       if (std::fabs(next / s - 1) < 0.002) break;
       s = next;
       if (s * std::sqrt(total_area) < 1e-6) break;

@@ -38,6 +38,19 @@ def test_param_matches_the_cli(tmp_path, test_data, run_kiln):
     assert report == cli
 
 
+def test_param_pack_options(test_data):
+    model = kiln.load(test_data / "meshes" / "suzanne.obj")
+    report = kiln.param(model, size=256, reparam=True, pack_rotate="none", pack_effort=2)
+    assert report["pack"] == {"rotate": "none", "effort": 2,
+                              "utilization_by_effort": report["pack"]["utilization_by_effort"]}
+    assert len(report["pack"]["utilization_by_effort"]) == 2
+    assert report["seam_length"] > 0
+    with pytest.raises(ValueError, match="pack_rotate"):
+        kiln.param(model, pack_rotate="45")
+    with pytest.raises(ValueError, match="pack_effort"):
+        kiln.param(model, pack_effort=0)
+
+
 def test_param_projection_and_size_forms(test_data):
     model = kiln.load(test_data / "meshes" / "woody.obj")
     report = kiln.param(model, method="spherical", size=(64, 32), axis="0,1,0")

@@ -39,6 +39,25 @@ TEST(ParamCli, ReportHasEveryField) {
   EXPECT_TRUE(out.objects[0].has_uvs(0));
 }
 
+TEST(ParamCli, PackRotationAndEffortReachTheReport) {
+  fs::path dir = test::temp_dir("param-cli-pack");
+  test::Run r = test::run_kiln("param " + q(mesh("suzanne.obj")) + " -o " + q(dir / "out.obj") +
+                               " --pack-rotate 90 --pack-effort 3 --report " + q(dir / "r.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "r.json"));
+  EXPECT_EQ(j["pack"]["rotate"], "90");
+  EXPECT_EQ(j["pack"]["effort"], 3);
+  ASSERT_EQ(j["pack"]["utilization_by_effort"].size(), 3u);
+  EXPECT_NEAR(j["pack"]["utilization_by_effort"][2].get<double>(), j["utilization"].get<double>(), 1e-9);
+  EXPECT_GT(j["seam_length"].get<double>(), 0.0);
+  for (const char* bad : {"--pack-rotate 45", "--pack-effort 0", "--pack-effort 65"}) {
+    test::Run b = test::run_kiln("param " + q(mesh("suzanne.obj")) + " -o " + q(dir / "bad.obj") + " " + bad);
+    EXPECT_EQ(b.exit_code, 2) << bad;
+    EXPECT_NE(b.err.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << b.err;
+    EXPECT_FALSE(fs::exists(dir / "bad.obj"));
+  }
+}
+
 TEST(ParamCli, LightmapPacksInputsIntoUvSetOne) {
   fs::path dir = test::temp_dir("param-cli-lightmap");
   test::Run r = test::run_kiln("param " + q(mesh("woody.obj")) + " " + q(mesh("suzanne.obj")) + " --lightmap -o " +
