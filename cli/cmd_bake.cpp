@@ -97,6 +97,11 @@ void print_light_summary(const LightBake& b) {
                 s.before.edges, s.before.mean, s.after.mean, s.before.max, s.after.max);
   std::printf("%zu rays in %.3f s, %.1f samples/texel (max %d), estimated RMS relative error %.4f\n", result.rays,
               result.seconds, result.samples_mean, result.samples_max, result.rms_relative_error);
+  const BakePlan& p = result.plan;
+  if (p.piloted && result.rays > 0 && result.seconds > 0)
+    std::printf("estimated %zu rays (%+.0f %%), %.3f s (%+.0f %%) by a %dx%d pilot\n", p.estimated_rays,
+                100 * (double(p.estimated_rays) / double(result.rays) - 1), p.estimated_seconds,
+                100 * (p.estimated_seconds / result.seconds - 1), p.pilot_width, p.pilot_height);
 }
 
 // --html: its directory must exist (or be --out, created by the bake's outputs), checked before

@@ -812,7 +812,56 @@ void add_passes(const BakePlan& plan, size_t G, const BakeTotals& totals, LightB
     if (totals.conv_n[k]) result.convergence.emplace_back(double(16 << k), std::sqrt(totals.conv_sum[k] / double(totals.conv_n[k])));
 }
 
-LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeSettings& st,
+// The pilot of pilot_plan: every image baked at reduced resolution with the bake's own ray
+// scene and samplers into a result that is thrown away; its figures, scaled by the ratio of
+// texels, become the plan's estimates.
+constexpr int kPilotDivisor = 8, kPilotMinSide = 64;
+
+void run_pilot(const BakeContext& cx, BakePlan& plan, double setup_seconds) {
+  const int pw = std::max(std::min(plan.width, kPilotMinSide), plan.width / kPilotDivisor);
+  const int ph = std::max(std::min(plan.height, kPilotMinSide), plan.height / kPilotDivisor);
+  if (pw >= plan.width && ph >= plan.height) return;  // the pilot would be the bake
+  BakePlan small = plan;
+  small.width = pw, small.height = ph;
+  LightBakeSettings sst = cx.st;
+  sst.width = pw, sst.height = ph;
+  // Shown as its own stage; cancelling still works through the caller's callback.
+  sst.progress = cx.st.progress ? ProgressFn([&](std::string_view, double f) { cx.st.progress("pilot", f); })
+                                : ProgressFn();
+  const BakeContext pcx{cx.scene, sst, small, cx.geo, cx.baker, cx.rays, nullptr};
+  const size_t G = cx.baker.groups();
+  LightBakeResult scratch;
+  BakeTotals totals;
+  totals.rays.assign(2 * G + 1, 0);
+  Stopwatch timer;
+  if (plan.per_object) {
+    for (size_t i = 0; i < plan.receivers.size(); ++i)
+      bake_image(pcx, i, {plan.receivers[i]}, plan.images[i] + "_", scratch, totals);
+  } else {
+    bake_image(pcx, 0, plan.receivers, "", scratch, totals);
+  }
+  add_passes(small, G, totals, scratch);
+  const double seconds = timer.seconds();
+  const double ratio = double(plan.width) * plan.height / (double(pw) * ph);
+  auto scaled = [ratio](size_t rays) { return size_t(std::llround(double(rays) * ratio)); };
+  plan.analytic_rays = plan.estimated_rays, plan.analytic_seconds = plan.estimated_seconds;
+  for (size_t q = 0; q < G; ++q) plan.sources[q].estimated_rays = scaled(totals.rays[q]);
+  plan.estimated_indirect_rays = scaled(totals.rays[G]);
+  plan.estimated_leak_rays = scaled(scratch.leaks.rays);
+  plan.estimated_rays = scaled(scratch.rays);
+  // The bake's time: setup, this pilot, then the images at the pilot's cost per texel.
+  plan.estimated_seconds = setup_seconds + seconds + seconds * ratio;
+  plan.piloted = true;
+  plan.pilot_width = pw, plan.pilot_height = ph;
+  plan.pilot_rays = scratch.rays;
+  plan.pilot_seconds = seconds;
+  plan.setup_seconds = setup_seconds;
+}
+
+// What `bake_lighting_in_this_arena` does: bake, assemble bands, or only plan with a pilot.
+enum class Run { Bake, Assemble, PilotOnly };
+
+LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeSettings& st, Run run,
                                             const std::vector<std::vector<std::string>>* bands = nullptr) {
   Stopwatch timer;
   validate_scene(scene);
@@ -841,6 +890,9 @@ LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeS
   Baker baker(scene, st, plan, rays.get(), env.get(), emit.get());
   const size_t G = baker.groups();
   BakeContext cx{scene, st, plan, geo, baker, rays.get(), bands};
+  // Band bakes and their assembly are parts of a bake another process estimated (or none).
+  if (run != Run::Assemble && st.rows.whole()) run_pilot(cx, result.plan, timer.seconds());
+  if (run == Run::PilotOnly) return result;
   BakeTotals totals;
   totals.rays.assign(2 * G + 1, 0);
   if (plan.per_object) {
@@ -859,18 +911,25 @@ LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeS
 
 LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& st) {
   if (st.threads < 0) throw Error("threads must be >= 0 (0 = all cores)");
-  if (st.threads == 0) return bake_lighting_in_this_arena(scene, st);
+  if (st.threads == 0) return bake_lighting_in_this_arena(scene, st, Run::Bake);
   tbb::task_arena arena(st.threads);  // its own, as bake() does
-  return arena.execute([&] { return bake_lighting_in_this_arena(scene, st); });
+  return arena.execute([&] { return bake_lighting_in_this_arena(scene, st, Run::Bake); });
+}
+
+BakePlan pilot_plan(const Scene& scene, const LightBakeSettings& st) {
+  if (st.threads < 0) throw Error("threads must be >= 0 (0 = all cores)");
+  if (st.threads == 0) return bake_lighting_in_this_arena(scene, st, Run::PilotOnly).plan;
+  tbb::task_arena arena(st.threads);
+  return arena.execute([&] { return bake_lighting_in_this_arena(scene, st, Run::PilotOnly).plan; });
 }
 
 LightBakeResult finish_lighting(const Scene& scene, const LightBakeSettings& st,
                                 const std::vector<std::vector<std::string>>& bands) {
   if (st.threads < 0) throw Error("threads must be >= 0 (0 = all cores)");
   if (bands.empty()) throw Error("finish_lighting: no bands to assemble");
-  if (st.threads == 0) return bake_lighting_in_this_arena(scene, st, &bands);
+  if (st.threads == 0) return bake_lighting_in_this_arena(scene, st, Run::Assemble, &bands);
   tbb::task_arena arena(st.threads);
-  return arena.execute([&] { return bake_lighting_in_this_arena(scene, st, &bands); });
+  return arena.execute([&] { return bake_lighting_in_this_arena(scene, st, Run::Assemble, &bands); });
 }
 
 Image combine_images(const std::vector<Image>& images, const std::vector<double>& weights,

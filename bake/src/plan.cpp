@@ -485,6 +485,10 @@ std::string plan_json(const BakePlan& p, const Scene& scene) {
   j["estimated_points"] = p.estimated_points;
   j["estimated_rays"] = p.estimated_rays;
   j["estimated_seconds"] = p.estimated_seconds;
+  if (p.piloted)
+    j["pilot"] = {{"size", {p.pilot_width, p.pilot_height}}, {"rays", p.pilot_rays}, {"seconds", p.pilot_seconds},
+                  {"setup_seconds", p.setup_seconds}, {"analytic_rays", p.analytic_rays},
+                  {"analytic_seconds", p.analytic_seconds}};
   return j.dump(2) + "\n";
 }
 
@@ -551,6 +555,11 @@ std::string plan_text(const BakePlan& p, const Scene& scene) {
   std::snprintf(line, sizeof line, "  estimate: %.0f surface points, %zu rays, %.2f s\n", p.estimated_points,
                 p.estimated_rays, p.estimated_seconds);
   out += line;
+  if (p.piloted) {
+    std::snprintf(line, sizeof line, "            measured by a %dx%d pilot: %zu rays in %.3f s after %.3f s of setup\n",
+                  p.pilot_width, p.pilot_height, p.pilot_rays, p.pilot_seconds, p.setup_seconds);
+    out += line;
+  }
   return out;
 }
 

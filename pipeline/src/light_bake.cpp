@@ -116,7 +116,7 @@ ScenePlan plan_scene(Scene& scene, LightBakeSettings settings) {
   ScenePlan p;
   p.uvs = choose_lightmap_uvs(scene, settings);
   settings.uv_set = p.uvs.uv_set;
-  p.plan = plan_lighting(scene, settings);
+  p.plan = pilot_plan(scene, settings);
   return p;
 }
 

@@ -105,7 +105,17 @@ struct LightBakeResult {
 // Bakes the maps of settings.maps ("irradiance", "lightmap") into one atlas of the receivers,
 // or with settings.per_object into one image per receiver (maps <object>_<map>).
 // Throws kiln::Error for unknown maps, no receiver with the UV set, bad settings.
+// A whole-image bake first runs the pilot of pilot_plan with its own ray scene (a few per cent
+// of its rays), so result.plan's estimates are the pilot's, to set beside result.rays and
+// result.seconds (which include the pilot's time, not its rays).
 LightBakeResult bake_lighting(const Scene& scene, const LightBakeSettings& settings);
+
+// The plan with estimates measured rather than guessed: the same bake at an eighth of the
+// resolution each way (at least 64 texels a side) is traced with the real ray scene and
+// samplers, and its rays (per pass) and seconds scale by the ratio of texels; setup (plan,
+// ray scene) is timed as it is. Where the pilot would be the bake itself (images of 64 texels
+// a side or less), the analytic estimates of plan_lighting stay. Throws as bake_lighting.
+BakePlan pilot_plan(const Scene& scene, const LightBakeSettings& settings);
 
 // The bake of `settings` (rows: the whole image) made from band bakes instead of tracing: each
 // bands[k] is the `bands` of a bake of the same scene and settings but for rows, and together

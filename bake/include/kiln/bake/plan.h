@@ -108,9 +108,18 @@ struct BakePlan {
   double target_error = 0;
   bool needs_ray_scene = false;           // any ray is traced at all
   double estimated_points = 0;            // surface points (covered samples), from the UV area
+  // The estimates (rays per source and pass, all rays, seconds): from the UV area and a fixed
+  // ray rate, or, once `piloted`, measured by a pilot bake (kiln/bake/lighting.h) and scaled.
   size_t estimated_rays = 0;
   double estimated_seconds = 0;
   size_t estimated_indirect_rays = 0;
+  bool piloted = false;
+  int pilot_width = 0, pilot_height = 0;
+  size_t pilot_rays = 0;                  // what the pilot traced
+  double pilot_seconds = 0;               // its rasterizing, tracing and maps
+  double setup_seconds = 0;               // plan, ray scene and samplers, before any texel
+  size_t analytic_rays = 0;               // the estimates before the pilot
+  double analytic_seconds = 0;
 
   const PlannedSource* find(SourceKind kind) const;
 };
