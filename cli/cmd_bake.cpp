@@ -97,6 +97,12 @@ void print_light_summary(const LightBake& b) {
                 s.before.edges, s.before.mean, s.after.mean, s.before.max, s.after.max);
   std::printf("%zu rays in %.3f s, %.1f samples/texel (max %d), estimated RMS relative error %.4f\n", result.rays,
               result.seconds, result.samples_mean, result.samples_max, result.rms_relative_error);
+  if (result.denoise.ran)
+    std::printf("denoised in %.3f s, error estimated from two halves of %d and %d samples: RMS/mean %.4f -> %.4f, "
+                "RMS relative %.4f -> %.4f\n",
+                result.denoise.seconds, result.denoise.samples[0], result.denoise.samples[1],
+                result.denoise.normalized_rmse_before, result.denoise.normalized_rmse_after,
+                result.denoise.rms_relative_error_before, result.denoise.rms_relative_error_after);
   const BakePlan& p = result.plan;
   if (p.piloted && result.rays > 0 && result.seconds > 0)
     std::printf("estimated %zu rays (%+.0f %%), %.3f s (%+.0f %%) by a %dx%d pilot\n", p.estimated_rays,
@@ -174,6 +180,11 @@ int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const
   check_output_dir(out.dir);
   check_html_dir(args);
 
+  if (!args.tile.empty() && settings.denoise)
+    throw UsageError{"--denoise: not with --tile (the filter needs the whole image)"};
+  if (settings.denoise && settings.target_error > 0)
+    throw UsageError{"--denoise: takes --samples N, not --target-error (its error comes from two halves of N)"};
+  if (settings.denoise && settings.samples < 2) throw UsageError{"--denoise: needs --samples 2 or more"};
   if (!args.tile.empty()) return run_light_tile(args, std::move(settings), out, global);
   LightBake b = bake_scene(load_scene_or_mesh(args.scene.scene, args.low, scene_options(args.scene)), settings);
   end_progress();
@@ -382,6 +393,9 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   std::vector<MapKind> maps = parse_map_flag(args.maps);
   if (traits(maps[0]).lighting) return run_light_bake(args, maps, global);
   if (!args.scene.scene.empty()) throw UsageError{"--scene: only for the lighting maps irradiance and lightmap"};
+  if (args.scene.denoise)
+    throw UsageError{"--denoise: for the lighting maps irradiance and lightmap (ao is not denoised yet)"};
+  if (args.scene.seed) throw UsageError{"--seed: for the lighting maps irradiance and lightmap"};
   if (args.low.empty()) throw UsageError{"--low: required for geometry maps"};
   if (args.pack_orm && std::find(maps.begin(), maps.end(), MapKind::Ao) == maps.end())
     throw UsageError{"--pack-orm: needs ao in --maps (the ORM image's R channel is the ambient occlusion)"};

@@ -18,6 +18,8 @@ struct SceneArgs {
   bool direct_only = false, indirect_only = false, per_light = false, per_object = false, directional = false;
   std::string leaks = "move";
   double leak_distance = 1.0;
+  uint32_t seed = 0;
+  bool denoise = false;
   CLI::Option *env_intensity_opt = nullptr, *env_rotation_opt = nullptr;
 };
 
@@ -31,7 +33,7 @@ struct LightShapeArgs {
 
 // --scene (required when `scene_required`), --env, --env-color, --env-intensity, --env-rotation,
 // --bounces, --direct-only, --indirect-only, --per-light, --leaks, --leak-distance,
-// --directional, --per-object.
+// --directional, --per-object, --seed, --denoise.
 void add_scene_flags(CLI::App& app, SceneArgs& args, bool scene_required);
 // --maps, --size, --supersample, --padding, --uv-set, --samples, --target-error, --max-samples,
 // --error-map.

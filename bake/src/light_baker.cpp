@@ -37,6 +37,7 @@
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/timer.h"
 #include "kiln/raster/padding.h"
+#include "light_denoise.h"
 #include "light_leaks.h"
 #include "light_texels.h"
 #include "plan_internal.h"
@@ -610,9 +611,17 @@ void store_texel(size_t texel, int n, const TexelWork& w, ImageTexels& out) {
   }
 }
 
+// With --denoise, the second half of every texel's samples (another seed, kiln/bake/plan.h):
+// its context, its texels, and the guide's per-texel surface filled on the way.
+struct SecondHalf {
+  const BakeContext& cx;
+  ImageTexels& out;
+  DenoiseGuide& guide;
+};
+
 // Every texel of g, rows in parallel. Blocks of rows so progress is reported from this thread only.
 void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, const std::string& prefix,
-                 ImageTexels& out) {
+                 ImageTexels& out, SecondHalf* half = nullptr) {
   const LightBakeSettings& st = cx.st;
   const size_t G = cx.baker.groups();
   auto bake_row = [&](int y) {
@@ -628,6 +637,17 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
                         ? sampled_terms(cx, g.image_texel(x, y), w, out.error[texel], out.rel_error2[texel])
                         : 0;
       store_texel(texel, n, w, out);  // w.sto* are read only when n > 0
+      if (!half) continue;
+      const int n2 = any_sampled && G > 0 ? sampled_terms(half->cx, g.image_texel(x, y), w, half->out.error[texel],
+                                                          half->out.rel_error2[texel])
+                                          : 0;
+      store_texel(texel, n2, w, half->out);
+      half->out.filled[texel] = 1;
+      Vec3 p{}, nrm{};
+      for (const SurfacePoint& sp : w.pts) p += sp.p / double(w.pts.size()), nrm += sp.n;
+      half->guide.position[texel] = p;
+      half->guide.normal[texel] = length(nrm) > 0 ? normalize(nrm) : w.pts[0].ng;
+      half->guide.object[texel] = int32_t(w.pts[0].object);
     }
     out.row_rays[size_t(y)] = w.k.rays;
     out.row_shared[size_t(y)] = w.k.shared;
@@ -641,6 +661,33 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
     tbb::parallel_for(y0, std::min(g.height, y0 + block), bake_row);
   }
   if (st.progress) st.progress(stage, 1.0);
+}
+
+// --denoise: the samples in two halves under independent seeds (their rays, leak probes and
+// exact terms shared), combined and denoised into t (light_denoise.h).
+void bake_texels_denoised(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, const std::string& prefix,
+                          ImageTexels& t, LightBakeResult& result) {
+  LightBakeSettings first = cx.st, second = cx.st;
+  first.samples = cx.st.samples - cx.st.samples / 2;
+  second.samples = cx.st.samples / 2;
+  second.seed = detail::hash32(cx.st.seed ^ 0xB5297A4DU);
+  const BakeContext cx1{cx.scene, first, cx.plan, cx.geo, cx.baker, cx.rays, nullptr};
+  const BakeContext cx2{cx.scene, second, cx.plan, cx.geo, cx.baker, cx.rays, nullptr};
+  ImageTexels t2(g.width, g.height, cx.baker.groups(), cx.st.directional);
+  DenoiseGuide guide;
+  guide.width = g.width, guide.height = g.height;
+  guide.position.assign(size_t(g.width) * g.height, Vec3{});
+  guide.normal.assign(guide.position.size(), Vec3{});
+  guide.object.assign(guide.position.size(), -1);
+  SecondHalf half{cx2, t2, guide};
+  bake_texels(cx1, g, probes, prefix, t, &half);
+  DenoiseStats& d = result.denoise;
+  d.ran = true;
+  d.samples[0] = first.samples, d.samples[1] = second.samples;
+  d.seeds[0] = first.seed, d.seeds[1] = second.seed;
+  if (cx.st.progress) cx.st.progress("denoise", 0.0);
+  detail::denoise_halves(t, t2, first.samples, second.samples, std::move(guide), d);
+  if (cx.st.progress) cx.st.progress("denoise", 1.0);
 }
 
 // The image's rays, leak probes, samples and errors, added to the bake's.
@@ -765,6 +812,8 @@ void bake_image(const BakeContext& cx, size_t image, const std::vector<uint32_t>
   ImageTexels t(g.width, g.height, G, cx.st.directional);
   if (cx.bands)
     assemble_bands(cx, image, t);
+  else if (cx.st.denoise && cx.plan.sampled)
+    bake_texels_denoised(cx, g, leak_probes(cx, receivers, g.width, g.image_height), prefix, t, result);
   else
     bake_texels(cx, g, leak_probes(cx, receivers, g.width, g.image_height), prefix, t);
   add_statistics(t, G, totals, result);
@@ -902,6 +951,8 @@ LightBakeResult bake_lighting_in_this_arena(const Scene& scene, const LightBakeS
     bake_image(cx, 0, plan.receivers, "", result, totals);
   }
   add_passes(plan, G, totals, result);
+  if (st.denoise && !plan.sampled)
+    result.warnings.push_back("denoise: nothing in this bake is sampled (every term is exact), so there is no noise to remove");
   for (const auto& w : scene.warnings) result.warnings.push_back(w);
   result.seconds = timer.seconds();
   return result;

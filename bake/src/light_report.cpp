@@ -34,6 +34,16 @@ std::string light_report_json(const LightBakeResult& result, const Scene& scene)
   j["rays_per_second"] = result.seconds > 0 ? double(result.rays) / result.seconds : 0.0;
   j["samples_per_texel"] = {{"mean", result.samples_mean}, {"max", result.samples_max}};
   j["rms_relative_error"] = result.rms_relative_error;
+  if (result.denoise.ran) {
+    const DenoiseStats& d = result.denoise;
+    j["denoise"] = {{"samples", {d.samples[0], d.samples[1]}},
+                    {"seeds", {d.seeds[0], d.seeds[1]}},
+                    {"rms_relative_error_before", d.rms_relative_error_before},
+                    {"rms_relative_error_after", d.rms_relative_error_after},
+                    {"normalized_rmse_before", d.normalized_rmse_before},
+                    {"normalized_rmse_after", d.normalized_rmse_after},
+                    {"seconds", d.seconds}};
+  }
   j["convergence"] = nlohmann::json::array();  // (samples per texel, estimated RMS relative error)
   for (const auto& [n, err] : result.convergence) j["convergence"].push_back({n, err});
   j["covered_texels"] = result.raster.covered_texels;

@@ -186,6 +186,10 @@ void validate(const LightBakeSettings& st) {
   if (!std::isfinite(st.leak_distance) || st.leak_distance < 0 || st.leak_distance > 1e6)
     throw Error("leak distance must be finite and >= 0 (texels)");
   if (st.leak_rays < 1 || st.leak_rays > 1024) throw Error("leak probe rays must be 1..1024");
+  if (st.denoise && st.target_error > 0)
+    throw Error("denoise takes a fixed sample count (samples), not a target error: its error is estimated from two halves of equal size");
+  if (st.denoise && st.samples < 2) throw Error("denoise needs at least 2 samples per texel (two halves)");
+  if (st.denoise && !st.rows.whole()) throw Error("denoise filters the whole image: it cannot run on a band of rows (a tile)");
 }
 
 // The UV set (set 1 where every receiving object has one, else 0, unless asked) and the

@@ -88,6 +88,13 @@ LightBakeSettings light_settings(const py::dict& d, std::vector<MapKind> maps) {
   s.leaks = leaks == "off" ? LeakMode::Off : leaks == "discard" ? LeakMode::Discard : LeakMode::Move;
   s.leak_distance = get<double>(d, "leak_distance", 1.0);
   if (!(s.leak_distance >= 0 && s.leak_distance <= 1e6)) throw py::value_error("leak_distance: must be within 0..1e6");
+  const long long seed = get<long long>(d, "seed", 0);
+  if (seed < 0 || seed > 0xffffffffLL) throw py::value_error("seed: must be within 0..4294967295");
+  s.seed = uint32_t(seed);
+  s.denoise = get<bool>(d, "denoise", false);
+  if (s.denoise && s.target_error > 0)
+    throw py::value_error("denoise: takes samples, not target_error (its error comes from two halves of them)");
+  if (s.denoise && s.samples < 2) throw py::value_error("denoise: needs samples of 2 or more");
   return s;
 }
 

@@ -164,6 +164,26 @@ def test_light_bake_is_byte_identical_to_the_cli(tmp_path, run_kiln):
     assert_same_files(tmp_path / "cli2", tmp_path / "py2")
 
 
+def test_light_denoise_and_seed_match_the_cli(tmp_path, run_kiln):
+    scene = write_scene(tmp_path)
+    run_kiln("bake", "--scene", scene, "--maps", "irradiance", "--size", 32, "--samples", 8, "--env-color",
+             "0.2,0.2,0.2", "--seed", 5, "--denoise", "--out", tmp_path / "cli")
+    r = kiln.bake_scene(kiln.load_scene(scene, env_color=(0.2, 0.2, 0.2)), "irradiance", size=32, samples=8,
+                        seed=5, denoise=True)
+    d = r.report["denoise"]
+    assert d["samples"] == [4, 4] and d["seeds"][0] == 5
+    assert 0 < d["normalized_rmse_after"] < d["normalized_rmse_before"]
+    r.write(tmp_path / "py")
+    assert_same_files(tmp_path / "cli", tmp_path / "py")
+    other = kiln.bake_scene(kiln.load_scene(scene, env_color=(0.2, 0.2, 0.2)), "irradiance", size=32, samples=8,
+                            seed=6, denoise=True)
+    assert not np.array_equal(other.maps["irradiance"], r.maps["irradiance"])
+    with pytest.raises(ValueError, match="denoise"):
+        kiln.bake_scene(str(scene), "irradiance", size=16, samples=8, target_error=0.1, denoise=True)
+    with pytest.raises(ValueError, match="seed"):
+        kiln.bake_scene(str(scene), "irradiance", size=16, samples=8, seed=-1)
+
+
 def write_scene(d):
     """A floor (2×2, UVs) under a point light, with a box on it casting a shadow."""
     n = 8

@@ -43,3 +43,35 @@ TEST(LightCli, EnvIrradianceOfAConstantMapAndCombine) {
 
 }  // namespace
 }  // namespace kiln
+
+namespace kiln {
+namespace {
+
+// --denoise and --seed are for light bakes; what they cannot do is a usage error naming them.
+TEST(LightCli, DenoiseAndSeedFlags) {
+  const auto dir = test::temp_dir("light-cli-denoise");
+  const std::string scene = "'" + (test::data_dir() / "blender" / "crate_scene.glb").string() + "'";
+  const std::string out = " --out '" + (dir / "o").string() + "'";
+  auto r = test::run_kiln("bake --scene " + scene + " --maps irradiance --size 96 --samples 8 --denoise --seed 3" + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("denoised in"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pilot"), std::string::npos) << r.out;
+  const std::string mesh = "'" + (test::data_dir() / "meshes" / "suzanne.obj").string() + "'";
+  struct Case {
+    std::string args, names;
+  } cases[] = {
+      {"bake --low " + mesh + " --maps ao --size 32 --denoise" + out, "--denoise"},
+      {"bake --low " + mesh + " --maps ao --size 32 --seed 4" + out, "--seed"},
+      {"bake --scene " + scene + " --maps irradiance --size 96 --denoise --target-error 0.1" + out, "--denoise"},
+      {"bake --scene " + scene + " --maps irradiance --size 96 --denoise --samples 1" + out, "--denoise"},
+      {"bake --scene " + scene + " --maps irradiance --size 96 --denoise --tile 1/2" + out, "--denoise"},
+  };
+  for (const Case& c : cases) {
+    auto bad = test::run_kiln(c.args);
+    EXPECT_EQ(bad.exit_code, 2) << c.args << "\n" << bad.err;
+    EXPECT_NE(bad.err.find(c.names), std::string::npos) << bad.err;
+  }
+}
+
+}  // namespace
+}  // namespace kiln

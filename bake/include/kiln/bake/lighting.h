@@ -78,6 +78,23 @@ struct LeakStats {
   size_t texels_discarded = 0;     // texels whose every point was discarded: uncovered, filled by padding
 };
 
+// With LightBakeSettings::denoise: the two halves and the RMS relative error of the irradiance
+// luminance over covered texels, estimated from the halves' difference: before denoising, of
+// their mean, as |A - B| / 2; after, of the denoised maps, as |D(A) - D(B)| / 2. The second
+// does not see the filter's bias (what it blurs away of the signal itself), and neither sees
+// light that both halves missed (rare paths into dark corners).
+struct DenoiseStats {
+  bool ran = false;
+  int samples[2] = {0, 0};
+  uint32_t seeds[2] = {0, 0};
+  double rms_relative_error_before = 0, rms_relative_error_after = 0;
+  // The same difference as an RMS error over the map's mean luminance: per-texel relative
+  // errors are ruled by the darkest texels (a point under an object that light reaches by rare
+  // paths), this by what the map shows.
+  double normalized_rmse_before = 0, normalized_rmse_after = 0;
+  double seconds = 0;
+};
+
 struct LightBakeResult {
   BakePlan plan;                     // what ran
   std::vector<BakedMap> maps;        // irradiance, lightmap, their per-light versions, errors
@@ -94,6 +111,7 @@ struct LightBakeResult {
   std::vector<UvOverlap> overlaps;   // one atlas: receivers whose UVs overlap (each also a warning)
   std::vector<LightSeamStats> seams; // with stitch_seams, per stitched map
   LeakStats leaks;
+  DenoiseStats denoise;
   double seconds = 0;
   std::vector<std::string> warnings;
   // A band bake (settings.rows, kiln/pipeline/tiles.h): no maps, but per image (one atlas, or

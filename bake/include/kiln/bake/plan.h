@@ -61,6 +61,11 @@ struct LightBakeSettings : TexelSettings {
   double leak_distance = 1.0;  // probe length, in texels of the receiver triangle's world size
   int leak_rays = 16;          // probe rays per surface point
   bool error_map = false;     // also irradiance-error: per-texel standard error (lux, luminance)
+  // Denoise irradiance and lightmap (kiln/raster/denoise.h): each texel's samples are taken in
+  // two halves with independent seeds, the maps are the denoised mean, and the error before and
+  // after is estimated from the two halves' difference (LightBakeResult::denoise). Needs a fixed
+  // sample count of at least 2 and the whole image (no rows band).
+  bool denoise = false;
   uint32_t seed = 0;
   double rays_per_second = 4e6;  // per thread, for the plan's time estimate
 };

@@ -1,0 +1,150 @@
+// The two halves of a denoised light bake (see light_denoise.h). Why two halves: a texel's own
+// sample variance says nothing about what the filter leaves, while two independent estimates
+// of the same map do, before and after filtering alike (their difference has twice the variance
+// of either, four times that of their mean).
+#include "light_denoise.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "kiln/mesh/timer.h"
+#include "scene_geometry.h"
+
+namespace kiln::detail {
+
+namespace {
+
+// Per texel, the luminance of the summed groups of `irr`.
+std::vector<float> total_luminance(const ImageTexels& t) {
+  const size_t G = std::max<size_t>(t.groups, 1), n = t.filled.size();
+  std::vector<float> out(n, 0.0f);
+  for (size_t i = 0; i < n; ++i) {
+    Vec3 sum{};
+    for (size_t q = 0; q < G; ++q) sum += t.irr[i * G + q];
+    out[i] = float(luminance(sum));
+  }
+  return out;
+}
+
+// RMS over covered texels with signal of ((x - y) / 2) / ref.
+double rms_half_difference(const std::vector<float>& x, const std::vector<float>& y, const std::vector<float>& ref,
+                           const std::vector<uint8_t>& filled) {
+  double sum = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    if (!filled[i] || !(ref[i] > 0)) continue;
+    const double r = 0.5 * (double(x[i]) - y[i]) / ref[i];
+    sum += r * r, ++n;
+  }
+  return n ? std::sqrt(sum / double(n)) : 0.0;
+}
+
+// RMS over covered texels of (x - y) / 2, over the mean of ref.
+double normalized_half_difference(const std::vector<float>& x, const std::vector<float>& y,
+                                  const std::vector<float>& ref, const std::vector<uint8_t>& filled) {
+  double sum = 0, mean = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    if (!filled[i]) continue;
+    const double d = 0.5 * (double(x[i]) - y[i]);
+    sum += d * d, mean += ref[i], ++n;
+  }
+  return n && mean > 0 ? std::sqrt(sum / double(n)) / (mean / double(n)) : 0.0;
+}
+
+// A 3x3 box blur of v over texels of one object: a single pair of estimates is one degree of
+// freedom per texel, too noisy to weigh neighbours by alone.
+std::vector<float> blurred(const std::vector<float>& v, const DenoiseGuide& g) {
+  std::vector<float> out(v.size(), 0.0f);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const size_t p = size_t(y) * g.width + x;
+      if (g.object[p] < 0) continue;
+      double s = 0;
+      int n = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int qx = x + dx, qy = y + dy;
+          if (qx < 0 || qy < 0 || qx >= g.width || qy >= g.height) continue;
+          const size_t q = size_t(qy) * g.width + qx;
+          if (g.object[q] == g.object[p]) s += v[q], ++n;
+        }
+      out[p] = float(s / n);
+    }
+  return out;
+}
+
+// The Vec3 arrays (G per texel) as floats, and back.
+std::vector<float> flatten(const std::vector<Vec3>& v) {
+  std::vector<float> out(v.size() * 3);
+  for (size_t i = 0; i < v.size(); ++i) out[3 * i] = float(v[i].x), out[3 * i + 1] = float(v[i].y), out[3 * i + 2] = float(v[i].z);
+  return out;
+}
+void unflatten(const std::vector<float>& f, std::vector<Vec3>& v) {
+  for (size_t i = 0; i < v.size(); ++i) v[i] = Vec3{f[3 * i], f[3 * i + 1], f[3 * i + 2]};
+}
+
+}  // namespace
+
+void denoise_halves(ImageTexels& a, const ImageTexels& b, int n_a, int n_b, DenoiseGuide guide, DenoiseStats& stats) {
+  Stopwatch timer;
+  const size_t G = std::max<size_t>(a.groups, 1), n = a.filled.size();
+  const std::vector<float> lum_a = total_luminance(a), lum_b = total_luminance(b);
+  // The sample-weighted mean, and its standard errors.
+  const double wa = double(n_a) / (n_a + n_b), wb = double(n_b) / (n_a + n_b);
+  for (size_t i = 0; i < n; ++i) {
+    if (!a.filled[i]) continue;
+    for (size_t q = 0; q < G; ++q) {
+      a.irr[i * G + q] = a.irr[i * G + q] * wa + b.irr[i * G + q] * wb;
+      a.lit[i * G + q] = a.lit[i * G + q] * wa + b.lit[i * G + q] * wb;
+    }
+    if (!a.sh_irr.empty())
+      for (int k = 0; k < 4; ++k) {
+        a.sh_irr[i].c[k] = a.sh_irr[i].c[k] * wa + b.sh_irr[i].c[k] * wb;
+        a.sh_lit[i].c[k] = a.sh_lit[i].c[k] * wa + b.sh_lit[i].c[k] * wb;
+      }
+    if (a.used[i] || b.used[i]) {
+      a.error[i] = float(std::hypot(wa * a.error[i], wb * b.error[i]));
+      if (a.rel_error2[i] >= 0 && b.rel_error2[i] >= 0) a.rel_error2[i] = float(wa * wa * a.rel_error2[i] + wb * wb * b.rel_error2[i]);
+      a.used[i] += b.used[i];
+    }
+  }
+  const std::vector<float> lum = total_luminance(a);
+  // The mean's variance from the halves' difference, smoothed; either half has twice as much
+  // (for equal halves).
+  std::vector<float> var(n, 0.0f);
+  for (size_t i = 0; i < n; ++i)
+    if (a.filled[i]) var[i] = 0.25f * (lum_a[i] - lum_b[i]) * (lum_a[i] - lum_b[i]);
+  guide.variance = blurred(var, guide);
+  stats.rms_relative_error_before = rms_half_difference(lum_a, lum_b, lum, a.filled);
+  stats.normalized_rmse_before = normalized_half_difference(lum_a, lum_b, lum, a.filled);
+
+  // The maps: every group of irradiance and lightmap with the weights of the total, in one
+  // pass (the weights are computed once per tap).
+  {
+    std::vector<float> both = flatten(a.irr), lit = flatten(a.lit);
+    const size_t c = 3 * G;
+    std::vector<float> packed(n * 2 * c);
+    for (size_t i = 0; i < n; ++i) {
+      std::copy_n(both.begin() + long(i * c), c, packed.begin() + long(2 * i * c));
+      std::copy_n(lit.begin() + long(i * c), c, packed.begin() + long(2 * i * c + c));
+    }
+    packed = denoise(packed, int(2 * c), lum, guide);
+    for (size_t i = 0; i < n; ++i) {
+      std::copy_n(packed.begin() + long(2 * i * c), c, both.begin() + long(i * c));
+      std::copy_n(packed.begin() + long(2 * i * c + c), c, lit.begin() + long(i * c));
+    }
+    unflatten(both, a.irr);
+    unflatten(lit, a.lit);
+  }
+  // The error after: each half denoised alone (its variance twice the mean's).
+  DenoiseGuide half = guide;
+  for (float& v : half.variance) v *= 2;
+  const std::vector<float> da = denoise(lum_a, 1, lum_a, half), db = denoise(lum_b, 1, lum_b, half);
+  const std::vector<float> denoised = total_luminance(a);
+  stats.rms_relative_error_after = rms_half_difference(da, db, denoised, a.filled);
+  stats.normalized_rmse_after = normalized_half_difference(da, db, denoised, a.filled);
+  stats.seconds = timer.seconds();
+}
+
+}  // namespace kiln::detail

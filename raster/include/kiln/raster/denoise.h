@@ -1,0 +1,45 @@
+// Edge-aware denoising in texel space: the à-trous wavelet filter of Dammertz, Sewtz, Hanika &
+// Lensch 2010 ("Edge-avoiding À-Trous wavelet transform for fast global illumination
+// filtering"), with the variance-guided value weight of Schied et al. 2017 (SVGF). Levels
+// 1, 2, 4, 8, ... texels apart filter with a 5x5 B3-spline kernel, each tap weighted by what
+// the G-buffer knows of the two texels: their surface positions (a texel of another chart packed
+// next to this one lies elsewhere on the surface, so it never mixes in unless the two meet in
+// 3D), their normals (a crease stops the filter), their object, and their values against the
+// noise the two estimates carry (a shadow edge stops it).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "kiln/mesh/math.h"
+
+namespace kiln {
+
+struct DenoiseGuide {
+  int width = 0, height = 0;
+  std::vector<Vec3> position;    // per texel, world space (covered texels)
+  std::vector<Vec3> normal;      // per texel, unit
+  std::vector<int32_t> object;   // per texel; -1: not covered (neither filtered nor a neighbour)
+  std::vector<float> variance;   // per texel, the variance of its luminance estimate; empty: no value weight
+};
+
+struct DenoiseOptions {
+  int levels = 5;                // steps 1, 2, 4, 8, 16 texels
+  double position_sigma = 1.0;   // in texel sizes per step: neighbours this far in 3D weigh e^-1/2
+  double normal_power = 64;      // weight max(0, n.n')^p
+  double value_sigma = 4.0;      // in standard deviations of the two values' difference
+};
+
+// The world size of one texel: the median distance between horizontally adjacent covered
+// texels of one object (0 when there are none).
+double texel_world_size(const DenoiseGuide& guide);
+
+// Filters `values` (channels floats per texel, width x height) at covered texels; uncovered
+// ones are copied. The weights come from `luminance` (one float per texel, the value the
+// value term compares) and the guide, so several arrays (per light, irradiance and lightmap)
+// filter with the same weights when given the same luminance. Deterministic for any thread
+// count. Throws kiln::Error when the sizes disagree.
+std::vector<float> denoise(const std::vector<float>& values, int channels, const std::vector<float>& luminance,
+                           const DenoiseGuide& guide, const DenoiseOptions& options = {});
+
+}  // namespace kiln

@@ -1,0 +1,101 @@
+// --denoise for light bakes (LightBakeSettings::denoise) on a scene Blender exported (a crate on
+// a floor, a sun and a point light, two bounces): the denoised map is closer to a 1024-sample
+// reference than the noisy one, and the error estimated from the two halves matches the noisy
+// map's measured error before denoising and does not exceed the denoised map's after.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "kiln/bake/lighting.h"
+#include "kiln/bake/scene.h"
+#include "kiln/mesh/error.h"
+#include "test_support.h"
+
+namespace kiln {
+namespace {
+
+LightBakeSettings settings(int samples, uint32_t seed, bool denoise) {
+  LightBakeSettings s;
+  s.maps = {MapKind::Irradiance};
+  s.width = s.height = 128;
+  s.samples = samples;
+  s.bounces = 2;
+  s.seed = seed;
+  s.denoise = denoise;
+  s.padding = 0;  // texels outside the charts stay 0 in every map, so they drop out below
+  return s;
+}
+
+const Image& irradiance(const LightBakeResult& r) {
+  for (const BakedMap& m : r.maps)
+    if (m.name == "irradiance") return m.image;
+  throw Error("no irradiance map");
+}
+
+double lum(const Image& im, size_t i) {
+  const float* p = im.pixels.data() + 3 * i;
+  return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+}
+
+// RMS error over the reference's mean, over texels the reference lights.
+double normalized_rmse(const Image& a, const Image& ref) {
+  double sum = 0, mean = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < size_t(ref.width) * ref.height; ++i) {
+    if (!(lum(ref, i) > 0)) continue;
+    const double d = lum(a, i) - lum(ref, i);
+    sum += d * d, mean += lum(ref, i), ++n;
+  }
+  return std::sqrt(sum / double(n)) / (mean / double(n));
+}
+
+TEST(LightDenoise, CloserToTheReferenceAndItsErrorEstimatedFromTwoHalves) {
+  Scene scene = load_scene(test::data_dir() / "blender" / "crate_scene.glb");
+  LightBakeResult ref = bake_lighting(scene, settings(1024, 7, false));
+  LightBakeResult raw = bake_lighting(scene, settings(16, 0, false));
+  LightBakeResult dn = bake_lighting(scene, settings(16, 0, true));
+  ASSERT_TRUE(dn.denoise.ran);
+  EXPECT_EQ(dn.denoise.samples[0] + dn.denoise.samples[1], 16);
+  EXPECT_NE(dn.denoise.seeds[0], dn.denoise.seeds[1]);
+  const double e_raw = normalized_rmse(irradiance(raw), irradiance(ref));
+  const double e_dn = normalized_rmse(irradiance(dn), irradiance(ref));
+  // Measured: 0.0065 -> 0.0026; estimated 0.0068 before, 0.0018 after.
+  EXPECT_LT(e_dn, 0.5 * e_raw) << e_raw << " -> " << e_dn;
+  // Before: the halves' difference predicts the error of a 16-sample map.
+  EXPECT_NEAR(dn.denoise.normalized_rmse_before / e_raw, 1.0, 0.35) << dn.denoise.normalized_rmse_before << " vs " << e_raw;
+  // After: the noise left, without the filter's bias, so at most what is measured.
+  EXPECT_GT(dn.denoise.normalized_rmse_after, 0.0);
+  EXPECT_LT(dn.denoise.normalized_rmse_after, 1.1 * e_dn) << dn.denoise.normalized_rmse_after << " vs " << e_dn;
+  EXPECT_LT(dn.denoise.normalized_rmse_after, dn.denoise.normalized_rmse_before);
+  // The same rays as the undenoised bake, give or take the halves' scrambling.
+  EXPECT_NEAR(double(dn.rays) / double(raw.rays), 1.0, 0.02);
+}
+
+TEST(LightDenoise, TheSameBytesForAnyThreadCount) {
+  Scene scene = load_scene(test::data_dir() / "blender" / "crate_scene.glb");
+  LightBakeSettings a = settings(8, 3, true), b = a;
+  a.threads = 1, b.threads = 2;
+  EXPECT_EQ(irradiance(bake_lighting(scene, a)).pixels, irradiance(bake_lighting(scene, b)).pixels);
+}
+
+TEST(LightDenoise, RefusesWhatItCannotEstimateAndSaysWhenThereIsNoNoise) {
+  Scene scene = load_scene(test::data_dir() / "blender" / "crate_scene.glb");
+  LightBakeSettings s = settings(16, 0, true);
+  s.target_error = 0.05;
+  EXPECT_THROW(bake_lighting(scene, s), Error);
+  s = settings(1, 0, true);
+  EXPECT_THROW(bake_lighting(scene, s), Error);
+  s = settings(16, 0, true);
+  s.rows = {0, 32};
+  EXPECT_THROW(bake_lighting(scene, s), Error);
+  s = settings(16, 0, true);
+  s.bounces = 0;  // direct light from a sun and a point light: every term exact
+  LightBakeResult r = bake_lighting(scene, s);
+  EXPECT_FALSE(r.denoise.ran);
+  bool said = false;
+  for (const std::string& w : r.warnings) said = said || w.find("no noise to remove") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+}  // namespace
+}  // namespace kiln

@@ -1,0 +1,144 @@
+// The edge-aware à-trous filter (kiln/raster/denoise.h) on guides whose answers are known: noise
+// on a plane goes down and the mean stays; a crease, a chart packed beside another but
+// elsewhere in 3D, a shadow edge and uncovered texels all keep the filter from mixing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "kiln/mesh/error.h"
+#include "kiln/raster/denoise.h"
+
+namespace kiln {
+namespace {
+
+constexpr int kSize = 64;
+
+// A plane z = 0, one texel per world unit, one object; normals +z.
+DenoiseGuide plane() {
+  DenoiseGuide g;
+  g.width = g.height = kSize;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      g.position.push_back({double(x), double(y), 0});
+      g.normal.push_back({0, 0, 1});
+      g.object.push_back(0);
+    }
+  return g;
+}
+
+// Gaussian noise of standard deviation sigma on `signal`, deterministic.
+std::vector<float> noisy(const std::vector<float>& signal, double sigma, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0, sigma);
+  std::vector<float> out = signal;
+  for (float& v : out) v += float(n(rng));
+  return out;
+}
+
+double rms(const std::vector<float>& a, const std::vector<float>& b) {
+  double s = 0;
+  for (size_t i = 0; i < a.size(); ++i) s += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
+  return std::sqrt(s / double(a.size()));
+}
+
+TEST(Denoise, NoiseOnAPlaneDropsAndTheMeanStays) {
+  DenoiseGuide g = plane();
+  std::vector<float> truth(size_t(kSize) * kSize, 1.0f), in = noisy(truth, 0.1, 1);
+  g.variance.assign(truth.size(), 0.01f);
+  std::vector<float> out = denoise(in, 1, in, g);
+  EXPECT_LT(rms(out, truth), rms(in, truth) / 5);  // measured: 0.100 -> 0.004
+  double mean = 0;
+  for (float v : out) mean += v;
+  EXPECT_NEAR(mean / double(out.size()), 1.0, 2e-3);
+}
+
+TEST(Denoise, ACreaseStopsTheFilter) {
+  // Left half faces +z with value 1, right half faces +x with value 0: the normal weight
+  // (n.n' = 0 across) keeps each side its own, right up to the crease.
+  DenoiseGuide g = plane();
+  std::vector<float> truth(size_t(kSize) * kSize);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const size_t i = size_t(y) * kSize + x;
+      truth[i] = x < kSize / 2 ? 1.0f : 0.0f;
+      if (x >= kSize / 2) g.normal[i] = {1, 0, 0};
+    }
+  std::vector<float> in = noisy(truth, 0.05, 2);
+  std::vector<float> out = denoise(in, 1, in, g);  // no value term: the normals alone
+  for (int y = 0; y < kSize; ++y)
+    for (int x : {kSize / 2 - 1, kSize / 2}) {
+      const size_t i = size_t(y) * kSize + x;
+      EXPECT_NEAR(out[i], truth[i], 0.06) << x << "," << y;
+    }
+  EXPECT_LT(rms(out, truth), rms(in, truth) / 3);
+}
+
+TEST(Denoise, AChartPackedBesideAnotherButElsewhereIn3DDoesNotMixIn) {
+  // The right half is the same object's other chart, 100 units away on the surface.
+  DenoiseGuide g = plane();
+  std::vector<float> truth(size_t(kSize) * kSize);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const size_t i = size_t(y) * kSize + x;
+      truth[i] = x < kSize / 2 ? 2.0f : 0.5f;
+      if (x >= kSize / 2) g.position[i].z = 100;
+    }
+  std::vector<float> out = denoise(truth, 1, truth, g);
+  for (size_t i = 0; i < truth.size(); ++i) EXPECT_NEAR(out[i], truth[i], 1e-5) << i;
+}
+
+TEST(Denoise, AShadowEdgeStopsTheValueWeight) {
+  // One plane, one normal, a step from 1 to 0.2 with noise of 0.02: the value term (4 sigma of
+  // the difference) keeps the step sharp.
+  DenoiseGuide g = plane();
+  std::vector<float> truth(size_t(kSize) * kSize);
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) truth[size_t(y) * kSize + x] = x < kSize / 2 ? 1.0f : 0.2f;
+  std::vector<float> in = noisy(truth, 0.02, 3);
+  g.variance.assign(truth.size(), 0.0004f);
+  std::vector<float> out = denoise(in, 1, in, g);
+  for (int y = 0; y < kSize; ++y)
+    for (int x : {kSize / 2 - 1, kSize / 2}) {
+      const size_t i = size_t(y) * kSize + x;
+      EXPECT_NEAR(out[i], truth[i], 0.04) << x << "," << y;
+    }
+  EXPECT_LT(rms(out, truth), rms(in, truth) / 2);
+}
+
+TEST(Denoise, UncoveredTexelsAreCopiedAndNeverNeighbours) {
+  DenoiseGuide g = plane();
+  std::vector<float> in(size_t(kSize) * kSize, 1.0f);
+  for (int y = 0; y < kSize; y += 3)
+    for (int x = 0; x < kSize; ++x) {
+      const size_t i = size_t(y) * kSize + x;
+      g.object[i] = -1;
+      in[i] = 1e9f;
+    }
+  std::vector<float> out = denoise(in, 1, in, g);
+  for (size_t i = 0; i < in.size(); ++i) EXPECT_EQ(out[i], g.object[i] < 0 ? 1e9f : 1.0f) << i;
+}
+
+TEST(Denoise, ChannelsShareTheWeightsOfTheLuminance) {
+  DenoiseGuide g = plane();
+  std::vector<float> lum = noisy(std::vector<float>(size_t(kSize) * kSize, 1.0f), 0.1, 4);
+  std::vector<float> two(lum.size() * 2);
+  for (size_t i = 0; i < lum.size(); ++i) two[2 * i] = lum[i], two[2 * i + 1] = 3 * lum[i];
+  std::vector<float> one = denoise(lum, 1, lum, g), both = denoise(two, 2, lum, g);
+  for (size_t i = 0; i < lum.size(); ++i) {
+    EXPECT_NEAR(both[2 * i], one[i], 1e-6);
+    EXPECT_NEAR(both[2 * i + 1], 3 * one[i], 3e-6);
+  }
+}
+
+TEST(Denoise, SizesThatDisagreeThrow) {
+  DenoiseGuide g = plane();
+  std::vector<float> v(10, 0.0f);
+  EXPECT_THROW(denoise(v, 1, v, g), Error);
+  std::vector<float> ok(size_t(kSize) * kSize, 0.0f);
+  g.variance.assign(3, 0.0f);
+  EXPECT_THROW(denoise(ok, 1, ok, g), Error);
+}
+
+}  // namespace
+}  // namespace kiln
