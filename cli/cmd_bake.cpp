@@ -315,6 +315,8 @@ BakeSettings geometry_settings(const BakeArgs& args, std::vector<MapKind> maps, 
   settings.occlusion.target_rmse = args.target_rmse;
   settings.occlusion.max_samples = args.max_samples;
   settings.occlusion.min_samples = std::min(settings.occlusion.min_samples, args.max_samples);
+  settings.occlusion.seed = args.scene.seed;
+  settings.occlusion.denoise = args.scene.denoise;
   settings.error_map = args.error_map;
   settings.curvature_scale = args.curvature_scale;
   settings.id_source = parse_id_source(args.id_by);
@@ -393,9 +395,14 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   std::vector<MapKind> maps = parse_map_flag(args.maps);
   if (traits(maps[0]).lighting) return run_light_bake(args, maps, global);
   if (!args.scene.scene.empty()) throw UsageError{"--scene: only for the lighting maps irradiance and lightmap"};
-  if (args.scene.denoise)
-    throw UsageError{"--denoise: for the lighting maps irradiance and lightmap (ao is not denoised yet)"};
-  if (args.scene.seed) throw UsageError{"--seed: for the lighting maps irradiance and lightmap"};
+  const bool occlusion = std::any_of(maps.begin(), maps.end(), [](MapKind k) { return k == MapKind::Ao || k == MapKind::BentNormal; });
+  if (args.scene.denoise && !occlusion)
+    throw UsageError{"--denoise: for ao (with bent-normal) and the lighting maps irradiance and lightmap"};
+  if (args.scene.seed && !occlusion) throw UsageError{"--seed: for ao, bent-normal and the lighting maps"};
+  if (args.scene.denoise && (args.target_error > 0 || args.target_rmse > 0))
+    throw UsageError{"--denoise: takes --samples N, not a target error (its error comes from two halves of N)"};
+  if (args.scene.denoise && args.samples < 2) throw UsageError{"--denoise: needs --samples 2 or more"};
+  if (args.scene.denoise && !args.tile.empty()) throw UsageError{"--denoise: not with --tile (the filter needs the whole image)"};
   if (args.low.empty()) throw UsageError{"--low: required for geometry maps"};
   if (args.pack_orm && std::find(maps.begin(), maps.end(), MapKind::Ao) == maps.end())
     throw UsageError{"--pack-orm: needs ao in --maps (the ORM image's R channel is the ambient occlusion)"};

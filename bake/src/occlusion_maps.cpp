@@ -21,6 +21,7 @@
 #include <cmath>
 
 #include "kiln/mesh/timer.h"
+#include "kiln/raster/denoise.h"
 #include "row_progress.h"
 #include "ray_maps.h"
 #include "sampling.h"
@@ -210,9 +211,11 @@ struct TexelState {
 // Traces the AO rays of texels into their states.
 class AoTracer {
  public:
+  // `seed` 0 is kiln's own sequence (the bytes of every bake before seeds existed).
   AoTracer(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr, double tfar,
-           std::vector<TexelState>& state)
-      : surface_(surface), scene_(scene), g_(g), tr_(tr), eps_(scene.epsilon()), tfar_(tfar), state_(state) {}
+           std::vector<TexelState>& state, uint32_t seed = 0)
+      : surface_(surface), scene_(scene), g_(g), tr_(tr), eps_(scene.epsilon()), tfar_(tfar), state_(state),
+        seed_(seed) {}
 
   // Traces rays [from, to) of texel (x, y)'s sequence into its state; leaves the texel's
   // surface points in pts and its first covered sample in first.
@@ -222,7 +225,8 @@ class AoTracer {
     if (pts.empty() || from >= to) return;
     const size_t texel = size_t(y) * g_.width + x;
     const uint32_t m = uint32_t(pts.size());
-    const uint32_t texel_seed = hash32(uint32_t(g_.image_texel(x, y)) ^ 0x5bd1e995U);
+    uint32_t texel_seed = hash32(uint32_t(g_.image_texel(x, y)) ^ 0x5bd1e995U);
+    if (seed_) texel_seed = hash_combine(texel_seed, seed_);
     origins.clear();
     for (uint32_t p = 0; p < m; ++p) origins.push_back(ray_origin(scene_, pts[p], eps_, hash_combine(texel_seed, p)));
     RayPacket rays;
@@ -278,6 +282,7 @@ class AoTracer {
   const PrimaryTrace& tr_;
   const double eps_, tfar_;
   std::vector<TexelState>& state_;
+  const uint32_t seed_;
 };
 
 // Pass 1: every texel gets min_n rays (all of them without a target error). Marks the texels
@@ -414,6 +419,96 @@ MapStats write_maps(const Model& surface, const EmbreeScene& scene, const Model&
   return s;
 }
 
+// --denoise: the rays of every texel in two halves under independent seeds, traced as two
+// sequences (AoTracer), the maps written from their summed states, and the ao map denoised with
+// the texels' surface points as guide and the halves' difference as its noise (light_denoise.cpp
+// does the same for light maps).
+OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
+                            const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress) {
+  OcclusionMaps om;
+  const size_t texels = size_t(g.width) * g.height;
+  om.ao.map = {"ao", Image(g.width, g.height, 1), PixelType::UInt16, ".png", true, {}};
+  om.bent.map = {"bent-normal", Image(g.width, g.height, 3), PixelType::UInt16, ".png", true, {}};
+  om.error = {"ao-error", Image(g.width, g.height, 1), PixelType::Float, ".exr", false, {}};
+  om.ao.filled.assign(texels, 0);
+  const double tfar = st.distance > 0 ? st.distance : INFINITY;
+  DenoiseFigures d;
+  d.samples[0] = st.samples - st.samples / 2, d.samples[1] = st.samples / 2;
+  d.seeds[0] = st.seed, d.seeds[1] = hash32(st.seed ^ 0xB5297A4DU);  // the first half: the bake's own sequence
+  std::vector<TexelState> a(texels), b(texels);
+  std::vector<uint8_t> has_points(texels, 0), unused(texels, 0);
+  pilot_pass(AoTracer(surface, scene, g, tr, tfar, a, d.seeds[0]), g, d.samples[0], false, progress, has_points);
+  pilot_pass(AoTracer(surface, scene, g, tr, tfar, b, d.seeds[1]), g, d.samples[1], false, progress, unused);
+  std::vector<TexelState> sum(texels);
+  for (size_t t = 0; t < texels; ++t)
+    sum[t] = {a[t].sum + b[t].sum, a[t].sum2 + b[t].sum2, a[t].n + b[t].n, a[t].bent + b[t].bent};
+  MapStats s = write_maps(surface, scene, low, g, tr, sum, has_points, om);
+
+  Stopwatch timer;
+  DenoiseGuide guide;
+  guide.width = g.width, guide.height = g.height;
+  guide.position.assign(texels, Vec3{}), guide.normal.assign(texels, Vec3{}), guide.object.assign(texels, -1);
+  std::vector<float> ao(texels, 0.0f), ha(texels, 0.0f), hb(texels, 0.0f), var(texels, 0.0f);
+  tbb::parallel_for(0, g.height, [&](int y) {
+    std::vector<SurfacePoint> pts;
+    for (int x = 0; x < g.width; ++x) {
+      const size_t t = size_t(y) * g.width + x;
+      if (!om.ao.filled[t]) continue;
+      int first;
+      texel_surfaces(surface, scene, g, tr, x, y, pts, first);
+      if (pts.empty()) continue;
+      Vec3 p{}, n{};
+      for (const SurfacePoint& q : pts) p += q.p / double(pts.size()), n += q.n;
+      guide.position[t] = p, guide.normal[t] = length(n) > 0 ? normalize(n) : pts[0].n;
+      guide.object[t] = int32_t(g.samples[t * g.samples_per_texel + first].object);
+      ao[t] = *om.ao.map.image.at(x, y);
+      ha[t] = float(a[t].sum / a[t].n), hb[t] = float(b[t].sum / b[t].n);
+      var[t] = 0.25f * (ha[t] - hb[t]) * (ha[t] - hb[t]);
+    }
+  });
+  // A single pair is one degree of freedom per texel: the noise estimate is smoothed over 3x3.
+  guide.variance.assign(texels, 0.0f);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const size_t t = size_t(y) * g.width + x;
+      if (guide.object[t] < 0) continue;
+      double v = 0;
+      int k = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int qx = x + dx, qy = y + dy;
+          if (qx < 0 || qy < 0 || qx >= g.width || qy >= g.height) continue;
+          const size_t q = size_t(qy) * g.width + qx;
+          if (guide.object[q] == guide.object[t]) v += var[q], ++k;
+        }
+      guide.variance[t] = float(v / k);
+    }
+  auto rms_half = [&](const std::vector<float>& x, const std::vector<float>& y) {
+    double sum2 = 0;
+    size_t n = 0;
+    for (size_t t = 0; t < texels; ++t)
+      if (guide.object[t] >= 0) sum2 += 0.25 * (double(x[t]) - y[t]) * (double(x[t]) - y[t]), ++n;
+    return n ? std::sqrt(sum2 / double(n)) : 0.0;
+  };
+  d.rms_error_before = rms_half(ha, hb);
+  if (progress) progress("ao denoise", 0.0);
+  const std::vector<float> out = denoise(ao, 1, ao, guide);
+  DenoiseGuide half = guide;
+  for (float& v : half.variance) v *= 2;
+  d.rms_error_after = rms_half(denoise(ha, 1, ha, half), denoise(hb, 1, hb, half));
+  for (size_t t = 0; t < texels; ++t)
+    if (guide.object[t] >= 0) om.ao.map.image.pixels[t] = std::clamp(out[t], 0.0f, 1.0f);
+  if (progress) progress("ao denoise", 1.0);
+  d.seconds = timer.seconds();
+  s.denoise = d;
+  s.convergence = {convergence_point(sum, has_points)};
+  om.ao.stats = s;
+  om.bent.stats = s;
+  om.bent.stats.denoise.reset();  // bent normals are the halves' mean, not filtered
+  om.bent.filled = om.ao.filled;
+  return om;
+}
+
 }  // namespace
 
 OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
@@ -432,7 +527,12 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
 
   std::vector<TexelState> state(texels);
   std::vector<uint8_t> has_points(texels, 0);
-  const AoTracer tracer(surface, scene, g, tr, tfar, state);
+  if (st.denoise) {
+    OcclusionMaps dn = bake_denoised(surface, scene, low, g, tr, st, progress);
+    dn.ao.stats.seconds = dn.bent.stats.seconds = timer.seconds();
+    return dn;
+  }
+  const AoTracer tracer(surface, scene, g, tr, tfar, state, st.seed);
   pilot_pass(tracer, g, min_n, adaptive, progress, has_points);
   std::vector<std::pair<double, double>> convergence{convergence_point(state, has_points)};
   if (adaptive && max_n > min_n) {

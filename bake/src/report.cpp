@@ -57,6 +57,12 @@ std::string report_json(const BakeResult& r, const BakeSettings& s) {
       for (const auto& [n, err] : m.convergence) c.push_back({n, err});
       e["convergence"] = c;
     }
+    if (const auto& d = m.denoise)
+      e["denoise"] = {{"samples", {d->samples[0], d->samples[1]}},
+                      {"seeds", {d->seeds[0], d->seeds[1]}},
+                      {"rms_error_before", d->rms_error_before},
+                      {"rms_error_after", d->rms_error_after},
+                      {"seconds", d->seconds}};
     if (m.primary_shared) e["shared_with"] = "primary rays";  // `rays` are the primary rays, counted once in primary_rays
     if (m.range) e["range"] = {m.range->first, m.range->second};
     if (m.high_normal_materials) {
@@ -107,6 +113,12 @@ std::string report_table(const BakeResult& r) {
       std::string names;
       for (const std::string& n : *m.high_normal_materials) names += (names.empty() ? "" : ", ") + n;
       out += "  " + m.name + ": the high's normal maps composited (" + names + ")\n";
+    }
+    if (const auto& d = m.denoise) {
+      std::snprintf(line, sizeof line,
+                    "  %s denoised in %.3f s: RMS error %.5f -> %.5f, estimated from two halves of %d and %d rays\n",
+                    m.name.c_str(), d->seconds, d->rms_error_before, d->rms_error_after, d->samples[0], d->samples[1]);
+      out += line;
     }
     if (m.octaves) {
       std::snprintf(line, sizeof line, "  %s octaves after frequency clamping: mean %.2f, fewest %.2f\n", m.name.c_str(),

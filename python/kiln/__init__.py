@@ -70,7 +70,7 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
          pairs=None, solid="fbm", solid_frequency=4.0, solid_octaves=5, solid_lacunarity=2.0,
          solid_gain=0.5, solid_seed=0, solid_colors=None, solid_axis=(0, 0, 1), rd_feed=0.0367,
          rd_kill=0.0649, rd_scale=0.1, rd_seed=0, udim=False,
-         split_by=None, threads=None, progress=None):
+         split_by=None, threads=None, progress=None, seed=0, denoise=False):
     """``kiln bake --low``: bakes geometry maps of `low` (a kiln.Model or a mesh path).
 
     maps: a list of names or "normal,ao" (kiln.map_names()). high, cage: a Model or a path. Rays:
@@ -85,7 +85,9 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
     rd_*: the "reaction-diffusion" map's feed, kill, wavelength in world units and seed.
     udim: one image per occupied UDIM tile; split_by="material": one set of maps per material
     (``--udim``, ``--split-by``); the result's maps are then keyed by their file's path without
-    extension ("wood/normal.1002"). Returns a kiln.BakeResult.
+    extension ("wood/normal.1002"). seed: another scrambling of ao's rays; denoise: ao's rays in
+    two halves, the map denoised, the error before and after in the report's "denoise" for the
+    map (``--seed``, ``--denoise``). Returns a kiln.BakeResult.
     """
     return _kiln._bake(low, high, cage, maps, dict(
         size=size, supersample=supersample, padding=padding, padding_mode=padding_mode,
@@ -98,7 +100,7 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
         solid_lacunarity=solid_lacunarity, solid_gain=solid_gain, solid_seed=solid_seed,
         solid_colors=solid_colors, solid_axis=solid_axis, rd_feed=rd_feed, rd_kill=rd_kill,
         rd_scale=rd_scale, rd_seed=rd_seed, udim=udim, split_by=split_by,
-        threads=threads, progress=progress))
+        threads=threads, progress=progress, seed=seed, denoise=denoise))
 
 
 def load_scene(path, env=None, env_color=None, env_intensity=None, env_rotation=None):

@@ -94,3 +94,35 @@ TEST_F(GoldenBunny, AmbientOcclusionHasNoBiasAgainstBlender) {
 
 }  // namespace
 }  // namespace kiln
+
+namespace kiln {
+namespace {
+
+// --denoise on AO (OcclusionSettings::denoise): against Blender's 1024-sample bake the denoised
+// 32-ray map is closer than the plain one, and the error estimated from its two halves matches
+// the plain map's before denoising (the per-texel sample variance overstates it) and stays
+// below what is measured after (it sees the noise left, not the filter's bias nor the few
+// thousandths by which kiln and Cycles differ).
+TEST_F(GoldenBunny, DenoisedAoIsCloserAndStatesItsError) {
+  BakeSettings s = settings({MapKind::Ao});
+  s.supersample = 1;
+  s.occlusion.distance = 0.05;
+  s.occlusion.samples = 32;
+  const Image ref = reference("bunny_ao_high_to_low_1024spp_1024.png");
+  BakeResult raw = bake(*low, s);
+  s.occlusion.denoise = true;
+  BakeResult dn = bake(*low, s);
+  const double e_raw = golden::rmse(raw.maps[0].image, ref, *mask), e_dn = golden::rmse(dn.maps[0].image, ref, *mask);
+  ASSERT_TRUE(dn.stats[0].denoise.has_value());
+  const DenoiseFigures& d = *dn.stats[0].denoise;
+  // Measured: RMSE 0.0238 -> 0.0102; estimated 0.0271 before (per-texel variance: 0.0456), 0.0080 after.
+  EXPECT_LT(e_dn, 0.7 * e_raw) << e_raw << " -> " << e_dn;
+  EXPECT_NEAR(d.rms_error_before / e_raw, 1.0, 0.35);
+  EXPECT_LT(std::fabs(d.rms_error_before / e_raw - 1), std::fabs(raw.stats[0].rms_error / e_raw - 1));
+  EXPECT_GT(d.rms_error_after, 0.0);
+  EXPECT_LT(d.rms_error_after, e_dn);
+  EXPECT_EQ(raw.stats[0].rays, dn.stats[0].rays);
+}
+
+}  // namespace
+}  // namespace kiln

@@ -47,7 +47,7 @@ TEST(LightCli, EnvIrradianceOfAConstantMapAndCombine) {
 namespace kiln {
 namespace {
 
-// --denoise and --seed are for light bakes; what they cannot do is a usage error naming them.
+// --denoise and --seed are for ao and light bakes; what they cannot do is a usage error naming them.
 TEST(LightCli, DenoiseAndSeedFlags) {
   const auto dir = test::temp_dir("light-cli-denoise");
   const std::string scene = "'" + (test::data_dir() / "blender" / "crate_scene.glb").string() + "'";
@@ -56,12 +56,16 @@ TEST(LightCli, DenoiseAndSeedFlags) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("denoised in"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("pilot"), std::string::npos) << r.out;
-  const std::string mesh = "'" + (test::data_dir() / "meshes" / "suzanne.obj").string() + "'";
+  const std::string mesh = "'" + (test::data_dir() / "golden" / "bunny_low.obj").string() + "'";
+  r = test::run_kiln("bake --low " + mesh + " --maps ao --size 64 --samples 8 --denoise --seed 2" + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("ao denoised in"), std::string::npos) << r.out;
   struct Case {
     std::string args, names;
   } cases[] = {
-      {"bake --low " + mesh + " --maps ao --size 32 --denoise" + out, "--denoise"},
-      {"bake --low " + mesh + " --maps ao --size 32 --seed 4" + out, "--seed"},
+      {"bake --low " + mesh + " --maps normal-object --size 32 --denoise" + out, "--denoise"},
+      {"bake --low " + mesh + " --maps position --size 32 --seed 4" + out, "--seed"},
+      {"bake --low " + mesh + " --maps ao --size 32 --denoise --target-rmse 0.01" + out, "--denoise"},
       {"bake --scene " + scene + " --maps irradiance --size 96 --denoise --target-error 0.1" + out, "--denoise"},
       {"bake --scene " + scene + " --maps irradiance --size 96 --denoise --samples 1" + out, "--denoise"},
       {"bake --scene " + scene + " --maps irradiance --size 96 --denoise --tile 1/2" + out, "--denoise"},

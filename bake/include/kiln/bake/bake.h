@@ -48,6 +48,11 @@ struct OcclusionSettings {
   double target_rmse = 0;   // > 0: adaptive; the map's RMS standard error below this with the fewest rays
   int min_samples = 32;     // adaptive: never judge a texel on fewer rays
   int max_samples = 1024;   // adaptive: upper bound per texel
+  uint32_t seed = 0;        // scrambling of the rays (0: kiln's sequence); another seed, independent noise
+  // ao and bent-normal (fixed `samples` of at least 2): each texel's rays in two halves under
+  // independent seeds, the ao map denoised (kiln/raster/denoise.h), its error before and after
+  // estimated from the halves' difference (MapStats::denoise).
+  bool denoise = false;
 };
 
 struct BakeSettings : TexelSettings {
@@ -84,6 +89,16 @@ struct BakeSettings : TexelSettings {
 };
 
 // Cost and accuracy of one map, for --report.
+// A denoised map's error, from the two halves of its samples (absolute RMS over covered texels):
+// before, of their mean, as |A - B| / 2; after, of the denoised map, as |D(A) - D(B)| / 2 (the
+// filter's bias unseen).
+struct DenoiseFigures {
+  int samples[2] = {0, 0};
+  uint32_t seeds[2] = {0, 0};
+  double rms_error_before = 0, rms_error_after = 0;
+  double seconds = 0;
+};
+
 struct MapStats {
   std::string name;
   double samples_mean = 0;  // rays per covered texel that this map used (primary rays are shared)
@@ -92,6 +107,7 @@ struct MapStats {
   double seconds = 0;       // tracing and evaluation of this map (primary tracing counted in each map using it)
   double rays_per_second = 0;
   double rms_error = 0;     // estimated RMS standard error over covered texels (sampled maps), else 0
+  std::optional<DenoiseFigures> denoise;  // ao with OcclusionSettings::denoise
   size_t misses = 0;        // covered texels whose rays all missed the high mesh
   // The rays are the primary rays, traced once and shared by every map read off their hits
   // (normal, height, position, texture, ... with a high mesh); seconds include their tracing.
