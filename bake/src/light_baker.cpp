@@ -62,7 +62,16 @@ struct SurfacePoint {
   Vec3 p, n, ng;
   uint32_t object = 0;
   Vec3 albedo;
+  // A receiver's point with vertex normals: the offset to the smooth surface they describe
+  // (Hanika 2021), and that directions about n below the flat triangle's plane count (see
+  // Baker::origin). Points further along a path keep the flat rule.
+  Vec3 lift{};
+  bool smooth = false;
 };
+
+// Whether direction w leaves the surface at x: above the shading normal's horizon, and above
+// the flat triangle's plane unless x is a smooth receiver, where Cycles too takes such light.
+bool leaves(const SurfacePoint& x, Vec3 w) { return dot(w, x.n) > 0 && (x.smooth || dot(w, x.ng) > 0); }
 
 double power_heuristic(double a, double b) { return a * a / (a * a + b * b); }
 
@@ -90,22 +99,22 @@ double punctual_window(const Light& l, Vec3 to_light, double dist) {
   return w;
 }
 
-// Irradiance from light l at a point without visibility; sets the unit direction to the light
-// and its distance (INFINITY for directional). Zero when behind either normal.
-Vec3 punctual_irradiance(const Light& l, Vec3 x, Vec3 n, Vec3 ng, double eps, Vec3& to_light, double& dist) {
+// Irradiance from light l at point s without visibility; sets the unit direction to the light
+// and its distance (INFINITY for directional). Zero unless the direction leaves the surface.
+Vec3 punctual_irradiance(const Light& l, const SurfacePoint& s, double eps, Vec3& to_light, double& dist) {
+  const Vec3 x = s.p;
   if (l.type == LightType::Directional) {
     to_light = -l.direction;
     dist = INFINITY;
-    double c = dot(n, to_light);
-    if (c <= 0 || dot(ng, to_light) <= 0) return {};
-    return l.color * (l.intensity * c);
+    if (!leaves(s, to_light)) return {};
+    return l.color * (l.intensity * dot(s.n, to_light));
   }
   Vec3 d = l.position - x;
   dist = length(d);
   if (!(dist > eps)) return {};  // a light on the surface lights it at grazing incidence: 0
   to_light = d / dist;
-  double c = dot(n, to_light);
-  if (c <= 0 || dot(ng, to_light) <= 0) return {};
+  double c = dot(s.n, to_light);
+  if (!leaves(s, to_light)) return {};
   double w = punctual_window(l, to_light, dist);
   if (w <= 0) return {};
   // A projector tints the light's emission towards x, wherever x is on the path.
@@ -145,7 +154,7 @@ class Baker {
       const Light& l = scene_.lights[plan_.sources[s].light];
       Vec3 dir;
       double dist;
-      Vec3 e = punctual_irradiance(l, x.p, x.n, x.ng, eps_, dir, dist);
+      Vec3 e = punctual_irradiance(l, x, eps_, dir, dist);
       if (e == Vec3{}) continue;
       if (r == Reach::Shadowed) {
         ++k.rays[s];
@@ -211,7 +220,7 @@ class Baker {
           const Light& l = scene_.lights[plan_.sources[s].light];
           Vec3 dir;
           double dist;
-          Vec3 e = punctual_irradiance(l, x.p, x.n, x.ng, eps_, dir, dist);
+          Vec3 e = punctual_irradiance(l, x, eps_, dir, dist);
           if (e == Vec3{}) continue;
           ++k.rays[path_counter];
           if (!blocked(x, dir, dist)) put(s, mul(gamma, e), dir);
@@ -221,7 +230,7 @@ class Baker {
         double pdf;
         Vec3 w = env_->sample(u_env, pdf);
         double cn = dot(w, x.n);
-        if (pdf > 0 && cn > 0 && dot(w, x.ng) > 0) {
+        if (pdf > 0 && leaves(x, w)) {
           bool vis = true;
           if (env_reach == Reach::Shadowed) ++counter_env, vis = !blocked(x, w, INFINITY);
           if (vis) {
@@ -241,7 +250,7 @@ class Baker {
           double cn = dot(w, x.n), cl = dot(e.n, -w);
           bool two = detail::triangle_double_sided(scene_, e.object, e.triangle);
           if (two) cl = std::abs(cl);
-          if (cn > 0 && dot(w, x.ng) > 0 && cl > 0) {
+          if (leaves(x, w) && cl > 0) {
             double pdf = e.pdf_area * dist * dist / cl;
             bool vis = true;
             if (emit_reach == Reach::Shadowed) ++counter_emit, vis = !blocked(x, w, dist * (1 - 1e-7) - 2 * eps_);
@@ -260,7 +269,7 @@ class Baker {
       Vec2 u_rr = next2();
       Vec3 w = to_world(detail::cosine_hemisphere(u_dir), x.n);
       double cn = dot(w, x.n);
-      if (cn <= 0 || dot(w, x.ng) <= 0) break;  // into the surface it leaves
+      if (!leaves(x, w)) break;  // into the surface it leaves
       if (at_receiver) w0 = w;
       const double pdf_bsdf = cn / M_PI;
       size_t& counter = at_receiver && !continues ? (env_by_bsdf ? counter_env : counter_emit) : k.rays[path_counter];
@@ -269,7 +278,7 @@ class Baker {
         if (env_by_bsdf) ++k.shared[size_t(env_group_)];
         if (emit_by_bsdf) ++k.shared[size_t(emit_group_)];
       }
-      Ray ray{x.p + x.ng * eps_, w, 0.0, INFINITY};
+      Ray ray{origin(x, w), w, 0.0, INFINITY};
       if (!continues && !emit_by_bsdf) {
         // Only the environment is looked for: any hit blocks it.
         if (rays_->intersect(ray).hit()) break;
@@ -311,8 +320,21 @@ class Baker {
   }
 
  private:
+  // Where a ray in direction w leaves x: the triangle, offset along its normal; for a smooth
+  // receiver, a direction that dips below the triangle's plane (or runs close above it, fading
+  // out by 0.1 in cosine) leaves from the point lifted to the smooth surface instead, as AO's
+  // rays do and Cycles' terminator offset does (occlusion_maps.cpp: ao_lane). Traced from the
+  // flat triangle it would hit the triangle's neighbours and leave a dark band where the smooth
+  // surface is lit.
+  Vec3 origin(const SurfacePoint& x, Vec3 w) const {
+    if (x.lift == Vec3{}) return x.p + x.ng * eps_;
+    const double ngl = dot(w, x.ng), nl = dot(w, x.n);
+    const double amount = std::clamp(nl < 0.1 ? 2 - (ngl + nl) * 10 : 1 - ngl * 10, 0.0, 1.0);
+    return x.p + x.lift * amount + x.ng * eps_;
+  }
+
   bool blocked(const SurfacePoint& x, Vec3 dir, double dist) const {
-    Ray r{x.p + x.ng * eps_, dir, 0.0, std::isfinite(dist) ? std::max(0.0, dist - 2 * eps_) : INFINITY};
+    Ray r{origin(x, dir), dir, 0.0, std::isfinite(dist) ? std::max(0.0, dist - 2 * eps_) : INFINITY};
     return rays_->intersect(r).hit();
   }
 
@@ -341,6 +363,19 @@ SurfacePoint receiver_point(const Scene& scene, const std::vector<detail::Object
   if (!o.normals.empty()) {
     n = o.normals.at(s.triangle, 0) * b0 + o.normals.at(s.triangle, 1) * b1 + o.normals.at(s.triangle, 2) * b2;
     if (!o.transform.is_identity()) n = transform_normal(o.transform, n);
+    // Hanika 2021: p projected onto each corner's tangent plane where that moves it outward,
+    // the projections interpolated.
+    const double w3[3] = {b0, b1, b2};
+    Vec3 q{};
+    for (int k = 0; k < 3; ++k) {
+      Vec3 nk = o.normals.at(s.triangle, k);
+      if (!o.transform.is_identity()) nk = transform_normal(o.transform, nk);
+      nk = normalize(nk);
+      const Vec3 d = x.p - w[tri[k]];
+      q = q + (w[tri[k]] + d - nk * std::min(0.0, dot(d, nk))) * w3[k];
+    }
+    if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) x.lift = q - x.p;
+    x.smooth = true;
   }
   x.n = normalize(n);
   if (x.n == Vec3{}) x.n = x.ng;
