@@ -52,28 +52,6 @@ double normalized_half_difference(const std::vector<float>& x, const std::vector
   return n && mean > 0 ? std::sqrt(sum / double(n)) / (mean / double(n)) : 0.0;
 }
 
-// A 3x3 box blur of v over texels of one object: a single pair of estimates is one degree of
-// freedom per texel, too noisy to weigh neighbours by alone.
-std::vector<float> blurred(const std::vector<float>& v, const DenoiseGuide& g) {
-  std::vector<float> out(v.size(), 0.0f);
-  for (int y = 0; y < g.height; ++y)
-    for (int x = 0; x < g.width; ++x) {
-      const size_t p = size_t(y) * g.width + x;
-      if (g.object[p] < 0) continue;
-      double s = 0;
-      int n = 0;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int qx = x + dx, qy = y + dy;
-          if (qx < 0 || qy < 0 || qx >= g.width || qy >= g.height) continue;
-          const size_t q = size_t(qy) * g.width + qx;
-          if (g.object[q] == g.object[p]) s += v[q], ++n;
-        }
-      out[p] = float(s / n);
-    }
-  return out;
-}
-
 // The Vec3 arrays (G per texel) as floats, and back.
 std::vector<float> flatten(const std::vector<Vec3>& v) {
   std::vector<float> out(v.size() * 3);
@@ -115,7 +93,7 @@ void denoise_halves(ImageTexels& a, const ImageTexels& b, int n_a, int n_b, Deno
   std::vector<float> var(n, 0.0f);
   for (size_t i = 0; i < n; ++i)
     if (a.filled[i]) var[i] = 0.25f * (lum_a[i] - lum_b[i]) * (lum_a[i] - lum_b[i]);
-  guide.variance = blurred(var, guide);
+  guide.variance = blur_within_objects(var, guide);
   stats.rms_relative_error_before = rms_half_difference(lum_a, lum_b, lum, a.filled);
   stats.normalized_rmse_before = normalized_half_difference(lum_a, lum_b, lum, a.filled);
 

@@ -419,18 +419,24 @@ MapStats write_maps(const Model& surface, const EmbreeScene& scene, const Model&
   return s;
 }
 
+// The ao, bent-normal and ao-error maps of g's size, nothing filled.
+OcclusionMaps empty_maps(const GBuffer& g) {
+  OcclusionMaps om;
+  om.ao.map = {"ao", Image(g.width, g.height, 1), PixelType::UInt16, ".png", true, {}};
+  om.bent.map = {"bent-normal", Image(g.width, g.height, 3), PixelType::UInt16, ".png", true, {}};
+  om.error = {"ao-error", Image(g.width, g.height, 1), PixelType::Float, ".exr", false, {}};
+  om.ao.filled.assign(size_t(g.width) * g.height, 0);
+  return om;
+}
+
 // --denoise: the rays of every texel in two halves under independent seeds, traced as two
 // sequences (AoTracer), the maps written from their summed states, and the ao map denoised with
 // the texels' surface points as guide and the halves' difference as its noise (light_denoise.cpp
 // does the same for light maps).
 OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
                             const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress) {
-  OcclusionMaps om;
+  OcclusionMaps om = empty_maps(g);
   const size_t texels = size_t(g.width) * g.height;
-  om.ao.map = {"ao", Image(g.width, g.height, 1), PixelType::UInt16, ".png", true, {}};
-  om.bent.map = {"bent-normal", Image(g.width, g.height, 3), PixelType::UInt16, ".png", true, {}};
-  om.error = {"ao-error", Image(g.width, g.height, 1), PixelType::Float, ".exr", false, {}};
-  om.ao.filled.assign(texels, 0);
   const double tfar = st.distance > 0 ? st.distance : INFINITY;
   DenoiseFigures d;
   d.samples[0] = st.samples - st.samples / 2, d.samples[1] = st.samples / 2;
@@ -466,23 +472,7 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
       var[t] = 0.25f * (ha[t] - hb[t]) * (ha[t] - hb[t]);
     }
   });
-  // A single pair is one degree of freedom per texel: the noise estimate is smoothed over 3x3.
-  guide.variance.assign(texels, 0.0f);
-  for (int y = 0; y < g.height; ++y)
-    for (int x = 0; x < g.width; ++x) {
-      const size_t t = size_t(y) * g.width + x;
-      if (guide.object[t] < 0) continue;
-      double v = 0;
-      int k = 0;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int qx = x + dx, qy = y + dy;
-          if (qx < 0 || qy < 0 || qx >= g.width || qy >= g.height) continue;
-          const size_t q = size_t(qy) * g.width + qx;
-          if (guide.object[q] == guide.object[t]) v += var[q], ++k;
-        }
-      guide.variance[t] = float(v / k);
-    }
+  guide.variance = blur_within_objects(var, guide);
   auto rms_half = [&](const std::vector<float>& x, const std::vector<float>& y) {
     double sum2 = 0;
     size_t n = 0;
@@ -514,12 +504,8 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
 OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
                              const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress) {
   Stopwatch timer;
-  OcclusionMaps om;
+  OcclusionMaps om = empty_maps(g);
   const size_t texels = size_t(g.width) * g.height;
-  om.ao.map = {"ao", Image(g.width, g.height, 1), PixelType::UInt16, ".png", true, {}};
-  om.bent.map = {"bent-normal", Image(g.width, g.height, 3), PixelType::UInt16, ".png", true, {}};
-  om.error = {"ao-error", Image(g.width, g.height, 1), PixelType::Float, ".exr", false, {}};
-  om.ao.filled.assign(texels, 0);
   const double tfar = st.distance > 0 ? st.distance : INFINITY;
   const bool adaptive = st.target_error > 0 || st.target_rmse > 0;
   const int min_n = adaptive ? std::max(1, std::min(st.min_samples, st.max_samples)) : st.samples;

@@ -44,6 +44,26 @@ double texel_world_size(const DenoiseGuide& g) {
   return d[d.size() / 2];
 }
 
+std::vector<float> blur_within_objects(const std::vector<float>& v, const DenoiseGuide& g) {
+  std::vector<float> out(v.size(), 0.0f);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const size_t p = size_t(y) * g.width + x;
+      if (g.object[p] < 0) continue;
+      double s = 0;
+      int n = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int qx = x + dx, qy = y + dy;
+          if (qx < 0 || qy < 0 || qx >= g.width || qy >= g.height) continue;
+          const size_t q = size_t(qy) * g.width + qx;
+          if (g.object[q] == g.object[p]) s += v[q], ++n;
+        }
+      out[p] = float(s / n);
+    }
+  return out;
+}
+
 std::vector<float> denoise(const std::vector<float>& values, int channels, const std::vector<float>& luminance,
                            const DenoiseGuide& g, const DenoiseOptions& o) {
   const size_t n = size_t(g.width) * g.height;

@@ -34,6 +34,11 @@ struct DenoiseOptions {
 // texels of one object (0 when there are none).
 double texel_world_size(const DenoiseGuide& guide);
 
+// A 3x3 box blur of per-texel values over covered neighbours of the same object: a noise
+// estimate from one pair of bakes is one degree of freedom per texel, too noisy to weigh
+// neighbours by alone (DenoiseGuide::variance is usually this of the pair's difference).
+std::vector<float> blur_within_objects(const std::vector<float>& values, const DenoiseGuide& guide);
+
 // Filters `values` (channels floats per texel, width x height) at covered texels; uncovered
 // ones are copied. The weights come from `luminance` (one float per texel, the value the
 // value term compares) and the guide, so several arrays (per light, irradiance and lightmap)
