@@ -74,7 +74,15 @@ LeakVerdict fix_leak(const EmbreeScene& rays, const Scene& scene, Vec3& p, Vec3 
                      int k, size_t& traced) {
   if (mode == LeakMode::Off || !(distance > 0)) return LeakVerdict::Valid;
   Probe pr = probe(rays, scene, p, ng, distance, k, traced);
-  if (!pr.inside() || !enclosed(rays, scene, p, ng, traced)) return LeakVerdict::Valid;
+  if (!pr.inside()) {
+    // Deeper inside than the probes reach (a floor point under the middle of a box sunk into
+    // it): its light is as meaningless as a shallow one's but no move gets it out, so it is
+    // invalid whatever the mode and its texel is filled from valid neighbours. Inside: the
+    // ray along the normal and most of the probes, unbounded, meet single-sided back faces.
+    if (!enclosed(rays, scene, p, ng, traced)) return LeakVerdict::Valid;
+    return probe(rays, scene, p, ng, INFINITY, k, traced).inside() ? LeakVerdict::Discarded : LeakVerdict::Valid;
+  }
+  if (!enclosed(rays, scene, p, ng, traced)) return LeakVerdict::Valid;
   if (mode == LeakMode::Discard) return LeakVerdict::Discarded;
   // Out through the nearest back face, staying in the receiver's tangent plane (a point moved
   // off its surface would be lit as if it floated or sank).

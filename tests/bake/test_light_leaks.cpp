@@ -54,14 +54,15 @@ TEST(LightLeaks, FloorTexelsUnderAWallAreMovedOutToTheNearerSide) {
   const Image& e = test::map_named(r, "irradiance").image;
   for (int y = kRow0; y < kRow0 + kRows; ++y) {
     for (int i = 4; i <= 20; ++i) ASSERT_EQ(e.at(i, y)[0], 0.0f) << i << "," << y;  // the dark side, and under its face
-    ASSERT_EQ(e.at(21, y)[0], 0.0f) << y;   // deeper than the probes reach: untouched (and unseen)
+    ASSERT_EQ(e.at(21, y)[0], 0.0f) << y;   // deeper than the probes reach: invalid, left to padding (0 here)
     ASSERT_NEAR(e.at(22, y)[0], lit, 1e-6 * lit) << y;  // moved out of the lit face: lit
     for (int i = 23; i < 36; ++i) ASSERT_NEAR(e.at(i, y)[0], lit, 1e-6 * lit) << i << "," << y;
   }
-  // Exactly columns 20 and 22 of every covered row moved; none discarded.
+  // Exactly columns 20 and 22 of every covered row moved; column 21, too deep to move out,
+  // discarded (its texels invalid, filled by padding from their neighbours).
   EXPECT_EQ(r.leaks.texels_moved, size_t(2 * kRows));
   EXPECT_EQ(r.leaks.points_moved, size_t(2 * kRows));
-  EXPECT_EQ(r.leaks.texels_discarded, 0u);
+  EXPECT_EQ(r.leaks.texels_discarded, size_t(kRows));
   EXPECT_GT(r.leaks.rays, size_t(16 * 32 * 32));
   bool pass = false;
   for (const LightPassStats& p : r.passes) pass = pass || (p.name == "leak probes" && p.rays == r.leaks.rays);
@@ -73,6 +74,32 @@ TEST(LightLeaks, FloorTexelsUnderAWallAreMovedOutToTheNearerSide) {
   EXPECT_EQ(test::map_named(off, "irradiance").image.at(22, 10)[0], 0.0f);
   EXPECT_EQ(off.leaks.rays, 0u);
   EXPECT_FALSE(off.plan.leak_check.at(0));
+}
+
+TEST(LightLeaks, FloorDeepInsideABoxSunkIntoItIsInvalidAndFilledFromItsNeighbours) {
+  // A box 8 texels wide (columns 16..23) sunk into the floor, lit from above: the floor
+  // columns 17..22 are more than a probe's length inside, so no move gets them out. They are
+  // invalid in every mode, counted, and padding fills them from the lit floor around the box,
+  // neither black (as inside it) nor anything the floor around it is not.
+  Model m;
+  m.objects.push_back(test::quad({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, "floor"));
+  m.objects.push_back(test::polyhedron(test::box_faces({12.0 / 32, -0.1, -0.2}, {20.0 / 32, 1.1, 0.3}), "box", 3));
+  Scene scene = scene_from_model(std::move(m));
+  scene.receive = {1, 0};
+  Light sun;
+  sun.type = LightType::Directional;
+  sun.intensity = 100;
+  sun.direction = {0, 0, -1};
+  scene.lights.push_back(sun);
+  for (LeakMode mode : {LeakMode::Move, LeakMode::Discard}) {
+    LightBakeSettings s = settings(mode, 0);
+    s.padding = 8;
+    LightBakeResult r = bake_lighting(scene, s);
+    const Image& e = test::map_named(r, "irradiance").image;
+    EXPECT_GE(r.leaks.texels_discarded, size_t(6 * kRows)) << int(mode);
+    for (int y = kRow0; y < kRow0 + kRows; ++y)
+      for (int i = 17; i <= 22; ++i) ASSERT_NEAR(e.at(i, y)[0], 100.0, 1e-4) << i << "," << y;  // the floor's light
+  }
 }
 
 TEST(LightLeaks, FloorBehindASingleSidedWallPlaneIsNotInside) {
@@ -104,16 +131,19 @@ TEST(LightLeaks, WithBouncesTheDarkSideNextToTheWallStaysDark) {
     EXPECT_TRUE(r.plan.indirect);
     const Image& e = test::map_named(r, "irradiance").image;
     for (int y = kRow0; y < kRow0 + kRows; ++y) {
-      for (int i = 4; i <= 21; ++i) ASSERT_LE(e.at(i, y)[0], 1e-6 * lit) << i << "," << y;
+      // Column 21 lies under the wall's middle, invalid in both modes and filled from its
+      // neighbours; it is never seen (bilinear lookups of visible texels stop at 20 and 22).
+      for (int i = 4; i <= 20; ++i) ASSERT_LE(e.at(i, y)[0], 1e-6 * lit) << i << "," << y;
       ASSERT_GE(e.at(22, y)[0], mode == LeakMode::Move ? lit * (1 - 1e-6) : 0.0) << y;
     }
     if (mode == LeakMode::Discard) {
-      // Columns 20 and 22 lost their only point: uncovered, filled by padding from their
-      // neighbours (column 20's are dark).
-      EXPECT_EQ(r.leaks.texels_discarded, size_t(2 * kRows));
+      // Columns 20 and 22 lost their only point, and 21 is too deep: uncovered, filled by
+      // padding from their neighbours (column 20's are dark).
+      EXPECT_EQ(r.leaks.texels_discarded, size_t(3 * kRows));
       EXPECT_EQ(r.leaks.texels_moved, 0u);
     } else {
       EXPECT_EQ(r.leaks.texels_moved, size_t(2 * kRows));
+      EXPECT_EQ(r.leaks.texels_discarded, size_t(kRows));
     }
   }
 }
