@@ -37,14 +37,15 @@ struct PackResult {
   std::vector<double> angle;
   std::vector<Vec2> offset;  // in texels
   // Fixed size: after order k (0 = largest first), the best scale so far as the fraction of the
-  // square the charts' area covers at it (conservative footprints aside).
+  // square the charts' area covers at it (conservative footprints aside); the last entry is
+  // after the promotion search that follows the orders too.
   std::vector<double> fill_by_effort;
 };
 
 // Every chart is rasterized conservatively (every texel it touches) at each orientation the
 // rotation mode allows (16 turns for Free, 4 for Quarter, as given for None), and placed in an
-// order (largest first, then effort - 1 perturbed orders) at the orientation and position of
-// lowest gravity (see pack.cpp); no two footprints come closer than `padding` texels, and
+// order (largest first, then effort - 1 perturbed orders, then 5 x effort promotions of the
+// chart that found no room) at the orientation and position of lowest gravity (see pack.cpp); no two footprints come closer than `padding` texels, and
 // charts nest into each other's concavities and holes. With a fixed atlas size the scale is the
 // largest found (to about 0.5 %) at which everything fits. Deterministic.
 PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& options);

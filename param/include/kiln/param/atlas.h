@@ -53,7 +53,7 @@ struct AtlasReport {
   size_t split_charts = 0;         // charts split after a failed, flipped or stretched solve
   size_t merged_charts = 0;        // merges accepted after flattening
   // Fixed size: the charts' UV area over the atlas area reached after each placement order
-  // (pack_effort entries; the last is the layout kept, before the final conservative masks).
+  // (pack_effort entries; the last is the layout kept, after the promotion search).
   std::vector<double> utilization_by_effort;
   double seconds_segment = 0, seconds_parametrize = 0, seconds_pack = 0, seconds_total = 0;
   // Per parametrized object (model.objects order), per triangle: its chart, -1 for degenerate
