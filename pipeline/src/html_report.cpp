@@ -692,8 +692,8 @@ namespace {
 std::string param_figures(const json& r) {
   static const char* keys[] = {"method", "uv_set", "triangles", "charts", "width", "height", "utilization",
                                "stretch_l2", "stretch_linf", "angle_distortion", "flipped", "overlaps",
-                               "seam_ratio", "degenerate_triangles", "objects_kept", "nonmanifold_edges",
-                               "split_charts"};
+                               "seam_ratio", "seam_length", "degenerate_triangles", "objects_kept",
+                               "nonmanifold_edges", "split_charts", "merged_charts", "pack"};
   std::string s = "<h2>Figures</h2>\n<table class=\"figures\">\n";
   for (const char* k : keys)
     if (r.contains(k))
