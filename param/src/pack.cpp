@@ -502,9 +502,6 @@ struct ScaleSearch {
 
   // Returns the largest fitting scale found (0 if none) and its packing in `good`.
   double run(const std::vector<uint32_t>& order, double s, double floor, PackResult& good) const {
-    return run_order(order, s, floor, good);
-  }
-  double run_order(const std::vector<uint32_t>& order, double s, double floor, PackResult& good) const {
     double good_scale = 0, fail_scale = INFINITY;
     if (floor > 0) s = floor * 1.004;
     for (int it = 0; it < 12; ++it) {
