@@ -20,8 +20,8 @@ void add_scene_flags(CLI::App& app, SceneArgs& a, bool scene_required) {
   app.add_option("--leaks", a.leaks, "Receiver points inside or under geometry (found by probe rays hitting back faces): move them out, discard them (padding fills their texels), or off")->check(CLI::IsMember({"move", "discard", "off"}))->capture_default_str();
   app.add_option("--leak-distance", a.leak_distance, "Length of the leak probe rays, in texels")->check(CLI::Range(0.0, 1e6))->capture_default_str();
   app.add_flag("--directional", a.directional, "Directional lightmaps for normal-mapped surfaces: also <map>_sh.exr (L1 spherical harmonics, 12 channels: L0 rgb, L1x rgb, L1y rgb, L1z rgb) and <map>_dir.exr (dominant direction xyz, directionality)");
-  app.add_option("--seed", a.seed, "Scrambling of the light samples: another seed, independent noise; the same, the same bytes")->capture_default_str();
-  app.add_flag("--denoise", a.denoise, "Denoise irradiance and lightmap (edge-aware, guided by position and normal); the samples are taken in two halves with independent seeds, and the report estimates the error before and after from their difference");
+  app.add_option("--seed", a.seed, "Scrambling of the samples (light maps, ao): another seed, independent noise; the same seed, the same bytes")->capture_default_str();
+  app.add_flag("--denoise", a.denoise, "Denoise irradiance, lightmap and ao (edge-aware, guided by position and normal); the samples are taken in two halves with independent seeds, and the report estimates the error before and after from their difference");
   app.add_flag("--per-object", a.per_object, "Each receiver into an image of its own, <object>_<map> (for objects with UV layouts of their own); default: one atlas of all receivers");
 }
 
