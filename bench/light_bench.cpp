@@ -18,6 +18,9 @@
 //   texel_rel  mean over texels of |Y(x) - Y(r)| / Y(r), luminance, texels with Y(r) >= 5% of the
 //              mean (fully shadowed texels have no meaningful relative difference)
 //   bias       Σx / Σr - 1
+//   interior   rel_rmse over interior texels only: compared texels whose 8 neighbours are all
+//              compared (away from chart borders)
+//   off10      the share of texels with Y(r) >= 5% of the mean whose |Y(x) - Y(r)| > 0.1 Y(r)
 // kiln's reference is baked with seed 1 and the runs with seed 0, so its noise is independent of
 // theirs (a run's RMSE against it is sqrt(σ_run² + σ_ref²)); bake Blender's reference with
 // --seed 1 for the same reason.
@@ -71,7 +74,7 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
 double lum(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
 
 struct Metrics {
-  double rmse = 0, rel_rmse = 0, rel_l1 = 0, texel_rel = 0, bias = 0;
+  double rmse = 0, rel_rmse = 0, rel_l1 = 0, texel_rel = 0, bias = 0, interior = 0, off10 = 0;
   size_t texels = 0;
 };
 
@@ -99,10 +102,28 @@ Metrics compare(const Image& x, const Image& r, const std::vector<uint8_t>& mask
   m.rel_l1 = ad / sr;
   m.bias = sx / sr - 1;
   double floor = 0.05 * lsum / double(m.texels), rel = 0;
-  size_t n = 0;
+  size_t n = 0, off = 0;
   for (auto [a, b] : lums)
-    if (b >= floor) rel += std::abs(a - b) / b, ++n;
+    if (b >= floor) rel += std::abs(a - b) / b, off += std::abs(a - b) > 0.1 * b, ++n;
   m.texel_rel = n ? rel / double(n) : 0;
+  m.off10 = n ? double(off) / double(n) : 0;
+  // Interior texels: the same RMSE over mean, away from chart borders.
+  const int w = x.width, h = x.height;
+  double ise = 0, isr = 0;
+  size_t in = 0;
+  for (int y = 1; y + 1 < h; ++y)
+    for (int xx = 1; xx + 1 < w; ++xx) {
+      const size_t t = size_t(y) * w + xx;
+      bool inner = mask[t];
+      for (int dy = -1; dy <= 1 && inner; ++dy)
+        for (int dx = -1; dx <= 1 && inner; ++dx) inner = mask[size_t(y + dy) * w + xx + dx];
+      if (!inner) continue;
+      const float* a = x.pixels.data() + t * size_t(x.channels);
+      const float* b = r.pixels.data() + t * size_t(r.channels);
+      for (int c = 0; c < 3; ++c) ise += (double(a[c]) - b[c]) * (double(a[c]) - b[c]), isr += b[c];
+      ++in;
+    }
+  if (in && isr > 0) m.interior = std::sqrt(ise / (3.0 * double(in))) / (isr / (3.0 * double(in)));
   return m;
 }
 
@@ -359,13 +380,16 @@ int main(int argc, char** argv) {
 
     std::ostringstream csv;
     csv << "tool,samples,target_error,wall_s,cpu_s,rays,samples_mean,est_rel_error,rmse_own,rel_rmse_own,rel_l1_own,"
-           "rmse_other,rel_rmse_other,rel_l1_other,texel_rel_other,bias_other,texels_other,loadavg\n";
+           "rmse_other,rel_rmse_other,rel_l1_other,texel_rel_other,bias_other,texels_other,loadavg,"
+           "interior_own,off10_own,interior_other,off10_other\n";
     for (const Row& r : rows) {
       char line[512];
-      std::snprintf(line, sizeof line, "%s,%d,%g,%.3f,%.3f,%zu,%.2f,%.5f,%.6g,%.5f,%.5f,%.6g,%.5f,%.5f,%.5f,%+.5f,%zu,%s\n",
+      std::snprintf(line, sizeof line,
+                    "%s,%d,%g,%.3f,%.3f,%zu,%.2f,%.5f,%.6g,%.5f,%.5f,%.6g,%.5f,%.5f,%.5f,%+.5f,%zu,%s,%.5f,%.5f,%.5f,%.5f\n",
                     r.tool.c_str(), r.samples, r.target, r.wall, r.cpu, r.rays, r.samples_mean, r.est_error, r.own.rmse,
                     r.own.rel_rmse, r.own.rel_l1, r.vs_blender.rmse, r.vs_blender.rel_rmse, r.vs_blender.rel_l1, r.vs_blender.texel_rel,
-                    r.vs_blender.bias, r.vs_blender.texels, r.load.c_str());
+                    r.vs_blender.bias, r.vs_blender.texels, r.load.c_str(), r.own.interior, r.own.off10,
+                    r.vs_blender.interior, r.vs_blender.off10);
       csv << line;
     }
     std::string text = csv.str();
