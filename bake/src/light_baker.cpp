@@ -841,8 +841,10 @@ void assemble_bands(const BakeContext& cx, size_t image, ImageTexels& t) {
 // Bakes `receivers` into image `image`; its maps are appended to result.maps as <prefix><map>
 // (a band bake appends the band's texels to result.bands instead).
 void bake_image(const BakeContext& cx, size_t image, const std::vector<uint32_t>& receivers, const std::string& prefix,
-                LightBakeResult& result, BakeTotals& totals) {
+                LightBakeResult& result, BakeTotals& totals, double* raster_seconds = nullptr) {
+  Stopwatch raster;
   GBuffer g = rasterize_receivers(cx, receivers, prefix, result);
+  if (raster_seconds) *raster_seconds += raster.seconds();
   const size_t G = cx.baker.groups();
   ImageTexels t(g.width, g.height, G, cx.st.directional);
   if (cx.bands)
@@ -918,11 +920,12 @@ void run_pilot(const BakeContext& cx, BakePlan& plan, double setup_seconds) {
   BakeTotals totals;
   totals.rays.assign(2 * G + 1, 0);
   Stopwatch timer;
+  double raster = 0;
   if (plan.per_object) {
     for (size_t i = 0; i < plan.receivers.size(); ++i)
-      bake_image(pcx, i, {plan.receivers[i]}, plan.images[i] + "_", scratch, totals);
+      bake_image(pcx, i, {plan.receivers[i]}, plan.images[i] + "_", scratch, totals, &raster);
   } else {
-    bake_image(pcx, 0, plan.receivers, "", scratch, totals);
+    bake_image(pcx, 0, plan.receivers, "", scratch, totals, &raster);
   }
   add_passes(small, G, totals, scratch);
   const double seconds = timer.seconds();
@@ -933,8 +936,11 @@ void run_pilot(const BakeContext& cx, BakePlan& plan, double setup_seconds) {
   plan.estimated_indirect_rays = scaled(totals.rays[G]);
   plan.estimated_leak_rays = scaled(scratch.leaks.rays);
   plan.estimated_rays = scaled(scratch.rays);
-  // The bake's time: setup, this pilot, then the images at the pilot's cost per texel.
-  plan.estimated_seconds = setup_seconds + seconds + seconds * ratio;
+  // The bake's time: setup, this pilot, then the images at the pilot's cost per texel. Its
+  // rasterizing is counted once, not scaled: at the pilot's size it is mostly the triangles'
+  // setup, which the full image pays once too (Spot at 64²: 5 ms of the pilot's 25, scaled by
+  // 64 it overstated a 1.3 s bake by 0.35 s); the full image's per-texel share of it is small.
+  plan.estimated_seconds = setup_seconds + seconds + raster + (seconds - raster) * ratio;
   plan.piloted = true;
   plan.pilot_width = pw, plan.pilot_height = ph;
   plan.pilot_rays = scratch.rays;
