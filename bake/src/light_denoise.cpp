@@ -26,13 +26,20 @@ std::vector<float> total_luminance(const ImageTexels& t) {
   return out;
 }
 
-// RMS over covered texels with signal of ((x - y) / 2) / ref.
+// RMS over covered texels with signal (above 1e-4 of the mean) of ((x - y) / 2) / ref.
 double rms_half_difference(const std::vector<float>& x, const std::vector<float>& y, const std::vector<float>& ref,
                            const std::vector<uint8_t>& filled) {
+  // Texels darker than 1e-4 of the mean have no meaningful relative error: a denoised texel
+  // that came out at 1e-15 lux made Suzanne's figure 1e15.
+  double mean = 0;
+  size_t m = 0;
+  for (size_t i = 0; i < ref.size(); ++i)
+    if (filled[i]) mean += ref[i], ++m;
+  const double floor = m ? 1e-4 * mean / double(m) : 0.0;
   double sum = 0;
   size_t n = 0;
   for (size_t i = 0; i < ref.size(); ++i) {
-    if (!filled[i] || !(ref[i] > 0)) continue;
+    if (!filled[i] || !(ref[i] > floor)) continue;
     const double r = 0.5 * (double(x[i]) - y[i]) / ref[i];
     sum += r * r, ++n;
   }

@@ -9,6 +9,7 @@
 #include "kiln/bake/lighting.h"
 #include "kiln/bake/scene.h"
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/io.h"
 #include "test_support.h"
 
 namespace kiln {
@@ -95,6 +96,27 @@ TEST(LightDenoise, RefusesWhatItCannotEstimateAndSaysWhenThereIsNoNoise) {
   bool said = false;
   for (const std::string& w : r.warnings) said = said || w.find("no noise to remove") != std::string::npos;
   EXPECT_TRUE(said);
+}
+
+}  // namespace
+}  // namespace kiln
+
+namespace kiln {
+namespace {
+
+// Blender's Suzanne under a uniform sky: some denoised texels come out at almost nothing, and
+// the per-texel relative error must not divide by them (it read 1e15 once).
+TEST(LightDenoise, ErrorFiguresStayFiniteOnABlenderExport) {
+  Scene scene = scene_from_model(load_mesh(test::data_dir() / "blender" / "suzanne.glb"));
+  scene.env.present = true;
+  scene.env.color = {1, 1, 1};
+  LightBakeSettings s = settings(16, 0, true);
+  s.bounces = 1;
+  s.uv_set = 0;
+  LightBakeResult r = bake_lighting(scene, s);
+  ASSERT_TRUE(r.denoise.ran);
+  EXPECT_LT(r.denoise.rms_relative_error_after, 1.0);
+  EXPECT_LT(r.denoise.normalized_rmse_after, r.denoise.normalized_rmse_before);
 }
 
 }  // namespace
