@@ -3,7 +3,7 @@ gives the settings): a selected-to-active bake of the 69k-triangle bunny onto it
 
   blender -b --factory-startup -P scripts/blender/bake_golden.py -- \
       --low tests/data/golden/bunny_low.obj --high tests/data/meshes/stanford-bunny.obj \
-      --type NORMAL|AO --size 2048 --samples 1 --out /tmp/blender_normal.png [--threads 2]
+      --type NORMAL|AO --size 2048 --samples 1 --out /tmp/blender_normal.png [--threads 2] [--seed 0]
 
 Prints one line "blender <type> <size> <samples> bake_seconds <s> process_seconds <s>", the bake
 call's wall time and the process's wall time up to the end of the bake (Blender's start-up and
@@ -26,6 +26,7 @@ def main():
     p.add_argument("--size", type=int, default=2048)
     p.add_argument("--samples", type=int, default=1)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
 
@@ -44,6 +45,7 @@ def main():
     scene.render.threads_mode = "FIXED"
     scene.render.threads = a.threads
     scene.cycles.samples = a.samples
+    scene.cycles.seed = a.seed
     scene.cycles.use_denoising = False
     scene.cycles.use_adaptive_sampling = False
     world = bpy.data.worlds.new("black")

@@ -99,4 +99,43 @@ inline double mean_difference(const Image& a, const Image& b, const Image& mask)
   return n ? sum / n : 0.0;
 }
 
+// The mask split in two: border texels (in the mask with a texel outside it among their eight
+// neighbours: the texels whose centre is within about a texel of a chart edge) and the inside.
+struct MaskParts {
+  Image inside, border;
+};
+inline MaskParts split_border(const Image& mask) {
+  MaskParts p{Image(mask.width, mask.height, 1), Image(mask.width, mask.height, 1)};
+  auto in = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < mask.width && y < mask.height && mask.at(x, y)[0] > 0.5f;
+  };
+  for (int y = 0; y < mask.height; ++y)
+    for (int x = 0; x < mask.width; ++x) {
+      if (!in(x, y)) continue;
+      bool edge = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) edge = edge || !in(x + dx, y + dy);
+      (edge ? p.border : p.inside).at(x, y)[0] = 1;
+    }
+  return p;
+}
+
+// Channel 0 alone (Blender writes grey maps as RGB or RGBA).
+inline Image first_channel(const Image& img) {
+  if (img.channels == 1) return img;
+  Image grey(img.width, img.height, 1);
+  for (size_t i = 0; i < grey.pixels.size(); ++i) grey.pixels[i] = img.pixels[i * img.channels];
+  grey.color_space = img.color_space;
+  return grey;
+}
+
+// Share of the mask's texels where |a - b| exceeds `tolerance` in channel 0.
+inline double share_off_by(const Image& a, const Image& b, const Image& mask, double tolerance) {
+  size_t n = 0, off = 0;
+  for (int y = 0; y < mask.height; ++y)
+    for (int x = 0; x < mask.width; ++x)
+      if (mask.at(x, y)[0] > 0.5f) ++n, off += std::abs(double(a.at(x, y)[0]) - b.at(x, y)[0]) > tolerance;
+  return n ? double(off) / n : 0.0;
+}
+
 }  // namespace kiln::golden
