@@ -12,8 +12,8 @@ bunny pair (a few large charts) does not test. Both are written with Blender's o
 (high: GLB; low: OBJ with normals and GLB with tangents), so kiln reads what a Blender user hands
 it. The bakes are selected-to-active AO at --size, with --samples (seed 0) as the reference and
 256 samples with seed 1 as Cycles' own noise at a quarter of the samples; the UV mask marks texel
-centres inside a UV triangle. The script prints the settings it used; README.md in the output
-folder is written from them.
+centres inside a UV triangle. The script prints the settings and bake times it used
+(tests/data/golden/README.md records them).
 """
 import argparse
 import os

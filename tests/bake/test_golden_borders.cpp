@@ -66,12 +66,12 @@ TEST(GoldenBorders, BunnyAoIsAsCloseToCyclesAsCyclesOwnNoiseOnBordersAndInside) 
   EXPECT_LT(std::abs(a.mean), 0.001);
 }
 
-// The character pair: an 80k-triangle sculpt onto a 3k-triangle low with 400-odd small charts,
+// The character pair: an 80k-triangle sculpt onto a 3k-triangle low with many small charts,
 // both written by Blender's exporters. Inside charts kiln is as close as Cycles' own noise;
-// on borders it is not yet (measured 0.0102 against 0.0064): a hundred texels where Cycles'
-// AO at the same hit point and normal is up to 0.3 darker than a plain hemisphere estimate
-// there, and kiln agrees with the plain estimate (bench/results/2026-12-22-golden-character.md).
-// The border bound guards what is reached.
+// on borders it is not yet (measured 0.0102 against 0.0064): a hundred texels on folded high
+// triangles where Cycles' later samples, moved across the texel, are up to 0.3 darker than its
+// first sample at the texel centre, which agrees with kiln's
+// (bench/results/2026-12-22-golden-character.md). The border bound guards what is reached.
 TEST(GoldenBorders, CharacterAoIsAsCloseToCyclesAsCyclesOwnNoiseInsideCharts) {
   const auto g = test::data_dir() / "golden/character";
   const Model low = load_mesh(g / "character_low.glb");
