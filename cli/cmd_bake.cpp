@@ -28,6 +28,7 @@ struct BakeArgs {
   bool relative = false;
   // Hemisphere sampling (and the light bake's samples).
   double ao_distance = 0, target_error = 0, target_rmse = 0, curvature_scale = 0;
+  double ao_footprint = OcclusionSettings().footprint;
   std::string id_by = "object";
   // UDIM tiles and texture sets.
   bool udim = false;
@@ -310,6 +311,7 @@ BakeSettings geometry_settings(const BakeArgs& args, std::vector<MapKind> maps, 
   settings.high_normal_map = args.high_normal_map == "on";
   if (!args.height_range.empty()) settings.height_range = parse_range(args.height_range);
   settings.occlusion.distance = args.ao_distance;
+  settings.occlusion.footprint = args.ao_footprint;
   settings.occlusion.samples = args.samples;
   settings.occlusion.target_error = args.target_error;
   settings.occlusion.target_rmse = args.target_rmse;
@@ -456,6 +458,7 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
   app.add_option("--height-range", args->height_range, "LO,HI: the heights mapped to 0 and 1 (default: the baked min and max)");
   app.add_option("--ao-distance", args->ao_distance, "Length of AO and thickness rays (0 = unbounded for ao, the bbox diagonal for thickness)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--ao-footprint", args->ao_footprint, "ao, bent-normal at --supersample 1: rays leave from points spread over this many texels, carried onto the surface hit, as Cycles bakes (0 = the texel centre's point)")->check(CLI::Range(0.0, 4.0))->capture_default_str();
   app.add_option("--samples", args->samples, "Hemisphere rays per texel (ao, bent-normal, thickness)")->check(CLI::Range(1, 1 << 20))->capture_default_str();
   auto* target_error = app.add_option("--target-error", args->target_error, "Adaptive AO: each texel stops once its standard error is below this")->check(CLI::NonNegativeNumber);
   app.add_option("--target-rmse", args->target_rmse,

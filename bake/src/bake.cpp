@@ -233,7 +233,8 @@ class MapBaker {
       case MapKind::BentNormal:
         if (!occlusion_)
           occlusion_ = std::make_unique<detail::OcclusionMaps>(
-              detail::bake_occlusion(*sh_.surface, *sh_.scene, low_, g, trace, st_.occlusion, st_.progress));
+              detail::bake_occlusion(*sh_.surface, *sh_.scene, low_, g, trace, st_.occlusion, st_.progress,
+                                     st_.uv_set));
         return kind == MapKind::Ao ? occlusion_->ao : occlusion_->bent;
       case MapKind::Thickness: return detail::bake_thickness(*sh_.surface, *sh_.scene, g, trace, st_.occlusion);
       case MapKind::Miss:

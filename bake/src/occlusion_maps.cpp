@@ -7,6 +7,20 @@
 // j mod m with Sobol index j div m, so every point gets a stratified prefix of its own sequence
 // (seeded by hash(texel, point), sampling.h). Rays are traced in packets of 8 (embree_scene.h).
 //
+// Footprint: at one G-buffer sample per texel, the texel's point is spread into a grid over the
+// texel's footprint (OcclusionSettings::footprint texels wide; up to 8x8 points, 8 rays per
+// point, the texel's rays still one stratified sequence of directions). The footprint's sides on
+// the low (the surface's derivatives along the texel's x and y) are carried onto the plane of the
+// triangle the primary ray hit along the ray, as ray differentials are transferred (Igehy 1999,
+// "Tracing Ray Differentials"), and the grid is folded back into that triangle at its edges
+// (mirror repeat of the barycentrics). Cycles bakes this way: its samples after the first move
+// the bake point across the texel by these differentials. It matters where the primary ray
+// meets a high triangle at a grazing angle: the footprint then spans the triangle, and on
+// folded triangles of a sculpt (vertex normals 45-80 degrees from the face) the AO over the
+// triangle is up to 0.3 darker than at the texel centre's point. Of the widths tried (0.35, 0.5,
+// 0.65, 1 texel), 0.5 agreed best with Cycles on both golden pairs (bench/results/
+// 2026-12-22-golden-character.md).
+//
 // Adaptive sampling (target_error or target_rmse > 0), in two passes: every texel first gets
 // min_samples rays; then each texel's count n (up to max_samples) is chosen from s^2, the largest
 // pilot variance in its 3x3 neighbourhood (see pass 2 for why), so that its estimated error
@@ -41,6 +55,20 @@ struct SurfacePoint : Surface {
   Vec3 p_smooth;
 };
 
+// The surface at hit h as AO's rays leave it: with its smooth-surface point, and seen from the
+// back where the triangle is wound against its interpolated normal (a fold in a sculpt): both
+// normals turned around and no lift, as Cycles shades such a triangle (its bake ray arrives
+// along the interpolated normal and meets the face from behind). On the character golden pair
+// two border texels hit such triangles; Cycles' AO there is 0.04-0.06, the normal side's 0.3-0.6.
+SurfacePoint ao_point(const Model& surface, const EmbreeScene& scene, const HitPoint& h) {
+  SurfacePoint sp;
+  static_cast<Surface&>(sp) = surface_at(surface, scene, h, sp.p_smooth);
+  const Vec3 v0 = scene.corner(h.object, h.triangle, 0);
+  const Vec3 wound = cross(scene.corner(h.object, h.triangle, 1) - v0, scene.corner(h.object, h.triangle, 2) - v0);
+  if (dot(wound, sp.n) < 0) sp.n = -sp.n, sp.ng = -sp.ng, sp.p_smooth = sp.p;
+  return sp;
+}
+
 // The surface points of texel (x, y): surfaces of its covered samples that hit. `lift`: also
 // their smooth-surface points (only AO's rays leave from there).
 void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr, int x,
@@ -56,13 +84,79 @@ void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffe
     if (!h.hit()) continue;
     SurfacePoint sp;
     if (lift) {
-      static_cast<Surface&>(sp) = surface_at(surface, scene, h, sp.p_smooth);
+      sp = ao_point(surface, scene, h);
     } else {
       static_cast<Surface&>(sp) = surface_at(surface, scene, h);
       sp.p_smooth = sp.p;
     }
     out.push_back(sp);
   }
+}
+
+// x reflected into [0, m] (mirror repeat, period 2m).
+double mirror(double x, double m) {
+  if (!(m > 0) || !std::isfinite(x)) return std::clamp(std::isfinite(x) ? x : 0.0, 0.0, std::max(m, 0.0));
+  double t = x / m;
+  const double f = std::floor(t);
+  t -= f;
+  return (std::fmod(f, 2.0) != 0 ? 1 - t : t) * m;  // fmod: exact for any whole f, however large
+}
+
+// World displacement of the low surface per texel step in x and in y at G-buffer sample s; false
+// where the triangle has no UVs or they are degenerate.
+bool texel_steps(const Model& low, int uv_set, const GBuffer& g, const TexelSample& s, Vec3& dx, Vec3& dy) {
+  if (s.object >= low.objects.size()) return false;
+  const Object& o = low.objects[s.object];
+  if (!o.has_uvs(uv_set)) return false;
+  const CornerAttribute<Vec2>& uv = o.uvs[uv_set];
+  Vec3 p[3];
+  for (int k = 0; k < 3; ++k) {
+    p[k] = o.corner_position(s.triangle, k);
+    if (!o.transform.is_identity()) p[k] = transform_point(o.transform, p[k]);
+  }
+  const Vec2 d1 = uv.at(s.triangle, 1) - uv.at(s.triangle, 0), d2 = uv.at(s.triangle, 2) - uv.at(s.triangle, 0);
+  const double det = cross(d1, d2);
+  if (!(std::abs(det) > 1e-300)) return false;
+  const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
+  // P(uv) = p0 + [e1 e2] M^-1 (uv - uv0), M = [d1 d2].
+  const Vec3 dp_du = (e1 * d2.y - e2 * d1.y) * (1 / det), dp_dv = (e2 * d1.x - e1 * d2.x) * (1 / det);
+  dx = dp_du * (1.0 / g.width), dy = dp_dv * (1.0 / g.image_height);
+  return std::isfinite(length(dx)) && std::isfinite(length(dy));
+}
+
+// dp carried along ray direction d onto the plane with unit normal n (Igehy's transfer). A ray
+// nearly in the plane stretches dp without bound; the factor is capped, the mirror repeat then
+// spreads the points over the whole triangle.
+Vec3 transfer(Vec3 dp, Vec3 d, Vec3 n) {
+  const double dn = dot(d, n);
+  const double k = std::abs(dn) > 1e-4 ? 1 / dn : (dn < 0 ? -1e4 : 1e4);
+  return dp - d * (dot(dp, n) * k);
+}
+
+// The grid x grid footprint points of hit h (see the header): the texel grid's offsets (dx, dy:
+// the low's steps per texel; ray: the primary ray's direction), carried onto the hit triangle's
+// plane and barycentrics, then mirrored into it. False (and `out` left as it is) where the triangle is
+// degenerate.
+bool footprint_points(const Model& surface, const EmbreeScene& scene, const HitPoint& h, Vec3 dx, Vec3 dy, Vec3 ray,
+                      double width, int grid, std::vector<SurfacePoint>& out) {
+  const Vec3 v0 = scene.corner(h.object, h.triangle, 0);
+  const Vec3 e1 = scene.corner(h.object, h.triangle, 1) - v0, e2 = scene.corner(h.object, h.triangle, 2) - v0;
+  const double a = dot(e1, e1), b = dot(e1, e2), c = dot(e2, e2), det = a * c - b * b;
+  if (!(det > 1e-12 * a * c) || !std::isfinite(det)) return false;
+  const Vec3 ng = normalize(cross(e1, e2));
+  dx = transfer(dx, ray, ng), dy = transfer(dy, ray, ng);
+  out.clear();
+  for (int j = 0; j < grid; ++j)
+    for (int i = 0; i < grid; ++i) {
+      const Vec3 d = dx * (((i + 0.5) / grid - 0.5) * width) + dy * (((j + 0.5) / grid - 0.5) * width);
+      const double r1 = dot(e1, d), r2 = dot(e2, d);
+      const double d1 = (c * r1 - b * r2) / det, d2 = (a * r2 - b * r1) / det;
+      // Folded in Cycles' order: corner 0's weight into [0, 1], then corner 1's into what is left.
+      const double b0 = mirror(h.b0() - d1 - d2, 1.0), b1 = mirror(h.b1 + d1, 1.0 - b0);
+      const double b2 = std::max(0.0, 1.0 - b0 - b1);
+      out.push_back(ao_point(surface, scene, HitPoint{h.object, h.triangle, float(b1), float(b2)}));
+    }
+  return true;
 }
 
 // Standard error of the mean of n visibilities in [0, 1]. The sample variance is floored by the
@@ -111,19 +205,32 @@ RayOrigin ray_origin(const EmbreeScene& scene, const SurfacePoint& s, double eps
 // rays start on the triangle. This is the offset Cycles applies with its default terminator
 // setting, so AO matches Blender's (mean difference on the golden bunny -0.0012 before, -0.0001
 // after). Branch-free, so that a loop over lanes vectorizes.
-inline void ao_lane(const RayOrigin& o, uint32_t ux, uint32_t uy, RayPacket& r, int k) {
+// The point's vectors are read with stride S between components: 1 in a RayOrigin, kPacket in
+// the lanes of a LaneOrigins.
+template <int S>
+inline void ao_lane_strided(const float* p, const float* lift, const float* ng, const float* t, const float* b,
+                            const float* n, uint32_t ux, uint32_t uy, RayPacket& r, int k) {
   constexpr float kCutoff = 0.1f, kInvCutoff = 10.0f;
   float lx, ly, lz;
   cosine_hemisphere(ux, uy, lx, ly, lz);
-  const float dx = o.t[0] * lx + o.b[0] * ly + o.n[0] * lz;
-  const float dy = o.t[1] * lx + o.b[1] * ly + o.n[1] * lz;
-  const float dz = o.t[2] * lx + o.b[2] * ly + o.n[2] * lz;
-  const float ngl = dx * o.ng[0] + dy * o.ng[1] + dz * o.ng[2], nl = lz;
+  const float dx = t[0] * lx + b[0] * ly + n[0] * lz;
+  const float dy = t[S] * lx + b[S] * ly + n[S] * lz;
+  const float dz = t[2 * S] * lx + b[2 * S] * ly + n[2 * S] * lz;
+  const float ngl = dx * ng[0] + dy * ng[S] + dz * ng[2 * S], nl = lz;
   float amount = nl < kCutoff ? 2 - (ngl + nl) * kInvCutoff : 1 - ngl * kInvCutoff;
   amount = amount < 0.0f ? 0.0f : amount > 1.0f ? 1.0f : amount;
-  r.org_x[k] = o.p[0] + o.lift[0] * amount, r.org_y[k] = o.p[1] + o.lift[1] * amount, r.org_z[k] = o.p[2] + o.lift[2] * amount;
+  r.org_x[k] = p[0] + lift[0] * amount, r.org_y[k] = p[S] + lift[S] * amount, r.org_z[k] = p[2 * S] + lift[2 * S] * amount;
   r.dir_x[k] = dx, r.dir_y[k] = dy, r.dir_z[k] = dz;
 }
+
+inline void ao_lane(const RayOrigin& o, uint32_t ux, uint32_t uy, RayPacket& r, int k) {
+  ao_lane_strided<1>(o.p, o.lift, o.ng, o.t, o.b, o.n, ux, uy, r, k);
+}
+
+// The points of a packet's lanes, component by component, so that a loop over lanes vectorizes.
+struct LaneOrigins {
+  float p[3 * kPacket], lift[3 * kPacket], ng[3 * kPacket], t[3 * kPacket], b[3 * kPacket], n[3 * kPacket];
+};
 
 // The two loops below are also compiled for AVX2, chosen at load time where the CPU has it: the
 // Owen scrambling's 32-bit multiplies and table lookups vectorize only there.
@@ -140,6 +247,20 @@ __attribute__((target_clones("avx2", "default"))) void ao_packet(const RayOrigin
                                                                 const uint32_t* uy, RayPacket& r) {
   const RayOrigin o = origin;  // a local copy, which the compiler can tell apart from r
   for (int k = 0; k < kPacket; ++k) ao_lane(o, ux[k], uy[k], r, k);
+}
+
+// Lane k of a packet from point o[k] (the footprint's points).
+__attribute__((target_clones("avx2", "default"))) void ao_packet_points(const RayOrigin* const* o, const uint32_t* ux,
+                                                                       const uint32_t* uy, RayPacket& r) {
+  LaneOrigins l;
+  for (int k = 0; k < kPacket; ++k)
+    for (int c = 0; c < 3; ++c) {
+      const int i = c * kPacket + k;
+      l.p[i] = o[k]->p[c], l.lift[i] = o[k]->lift[c], l.ng[i] = o[k]->ng[c];
+      l.t[i] = o[k]->t[c], l.b[i] = o[k]->b[c], l.n[i] = o[k]->n[c];
+    }
+  for (int k = 0; k < kPacket; ++k)
+    ao_lane_strided<kPacket>(l.p + k, l.lift + k, l.ng + k, l.t + k, l.b + k, l.n + k, ux[k], uy[k], r, k);
 }
 
 // --target-error: the smallest power of two n (from min_n up to max_n) with sqrt(var / n) below
@@ -212,10 +333,15 @@ struct TexelState {
 class AoTracer {
  public:
   // `seed` 0 is kiln's own sequence (the bytes of every bake before seeds existed).
+  // footprint > 0 (texels; at one sample per texel): rays leave from the texel's footprint
+  // points, `low` and `uv_set` giving the footprint's size on the surface. The grid has 8 rays
+  // per point at most rays (max_rays), up to 8x8 points (at 512 rays and more).
   AoTracer(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr, double tfar,
-           std::vector<TexelState>& state, uint32_t seed = 0)
+           std::vector<TexelState>& state, uint32_t seed = 0, const Model* low = nullptr, int uv_set = 0,
+           double footprint = 0, int max_rays = 0)
       : surface_(surface), scene_(scene), g_(g), tr_(tr), eps_(scene.epsilon()), tfar_(tfar), state_(state),
-        seed_(seed) {}
+        seed_(seed), low_(low), uv_set_(uv_set), footprint_(low && g.samples_per_texel == 1 ? footprint : 0),
+        grid_(footprint_grid(max_rays)) {}
 
   // Traces rays [from, to) of texel (x, y)'s sequence into its state; leaves the texel's
   // surface points in pts and its first covered sample in first.
@@ -224,6 +350,15 @@ class AoTracer {
     texel_surfaces(surface_, scene_, g_, tr_, x, y, pts, first, true);
     if (pts.empty() || from >= to) return;
     const size_t texel = size_t(y) * g_.width + x;
+    bool spread = false;  // pts are the footprint's points
+    if (footprint_ > 0) {
+      const TexelSample& s = g_.samples[texel];
+      Vec3 dx, dy;
+      // The primary ray ran along the low normal (either way: the transfer does not mind).
+      if (texel_steps(*low_, uv_set_, g_, s, dx, dy))
+        spread = footprint_points(surface_, scene_, tr_.hits.hit_at(tr_.hits.slot_from(texel)), dx, dy,
+                                  low_point(*low_, s).n, footprint_, grid_, pts);
+    }
     const uint32_t m = uint32_t(pts.size());
     uint32_t texel_seed = hash32(uint32_t(g_.image_texel(x, y)) ^ 0x5bd1e995U);
     if (seed_) texel_seed = hash_combine(texel_seed, seed_);
@@ -237,7 +372,11 @@ class AoTracer {
     double bx = 0, by = 0, bz = 0;
     thread_local std::vector<uint32_t> points_x, points_y, order;
     const int count = to - from;
-    if (m == 1) {
+    // One point, or the footprint's points: the texel's rays are one stratified sequence of
+    // directions, ray j from point j mod m (split into m sequences of their own, the points'
+    // short sequences would add noise: inside charts of the character pair 0.0054 -> 0.0065).
+    const bool one_sequence = m == 1 || spread;
+    if (one_sequence) {
       points_x.resize(size_t(count)), points_y.resize(size_t(count)), order.resize(size_t(count));
       sobol_points(origins[0].seeds, uint32_t(from), count, points_x.data(), points_y.data());
       // Beyond 32 rays (sampling.h), traced in Morton order of their points: each packet then
@@ -254,6 +393,14 @@ class AoTracer {
           ux[k] = points_x[i], uy[k] = points_y[i];
         }
         ao_packet(origins[0], ux, uy, rays);
+      } else if (one_sequence) {
+        alignas(32) uint32_t ux[kPacket], uy[kPacket];
+        const RayOrigin* o[kPacket];
+        for (int k = 0; k < kPacket; ++k) {
+          const uint32_t i = order[size_t(std::min(n + k, count - 1))];
+          ux[k] = points_x[i], uy[k] = points_y[i], o[k] = &origins[(uint32_t(from) + i) % m];
+        }
+        ao_packet_points(o, ux, uy, rays);
       } else {
         // Several points (supersampling): ray j goes to point j mod m with index j div m.
         for (int k = 0; k < batch; ++k) {
@@ -276,6 +423,12 @@ class AoTracer {
   }
 
  private:
+  static int footprint_grid(int max_rays) {
+    int grid = 2;
+    while (grid < 8 && grid * grid * 8 < max_rays) grid *= 2;
+    return grid;
+  }
+
   const Model& surface_;
   const EmbreeScene& scene_;
   const GBuffer& g_;
@@ -283,6 +436,10 @@ class AoTracer {
   const double eps_, tfar_;
   std::vector<TexelState>& state_;
   const uint32_t seed_;
+  const Model* low_;
+  const int uv_set_;
+  const double footprint_;
+  const int grid_;
 };
 
 // Pass 1: every texel gets min_n rays (all of them without a target error). Marks the texels
@@ -434,7 +591,8 @@ OcclusionMaps empty_maps(const GBuffer& g) {
 // the texels' surface points as guide and the halves' difference as its noise (light_denoise.cpp
 // does the same for light maps).
 OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
-                            const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress) {
+                            const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress,
+                            int uv_set) {
   OcclusionMaps om = empty_maps(g);
   const size_t texels = size_t(g.width) * g.height;
   const double tfar = st.distance > 0 ? st.distance : INFINITY;
@@ -443,8 +601,10 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
   d.seeds[0] = st.seed, d.seeds[1] = hash32(st.seed ^ 0xB5297A4DU);  // the first half: the bake's own sequence
   std::vector<TexelState> a(texels), b(texels);
   std::vector<uint8_t> has_points(texels, 0), unused(texels, 0);
-  pilot_pass(AoTracer(surface, scene, g, tr, tfar, a, d.seeds[0]), g, d.samples[0], false, progress, has_points);
-  pilot_pass(AoTracer(surface, scene, g, tr, tfar, b, d.seeds[1]), g, d.samples[1], false, progress, unused);
+  pilot_pass(AoTracer(surface, scene, g, tr, tfar, a, d.seeds[0], &low, uv_set, st.footprint, d.samples[0]), g, d.samples[0], false,
+             progress, has_points);
+  pilot_pass(AoTracer(surface, scene, g, tr, tfar, b, d.seeds[1], &low, uv_set, st.footprint, d.samples[0]), g, d.samples[1], false,
+             progress, unused);
   std::vector<TexelState> sum(texels);
   for (size_t t = 0; t < texels; ++t)
     sum[t] = {a[t].sum + b[t].sum, a[t].sum2 + b[t].sum2, a[t].n + b[t].n, a[t].bent + b[t].bent};
@@ -502,7 +662,8 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
 }  // namespace
 
 OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
-                             const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress) {
+                             const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress,
+                             int uv_set) {
   Stopwatch timer;
   OcclusionMaps om = empty_maps(g);
   const size_t texels = size_t(g.width) * g.height;
@@ -514,11 +675,11 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
   std::vector<TexelState> state(texels);
   std::vector<uint8_t> has_points(texels, 0);
   if (st.denoise) {
-    OcclusionMaps dn = bake_denoised(surface, scene, low, g, tr, st, progress);
+    OcclusionMaps dn = bake_denoised(surface, scene, low, g, tr, st, progress, uv_set);
     dn.ao.stats.seconds = dn.bent.stats.seconds = timer.seconds();
     return dn;
   }
-  const AoTracer tracer(surface, scene, g, tr, tfar, state, st.seed);
+  const AoTracer tracer(surface, scene, g, tr, tfar, state, st.seed, &low, uv_set, st.footprint, max_n);
   pilot_pass(tracer, g, min_n, adaptive, progress, has_points);
   std::vector<std::pair<double, double>> convergence{convergence_point(state, has_points)};
   if (adaptive && max_n > min_n) {

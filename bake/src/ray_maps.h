@@ -61,8 +61,10 @@ struct OcclusionMaps {
   BakedMap error;
 };
 // progress: reported per row of each pass (and where a cancel stops it).
+// uv_set: the low's UV set the G-buffer was rasterized from (the texel footprint's scale).
 OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
-                             const PrimaryTrace& tr, const OcclusionSettings& settings, const ProgressFn& progress = {});
+                             const PrimaryTrace& tr, const OcclusionSettings& settings, const ProgressFn& progress = {},
+                             int uv_set = 0);
 // Thickness: mean distance to the surface's other side along cosine-weighted rays into the
 // surface, divided by the ray length (distance, or the bbox diagonal): 0 = thin, 1 = thick.
 RayMap bake_thickness(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr,

@@ -70,7 +70,7 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
          pairs=None, solid="fbm", solid_frequency=4.0, solid_octaves=5, solid_lacunarity=2.0,
          solid_gain=0.5, solid_seed=0, solid_colors=None, solid_axis=(0, 0, 1), rd_feed=0.0367,
          rd_kill=0.0649, rd_scale=0.1, rd_seed=0, udim=False,
-         split_by=None, threads=None, progress=None, seed=0, denoise=False):
+         split_by=None, threads=None, progress=None, seed=0, denoise=False, ao_footprint=0.5):
     """``kiln bake --low``: bakes geometry maps of `low` (a kiln.Model or a mesh path).
 
     maps: a list of names or "normal,ao" (kiln.map_names()). high, cage: a Model or a path. Rays:
@@ -87,13 +87,15 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
     (``--udim``, ``--split-by``); the result's maps are then keyed by their file's path without
     extension ("wood/normal.1002"). seed: another scrambling of ao's rays; denoise: ao's rays in
     two halves, the map denoised, the error before and after in the report's "denoise" for the
-    map (``--seed``, ``--denoise``). Returns a kiln.BakeResult.
+    map (``--seed``, ``--denoise``). ao_footprint: ao's rays leave from points spread over this many
+    texels, carried onto the surface hit, as Cycles bakes; 0 = the texel centre's point
+    (``--ao-footprint``). Returns a kiln.BakeResult.
     """
     return _kiln._bake(low, high, cage, maps, dict(
         size=size, supersample=supersample, padding=padding, padding_mode=padding_mode,
         stitch_seams=stitch_seams, uv_set=uv_set, extrusion=extrusion, max_distance=max_distance,
         front=front, back=back, relative=relative, normal_y=normal_y, channels=channels,
-        high_normal_map=high_normal_map, height_range=height_range, ao_distance=ao_distance, samples=samples,
+        high_normal_map=high_normal_map, height_range=height_range, ao_distance=ao_distance, ao_footprint=ao_footprint, samples=samples,
         target_error=target_error, target_rmse=target_rmse, max_samples=max_samples, error_map=error_map,
         curvature_scale=curvature_scale, id_by=id_by, high_texture=high_texture, filter=filter,
         pairs=pairs, solid=solid, solid_frequency=solid_frequency, solid_octaves=solid_octaves,

@@ -174,6 +174,9 @@ BakeSettings geometry_settings(const py::dict& d, std::vector<MapKind> maps, boo
   if (given(d, "height_range")) s.height_range = height_range(d["height_range"]);
   s.occlusion.distance = get<double>(d, "ao_distance", 0);
   check_non_negative(s.occlusion.distance, "ao_distance");
+  s.occlusion.footprint = get<double>(d, "ao_footprint", OcclusionSettings().footprint);
+  if (!(s.occlusion.footprint >= 0 && s.occlusion.footprint <= 4))
+    throw py::value_error("ao_footprint: must be within 0..4 (texels)");
   s.occlusion.samples = get<int>(d, "samples", 64);
   check_range(s.occlusion.samples, 1, 1 << 20, "samples");
   s.occlusion.target_error = get<double>(d, "target_error", 0);

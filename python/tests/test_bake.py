@@ -61,6 +61,19 @@ def test_solid_bake_flags_map_as_the_cli(tmp_path, samples, run_kiln):
         kiln.bake(low, ["solid"], size=16, solid="plaid")
 
 
+def test_ao_footprint_maps_as_the_cli(tmp_path, samples, run_kiln):
+    low = samples / "spot.obj"
+    run_kiln("bake", "--low", low, "--maps", "ao", "--size", 32, "--samples", 16, "--ao-footprint", 0.25,
+             "--out", tmp_path / "cli")
+    r = kiln.bake(low, ["ao"], size=32, samples=16, ao_footprint=0.25)
+    r.write(tmp_path / "py")
+    assert_same_files(tmp_path / "cli", tmp_path / "py")
+    centre = kiln.bake(low, ["ao"], size=32, samples=16, ao_footprint=0)
+    assert not np.array_equal(centre.maps["ao"], r.maps["ao"])
+    with pytest.raises(ValueError, match="ao_footprint"):
+        kiln.bake(low, ["ao"], size=16, ao_footprint=-1)
+
+
 def write_normal_mapped_quad(d):
     """A unit quad (low.obj) and the same quad with an MTL normal map tilted 20 degrees (high.obj)."""
     import math

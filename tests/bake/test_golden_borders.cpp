@@ -53,7 +53,7 @@ void record(const Agreement& a) {
 }
 
 // The bunny pair (a few large charts), at its reference size. Measured: inside 0.0039 against
-// Cycles' own 0.0053, border 0.0054 against 0.0059.
+// Cycles' own 0.0053, border 0.0053 against 0.0059.
 TEST(GoldenBorders, BunnyAoIsAsCloseToCyclesAsCyclesOwnNoiseOnBordersAndInside) {
   const auto g = test::data_dir() / "golden";
   const Model low = load_mesh(g / "bunny_low.glb");
@@ -67,20 +67,19 @@ TEST(GoldenBorders, BunnyAoIsAsCloseToCyclesAsCyclesOwnNoiseOnBordersAndInside) 
 }
 
 // The character pair: an 80k-triangle sculpt onto a 3k-triangle low with many small charts,
-// both written by Blender's exporters. Inside charts kiln is as close as Cycles' own noise;
-// on borders it is not yet (measured 0.0102 against 0.0064): a hundred texels on folded high
-// triangles where Cycles' later samples, moved across the texel, are up to 0.3 darker than its
-// first sample at the texel centre, which agrees with kiln's
-// (bench/results/2026-12-22-golden-character.md). The border bound guards what is reached.
-TEST(GoldenBorders, CharacterAoIsAsCloseToCyclesAsCyclesOwnNoiseInsideCharts) {
+// both written by Blender's exporters. Measured: inside 0.0047 against Cycles' own 0.0054,
+// border 0.0063 against 0.0064. Without the texel footprint (OcclusionSettings::footprint 0)
+// the border was 0.0102: texels on folded high triangles met at grazing angles, where Cycles'
+// samples spread over the triangle (bench/results/2026-12-22-golden-character.md).
+TEST(GoldenBorders, CharacterAoIsAsCloseToCyclesAsCyclesOwnNoiseOnBordersAndInside) {
   const auto g = test::data_dir() / "golden/character";
   const Model low = load_mesh(g / "character_low.glb");
   const Model high = load_mesh(g / "character_high.glb");
   const Agreement a = agreement(low, high, 512, 0.018, 0.036, 0.1125, g, "character_low_uvmask_512.png",
                                 "character_ao_1024spp_seed0_512.png", "character_ao_256spp_seed1_512.png");
   record(a);
-  EXPECT_LE(a.inside, 1.05 * a.cycles_inside);
-  EXPECT_LE(a.border, 0.0105);
+  EXPECT_LE(a.inside, a.cycles_inside);
+  EXPECT_LE(a.border, a.cycles_border);
   EXPECT_LT(std::abs(a.mean), 0.001);
 }
 

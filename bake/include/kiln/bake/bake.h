@@ -53,6 +53,10 @@ struct OcclusionSettings {
   // independent seeds, the ao map denoised (kiln/raster/denoise.h), its error before and after
   // estimated from the halves' difference (MapStats::denoise).
   bool denoise = false;
+  // ao and bent-normal at one sample per texel: the rays leave from points spread over the
+  // texel's footprint, carried onto the surface each texel's primary ray hit (Cycles' bake, see
+  // occlusion_maps.cpp), this many texels wide; 0 = every ray from the texel centre's point.
+  double footprint = 0.5;
 };
 
 struct BakeSettings : TexelSettings {
