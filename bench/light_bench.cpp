@@ -5,7 +5,9 @@
 //
 //   light_bench [--scene bench/data/light_scene.json] [--blender DIR] [--size 1024]
 //               [--samples 16,64,256,1024] [--targets 0.05,0.02,0.01] [--ref-samples 4096]
-//               [--ref FILE.exr] [--bounces 4] [--threads 2] [--leaks move|off|discard] [--out DIR]
+//               [--ref FILE.exr] [--bounces 4] [--threads 2] [--leaks move|off|discard]
+//               [--footprint W] [--out DIR]
+// --footprint: LightBakeSettings::footprint (0.5 gathers each texel over half a texel, as Cycles).
 //
 // DIR (--blender) holds blender_diffuse_<N>spp.exr and blender_times.csv; the largest N is
 // Blender's reference. Blender stores E/π, kiln E (lux): Blender's values are multiplied by π.
@@ -21,6 +23,10 @@
 //   interior   rel_rmse over interior texels only: compared texels whose 8 neighbours are all
 //              compared (away from chart borders)
 //   off10      the share of texels with Y(r) >= 5% of the mean whose |Y(x) - Y(r)| > 0.1 Y(r)
+//   *_valid    interior and off10 against Blender over the valid texels only: without the texels
+//              kiln finds inside or under geometry (the floor under a box), which it moves out
+//              (--leaks move) where Cycles leaves them dark. They are found by a bake with
+//              --leaks discard, padding 0 and 16 samples: the texels it leaves at exactly 0.
 // kiln's reference is baked with seed 1 and the runs with seed 0, so its noise is independent of
 // theirs (a run's RMSE against it is sqrt(σ_run² + σ_ref²)); bake Blender's reference with
 // --seed 1 for the same reason.
@@ -141,7 +147,7 @@ struct Row {
   int samples = 0;
   double target = 0, wall = 0, cpu = 0, samples_mean = 0, est_error = -1;
   size_t rays = 0;
-  Metrics own, vs_blender;
+  Metrics own, vs_blender, vs_blender_valid;
   bool has_blender = false;
   std::string load;
 };
@@ -245,6 +251,7 @@ int main(int argc, char** argv) {
   std::filesystem::path blender_dir, out_dir = "bench/results", ref_file;
   int size = 1024, ref_samples = 4096, bounces = 4, threads = 2;
   LeakMode leaks = LightBakeSettings{}.leaks;  // kiln's default (move)
+  double footprint = LightBakeSettings{}.footprint;
   std::string samples_list = "16,64,256,1024", targets_list = "0.05,0.02,0.01";
   for (int i = 1; i + 1 < argc; i += 2) {
     std::string a = argv[i], v = argv[i + 1];
@@ -258,6 +265,7 @@ int main(int argc, char** argv) {
     else if (a == "--bounces") bounces = std::stoi(v);
     else if (a == "--threads") threads = std::stoi(v);
     else if (a == "--out") out_dir = v;
+    else if (a == "--footprint") footprint = std::stod(v);
     else if (a == "--leaks" && (v == "move" || v == "off" || v == "discard"))
       leaks = v == "move" ? LeakMode::Move : v == "off" ? LeakMode::Off : LeakMode::Discard;
     else {
@@ -274,6 +282,7 @@ int main(int argc, char** argv) {
     base.padding = 0;
     base.bounces = bounces;
     base.leaks = leaks;
+    base.footprint = footprint;
 
     // Texels whose center kiln covers, and which object owns them.
     RasterOptions ro;
@@ -335,10 +344,28 @@ int main(int argc, char** argv) {
                   size_t(std::count(both.begin(), both.end(), 1)), only_k, only_b);
     }
 
+    // The valid texels of `both` (see *_valid above).
+    std::vector<uint8_t> valid = both;
+    if (bref && leaks != LeakMode::Off) {
+      LightBakeSettings s = base;
+      s.leaks = LeakMode::Discard;
+      s.samples = 16;
+      const Image d = bake_lighting(scene, s).maps.at(0).image;
+      size_t invalid = 0;
+      for (size_t t = 0; t < texels; ++t)
+        if (both[t] && d.pixels[t * 3] == 0 && d.pixels[t * 3 + 1] == 0 && d.pixels[t * 3 + 2] == 0)
+          valid[t] = 0, ++invalid;
+      std::printf("texels inside geometry (left out of *_valid): %zu\n", invalid);
+    }
     std::vector<Row> rows;
+    auto against_blender = [&](Row& row, const Image& image) {
+      row.vs_blender = compare(image, bref->image, both);
+      row.vs_blender_valid = compare(image, bref->image, valid);
+      row.has_blender = true;
+    };
     auto finish = [&](Row row, const Image& image) {
       row.own = compare(image, ref, kiln_mask);
-      if (bref) row.vs_blender = compare(image, bref->image, both), row.has_blender = true;
+      if (bref) against_blender(row, image);
       rows.push_back(row);
     };
     for (const std::string& n : split(samples_list)) {
@@ -353,7 +380,7 @@ int main(int argc, char** argv) {
       Row row;
       row.tool = "kiln-ref", row.samples = ref_samples;
       row.own = compare(ref, ref, kiln_mask);
-      if (bref) row.vs_blender = compare(ref, bref->image, both), row.has_blender = true;
+      if (bref) against_blender(row, ref);
       rows.push_back(row);
     }
     for (const BlenderRun& b : blender) {
@@ -362,6 +389,7 @@ int main(int argc, char** argv) {
       row.samples = b.samples, row.wall = b.wall, row.cpu = b.cpu, row.load = b.load;
       row.own = compare(b.image, bref->image, bmask);
       row.vs_blender = compare(b.image, ref, both);  // here: against kiln's reference
+      row.vs_blender_valid = compare(b.image, ref, valid);
       row.has_blender = true;
       rows.push_back(row);
     }
@@ -381,15 +409,16 @@ int main(int argc, char** argv) {
     std::ostringstream csv;
     csv << "tool,samples,target_error,wall_s,cpu_s,rays,samples_mean,est_rel_error,rmse_own,rel_rmse_own,rel_l1_own,"
            "rmse_other,rel_rmse_other,rel_l1_other,texel_rel_other,bias_other,texels_other,loadavg,"
-           "interior_own,off10_own,interior_other,off10_other\n";
+           "interior_own,off10_own,interior_other,off10_other,interior_valid_other,off10_valid_other\n";
     for (const Row& r : rows) {
       char line[512];
       std::snprintf(line, sizeof line,
-                    "%s,%d,%g,%.3f,%.3f,%zu,%.2f,%.5f,%.6g,%.5f,%.5f,%.6g,%.5f,%.5f,%.5f,%+.5f,%zu,%s,%.5f,%.5f,%.5f,%.5f\n",
+                    "%s,%d,%g,%.3f,%.3f,%zu,%.2f,%.5f,%.6g,%.5f,%.5f,%.6g,%.5f,%.5f,%.5f,%+.5f,%zu,%s,%.5f,%.5f,%.5f,%.5f,%.5f,"
+                    "%.5f\n",
                     r.tool.c_str(), r.samples, r.target, r.wall, r.cpu, r.rays, r.samples_mean, r.est_error, r.own.rmse,
                     r.own.rel_rmse, r.own.rel_l1, r.vs_blender.rmse, r.vs_blender.rel_rmse, r.vs_blender.rel_l1, r.vs_blender.texel_rel,
                     r.vs_blender.bias, r.vs_blender.texels, r.load.c_str(), r.own.interior, r.own.off10,
-                    r.vs_blender.interior, r.vs_blender.off10);
+                    r.vs_blender.interior, r.vs_blender.off10, r.vs_blender_valid.interior, r.vs_blender_valid.off10);
       csv << line;
     }
     std::string text = csv.str();

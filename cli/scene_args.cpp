@@ -22,6 +22,7 @@ void add_scene_flags(CLI::App& app, SceneArgs& a, bool scene_required) {
   app.add_flag("--directional", a.directional, "Directional lightmaps for normal-mapped surfaces: also <map>_sh.exr (L1 spherical harmonics, 12 channels: L0 rgb, L1x rgb, L1y rgb, L1z rgb) and <map>_dir.exr (dominant direction xyz, directionality)");
   app.add_option("--seed", a.seed, "Scrambling of the samples (light maps, ao): another seed, independent noise; the same seed, the same bytes")->capture_default_str();
   app.add_flag("--denoise", a.denoise, "Denoise irradiance, lightmap and ao (edge-aware, guided by position and normal); the samples are taken in two halves with independent seeds, and the report estimates the error before and after from their difference");
+  app.add_option("--light-footprint", a.footprint, "irradiance, lightmap at --supersample 1: gather each texel's light at points spread over this many texels of the receiver, as Cycles bakes (0.5 matches it; 0 = the texel centre's point)")->check(CLI::Range(0.0, 4.0))->capture_default_str();
   app.add_flag("--per-object", a.per_object, "Each receiver into an image of its own, <object>_<map> (for objects with UV layouts of their own); default: one atlas of all receivers");
 }
 
@@ -59,6 +60,7 @@ void apply_scene_flags(const SceneArgs& a, LightBakeSettings& s) {
   s.leak_distance = a.leak_distance;
   s.seed = a.seed;
   s.denoise = a.denoise;
+  s.footprint = a.footprint;
 }
 
 std::vector<MapKind> lighting_maps(const std::string& list) {

@@ -20,6 +20,7 @@ struct SceneArgs {
   double leak_distance = 1.0;
   uint32_t seed = 0;
   bool denoise = false;
+  double footprint = 0.5;
   CLI::Option *env_intensity_opt = nullptr, *env_rotation_opt = nullptr;
 };
 
@@ -33,7 +34,7 @@ struct LightShapeArgs {
 
 // --scene (required when `scene_required`), --env, --env-color, --env-intensity, --env-rotation,
 // --bounces, --direct-only, --indirect-only, --per-light, --leaks, --leak-distance,
-// --directional, --per-object, --seed, --denoise.
+// --directional, --per-object, --seed, --denoise, --light-footprint.
 void add_scene_flags(CLI::App& app, SceneArgs& args, bool scene_required);
 // --maps, --size, --supersample, --padding, --uv-set, --samples, --target-error, --max-samples,
 // --error-map.

@@ -40,6 +40,7 @@
 #include "light_denoise.h"
 #include "light_leaks.h"
 #include "light_texels.h"
+#include "texel_footprint.h"
 #include "plan_internal.h"
 #include "primary_rays.h"
 #include "sampling.h"
@@ -507,9 +508,35 @@ LeakProbes leak_probes(const BakeContext& cx, const std::vector<uint32_t>& recei
   return lp;
 }
 
+// The footprint's points of a texel whose one sample is s (texel_footprint.h), each moved as
+// the sample's point was (by `moved`, from the leak probes). False where the triangle has no
+// footprint (degenerate in UV or in space): the texel keeps its one point.
+bool footprint_points(const BakeContext& cx, const GBuffer& g, const TexelSample& s, Vec3 moved,
+                      std::vector<SurfacePoint>& pts) {
+  thread_local std::vector<std::array<float, 2>> bary;
+  const Object& o = cx.scene.model.objects[s.object];
+  const auto& tri = o.triangles[s.triangle];
+  const auto& w = cx.geo[s.object].world;
+  Vec3 dx, dy;
+  if (!detail::texel_steps(o, cx.plan.uv_set, s.triangle, g.width, g.image_height, dx, dy) ||
+      !detail::footprint_barycentrics({w[tri[0]], w[tri[1]], w[tri[2]]}, s.b1, s.b2, dx, dy, nullptr, cx.st.footprint,
+                                      detail::footprint_grid(std::max(cx.st.samples, cx.st.target_error > 0 ? cx.st.max_samples : 0)),
+                                      bary))
+    return false;
+  pts.clear();
+  for (const auto& b : bary) {
+    SurfacePoint p = receiver_point(cx.scene, cx.geo, TexelSample{s.object, s.triangle, b[0], b[1]});
+    p.p += moved;
+    pts.push_back(p);
+  }
+  return true;
+}
+
 // The surface points of texel (x, y): one per covered sample, moved out of (or discarded
-// from) the geometry that leaks light onto it. Counts what the probes did in `lk`.
-void texel_points(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, int x, int y,
+// from) the geometry that leaks light onto it; at one sample per texel, the footprint's points
+// (footprint_points). Counts what the probes did in `lk`. Returns whether pts are the
+// footprint's points.
+bool texel_points(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, int x, int y,
                   std::vector<SurfacePoint>& pts, LeakStats& lk) {
   const BakePlan& plan = cx.plan;
   pts.clear();
@@ -532,6 +559,10 @@ void texel_points(const BakeContext& cx, const GBuffer& g, const LeakProbes& pro
   }
   if (any && pts.empty()) ++lk.texels_discarded;
   if (!pts.empty() && moved) ++lk.texels_moved;
+  if (g.samples_per_texel != 1 || pts.size() != 1 || !(cx.st.footprint > 0)) return false;
+  const TexelSample& ts = g.sample(x, y, 0);
+  const Vec3 shift = pts[0].p - receiver_point(cx.scene, cx.geo, ts).p;
+  return footprint_points(cx, g, ts, shift, pts);
 }
 
 // One row's scratch for its texels' estimates: the deterministic (det) and stochastic (sto)
@@ -542,6 +573,7 @@ struct TexelWork {
     k.shared.assign(G, 0);
   }
   std::vector<SurfacePoint> pts;
+  bool spread = false;  // pts are a texel footprint's points: one sequence of samples for them all
   std::vector<Vec3> det, sto, c, det_l, sto_l;
   Sh det_sh, det_sh_l, sto_sh, sto_sh_l, one;
   Sh* shp;  // &one with directional maps: where Baker projects one contribution
@@ -603,7 +635,10 @@ int sampled_terms(const BakeContext& cx, size_t texel, TexelWork& w, float& erro
       const SurfacePoint& p = w.pts[pi];
       std::fill(w.c.begin(), w.c.end(), Vec3{});
       w.one = Sh{};
-      if (baker.sampled(p.object)) baker.sample(p, j / mm, detail::hash_combine(texel_seed, pi), w.c, w.k, w.shp);
+      // Footprint points share the texel's sequence (sample j from point j mod m): their own
+      // short sequences would add noise, as they did to AO.
+      const uint32_t index = w.spread ? j : j / mm, seq = detail::hash_combine(texel_seed, w.spread ? 0 : pi);
+      if (baker.sampled(p.object)) baker.sample(p, index, seq, w.c, w.k, w.shp);
       if (w.shp) w.sto_sh.add_scaled(w.one, Vec3{1, 1, 1}), w.sto_sh_l.add_scaled(w.one, p.albedo / M_PI);
       double lum = 0;
       for (size_t q = 0; q < G; ++q) {
@@ -663,7 +698,7 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
     TexelWork w(G, st.directional);
     for (int x = 0; x < g.width; ++x) {
       const size_t texel = size_t(y) * g.width + x;
-      texel_points(cx, g, probes, x, y, w.pts, out.row_leaks[size_t(y)]);
+      w.spread = texel_points(cx, g, probes, x, y, w.pts, out.row_leaks[size_t(y)]);
       if (w.pts.empty()) continue;
       out.filled[texel] = 1;
       const bool any_sampled = exact_terms(cx.baker, w);

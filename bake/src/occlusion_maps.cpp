@@ -39,6 +39,7 @@
 #include "row_progress.h"
 #include "ray_maps.h"
 #include "sampling.h"
+#include "texel_footprint.h"
 
 namespace kiln::detail {
 
@@ -93,69 +94,16 @@ void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffe
   }
 }
 
-// x reflected into [0, m] (mirror repeat, period 2m).
-double mirror(double x, double m) {
-  if (!(m > 0) || !std::isfinite(x)) return std::clamp(std::isfinite(x) ? x : 0.0, 0.0, std::max(m, 0.0));
-  double t = x / m;
-  const double f = std::floor(t);
-  t -= f;
-  return (std::fmod(f, 2.0) != 0 ? 1 - t : t) * m;  // fmod: exact for any whole f, however large
-}
-
-// World displacement of the low surface per texel step in x and in y at G-buffer sample s; false
-// where the triangle has no UVs or they are degenerate.
-bool texel_steps(const Model& low, int uv_set, const GBuffer& g, const TexelSample& s, Vec3& dx, Vec3& dy) {
-  if (s.object >= low.objects.size()) return false;
-  const Object& o = low.objects[s.object];
-  if (!o.has_uvs(uv_set)) return false;
-  const CornerAttribute<Vec2>& uv = o.uvs[uv_set];
-  Vec3 p[3];
-  for (int k = 0; k < 3; ++k) {
-    p[k] = o.corner_position(s.triangle, k);
-    if (!o.transform.is_identity()) p[k] = transform_point(o.transform, p[k]);
-  }
-  const Vec2 d1 = uv.at(s.triangle, 1) - uv.at(s.triangle, 0), d2 = uv.at(s.triangle, 2) - uv.at(s.triangle, 0);
-  const double det = cross(d1, d2);
-  if (!(std::abs(det) > 1e-300)) return false;
-  const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
-  // P(uv) = p0 + [e1 e2] M^-1 (uv - uv0), M = [d1 d2].
-  const Vec3 dp_du = (e1 * d2.y - e2 * d1.y) * (1 / det), dp_dv = (e2 * d1.x - e1 * d2.x) * (1 / det);
-  dx = dp_du * (1.0 / g.width), dy = dp_dv * (1.0 / g.image_height);
-  return std::isfinite(length(dx)) && std::isfinite(length(dy));
-}
-
-// dp carried along ray direction d onto the plane with unit normal n (Igehy's transfer). A ray
-// nearly in the plane stretches dp without bound; the factor is capped, the mirror repeat then
-// spreads the points over the whole triangle.
-Vec3 transfer(Vec3 dp, Vec3 d, Vec3 n) {
-  const double dn = dot(d, n);
-  const double k = std::abs(dn) > 1e-4 ? 1 / dn : (dn < 0 ? -1e4 : 1e4);
-  return dp - d * (dot(dp, n) * k);
-}
-
-// The grid x grid footprint points of hit h (see the header): the texel grid's offsets (dx, dy:
-// the low's steps per texel; ray: the primary ray's direction), carried onto the hit triangle's
-// plane and barycentrics, then mirrored into it. False (and `out` left as it is) where the triangle is
-// degenerate.
+// The footprint points of hit h (texel_footprint.h): dx, dy the low's steps per texel, ray the
+// primary ray's direction. False (and `out` left as it is) where the triangle is degenerate.
 bool footprint_points(const Model& surface, const EmbreeScene& scene, const HitPoint& h, Vec3 dx, Vec3 dy, Vec3 ray,
                       double width, int grid, std::vector<SurfacePoint>& out) {
-  const Vec3 v0 = scene.corner(h.object, h.triangle, 0);
-  const Vec3 e1 = scene.corner(h.object, h.triangle, 1) - v0, e2 = scene.corner(h.object, h.triangle, 2) - v0;
-  const double a = dot(e1, e1), b = dot(e1, e2), c = dot(e2, e2), det = a * c - b * b;
-  if (!(det > 1e-12 * a * c) || !std::isfinite(det)) return false;
-  const Vec3 ng = normalize(cross(e1, e2));
-  dx = transfer(dx, ray, ng), dy = transfer(dy, ray, ng);
+  thread_local std::vector<std::array<float, 2>> bary;
+  const std::array<Vec3, 3> v{scene.corner(h.object, h.triangle, 0), scene.corner(h.object, h.triangle, 1),
+                              scene.corner(h.object, h.triangle, 2)};
+  if (!footprint_barycentrics(v, h.b1, h.b2, dx, dy, &ray, width, grid, bary)) return false;
   out.clear();
-  for (int j = 0; j < grid; ++j)
-    for (int i = 0; i < grid; ++i) {
-      const Vec3 d = dx * (((i + 0.5) / grid - 0.5) * width) + dy * (((j + 0.5) / grid - 0.5) * width);
-      const double r1 = dot(e1, d), r2 = dot(e2, d);
-      const double d1 = (c * r1 - b * r2) / det, d2 = (a * r2 - b * r1) / det;
-      // Folded in Cycles' order: corner 0's weight into [0, 1], then corner 1's into what is left.
-      const double b0 = mirror(h.b0() - d1 - d2, 1.0), b1 = mirror(h.b1 + d1, 1.0 - b0);
-      const double b2 = std::max(0.0, 1.0 - b0 - b1);
-      out.push_back(ao_point(surface, scene, HitPoint{h.object, h.triangle, float(b1), float(b2)}));
-    }
+  for (const auto& b : bary) out.push_back(ao_point(surface, scene, HitPoint{h.object, h.triangle, b[0], b[1]}));
   return true;
 }
 
@@ -355,7 +303,8 @@ class AoTracer {
       const TexelSample& s = g_.samples[texel];
       Vec3 dx, dy;
       // The primary ray ran along the low normal (either way: the transfer does not mind).
-      if (texel_steps(*low_, uv_set_, g_, s, dx, dy))
+      if (s.object < low_->objects.size() &&
+          texel_steps(low_->objects[s.object], uv_set_, s.triangle, g_.width, g_.image_height, dx, dy))
         spread = footprint_points(surface_, scene_, tr_.hits.hit_at(tr_.hits.slot_from(texel)), dx, dy,
                                   low_point(*low_, s).n, footprint_, grid_, pts);
     }
@@ -423,12 +372,6 @@ class AoTracer {
   }
 
  private:
-  static int footprint_grid(int max_rays) {
-    int grid = 2;
-    while (grid < 8 && grid * grid * 8 < max_rays) grid *= 2;
-    return grid;
-  }
-
   const Model& surface_;
   const EmbreeScene& scene_;
   const GBuffer& g_;

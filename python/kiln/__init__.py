@@ -119,14 +119,15 @@ def bake_scene(scene, maps=("irradiance", "lightmap"), *, env=None, env_color=No
                leaks="move", leak_distance=1.0, samples=64, target_error=None, max_samples=1024,
                error_map=False, uv_set=None, size=1024, supersample=1, padding=4,
                padding_mode="flood", stitch_seams=0, threads=None, progress=None, seed=0,
-               denoise=False):
+               denoise=False, footprint=0.5):
     """``kiln bake --scene``: irradiance and light maps of a lit scene.
 
     scene: a kiln.Scene, a path (.json/.gltf/.glb scene, or a mesh lit only by `env`/`env_color`)
     or a kiln.Model. uv_set: None chooses TEXCOORD_1 when every receiver has it, else generates
     it (BakeResult.message says which). seed: another scrambling of the samples. denoise: the
     samples in two halves, the maps denoised, the error before and after in the report's
-    "denoise". Returns a kiln.BakeResult.
+    "denoise". footprint: each texel's light gathered at points spread over this many texels,
+    as Cycles bakes (``--light-footprint``; 0.5 matches it). Returns a kiln.BakeResult.
     """
     return _kiln._bake_scene(scene, maps, dict(
         env=env, env_color=env_color, env_intensity=env_intensity, env_rotation=env_rotation,
@@ -135,4 +136,5 @@ def bake_scene(scene, maps=("irradiance", "lightmap"), *, env=None, env_color=No
         leak_distance=leak_distance, samples=samples, target_error=target_error,
         max_samples=max_samples, error_map=error_map, uv_set=uv_set, size=size,
         supersample=supersample, padding=padding, padding_mode=padding_mode,
-        stitch_seams=stitch_seams, threads=threads, progress=progress, seed=seed, denoise=denoise))
+        stitch_seams=stitch_seams, threads=threads, progress=progress, seed=seed, denoise=denoise,
+        footprint=footprint))

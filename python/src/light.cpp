@@ -92,6 +92,8 @@ LightBakeSettings light_settings(const py::dict& d, std::vector<MapKind> maps) {
   if (seed < 0 || seed > 0xffffffffLL) throw py::value_error("seed: must be within 0..4294967295");
   s.seed = uint32_t(seed);
   s.denoise = get<bool>(d, "denoise", false);
+  s.footprint = get<double>(d, "footprint", LightBakeSettings().footprint);
+  if (!(s.footprint >= 0 && s.footprint <= 4)) throw py::value_error("footprint: must be within 0..4 (texels)");
   if (s.denoise && s.target_error > 0)
     throw py::value_error("denoise: takes samples, not target_error (its error comes from two halves of them)");
   if (s.denoise && s.samples < 2) throw py::value_error("denoise: needs samples of 2 or more");

@@ -197,6 +197,19 @@ def test_light_denoise_and_seed_match_the_cli(tmp_path, run_kiln):
         kiln.bake_scene(str(scene), "irradiance", size=16, samples=8, seed=-1)
 
 
+def test_light_footprint_matches_the_cli(tmp_path, run_kiln):
+    scene = write_scene(tmp_path)
+    run_kiln("bake", "--scene", scene, "--maps", "irradiance", "--size", 32, "--samples", 8, "--light-footprint", 0.5,
+             "--out", tmp_path / "cli")
+    r = kiln.bake_scene(str(scene), "irradiance", size=32, samples=8, footprint=0.5)
+    r.write(tmp_path / "py")
+    assert_same_files(tmp_path / "cli", tmp_path / "py")
+    centre = kiln.bake_scene(str(scene), "irradiance", size=32, samples=8, footprint=0)
+    assert not np.array_equal(centre.maps["irradiance"], r.maps["irradiance"])
+    with pytest.raises(ValueError, match="footprint"):
+        kiln.bake_scene(str(scene), "irradiance", size=16, samples=8, footprint=5)
+
+
 def write_scene(d):
     """A floor (2×2, UVs) under a point light, with a box on it casting a shadow."""
     n = 8

@@ -22,6 +22,7 @@ Scene prism_on_floor() {
 
 LightBakeSettings per_object(int size, int bounces) {
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.maps = {MapKind::Irradiance, MapKind::Lightmap};
   s.width = s.height = size;
   s.per_object = true;

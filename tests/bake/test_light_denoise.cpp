@@ -17,6 +17,7 @@ namespace {
 
 LightBakeSettings settings(int samples, uint32_t seed, bool denoise) {
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.maps = {MapKind::Irradiance};
   s.width = s.height = 128;
   s.samples = samples;

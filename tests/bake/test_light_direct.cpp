@@ -8,6 +8,7 @@ namespace {
 
 LightBakeSettings settings(int size) {
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.width = s.height = size;
   s.padding = 0;
   s.samples = 16;

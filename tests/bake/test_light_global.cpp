@@ -18,6 +18,7 @@ TEST(LightGlobal, ConvexObjectInUniformEnvHasIrradiancePiLExactlyAndTracesNothin
   scene.env.present = true;
   scene.env.color = {0.5, 1.0, 2.0};
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.width = s.height = 48;
   s.padding = 0;
   s.bounces = 4;
@@ -48,6 +49,7 @@ TEST(LightGlobal, WhiteFurnaceNonConvexObjectReflectsTheEnvironment) {
   scene.env.present = true;
   scene.env.color = {L, L, L};
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.maps = {MapKind::Lightmap};
   s.width = s.height = 32;
   s.padding = 0;
@@ -74,6 +76,7 @@ TEST(LightGlobal, ConvergenceEndsAtTheEstimatedErrorAndFallsAsOneOverRootN) {
   scene.env.present = true;
   scene.env.color = {0.75, 0.75, 0.75};
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.maps = {MapKind::Irradiance};
   s.width = s.height = 32;
   s.bounces = 2;
@@ -102,6 +105,7 @@ TEST(LightGlobal, EmissiveQuadMatchesTheRectangleFormFactor) {
     scene.receive.resize(scene.model.objects.size(), 0);
     scene.emission_override[1] = {Le, Le, Le};
     LightBakeSettings s;
+    s.footprint = 0;  // at the texel centres, where the analytic answers are
     s.width = s.height = 8;
     s.padding = 0;
     s.samples = 2048;
@@ -150,6 +154,7 @@ Scene busy_scene() {
 TEST(LightGlobal, PerLightMapsSumToTheAllLightsBake) {
   Scene scene = busy_scene();
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.maps = {MapKind::Irradiance, MapKind::Lightmap};
   s.width = s.height = 16;
   s.samples = 16;
@@ -177,6 +182,7 @@ TEST(LightGlobal, PerLightMapsSumToTheAllLightsBake) {
 TEST(LightGlobal, OneAndTwoThreadsGiveTheSameMaps) {
   Scene scene = busy_scene();
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.width = s.height = 16;
   s.samples = 8;
   LightBakeResult a = bake_lighting(scene, s);
@@ -194,6 +200,7 @@ TEST(LightGlobal, ZeroPowerLightIsCulledAndTracesNothing) {
   scene.emission_override[2] = {0, 0, 0};
   scene.lights = {scene.lights[2]};  // "dead" alone
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.width = s.height = 16;
   LightBakeResult r = bake_lighting(scene, s);
   EXPECT_TRUE(r.plan.sources.empty());
@@ -210,6 +217,7 @@ TEST(LightGlobal, ShadowedPlaneHasLessLightUnderTheBox) {
   scene.emission_override[2] = {0, 0, 0};
   scene.cast[2] = 0;  // the dark lamp would shade the sun
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.width = s.height = 32;
   s.padding = 0;
   s.bounces = 0;
@@ -232,6 +240,7 @@ TEST(LightGlobal, ShadowedPlaneHasLessLightUnderTheBox) {
 TEST(LightGlobal, DirectAndIndirectOnlySplitTheFullBake) {
   Scene scene = busy_scene();
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.width = s.height = 16;
   s.samples = 8;
   LightBakeResult full = bake_lighting(scene, s);
@@ -253,6 +262,7 @@ TEST(LightGlobal, DirectAndIndirectOnlySplitTheFullBake) {
 TEST(LightGlobal, AdaptiveSamplingReachesItsTargetAndWritesAnErrorMap) {
   Scene scene = busy_scene();
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.width = s.height = 8;
   s.padding = 0;
   s.target_error = 0.02;
@@ -275,6 +285,7 @@ TEST(LightGlobal, LightInsideAClosedMeshLightsNothingOutside) {
   Scene scene = scene_of({test::polyhedron(test::l_prism_faces(), "L", 4)});
   scene.lights.push_back(test::point_light({0.5, 0.5, 0.5}, 100));
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.width = s.height = 32;
   s.bounces = 3;
   s.samples = 8;
@@ -285,6 +296,7 @@ TEST(LightGlobal, LightInsideAClosedMeshLightsNothingOutside) {
 TEST(LightGlobal, PlanPrintsWhatRuns) {
   Scene scene = busy_scene();
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.width = s.height = 64;
   BakePlan p = plan_lighting(scene, s);
   std::string text = plan_text(p, scene), json = plan_json(p, scene);

@@ -36,6 +36,7 @@ Scene wall_on_floor() {
 
 LightBakeSettings settings(LeakMode mode, int bounces) {
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.width = s.height = N;
   s.padding = 0;
   s.bounces = bounces;

@@ -25,6 +25,7 @@ Scene two_floors() {
 
 LightBakeSettings small() {
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.maps = {MapKind::Irradiance, MapKind::Lightmap};
   s.width = s.height = 16;
   s.samples = 8;
@@ -88,7 +89,8 @@ TEST(LightObjects, PerObjectFlagWritesObjectNamedFiles) {
       {"file": "floor.obj", "name": "b", "translation": [2, 0, 0]}],
     "lights": [{"type": "point", "name": "bulb", "intensity": 10, "position": [1.5, 0.5, 1]}]})");
   const std::string scene = test::shell_quote(dir / "s.json");
-  auto r = test::run_kiln("bake --scene " + scene + " --maps irradiance --size 8 --uv-set 0 --per-object --out " +
+  // --light-footprint 0: the values at the texel centres, where the analytic answers are.
+  auto r = test::run_kiln("bake --scene " + scene + " --maps irradiance --size 8 --uv-set 0 --per-object --light-footprint 0 --out " +
                           test::shell_quote(dir / "out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   Image a = read_image(dir / "out" / "a_irradiance.exr"), b = read_image(dir / "out" / "b_irradiance.exr");

@@ -62,6 +62,7 @@ Light projector_spot(double inner, double outer) {
 
 LightBakeSettings direct_settings(int n) {
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.width = s.height = n;
   s.padding = 0;
   s.uv_set = 0;
@@ -292,6 +293,8 @@ TEST(LightProjector, BouncedAndPerLightLightCarryTheTint) {
   tinted.lights[0].projector = p;
 
   LightBakeSettings st;
+
+  st.footprint = 0;  // at the texel centres, where the analytic answers are
   st.width = st.height = 16;
   st.padding = 0;
   st.samples = 16;

@@ -51,6 +51,7 @@ TEST(LightScene, GltfPointLightIsPlacedByItsNode) {
   EXPECT_EQ(s.lights[0].intensity, 40);
   // Baked: I cos θ / d² at the texel under it, in lux, no 683.
   LightBakeSettings st;
+  st.footprint = 0;  // at the texel centres, where the analytic answers are
   st.width = st.height = 2;
   st.padding = 0;
   LightBakeResult r = bake_lighting(s, st);
@@ -92,6 +93,7 @@ TEST(LightScene, JsonSceneReadsObjectsLightsAndEnvironment) {
   EXPECT_EQ(s.lights[0].name, "sun");
   EXPECT_TRUE(s.env.present && s.env.uniform());
   LightBakeSettings st;
+  st.footprint = 0;  // at the texel centres, where the analytic answers are
   st.maps = {MapKind::Irradiance, MapKind::Lightmap};
   st.width = st.height = 4;
   LightBakeResult r = bake_lighting(s, st);
@@ -195,6 +197,7 @@ TEST(EnvIrradiance, ShMatchesTheBakedIrradianceOfAnOpenPlane) {
       for (int c = 0; c < 3; ++c) scene.env.image.at(x, y)[c] = float(0.2 + (y < 12 ? 1.5 + 0.02 * x : 0.0));
   // Kiln's world is +Y up, the unit square faces +Z: the plane sees the horizon band.
   LightBakeSettings st;
+  st.footprint = 0;  // at the texel centres, where the analytic answers are
   st.width = st.height = 4;
   st.samples = 4096;
   st.bounces = 0;

@@ -63,6 +63,7 @@ Band compare(const Model& sphere, const Image& e, Vec3 to_light, double intensit
 
 LightBakeSettings settings() {
   LightBakeSettings s;
+  s.footprint = 0;  // at the texel centres, where the analytic answers are
   s.maps = {MapKind::Irradiance};
   s.width = s.height = kSize;
   s.bounces = 0;

@@ -21,7 +21,7 @@ TEST(LightUvs, ObjectWithoutUvSet1GetsGeneratedLightmapUvsAndTheMapFollowsThem) 
   test::write_file(dir / "s.json", R"({"objects": [{"file": "floor.obj", "name": "floor"}],
     "lights": [{"type": "point", "name": "bulb", "intensity": 20, "position": [0.3, 0.6, 0.5]}]})");
   const int N = 32;
-  auto r = test::run_kiln("bake --scene " + test::shell_quote(dir / "s.json") + " --maps irradiance --size 32 --padding 0 --out " +
+  auto r = test::run_kiln("bake --scene " + test::shell_quote(dir / "s.json") + " --maps irradiance --size 32 --padding 0 --light-footprint 0 --out " +
                           test::shell_quote(dir / "out"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("lightmap UVs: UV set 1 generated"), std::string::npos) << r.out;

@@ -67,6 +67,12 @@ struct LightBakeSettings : TexelSettings {
   // sample count of at least 2 and the whole image (no rows band).
   bool denoise = false;
   uint32_t seed = 0;
+  // At one sample per texel: each texel's light is gathered at points spread over its footprint
+  // on the receiver, this many texels wide, as Cycles bakes (bake/src/texel_footprint.h); hard
+  // shadow edges then come out as Cycles' do. 0 = at the texel centre's point only (what the
+  // analytic tests check). On the light bench against Cycles (1024 samples, 512², valid texels):
+  // interior relative RMSE 0.022 at 0, 0.0096 at 0.5.
+  double footprint = 0.5;
   double rays_per_second = 4e6;  // per thread, for the plan's time estimate
 };
 
