@@ -4,6 +4,9 @@ lighting benchmark (bench/light_bench.cpp, scripts/blender/bake_light_scene.py).
 
 Plain Python 3, no Blender needed; the output is deterministic, so running it again reproduces
 the committed files byte for byte:  python3 scripts/blender/make_light_scene.py bench/data
+With a second argument `light_grazing` it writes bench/data/light_grazing.* instead: a coarse
+smooth sphere on a floor under a grazing sun (build_grazing), the smooth-receiver case of the
+per-texel comparison with Cycles.
 
 The scene (glTF world: +Y up, metres):
   floor   6 x 6 m at y = 0, albedo 0.8 grey
@@ -203,8 +206,37 @@ def build():
     return meshes, scale
 
 
-def write(out_dir):
-    meshes, scale = build()
+def build_grazing():
+    """The grazing variant: a coarse smooth sphere (12 x 6 segments, so its shading normals tilt
+    up to 30 degrees from its faces) on a floor, under a sun 13 degrees above the horizon: the
+    shadow terminator and the long shadow of a smooth coarse receiver."""
+    meshes = []
+    floor = Mesh("floor", [0.8, 0.8, 0.8])
+    floor.quad([[-2, 0, 2], [2, 0, 2], [2, 0, -2], [-2, 0, -2]], Chart(4, 4))
+    meshes.append(floor)
+    meshes.append(sphere("sphere", [0.75, 0.75, 0.75], [0.3, 0.6, 0.3], 0.6, 12, 6))
+    charts = [c for m in meshes for c in m.charts]
+    scale = pack(charts)
+    return meshes, scale
+
+
+# name: (build, lights as (name, glTF light, node placement), environment radiance)
+VARIANTS = {
+    "light_scene": (build, [
+        ("sun", {"type": "directional", "color": [1.0, 1.0, 1.0], "intensity": 3.0},
+         {"rotation": quat_from_minus_z([-0.4, -1.0, -0.5])}),
+        ("lamp", {"type": "point", "color": [1.0, 1.0, 1.0], "intensity": 8.0}, {"translation": [-0.3, 2.0, 0.8]})],
+        [0.25, 0.30, 0.40]),
+    "light_grazing": (build_grazing, [
+        ("sun", {"type": "directional", "color": [1.0, 1.0, 1.0], "intensity": 3.0},
+         {"rotation": quat_from_minus_z([-1.0, -0.25, -0.3])})],
+        [0.25, 0.30, 0.40]),
+}
+
+
+def write(out_dir, name="light_scene"):
+    build_meshes, lights, env = VARIANTS[name]
+    meshes, scale = build_meshes()
     buf = bytearray()
     views, accessors, gl_meshes, nodes, materials = [], [], [], [], []
 
@@ -242,37 +274,33 @@ def write(out_dir):
             "indices": a_pos + 3, "material": mi}]})
         nodes.append({"name": m.name, "mesh": mi})
 
-    sun_dir = [-0.4, -1.0, -0.5]
-    nodes.append({"name": "sun", "rotation": quat_from_minus_z(sun_dir),
-                  "extensions": {"KHR_lights_punctual": {"light": 0}}})
-    nodes.append({"name": "lamp", "translation": [-0.3, 2.0, 0.8],
-                  "extensions": {"KHR_lights_punctual": {"light": 1}}})
+    for k, (light_name, _, placement) in enumerate(lights):
+        nodes.append(dict({"name": light_name}, **placement, extensions={"KHR_lights_punctual": {"light": k}}))
     gltf = {
         "asset": {"version": "2.0", "generator": "kiln scripts/blender/make_light_scene.py"},
         "extensionsUsed": ["KHR_lights_punctual"],
-        "extensions": {"KHR_lights_punctual": {"lights": [
-            {"name": "sun", "type": "directional", "color": [1.0, 1.0, 1.0], "intensity": 3.0},
-            {"name": "lamp", "type": "point", "color": [1.0, 1.0, 1.0], "intensity": 8.0}]}},
+        "extensions": {"KHR_lights_punctual": {"lights": [dict({"name": n}, **light) for n, light, _ in lights]}},
         "scene": 0,
-        "scenes": [{"name": "light_scene", "nodes": list(range(len(nodes)))}],
+        "scenes": [{"name": name, "nodes": list(range(len(nodes)))}],
         "nodes": nodes, "meshes": gl_meshes, "materials": materials,
         "accessors": accessors, "bufferViews": views,
-        "buffers": [{"uri": "light_scene.bin", "byteLength": len(buf)}],
+        "buffers": [{"uri": name + ".bin", "byteLength": len(buf)}],
     }
     os.makedirs(out_dir, exist_ok=True)
-    with open(os.path.join(out_dir, "light_scene.bin"), "wb") as f:
+    with open(os.path.join(out_dir, name + ".bin"), "wb") as f:
         f.write(buf)
-    with open(os.path.join(out_dir, "light_scene.gltf"), "w") as f:
+    with open(os.path.join(out_dir, name + ".gltf"), "w") as f:
         json.dump(gltf, f, indent=1)
         f.write("\n")
-    scene = {"objects": [{"file": "light_scene.gltf"}], "env_color": [0.25, 0.30, 0.40]}
-    with open(os.path.join(out_dir, "light_scene.json"), "w") as f:
+    scene = {"objects": [{"file": name + ".gltf"}], "env_color": env}
+    with open(os.path.join(out_dir, name + ".json"), "w") as f:
         json.dump(scene, f, indent=1)
         f.write("\n")
     tris = sum(len(m.idx) // 3 for m in meshes)
-    print(f"wrote {out_dir}/light_scene.gltf, .bin, .json: {len(meshes)} objects, {tris} triangles, "
+    print(f"wrote {out_dir}/{name}.gltf, .bin, .json: {len(meshes)} objects, {tris} triangles, "
           f"atlas scale {scale * 1024:.1f} texels/m at 1024^2")
 
 
 if __name__ == "__main__":
-    write(sys.argv[1] if len(sys.argv) > 1 else "bench/data")
+    # make_light_scene.py [OUT_DIR [VARIANT]]: VARIANT light_scene (default) or light_grazing.
+    write(sys.argv[1] if len(sys.argv) > 1 else "bench/data", sys.argv[2] if len(sys.argv) > 2 else "light_scene")
