@@ -6,8 +6,10 @@
 //   light_bench [--scene bench/data/light_scene.json] [--blender DIR] [--size 1024]
 //               [--samples 16,64,256,1024] [--targets 0.05,0.02,0.01] [--ref-samples 4096]
 //               [--ref FILE.exr] [--bounces 4] [--threads 2] [--leaks move|off|discard]
-//               [--footprint W] [--out DIR]
+//               [--footprint W] [--denoise] [--out DIR]
 // --footprint: LightBakeSettings::footprint (0.5 gathers each texel over half a texel, as Cycles).
+// --denoise: the runs (not the reference) denoised (LightBakeSettings::denoise), their error
+// against the reference then includes the filter's bias.
 //
 // DIR (--blender) holds blender_diffuse_<N>spp.exr and blender_times.csv; the largest N is
 // Blender's reference. Blender stores E/π, kiln E (lux): Blender's values are multiplied by π.
@@ -252,8 +254,17 @@ int main(int argc, char** argv) {
   int size = 1024, ref_samples = 4096, bounces = 4, threads = 2;
   LeakMode leaks = LightBakeSettings{}.leaks;  // kiln's default (move)
   double footprint = LightBakeSettings{}.footprint;
+  bool denoise = false;
   std::string samples_list = "16,64,256,1024", targets_list = "0.05,0.02,0.01";
-  for (int i = 1; i + 1 < argc; i += 2) {
+  for (int i = 1; i < argc; i += 2) {
+    if (std::string(argv[i]) == "--denoise") {  // the one flag without a value
+      denoise = true, --i;
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "light_bench: %s needs a value\n", argv[i]);
+      return 2;
+    }
     std::string a = argv[i], v = argv[i + 1];
     if (a == "--scene") scene_file = v;
     else if (a == "--blender") blender_dir = v;
@@ -301,6 +312,7 @@ int main(int argc, char** argv) {
       s.samples = samples;
       s.target_error = target;
       if (target > 0) s.max_samples = 4096;
+      s.denoise = denoise && target <= 0 && std::string(tool) != "kiln-ref";
       std::string load = loadavg();
       double c0 = cpu_seconds();
       auto w0 = std::chrono::steady_clock::now();
