@@ -517,11 +517,11 @@ bool footprint_points(const BakeContext& cx, const GBuffer& g, const TexelSample
   const Object& o = cx.scene.model.objects[s.object];
   const auto& tri = o.triangles[s.triangle];
   const auto& w = cx.geo[s.object].world;
+  const int most_samples = std::max(cx.st.samples, cx.st.target_error > 0 ? cx.st.max_samples : 0);
   Vec3 dx, dy;
   if (!detail::texel_steps(o, cx.plan.uv_set, s.triangle, g.width, g.image_height, dx, dy) ||
       !detail::footprint_barycentrics({w[tri[0]], w[tri[1]], w[tri[2]]}, s.b1, s.b2, dx, dy, nullptr, cx.st.footprint,
-                                      detail::footprint_grid(std::max(cx.st.samples, cx.st.target_error > 0 ? cx.st.max_samples : 0)),
-                                      bary))
+                                      detail::footprint_grid(most_samples), bary))
     return false;
   pts.clear();
   for (const auto& b : bary) {
@@ -541,11 +541,13 @@ bool texel_points(const BakeContext& cx, const GBuffer& g, const LeakProbes& pro
   const BakePlan& plan = cx.plan;
   pts.clear();
   bool moved = false, any = false;
+  Vec3 shift{};  // how far the leak probes moved the last point kept
   for (int s = 0; s < g.samples_per_texel; ++s) {
     const TexelSample& ts = g.sample(x, y, s);
     if (!ts.covered()) continue;
     any = true;
     SurfacePoint p = receiver_point(cx.scene, cx.geo, ts);
+    const Vec3 on_surface = p.p;
     if (probes.any && plan.leak_check[ts.object]) {
       double d = probes.distance[ts.object][ts.triangle];
       auto v = detail::fix_leak(*cx.rays, cx.scene, p.p, p.ng, d, plan.leaks, plan.leak_rays, lk.rays);
@@ -555,14 +557,13 @@ bool texel_points(const BakeContext& cx, const GBuffer& g, const LeakProbes& pro
       }
       if (v == detail::LeakVerdict::Moved) ++lk.points_moved, moved = true;
     }
+    shift = p.p - on_surface;
     pts.push_back(p);
   }
   if (any && pts.empty()) ++lk.texels_discarded;
   if (!pts.empty() && moved) ++lk.texels_moved;
   if (g.samples_per_texel != 1 || pts.size() != 1 || !(cx.st.footprint > 0)) return false;
-  const TexelSample& ts = g.sample(x, y, 0);
-  const Vec3 shift = pts[0].p - receiver_point(cx.scene, cx.geo, ts).p;
-  return footprint_points(cx, g, ts, shift, pts);
+  return footprint_points(cx, g, g.sample(x, y, 0), shift, pts);
 }
 
 // One row's scratch for its texels' estimates: the deterministic (det) and stochastic (sto)

@@ -11,10 +11,14 @@ the OBJ imports included). Cycles on the CPU, extrusion 0.005, max ray distance 
 (EXTEND); AO with the world's AO distance 0.05 and a black world.
 """
 import argparse
+import os
 import sys
 import time
 
 import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_bake import bake_target, black_world, cycles_cpu, selected_to_active  # noqa: E402
 
 
 def main():
@@ -40,40 +44,12 @@ def main():
             poly.use_smooth = True
 
     scene = bpy.context.scene
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.render.threads_mode = "FIXED"
-    scene.render.threads = a.threads
-    scene.cycles.samples = a.samples
-    scene.cycles.seed = a.seed
-    scene.cycles.use_denoising = False
-    scene.cycles.use_adaptive_sampling = False
-    world = bpy.data.worlds.new("black")
-    world.use_nodes = True
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0, 0, 0, 1)
-    world.light_settings.distance = 0.05
-    scene.world = world
-
+    cycles_cpu(scene, a.threads, a.samples, a.seed)
+    black_world(scene, 0.05)
     image = bpy.data.images.new("bake", a.size, a.size, float_buffer=True, is_data=True)
-    mat = bpy.data.materials.new("bake")
-    mat.use_nodes = True
-    node = mat.node_tree.nodes.new("ShaderNodeTexImage")
-    node.image = image
-    mat.node_tree.nodes.active = node
-    low.data.materials.clear()
-    low.data.materials.append(mat)
-
-    bake = scene.render.bake
-    bake.use_selected_to_active = True
-    bake.cage_extrusion = 0.005
-    bake.max_ray_distance = 0.01
-    bake.margin = 4
-    bake.margin_type = "EXTEND"
-    bake.normal_space = "TANGENT"
-    bpy.ops.object.select_all(action="DESELECT")
-    high.select_set(True)
-    low.select_set(True)
-    bpy.context.view_layer.objects.active = low
+    bake_target(low, image)
+    selected_to_active(scene, high, low, 0.005, 0.01, 4)
+    scene.render.bake.normal_space = "TANGENT"
 
     t0 = time.time()
     bpy.ops.object.bake(type=a.type)

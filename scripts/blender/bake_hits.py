@@ -3,7 +3,7 @@ texel's hit, baked as emission (EXR, float, margin 0, so texels without a hit st
 A diagnostic for per-texel comparisons with kiln's position and normal-object maps.
 
   blender -b --factory-startup -P scripts/blender/bake_hits.py -- --low LOW.obj --high HIGH.glb \
-      --size 512 --extrusion E --max-distance D --out DIR
+      --size 512 --extrusion E --max-distance D --out DIR [--threads 2]
 
 Writes DIR/blender_position.exr and DIR/blender_normal.exr (world space, Blender's Z-up axes
 turned back to the files' Y-up: x, z, -y).
@@ -14,6 +14,9 @@ import sys
 
 import bpy
 import numpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_bake import bake_target, cycles_cpu, selected_to_active  # noqa: E402
 
 # Debian's numpy 1.24 dropped the alias Blender 3.4's glTF importer still uses.
 if not hasattr(numpy, "bool"):
@@ -36,6 +39,7 @@ def main():
     p.add_argument("--size", type=int, default=512)
     p.add_argument("--extrusion", type=float, required=True)
     p.add_argument("--max-distance", type=float, required=True)
+    p.add_argument("--threads", type=int, default=2)
     a = p.parse_args(argv)
     os.makedirs(a.out, exist_ok=True)
     bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -44,10 +48,7 @@ def main():
         for poly in o.data.polygons:
             poly.use_smooth = True
     scene = bpy.context.scene
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.cycles.samples = 1
-    scene.cycles.use_denoising = False  # Debian's Blender has no OpenImageDenoise; on, the bake is blank
+    cycles_cpu(scene, a.threads, 1)
     for what in ("Position", "Normal"):
         m = bpy.data.materials.new("emit_" + what)
         m.use_nodes = True
@@ -70,23 +71,9 @@ def main():
         high.data.materials.clear()
         high.data.materials.append(m)
         img = bpy.data.images.new(what, a.size, a.size, float_buffer=True, is_data=True, alpha=True)
-        lm = bpy.data.materials.new("target")
-        lm.use_nodes = True
-        node = lm.node_tree.nodes.new("ShaderNodeTexImage")
-        node.image = img
-        lm.node_tree.nodes.active = node
-        low.data.materials.clear()
-        low.data.materials.append(lm)
-        bake = scene.render.bake
-        bake.use_selected_to_active = True
-        bake.cage_extrusion = a.extrusion
-        bake.max_ray_distance = a.max_distance
-        bake.margin = 0
-        bake.use_clear = True
-        bpy.ops.object.select_all(action="DESELECT")
-        high.select_set(True)
-        low.select_set(True)
-        bpy.context.view_layer.objects.active = low
+        bake_target(low, img)
+        selected_to_active(scene, high, low, a.extrusion, a.max_distance, 0)
+        scene.render.bake.use_clear = True
         bpy.ops.object.bake(type="EMIT")
         img.filepath_raw = os.path.join(a.out, "blender_%s.exr" % what.lower())
         img.file_format = "OPEN_EXR"

@@ -23,6 +23,9 @@ import time
 import bpy
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_bake import bake_target, black_world, cycles_cpu, only_select, selected_to_active  # noqa: E402
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 
@@ -42,18 +45,17 @@ def import_obj(path):
     return bpy.context.selected_objects[0]
 
 
-def only_select(*objs):
-    bpy.ops.object.select_all(action="DESELECT")
-    for o in objs:
-        o.select_set(True)
-    bpy.context.view_layer.objects.active = objs[-1]
+def copy_of(src, name):
+    """A linked-in copy of src with a mesh of its own."""
+    obj = src.copy()
+    obj.data = src.data.copy()
+    obj.name = obj.data.name = name
+    bpy.context.collection.objects.link(obj)
+    return obj
 
 
 def make_high(src, height):
-    high = src.copy()
-    high.data = src.data.copy()
-    high.name = high.data.name = "character_high"
-    bpy.context.collection.objects.link(high)
+    high = copy_of(src, "character_high")
     sub = high.modifiers.new("subdivide", "SUBSURF")
     sub.levels = sub.render_levels = 1
     tex = bpy.data.textures.new("sculpt", "CLOUDS")
@@ -77,10 +79,7 @@ def make_high(src, height):
 
 
 def make_low(src, faces):
-    low = src.copy()
-    low.data = src.data.copy()
-    low.name = low.data.name = "character_low"
-    bpy.context.collection.objects.link(low)
+    low = copy_of(src, "character_low")
     dec = low.modifiers.new("decimate", "DECIMATE")
     dec.ratio = faces / len(low.data.polygons)
     only_select(low)
@@ -127,23 +126,10 @@ def save_mask(mask, path):
 
 
 def bake_ao(scene, high, low, a, settings, samples, seed, path):
-    scene.cycles.samples = samples
-    scene.cycles.seed = seed
+    cycles_cpu(scene, a.threads, samples, seed)
     image = bpy.data.images.new("ao_%d_%d" % (samples, seed), a.size, a.size, float_buffer=True, is_data=True)
-    mat = bpy.data.materials.new("bake")
-    mat.use_nodes = True
-    node = mat.node_tree.nodes.new("ShaderNodeTexImage")
-    node.image = image
-    mat.node_tree.nodes.active = node
-    low.data.materials.clear()
-    low.data.materials.append(mat)
-    bake = scene.render.bake
-    bake.use_selected_to_active = True
-    bake.cage_extrusion = settings["extrusion"]
-    bake.max_ray_distance = settings["max_distance"]
-    bake.margin = 4
-    bake.margin_type = "EXTEND"
-    only_select(high, low)
+    bake_target(low, image)
+    selected_to_active(scene, high, low, settings["extrusion"], settings["max_distance"], 4)
     t0 = time.time()
     bpy.ops.object.bake(type="AO")
     seconds = time.time() - t0
@@ -180,17 +166,7 @@ def main():
     save_mask(uv_mask(low, a.size), os.path.join(a.out, "character_low_uvmask_%d.png" % a.size))
 
     scene = bpy.context.scene
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.render.threads_mode = "FIXED"
-    scene.render.threads = a.threads
-    scene.cycles.use_denoising = False
-    scene.cycles.use_adaptive_sampling = False
-    world = bpy.data.worlds.new("black")
-    world.use_nodes = True
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0, 0, 0, 1)
-    world.light_settings.distance = settings["ao_distance"]
-    scene.world = world
+    black_world(scene, settings["ao_distance"])
     seconds = {}
     for samples, seed in ((a.samples, 0), (256, 1)):
         name = "character_ao_%dspp_seed%d_%d.png" % (samples, seed, a.size)

@@ -4,6 +4,8 @@
 // high surface are left out: kiln fills them from their neighbours, Cycles leaves them black.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "golden_metrics.h"
 #include "kiln/bake/bake.h"
 #include "kiln/mesh/io.h"
@@ -45,11 +47,16 @@ Agreement agreement(const Model& low, const Model& high, int size, double extrus
           golden::mean_difference(ao, ref, mask)};
 }
 
-void record(const Agreement& a) {
+// The target: kiln no further from Cycles' reference than Cycles' own 256-sample bake, inside and
+// on borders, and no bias. The figures go into the test's XML.
+void expect_as_close_as_cycles(const Agreement& a) {
   ::testing::Test::RecordProperty("inside_rmse", std::to_string(a.inside));
   ::testing::Test::RecordProperty("border_rmse", std::to_string(a.border));
   ::testing::Test::RecordProperty("cycles_256_inside_rmse", std::to_string(a.cycles_inside));
   ::testing::Test::RecordProperty("cycles_256_border_rmse", std::to_string(a.cycles_border));
+  EXPECT_LE(a.inside, a.cycles_inside);
+  EXPECT_LE(a.border, a.cycles_border);
+  EXPECT_LT(std::abs(a.mean), 0.001);
 }
 
 // The bunny pair (a few large charts), at its reference size. Measured: inside 0.0039 against
@@ -60,10 +67,7 @@ TEST(GoldenBorders, BunnyAoIsAsCloseToCyclesAsCyclesOwnNoiseOnBordersAndInside) 
   const Model high = load_mesh(test::data_dir() / "meshes/stanford-bunny.obj");
   const Agreement a = agreement(low, high, 1024, 0.005, 0.01, 0.05, g, "bunny_low_uvmask_1024.png",
                                 "bunny_ao_high_to_low_1024spp_1024.png", "bunny_ao_high_to_low_256spp_seed1_1024.png");
-  record(a);
-  EXPECT_LE(a.inside, a.cycles_inside);
-  EXPECT_LE(a.border, a.cycles_border);
-  EXPECT_LT(std::abs(a.mean), 0.001);
+  expect_as_close_as_cycles(a);
 }
 
 // The character pair: an 80k-triangle sculpt onto a 3k-triangle low with many small charts,
@@ -77,10 +81,7 @@ TEST(GoldenBorders, CharacterAoIsAsCloseToCyclesAsCyclesOwnNoiseOnBordersAndInsi
   const Model high = load_mesh(g / "character_high.glb");
   const Agreement a = agreement(low, high, 512, 0.018, 0.036, 0.1125, g, "character_low_uvmask_512.png",
                                 "character_ao_1024spp_seed0_512.png", "character_ao_256spp_seed1_512.png");
-  record(a);
-  EXPECT_LE(a.inside, a.cycles_inside);
-  EXPECT_LE(a.border, a.cycles_border);
-  EXPECT_LT(std::abs(a.mean), 0.001);
+  expect_as_close_as_cycles(a);
 }
 
 }  // namespace
