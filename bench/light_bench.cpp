@@ -1,10 +1,12 @@
 // What accuracy costs: kiln's irradiance bake of the lit benchmark scene (bench/data, made by
-// scripts/blender/make_light_scene.py) at increasing --samples and --target-error, against
-// kiln's own high-sample reference and against Blender 3.4's Cycles DIFFUSE bake of the same
-// scene (scripts/blender/bake_light_scene.py), with Blender's own curve beside it.
+// scripts/blender/make_light_scene.py) at increasing --samples, --target-error and
+// --target-rmse, against kiln's own high-sample reference and against Blender 3.4's Cycles
+// DIFFUSE bake of the same scene (scripts/blender/bake_light_scene.py), with Blender's own curve
+// beside it.
 //
 //   light_bench [--scene bench/data/light_scene.json] [--blender DIR] [--size 1024]
-//               [--samples 16,64,256,1024] [--targets 0.05,0.02,0.01] [--ref-samples 4096]
+//               [--samples 16,64,256,1024] [--targets 0.05,0.02,0.01] [--rmse-targets 0.01,0.005]
+//               [--ref-samples 4096]
 //               [--ref FILE.exr] [--bounces 4] [--threads 2] [--leaks move|off|discard]
 //               [--footprint W] [--denoise] [--out DIR]
 // --footprint: LightBakeSettings::footprint (0.5 gathers each texel over half a texel, as Cycles).
@@ -218,7 +220,7 @@ void write_svg(const std::vector<Row>& rows, const std::filesystem::path& path) 
   s << "<text transform='translate(16," << (T + H - B) / 2 << ") rotate(-90)' text-anchor='middle'>relative RMSE</text>\n";
   struct Series { std::string tool, label, color; };
   const Series series[] = {{"kiln", "kiln --samples", "#c0392b"}, {"kiln-adaptive", "kiln --target-error", "#e67e22"},
-                           {"blender", "Blender 3.4 Cycles", "#2c3e50"}};
+                           {"kiln-rmse", "kiln --target-rmse", "#27ae60"}, {"blender", "Blender 3.4 Cycles", "#2c3e50"}};
   int k = 0;
   for (const Series& se : series) {
     std::vector<const Row*> pts;
@@ -232,7 +234,7 @@ void write_svg(const std::vector<Row>& rows, const std::filesystem::path& path) 
     for (const Row* r : pts) {
       s << "<circle cx='" << px(r->cpu) << "' cy='" << py(r->own.rel_rmse) << "' r='3.5' fill='" << se.color << "'/>";
       char lab[32];
-      if (r->target > 0) std::snprintf(lab, sizeof lab, "e%g", r->target);
+      if (r->target > 0) std::snprintf(lab, sizeof lab, "%s%g", r->tool == "kiln-rmse" ? "r" : "e", r->target);
       else std::snprintf(lab, sizeof lab, "%d", r->samples);
       s << "<text x='" << px(r->cpu) + 5 << "' y='" << py(r->own.rel_rmse) - 5 << "' font-size='10' fill='" << se.color << "'>" << lab << "</text>\n";
     }
@@ -255,7 +257,7 @@ int main(int argc, char** argv) {
   LeakMode leaks = LightBakeSettings{}.leaks;  // kiln's default (move)
   double footprint = LightBakeSettings{}.footprint;
   bool denoise = false;
-  std::string samples_list = "16,64,256,1024", targets_list = "0.05,0.02,0.01";
+  std::string samples_list = "16,64,256,1024", targets_list = "0.05,0.02,0.01", rmse_list;
   for (int i = 1; i < argc; i += 2) {
     if (std::string(argv[i]) == "--denoise") {  // the one flag without a value
       denoise = true, --i;
@@ -271,6 +273,7 @@ int main(int argc, char** argv) {
     else if (a == "--size") size = std::stoi(v);
     else if (a == "--samples") samples_list = v;
     else if (a == "--targets") targets_list = v == "none" ? "" : v;
+    else if (a == "--rmse-targets") rmse_list = v;
     else if (a == "--ref-samples") ref_samples = std::stoi(v);
     else if (a == "--ref") ref_file = v;
     else if (a == "--bounces") bounces = std::stoi(v);
@@ -306,13 +309,14 @@ int main(int argc, char** argv) {
     for (size_t t = 0; t < texels; ++t)
       if (g.samples[t].covered()) kiln_mask[t] = 1, object[t] = g.samples[t].object;
 
-    auto run = [&](int samples, double target, const char* tool, uint32_t seed) {
+    // target: --target-error, or with rmse --target-rmse.
+    auto run = [&](int samples, double target, const char* tool, uint32_t seed, bool rmse = false) {
       LightBakeSettings s = base;
       s.seed = seed;
       s.samples = samples;
-      s.target_error = target;
+      (rmse ? s.target_rmse : s.target_error) = target;
       if (target > 0) s.max_samples = 4096;
-      s.denoise = denoise && target <= 0 && std::string(tool) != "kiln-ref";
+      s.denoise = denoise && (rmse || target <= 0) && std::string(tool) != "kiln-ref";
       std::string load = loadavg();
       double c0 = cpu_seconds();
       auto w0 = std::chrono::steady_clock::now();
@@ -386,6 +390,10 @@ int main(int argc, char** argv) {
     }
     for (const std::string& e : split(targets_list)) {
       auto [row, image] = run(16, std::stod(e), "kiln-adaptive", 0);
+      finish(row, image);
+    }
+    for (const std::string& e : split(rmse_list)) {
+      auto [row, image] = run(16, std::stod(e), "kiln-rmse", 0, true);
       finish(row, image);
     }
     {  // kiln's reference against Blender's.

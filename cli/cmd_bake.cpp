@@ -96,14 +96,20 @@ void print_light_summary(const LightBake& b) {
   for (const LightSeamStats& s : result.seams)
     std::printf("seams of %s: %zu edges, mean difference %.4g -> %.4g, max %.4g -> %.4g\n", s.map.c_str(),
                 s.before.edges, s.before.mean, s.after.mean, s.before.max, s.after.max);
-  std::printf("%zu rays in %.3f s, %.1f samples/texel (max %d), estimated RMS relative error %.4f\n", result.rays,
-              result.seconds, result.samples_mean, result.samples_max, result.rms_relative_error);
+  std::printf("%zu rays in %.3f s, %.1f samples/texel (max %d), estimated RMS relative error %.4f, RMS/mean %.4f\n",
+              result.rays, result.seconds, result.samples_mean, result.samples_max, result.rms_relative_error,
+              result.normalized_rmse);
   if (result.denoise.ran)
     std::printf("denoised in %.3f s, error estimated from two halves of %d and %d samples: RMS/mean %.4f -> %.4f, "
                 "RMS relative %.4f -> %.4f\n",
                 result.denoise.seconds, result.denoise.samples[0], result.denoise.samples[1],
                 result.denoise.normalized_rmse_before, result.denoise.normalized_rmse_after,
                 result.denoise.rms_relative_error_before, result.denoise.rms_relative_error_after);
+  if (!result.denoise.rounds.empty()) {
+    std::printf("rounds to the target (samples: RMS/mean after):");
+    for (const auto& [n, err] : result.denoise.rounds) std::printf(" %d: %.4f", n, err);
+    std::printf("\n");
+  }
   const BakePlan& p = result.plan;
   if (p.piloted && result.rays > 0 && result.seconds > 0)
     std::printf("estimated %zu rays (%+.0f %%), %.3f s (%+.0f %%) by a %dx%d pilot\n", p.estimated_rays,
@@ -164,13 +170,13 @@ int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const
     throw UsageError{std::string(args.udim ? "--udim" : "--split-by") +
                      ": only for geometry maps; a light bake (irradiance, lightmap) writes one atlas, or one image per "
                      "object with --per-object"};
-  if (args.target_rmse > 0) throw UsageError{"--target-rmse applies to ao and bent-normal; lit maps take --target-error"};
   LightBakeSettings settings;
   static_cast<TexelSettings&>(settings) = texel_settings(args, global);
   settings.uv_set = args.uv_set_opt->count() ? args.uv_set : -1;
   settings.maps = maps;
   settings.samples = args.samples;
   settings.target_error = args.target_error;
+  settings.target_rmse = args.target_rmse;
   settings.max_samples = args.max_samples;
   settings.min_samples = std::min(settings.min_samples, settings.max_samples);
   settings.error_map = args.error_map;
@@ -183,9 +189,11 @@ int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const
 
   if (!args.tile.empty() && settings.denoise)
     throw UsageError{"--denoise: not with --tile (the filter needs the whole image)"};
+  if (!args.tile.empty() && settings.target_rmse > 0)
+    throw UsageError{"--tile: takes --samples or --target-error, not --target-rmse (its allocation needs the whole map)"};
   if (settings.denoise && settings.target_error > 0)
-    throw UsageError{"--denoise: takes --samples N, not --target-error (its error comes from two halves of N)"};
-  if (settings.denoise && settings.samples < 2) throw UsageError{"--denoise: needs --samples 2 or more"};
+    throw UsageError{"--denoise: takes --samples N or --target-rmse, not --target-error (its error comes from two halves of N)"};
+  if (settings.denoise && settings.target_rmse <= 0 && settings.samples < 2) throw UsageError{"--denoise: needs --samples 2 or more"};
   if (!args.tile.empty()) return run_light_tile(args, std::move(settings), out, global);
   LightBake b = bake_scene(load_scene_or_mesh(args.scene.scene, args.low, scene_options(args.scene)), settings);
   end_progress();
@@ -401,9 +409,9 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   if (args.scene.denoise && !occlusion)
     throw UsageError{"--denoise: for ao (with bent-normal) and the lighting maps irradiance and lightmap"};
   if (args.scene.seed && !occlusion) throw UsageError{"--seed: for ao, bent-normal and the lighting maps"};
-  if (args.scene.denoise && (args.target_error > 0 || args.target_rmse > 0))
-    throw UsageError{"--denoise: takes --samples N, not a target error (its error comes from two halves of N)"};
-  if (args.scene.denoise && args.samples < 2) throw UsageError{"--denoise: needs --samples 2 or more"};
+  if (args.scene.denoise && args.target_error > 0)
+    throw UsageError{"--denoise: takes --samples N or --target-rmse, not --target-error (its error comes from two halves of N)"};
+  if (args.scene.denoise && args.target_rmse <= 0 && args.samples < 2) throw UsageError{"--denoise: needs --samples 2 or more"};
   if (args.scene.denoise && !args.tile.empty()) throw UsageError{"--denoise: not with --tile (the filter needs the whole image)"};
   if (args.low.empty()) throw UsageError{"--low: required for geometry maps"};
   if (args.pack_orm && std::find(maps.begin(), maps.end(), MapKind::Ao) == maps.end())
@@ -462,7 +470,7 @@ Command add_bake(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--samples", args->samples, "Hemisphere rays per texel (ao, bent-normal, thickness)")->check(CLI::Range(1, 1 << 20))->capture_default_str();
   auto* target_error = app.add_option("--target-error", args->target_error, "Adaptive AO: each texel stops once its standard error is below this")->check(CLI::NonNegativeNumber);
   app.add_option("--target-rmse", args->target_rmse,
-                 "Adaptive AO: the map's RMS standard error below this, with rays where they lower it most")
+                 "Adaptive: the map's estimated RMS error below this (ao, bent-normal: absolute; irradiance, lightmap: over the map's mean), with samples where they lower it most; with --denoise, the denoised map's, in rounds")
       ->check(CLI::NonNegativeNumber)
       ->excludes(target_error);
   app.add_option("--max-samples", args->max_samples, "Adaptive: most rays (samples) per texel")->check(CLI::Range(1, 1 << 20))->capture_default_str();

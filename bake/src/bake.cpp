@@ -107,10 +107,13 @@ void check_settings(const Model& low, const BakeSettings& settings) {
     if (!std::isfinite(e) || e < 0) throw Error("occlusion target error must be finite and >= 0");
   if (settings.occlusion.target_error > 0 && settings.occlusion.target_rmse > 0)
     throw Error("occlusion takes a per-texel target error or a map RMS target, not both");
-  if (settings.occlusion.denoise && (settings.occlusion.target_error > 0 || settings.occlusion.target_rmse > 0))
-    throw Error("denoise takes a fixed sample count, not a target error: its error comes from two halves of equal size");
-  if (settings.occlusion.denoise && settings.occlusion.samples < 2)
+  if (settings.occlusion.denoise && settings.occlusion.target_error > 0)
+    throw Error("denoise takes a sample count or a map RMS target (target_rmse), not a per-texel target error: its "
+                "error comes from two halves of equal size");
+  if (settings.occlusion.denoise && settings.occlusion.target_rmse <= 0 && settings.occlusion.samples < 2)
     throw Error("denoise needs at least 2 samples per texel (two halves)");
+  if (settings.occlusion.denoise && settings.occlusion.target_rmse > 0 && settings.occlusion.max_samples < 2)
+    throw Error("denoise needs at least 2 samples per texel (two halves): max samples is below 2");
   if (settings.occlusion.denoise && !settings.rows.whole())
     throw Error("denoise filters the whole image: it cannot run on a band of rows (a tile)");
   check_normal_channels(settings);

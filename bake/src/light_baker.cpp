@@ -24,6 +24,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <bit>
 #include <cmath>
 #include <cfloat>
@@ -38,6 +39,7 @@
 #include "kiln/mesh/timer.h"
 #include "kiln/raster/padding.h"
 #include "light_denoise.h"
+#include "sample_allocation.h"
 #include "light_leaks.h"
 #include "light_texels.h"
 #include "texel_footprint.h"
@@ -414,6 +416,7 @@ struct BakeTotals {
   std::vector<size_t> rays;
   double samples_sum = 0, rel_sum = 0;
   size_t rel_n = 0, covered = 0;
+  double error2_sum = 0, luminance_sum = 0;  // over covered texels: squared standard errors, luminances
   std::vector<double> conv_sum;  // per convergence checkpoint (ImageTexels::row_conv_*)
   std::vector<size_t> conv_n;
 };
@@ -517,11 +520,14 @@ bool footprint_points(const BakeContext& cx, const GBuffer& g, const TexelSample
   const Object& o = cx.scene.model.objects[s.object];
   const auto& tri = o.triangles[s.triangle];
   const auto& w = cx.geo[s.object].world;
-  const int most_samples = std::max(cx.st.samples, cx.st.target_error > 0 ? cx.st.max_samples : 0);
+  // With a target the grid is that of the most samples a texel may take, the same in every pass.
+  const bool target = cx.st.target_error > 0 || cx.st.target_rmse > 0;
+  const int most_samples = std::max(cx.st.samples, target ? cx.st.max_samples : 0);
   Vec3 dx, dy;
   if (!detail::texel_steps(o, cx.plan.uv_set, s.triangle, g.width, g.image_height, dx, dy) ||
       !detail::footprint_barycentrics({w[tri[0]], w[tri[1]], w[tri[2]]}, s.b1, s.b2, dx, dy, nullptr, cx.st.footprint,
-                                      detail::footprint_grid(most_samples), bary))
+                                      detail::footprint_grid(most_samples),
+                                      target ? detail::GridOrder::Prefixes : detail::GridOrder::Rows, bary))
     return false;
   pts.clear();
   for (const auto& b : bary) {
@@ -614,20 +620,22 @@ bool exact_terms(const Baker& baker, TexelWork& w) {
 }
 
 // The stochastic terms: sample j goes to point j mod m with index j div m, in batches of 16,
-// summed into w.sto (w.sto_l); with a target error, until the luminance's standard error is
-// below it relative to the texel's total. Returns the samples taken; sets the texel's errors.
-int sampled_terms(const BakeContext& cx, size_t texel, TexelWork& w, float& error, float& rel_error2) {
+// summed into w.sto (w.sto_l): samples [from, to) of the texel's sequence, or with to 0 the
+// settings' own (samples; with target_error, until the luminance's standard error is below it
+// relative to the texel's total). Returns the samples taken; sets the texel's errors.
+int sampled_terms(const BakeContext& cx, size_t texel, TexelWork& w, int from, int to, float& error, float& rel_error2) {
   const LightBakeSettings& st = cx.st;
   const Baker& baker = cx.baker;
   const size_t G = baker.groups();
-  const bool adaptive = st.target_error > 0;
-  const int min_n = adaptive ? st.min_samples : st.samples, max_n = adaptive ? st.max_samples : st.samples;
+  const bool adaptive = to == 0 && st.target_error > 0;
+  const int min_n = adaptive ? st.min_samples : st.samples;
+  const int max_n = to > 0 ? to : adaptive ? st.max_samples : st.samples;
   std::fill(w.sto.begin(), w.sto.end(), Vec3{});
   std::fill(w.sto_l.begin(), w.sto_l.end(), Vec3{});
   w.sto_sh = w.sto_sh_l = Sh{};
   const uint32_t texel_seed = detail::hash32(uint32_t(texel) ^ detail::hash32(st.seed ^ 0x6c8e9cf5U));
   const uint32_t mm = uint32_t(w.pts.size());
-  int n = 0;
+  int n = from;
   double sum = 0, sum2 = 0;
   while (n < max_n) {
     int batch = std::min(16, max_n - n);
@@ -649,7 +657,8 @@ int sampled_terms(const BakeContext& cx, size_t texel, TexelWork& w, float& erro
       }
       sum += lum, sum2 += lum * lum;
     }
-    if (n >= 16 && (n & (n - 1)) == 0) {  // a checkpoint of the convergence curve
+    // A checkpoint of the convergence curve (a pass that continues a sequence has no prefix).
+    if (from == 0 && n >= 16 && (n & (n - 1)) == 0) {
       const double r2 = relative_error2(sum, sum2, n, w.det);
       const size_t k = size_t(std::countr_zero(unsigned(n))) - 4;
       if (w.conv_sum.size() <= k) w.conv_sum.resize(k + 1, 0.0), w.conv_n.resize(k + 1, 0);
@@ -661,16 +670,33 @@ int sampled_terms(const BakeContext& cx, size_t texel, TexelWork& w, float& erro
     for (size_t q = 0; q < G; ++q) total += luminance(w.det[q]);
     if (std::sqrt(var / n) <= st.target_error * std::abs(total)) break;
   }
-  double mean = sum / n, var = std::max(0.0, (sum2 - sum * mean) / std::max(1, n - 1));
-  error = float(std::sqrt(var / n));
-  if (const double r2 = relative_error2(sum, sum2, n, w.det); r2 >= 0) rel_error2 = float(r2);
-  return n;
+  const int taken = n - from;
+  if (taken <= 0) return 0;
+  double mean = sum / taken, var = std::max(0.0, (sum2 - sum * mean) / std::max(1, taken - 1));
+  error = float(std::sqrt(var / taken));
+  if (const double r2 = relative_error2(sum, sum2, taken, w.det); r2 >= 0) rel_error2 = float(r2);
+  return taken;
+}
+
+// The exact terms of `texel` as a pass in which they were kept left them (ImageTexels::keep_exact),
+// instead of evaluating them again: whether any of its points needs stochastic samples too.
+bool kept_exact_terms(const Baker& baker, const ImageTexels& kept, size_t texel, TexelWork& w) {
+  const size_t G = baker.groups();
+  for (size_t q = 0; q < G; ++q) w.det[q] = kept.exact_irr[texel * G + q], w.det_l[q] = kept.exact_lit[texel * G + q];
+  if (w.shp) w.det_sh = kept.exact_sh_irr[texel], w.det_sh_l = kept.exact_sh_lit[texel];
+  bool any_sampled = false;
+  for (const SurfacePoint& p : w.pts) any_sampled = any_sampled || baker.sampled(p.object);
+  return any_sampled;
 }
 
 // Texel `texel`'s values from the row's sums (w) of its n samples.
 void store_texel(size_t texel, int n, const TexelWork& w, ImageTexels& out) {
   const size_t G = w.det.size();
   out.used[texel] = n;
+  if (!out.exact_irr.empty()) {
+    for (size_t q = 0; q < G; ++q) out.exact_irr[texel * G + q] = w.det[q], out.exact_lit[texel * G + q] = w.det_l[q];
+    if (w.shp) out.exact_sh_irr[texel] = w.det_sh, out.exact_sh_lit[texel] = w.det_sh_l;
+  }
   if (w.shp) {
     out.sh_irr[texel] = w.det_sh, out.sh_lit[texel] = w.det_sh_l;
     if (n)
@@ -682,17 +708,29 @@ void store_texel(size_t texel, int n, const TexelWork& w, ImageTexels& out) {
   }
 }
 
+// Which of each texel's samples a pass takes: [from, to) of its sequence, `to` per texel of g
+// where `counts` is given; to 0: the settings' own (samples, or adaptive to target_error).
+struct SamplePass {
+  int from = 0, to = 0;
+  const std::vector<int>* counts = nullptr;  // per texel: `to`
+  const std::vector<int>* taken = nullptr;   // per texel: `from`
+  const ImageTexels* exact = nullptr;        // the exact terms kept by an earlier pass (keep_exact)
+  int begin(size_t texel) const { return taken ? (*taken)[texel] : from; }
+  int end(size_t texel) const { return counts ? (*counts)[texel] : to; }
+};
+
 // With --denoise, the second half of every texel's samples (another seed, kiln/bake/plan.h):
-// its context, its texels, and the guide's per-texel surface filled on the way.
+// its context, its pass, its texels, and the guide's per-texel surface filled on the way.
 struct SecondHalf {
   const BakeContext& cx;
+  SamplePass pass;
   ImageTexels& out;
   DenoiseGuide& guide;
 };
 
 // Every texel of g, rows in parallel. Blocks of rows so progress is reported from this thread only.
 void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, const std::string& prefix,
-                 ImageTexels& out, SecondHalf* half = nullptr) {
+                 ImageTexels& out, SecondHalf* half = nullptr, SamplePass pass = {}) {
   const LightBakeSettings& st = cx.st;
   const size_t G = cx.baker.groups();
   auto bake_row = [&](int y) {
@@ -702,16 +740,17 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
       w.spread = texel_points(cx, g, probes, x, y, w.pts, out.row_leaks[size_t(y)]);
       if (w.pts.empty()) continue;
       out.filled[texel] = 1;
-      const bool any_sampled = exact_terms(cx.baker, w);
+      const bool any_sampled = pass.exact ? kept_exact_terms(cx.baker, *pass.exact, texel, w) : exact_terms(cx.baker, w);
       // Seeded by the texel's place in the whole image, whatever band g holds.
-      const int n = any_sampled && G > 0
-                        ? sampled_terms(cx, g.image_texel(x, y), w, out.error[texel], out.rel_error2[texel])
-                        : 0;
+      const int n = any_sampled && G > 0 ? sampled_terms(cx, g.image_texel(x, y), w, pass.begin(texel),
+                                                         pass.end(texel), out.error[texel], out.rel_error2[texel])
+                                         : 0;
       store_texel(texel, n, w, out);  // w.sto* are read only when n > 0
       if (!half) continue;
-      const int n2 = any_sampled && G > 0 ? sampled_terms(half->cx, g.image_texel(x, y), w, half->out.error[texel],
-                                                          half->out.rel_error2[texel])
-                                          : 0;
+      const int n2 = any_sampled && G > 0
+                         ? sampled_terms(half->cx, g.image_texel(x, y), w, half->pass.begin(texel),
+                                         half->pass.end(texel), half->out.error[texel], half->out.rel_error2[texel])
+                         : 0;
       store_texel(texel, n2, w, half->out);
       half->out.filled[texel] = 1;
       Vec3 p{}, nrm{};
@@ -734,31 +773,122 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
   if (st.progress) st.progress(stage, 1.0);
 }
 
+// The map's estimated RMS standard error of luminance over covered texels, over their mean
+// luminance (LightBakeResult::normalized_rmse of one image).
+double normalized_error(const ImageTexels& t) {
+  double e2 = 0, mean = 0;
+  size_t covered = 0;
+  for (size_t i = 0; i < t.filled.size(); ++i)
+    if (t.filled[i]) e2 += double(t.error[i]) * t.error[i], mean += detail::texel_luminance(t, i), ++covered;
+  return covered && mean > 0 ? std::sqrt(e2 / double(covered)) / (mean / double(covered)) : 0.0;
+}
+
+// The warning of a target_rmse bake whose estimate e stayed above the target.
+std::string target_missed(const LightBakeSettings& st, const std::string& prefix, double e, const char* after) {
+  const std::string image = prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1) + ": ";
+  char line[240];
+  std::snprintf(line, sizeof line, "%starget RMS error %g not reached at max samples %d: estimated %.5f of the mean%s",
+                image.c_str(), st.target_rmse, st.max_samples, e, after);
+  return line;
+}
+
+// --target-rmse without --denoise: every texel's first min_samples, then passes in which each
+// texel continues its sequence up to the count that Neyman allocation gives it
+// (sample_allocation.h), shaped by the largest per-sample variance of luminance in its 3x3
+// neighbourhood, so that the map's RMS error over its mean luminance meets the target; each
+// pass added into t. Another pass follows while the estimate from all samples so far misses the
+// target (a pilot of a few samples underrates rare bright paths), at most four. A pass probes
+// leaks again (the same points) and takes the pilot's exact terms.
+void bake_texels_to_target(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, const std::string& prefix,
+                           ImageTexels& t, LightBakeResult& result) {
+  const LightBakeSettings& st = cx.st;
+  const int min_n = std::min(st.min_samples, st.max_samples);
+  t.keep_exact();
+  bake_texels(cx, g, probes, prefix + "pilot ", t, nullptr, SamplePass{0, min_n});
+  const size_t texels = t.filled.size();
+  for (int pass = 0; pass < 4 && normalized_error(t) > st.target_rmse; ++pass) {
+    std::vector<float> var(texels, 0.0f);
+    std::vector<uint8_t> sampled(texels, 0);
+    double mean = 0;
+    size_t covered = 0, with_samples = 0;
+    for (size_t i = 0; i < texels; ++i) {
+      if (!t.filled[i]) continue;
+      mean += detail::texel_luminance(t, i), ++covered;
+      if (t.used[i]) var[i] = t.error[i] * t.error[i] * float(t.used[i]), sampled[i] = 1, ++with_samples;
+    }
+    mean = covered ? mean / double(covered) : 0.0;
+    // The target over the sampled texels: the others (every term exact) count in the map's
+    // mean error with error 0. Aimed 5 % below: the new samples' variances differ from the
+    // pilot's, and a pass that ends just short costs another pass.
+    const double goal =
+        0.95 * st.target_rmse * mean * std::sqrt(double(covered) / double(std::max<size_t>(1, with_samples)));
+    // Shaped by the neighbourhood (a texel whose pilot missed a rare path still gets samples),
+    // the total set by the texels' own variances, by which the estimate is judged.
+    const std::vector<int> counts = detail::rays_for_map_error(detail::neighbourhood_max(var, sampled, g.width, g.height),
+                                                               sampled, goal, min_n, st.max_samples, &t.used, &var);
+    bool more_samples = false;
+    for (size_t i = 0; i < texels && !more_samples; ++i) more_samples = sampled[i] && counts[i] > t.used[i];
+    if (!more_samples) break;  // every texel at max_samples, or already where the allocation puts it
+    ImageTexels more(g.width, g.height, cx.baker.groups(), st.directional);
+    // Each texel continues from the samples it has: `from` per texel is its count in t.
+    bake_texels(cx, g, probes, prefix, more, nullptr, SamplePass{0, 0, &counts, &t.used, &t});
+    detail::add_samples(t, more);
+  }
+  if (const double e = normalized_error(t); e > st.target_rmse)
+    result.warnings.push_back(target_missed(st, prefix, e, ""));
+}
+
 // --denoise: the samples in two halves under independent seeds (their rays, leak probes and
-// exact terms shared), combined and denoised into t (light_denoise.h).
+// exact terms shared), combined and denoised into t (light_denoise.h). With target_rmse, in
+// rounds: from min_samples on, both halves continue their sequences until the denoised map's
+// estimated RMS error over its mean luminance is below the target or max_samples is reached,
+// each round's count predicted from the last ones (next_round_samples); a round after the first probes leaks
+// again (the same points) and takes the exact terms of the first.
 void bake_texels_denoised(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, const std::string& prefix,
                           ImageTexels& t, LightBakeResult& result) {
-  LightBakeSettings first = cx.st, second = cx.st;
-  first.samples = cx.st.samples - cx.st.samples / 2;
-  second.samples = cx.st.samples / 2;
-  second.seed = detail::hash32(cx.st.seed ^ 0xB5297A4DU);
-  const BakeContext cx1{cx.scene, first, cx.plan, cx.geo, cx.baker, cx.rays, nullptr};
+  const LightBakeSettings& st = cx.st;
+  const bool target = st.target_rmse > 0;
+  const int max_n = target ? std::max(2, st.max_samples) : st.samples;
+  int n = target ? std::clamp(st.min_samples + (st.min_samples & 1), 2, max_n) : st.samples;
+  LightBakeSettings second = st;
+  second.seed = detail::hash32(st.seed ^ 0xB5297A4DU);
   const BakeContext cx2{cx.scene, second, cx.plan, cx.geo, cx.baker, cx.rays, nullptr};
-  ImageTexels t2(g.width, g.height, cx.baker.groups(), cx.st.directional);
+  const size_t G = cx.baker.groups();
+  ImageTexels a(g.width, g.height, G, st.directional), b = a;
   DenoiseGuide guide;
   guide.width = g.width, guide.height = g.height;
   guide.position.assign(size_t(g.width) * g.height, Vec3{});
   guide.normal.assign(guide.position.size(), Vec3{});
   guide.object.assign(guide.position.size(), -1);
-  SecondHalf half{cx2, t2, guide};
-  bake_texels(cx1, g, probes, prefix, t, &half);
   DenoiseStats& d = result.denoise;
   d.ran = true;
-  d.samples[0] = first.samples, d.samples[1] = second.samples;
-  d.seeds[0] = first.seed, d.seeds[1] = second.seed;
-  if (cx.st.progress) cx.st.progress("denoise", 0.0);
-  detail::denoise_halves(t, t2, first.samples, second.samples, std::move(guide), d);
-  if (cx.st.progress) cx.st.progress("denoise", 1.0);
+  d.seeds[0] = st.seed, d.seeds[1] = second.seed;
+  double seconds = 0;
+  for (int round = 1;; ++round) {
+    const ImageTexels* exact = round == 1 ? nullptr : &a;
+    const SamplePass pa{d.samples[0], n - n / 2, nullptr, nullptr, exact}, pb{d.samples[1], n / 2, nullptr, nullptr, exact};
+    ImageTexels more_a(g.width, g.height, G, st.directional), more_b = more_a;
+    if (round == 1 && target) more_a.keep_exact();
+    SecondHalf half{cx2, pb, more_b, guide};
+    bake_texels(cx, g, probes, target ? prefix + "round " + std::to_string(round) + " " : prefix, more_a, &half, pa);
+    if (round == 1) {
+      a = std::move(more_a), b = std::move(more_b);
+    } else {
+      detail::add_samples(a, more_a), detail::add_samples(b, more_b);
+    }
+    d.samples[0] = pa.to, d.samples[1] = pb.to;
+    if (st.progress) st.progress("denoise", 0.0);
+    t = a;
+    detail::denoise_halves(t, b, guide, d);
+    seconds += d.seconds;
+    if (st.progress) st.progress("denoise", 1.0);
+    if (target) d.rounds.push_back({n, d.normalized_rmse_after});
+    if (!target || d.normalized_rmse_after <= st.target_rmse || n >= max_n) break;
+    n = detail::next_round_samples(d.rounds, st.target_rmse, max_n);
+  }
+  if (target && d.normalized_rmse_after > st.target_rmse)
+    result.warnings.push_back(target_missed(st, prefix, d.normalized_rmse_after, " after denoising"));
+  d.seconds = seconds;
 }
 
 // The image's rays, leak probes, samples and errors, added to the bake's.
@@ -782,6 +912,8 @@ void add_statistics(const ImageTexels& t, size_t G, BakeTotals& totals, LightBak
     ++totals.covered;
     if (t.used[i]) totals.samples_sum += t.used[i], result.samples_max = std::max(result.samples_max, t.used[i]);
     if (t.rel_error2[i] >= 0) totals.rel_sum += t.rel_error2[i], ++totals.rel_n;
+    totals.error2_sum += double(t.error[i]) * t.error[i];
+    totals.luminance_sum += detail::texel_luminance(t, i);
   }
 }
 
@@ -887,6 +1019,8 @@ void bake_image(const BakeContext& cx, size_t image, const std::vector<uint32_t>
     assemble_bands(cx, image, t);
   else if (cx.st.denoise && cx.plan.sampled)
     bake_texels_denoised(cx, g, leak_probes(cx, receivers, g.width, g.image_height), prefix, t, result);
+  else if (cx.st.target_rmse > 0 && cx.plan.sampled)
+    bake_texels_to_target(cx, g, leak_probes(cx, receivers, g.width, g.image_height), prefix, t, result);
   else
     bake_texels(cx, g, leak_probes(cx, receivers, g.width, g.image_height), prefix, t);
   add_statistics(t, G, totals, result);
@@ -930,6 +1064,10 @@ void add_passes(const BakePlan& plan, size_t G, const BakeTotals& totals, LightB
   for (const auto& p : result.passes) result.rays += p.rays;
   if (totals.covered) result.samples_mean = totals.samples_sum / double(totals.covered);
   result.rms_relative_error = totals.rel_n ? std::sqrt(totals.rel_sum / double(totals.rel_n)) : 0.0;
+  result.normalized_rmse = totals.luminance_sum > 0 && totals.covered
+                               ? std::sqrt(totals.error2_sum / double(totals.covered)) /
+                                     (totals.luminance_sum / double(totals.covered))
+                               : 0.0;
   for (size_t k = 0; k < totals.conv_sum.size(); ++k)
     if (totals.conv_n[k]) result.convergence.emplace_back(double(16 << k), std::sqrt(totals.conv_sum[k] / double(totals.conv_n[k])));
 }

@@ -16,13 +16,8 @@ namespace {
 
 // Per texel, the luminance of the summed groups of `irr`.
 std::vector<float> total_luminance(const ImageTexels& t) {
-  const size_t G = std::max<size_t>(t.groups, 1), n = t.filled.size();
-  std::vector<float> out(n, 0.0f);
-  for (size_t i = 0; i < n; ++i) {
-    Vec3 sum{};
-    for (size_t q = 0; q < G; ++q) sum += t.irr[i * G + q];
-    out[i] = float(luminance(sum));
-  }
+  std::vector<float> out(t.filled.size(), 0.0f);
+  for (size_t i = 0; i < out.size(); ++i) out[i] = float(texel_luminance(t, i));
   return out;
 }
 
@@ -71,29 +66,11 @@ void unflatten(const std::vector<float>& f, std::vector<Vec3>& v) {
 
 }  // namespace
 
-void denoise_halves(ImageTexels& a, const ImageTexels& b, int n_a, int n_b, DenoiseGuide guide, DenoiseStats& stats) {
+void denoise_halves(ImageTexels& a, const ImageTexels& b, DenoiseGuide guide, DenoiseStats& stats) {
   Stopwatch timer;
   const size_t G = std::max<size_t>(a.groups, 1), n = a.filled.size();
   const std::vector<float> lum_a = total_luminance(a), lum_b = total_luminance(b);
-  // The sample-weighted mean, and its standard errors.
-  const double wa = double(n_a) / (n_a + n_b), wb = double(n_b) / (n_a + n_b);
-  for (size_t i = 0; i < n; ++i) {
-    if (!a.filled[i]) continue;
-    for (size_t q = 0; q < G; ++q) {
-      a.irr[i * G + q] = a.irr[i * G + q] * wa + b.irr[i * G + q] * wb;
-      a.lit[i * G + q] = a.lit[i * G + q] * wa + b.lit[i * G + q] * wb;
-    }
-    if (!a.sh_irr.empty())
-      for (int k = 0; k < 4; ++k) {
-        a.sh_irr[i].c[k] = a.sh_irr[i].c[k] * wa + b.sh_irr[i].c[k] * wb;
-        a.sh_lit[i].c[k] = a.sh_lit[i].c[k] * wa + b.sh_lit[i].c[k] * wb;
-      }
-    if (a.used[i] || b.used[i]) {
-      a.error[i] = float(std::hypot(wa * a.error[i], wb * b.error[i]));
-      if (a.rel_error2[i] >= 0 && b.rel_error2[i] >= 0) a.rel_error2[i] = float(wa * wa * a.rel_error2[i] + wb * wb * b.rel_error2[i]);
-      a.used[i] += b.used[i];
-    }
-  }
+  add_samples(a, b);  // the sample-weighted mean, and its standard errors
   const std::vector<float> lum = total_luminance(a);
   // The mean's variance from the halves' difference, smoothed; either half has twice as much
   // (for equal halves).

@@ -8,11 +8,11 @@
 
 namespace kiln::detail {
 
-// `a` and `b` hold the same texels (same exact terms) with n_a and n_b stochastic samples under
+// `a` and `b` hold the same texels (same exact terms) with their stochastic samples under
 // independent seeds. Replaces a's irradiance, lightmap and SH by the sample-weighted mean, its
 // errors by the mean's, then its irradiance and lightmap by their denoised values (every group
 // with the weights of the total's luminance). The guide's variance is filled here from the
 // halves' difference. Fills the stats' errors and seconds.
-void denoise_halves(ImageTexels& a, const ImageTexels& b, int n_a, int n_b, DenoiseGuide guide, DenoiseStats& stats);
+void denoise_halves(ImageTexels& a, const ImageTexels& b, DenoiseGuide guide, DenoiseStats& stats);
 
 }  // namespace kiln::detail

@@ -34,6 +34,7 @@ std::string light_report_json(const LightBakeResult& result, const Scene& scene)
   j["rays_per_second"] = result.seconds > 0 ? double(result.rays) / result.seconds : 0.0;
   j["samples_per_texel"] = {{"mean", result.samples_mean}, {"max", result.samples_max}};
   j["rms_relative_error"] = result.rms_relative_error;
+  j["normalized_rmse"] = result.normalized_rmse;  // RMS error over the mean luminance, estimated
   if (result.denoise.ran) {
     const DenoiseStats& d = result.denoise;
     j["denoise"] = {{"samples", {d.samples[0], d.samples[1]}},
@@ -43,6 +44,12 @@ std::string light_report_json(const LightBakeResult& result, const Scene& scene)
                     {"normalized_rmse_before", d.normalized_rmse_before},
                     {"normalized_rmse_after", d.normalized_rmse_after},
                     {"seconds", d.seconds}};
+    if (!d.rounds.empty()) {
+      // target_rmse: per round, [samples per texel, estimated normalized RMSE after denoising].
+      nlohmann::json r = nlohmann::json::array();
+      for (const auto& [n, err] : d.rounds) r.push_back({n, err});
+      j["denoise"]["rounds"] = r;
+    }
   }
   j["convergence"] = nlohmann::json::array();  // (samples per texel, estimated RMS relative error)
   for (const auto& [n, err] : result.convergence) j["convergence"].push_back({n, err});

@@ -1,12 +1,14 @@
-// Band bytes of a light bake's texels (light_texels.h). A header of the image's shape, then the
-// band's per-texel arrays in ImageTexels order, then each row's counters (the convergence
-// counters have a length per row).
+// A light bake's texels (light_texels.h): passes added together, and band bytes. Band bytes: a
+// header of the image's shape, then the band's per-texel arrays in ImageTexels order, then each
+// row's counters (the convergence counters have a length per row).
 #include "light_texels.h"
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 
 #include "kiln/mesh/error.h"
+#include "scene_geometry.h"
 
 namespace kiln::detail {
 
@@ -42,6 +44,41 @@ class Reader {
 };
 
 }  // namespace
+
+double texel_luminance(const ImageTexels& t, size_t i) {
+  const size_t G = std::max<size_t>(t.groups, 1);
+  Vec3 sum{};
+  for (size_t q = 0; q < G; ++q) sum += t.irr[i * G + q];
+  return luminance(sum);
+}
+
+void add_samples(ImageTexels& a, const ImageTexels& b) {
+  const size_t G = std::max<size_t>(a.groups, 1);
+  for (size_t i = 0; i < a.filled.size(); ++i) {
+    if (!a.filled[i] || !b.used[i]) continue;
+    const double wa = double(a.used[i]) / (a.used[i] + b.used[i]), wb = 1 - wa;
+    Vec3 total{};
+    for (size_t q = 0; q < G; ++q) {
+      a.irr[i * G + q] = a.irr[i * G + q] * wa + b.irr[i * G + q] * wb;
+      a.lit[i * G + q] = a.lit[i * G + q] * wa + b.lit[i * G + q] * wb;
+      total += a.irr[i * G + q];
+    }
+    if (!a.sh_irr.empty())
+      for (int k = 0; k < 4; ++k) {
+        a.sh_irr[i].c[k] = a.sh_irr[i].c[k] * wa + b.sh_irr[i].c[k] * wb;
+        a.sh_lit[i].c[k] = a.sh_lit[i].c[k] * wa + b.sh_lit[i].c[k] * wb;
+      }
+    a.error[i] = float(std::hypot(wa * a.error[i], wb * b.error[i]));
+    const double lum = luminance(total);
+    a.rel_error2[i] = lum > 0 ? float(double(a.error[i]) * a.error[i] / (lum * lum)) : -1.0f;
+    a.used[i] += b.used[i];
+  }
+  for (size_t y = 0; y < a.row_rays.size(); ++y) {
+    for (size_t q = 0; q < a.row_rays[y].size(); ++q) a.row_rays[y][q] += b.row_rays[y][q];
+    for (size_t q = 0; q < a.row_shared[y].size(); ++q) a.row_shared[y][q] += b.row_shared[y][q];
+    a.row_leaks[y].rays += b.row_leaks[y].rays;
+  }
+}
 
 std::string band_bytes(const ImageTexels& t, int first_row, int image_rows) {
   const BandHeader h{t.width, image_rows, first_row, first_row + t.rows(), t.groups, uint8_t(!t.sh_irr.empty())};

@@ -46,8 +46,27 @@ struct ImageTexels {
   std::vector<LeakStats> row_leaks;
   std::vector<std::vector<double>> row_conv_sum;  // per row: TexelWork::conv_sum, ::conv_n
   std::vector<std::vector<size_t>> row_conv_n;
+  // A bake in passes keeps each texel's exact terms (irradiance, lightmap, SH of the punctual
+  // lights and other exact sources, per group) from its first pass, so that later passes add
+  // samples without evaluating them again (keep_exact; empty otherwise).
+  std::vector<Vec3> exact_irr, exact_lit;
+  std::vector<Sh> exact_sh_irr, exact_sh_lit;
+  void keep_exact() {
+    exact_irr.assign(irr.size(), Vec3{}), exact_lit.assign(irr.size(), Vec3{});
+    exact_sh_irr.assign(sh_irr.size(), Sh{}), exact_sh_lit.assign(sh_irr.size(), Sh{});
+  }
   int rows() const { return int(row_rays.size()); }
 };
+
+// The luminance of texel i's irradiance summed over its groups.
+double texel_luminance(const ImageTexels& t, size_t i);
+
+// a's texels with b's samples added: b is a pass over the same texels and points (the same exact
+// terms) that took b.used[i] more samples of texel i, from its own sequence or from an
+// independent one. Irradiance, lightmap and SH become the sample-weighted means, the errors
+// those of the pooled samples' mean; the rows' ray counters are summed, and of the leak probes
+// only their rays (b probed a's points again).
+void add_samples(ImageTexels& a, const ImageTexels& b);
 
 // The texels of a band bake, `t` holding image rows [first_row, first_row + t.rows()) of an
 // image `image_rows` high: every per-texel and per-row value, as bytes (host order: written and

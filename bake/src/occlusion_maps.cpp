@@ -33,11 +33,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "kiln/mesh/timer.h"
 #include "kiln/raster/denoise.h"
 #include "row_progress.h"
 #include "ray_maps.h"
+#include "sample_allocation.h"
 #include "sampling.h"
 #include "texel_footprint.h"
 
@@ -94,16 +97,18 @@ void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffe
   }
 }
 
-// The footprint points of hit h (texel_footprint.h): dx, dy the low's steps per texel, ray the
-// primary ray's direction. False (and `out` left as it is) where the triangle is degenerate.
+// Footprint points [lo, hi) of hit h (texel_footprint.h) into out[lo, hi) (out has hi points,
+// those below lo left unset): dx, dy the low's steps per texel, ray the primary ray's direction.
+// False (and `out` left as it is) where the triangle is degenerate.
 bool footprint_points(const Model& surface, const EmbreeScene& scene, const HitPoint& h, Vec3 dx, Vec3 dy, Vec3 ray,
-                      double width, int grid, std::vector<SurfacePoint>& out) {
+                      double width, int grid, GridOrder order, size_t lo, size_t hi, std::vector<SurfacePoint>& out) {
   thread_local std::vector<std::array<float, 2>> bary;
   const std::array<Vec3, 3> v{scene.corner(h.object, h.triangle, 0), scene.corner(h.object, h.triangle, 1),
                               scene.corner(h.object, h.triangle, 2)};
-  if (!footprint_barycentrics(v, h.b1, h.b2, dx, dy, &ray, width, grid, bary)) return false;
-  out.clear();
-  for (const auto& b : bary) out.push_back(ao_point(surface, scene, HitPoint{h.object, h.triangle, b[0], b[1]}));
+  if (!footprint_barycentrics(v, h.b1, h.b2, dx, dy, &ray, width, grid, order, bary, uint32_t(lo), uint32_t(hi)))
+    return false;
+  out.assign(hi, SurfacePoint{});
+  for (size_t k = lo; k < hi; ++k) out[k] = ao_point(surface, scene, HitPoint{h.object, h.triangle, bary[k][0], bary[k][1]});
   return true;
 }
 
@@ -127,7 +132,7 @@ double standard_error(double sum, double sum2, int n) {
 // the point's scrambling seeds.
 struct RayOrigin {
   float p[3], lift[3], ng[3], t[3], b[3], n[3];
-  OwenSeeds seeds;
+  OwenSeeds seeds{0U};
 };
 
 RayOrigin ray_origin(const EmbreeScene& scene, const SurfacePoint& s, double eps, uint32_t seed) {
@@ -211,59 +216,6 @@ __attribute__((target_clones("avx2", "default"))) void ao_packet_points(const Ra
     ao_lane_strided<kPacket>(l.p + k, l.lift + k, l.ng + k, l.t + k, l.b + k, l.n + k, ux[k], uy[k], r, k);
 }
 
-// --target-error: the smallest power of two n (from min_n up to max_n) with sqrt(var / n) below
-// the target. Powers of two are the fully stratified prefixes of the scrambled Sobol sequence.
-std::vector<int> rays_for_texel_error(const std::vector<float>& var, const std::vector<uint8_t>& has_points,
-                                      double target, int min_n, int max_n) {
-  std::vector<int> counts(var.size(), min_n);
-  tbb::parallel_for(size_t(0), var.size(), [&](size_t t) {
-    if (!has_points[t]) return;
-    int n = min_n;
-    while (n < max_n && std::sqrt(var[t] / n) >= target) n *= 2;
-    counts[t] = std::min(n, max_n);
-  });
-  return counts;
-}
-
-// --target-rmse: the counts that bring the map's estimated RMS error, sqrt(mean(var / n)), below
-// the target with the fewest rays. With n_t rays a texel's error is var_t / n_t, so for a given
-// total the sum is least with n_t proportional to sqrt(var_t) (a Lagrange multiplier; Neyman
-// allocation in survey sampling): texels that are fully open or fully blocked take min_n rays,
-// those half in shadow take the most. n_t = c sqrt(var_t), rounded up to a multiple of 16 and
-// clamped to [min_n, max_n]; c is the smallest that meets the target, found by bisection. Where
-// even max_n everywhere cannot meet it, every texel takes max_n.
-std::vector<int> rays_for_map_error(const std::vector<float>& var, const std::vector<uint8_t>& has_points,
-                                    double target, int min_n, int max_n) {
-  std::vector<float> sd;
-  std::vector<size_t> where;
-  for (size_t t = 0; t < var.size(); ++t)
-    if (has_points[t]) sd.push_back(std::sqrt(var[t])), where.push_back(t);
-  auto count = [&](double c, float s) {
-    double n = std::ceil(c * s / 16) * 16;
-    return int(std::clamp(n, double(min_n), double(max_n)));
-  };
-  auto mse = [&](double c) {
-    double sum = 0;
-    for (float s : sd) sum += double(s) * s / count(c, s);
-    return sd.empty() ? 0.0 : sum / double(sd.size());
-  };
-  const double goal = target * target;
-  float sd_min = INFINITY;
-  for (float s : sd)
-    if (s > 0) sd_min = std::min(sd_min, s);
-  double lo = 0, hi = std::isfinite(sd_min) ? double(max_n) / sd_min : 0;  // hi: every texel at max_n
-  if (mse(lo) > goal)
-    for (int i = 0; i < 60 && hi - lo > 1e-6 * hi; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      (mse(mid) > goal ? lo : hi) = mid;
-    }
-  else
-    hi = lo;
-  std::vector<int> counts(var.size(), min_n);
-  for (size_t i = 0; i < sd.size(); ++i) counts[where[i]] = count(hi, sd[i]);
-  return counts;
-}
-
 void encode_unit(const Vec3& v, float* out) {
   Vec3 n = normalize(v);
   if (n == Vec3{}) n = {0, 0, 1};
@@ -283,13 +235,14 @@ class AoTracer {
   // `seed` 0 is kiln's own sequence (the bytes of every bake before seeds existed).
   // footprint > 0 (texels; at one sample per texel): rays leave from the texel's footprint
   // points, `low` and `uv_set` giving the footprint's size on the surface. The grid has 8 rays
-  // per point at most rays (max_rays), up to 8x8 points (at 512 rays and more).
+  // per point at most rays (max_rays), up to 8x8 points (at 512 rays and more), in `order`
+  // (Prefixes where a pass may give fewer rays than there are points).
   AoTracer(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr, double tfar,
            std::vector<TexelState>& state, uint32_t seed = 0, const Model* low = nullptr, int uv_set = 0,
-           double footprint = 0, int max_rays = 0)
+           double footprint = 0, int max_rays = 0, GridOrder order = GridOrder::Rows)
       : surface_(surface), scene_(scene), g_(g), tr_(tr), eps_(scene.epsilon()), tfar_(tfar), state_(state),
         seed_(seed), low_(low), uv_set_(uv_set), footprint_(low && g.samples_per_texel == 1 ? footprint : 0),
-        grid_(footprint_grid(max_rays)) {}
+        grid_(footprint_grid(max_rays)), order_(order) {}
 
   // Traces rays [from, to) of texel (x, y)'s sequence into its state; leaves the texel's
   // surface points in pts and its first covered sample in first.
@@ -298,6 +251,13 @@ class AoTracer {
     texel_surfaces(surface_, scene_, g_, tr_, x, y, pts, first, true);
     if (pts.empty() || from >= to) return;
     const size_t texel = size_t(y) * g_.width + x;
+    // Ray j leaves from point j mod m. A pass of fewer rays than points needs only some of them
+    // (a round of a few rays per texel would otherwise lift all 64 points of an 8x8 grid): points
+    // [lo, hi), the others left unset.
+    const uint32_t grid_points = uint32_t(grid_ * grid_);
+    uint32_t lo = 0, hi = grid_points;
+    if (uint32_t(to - from) < grid_points && from % grid_points < (to - 1) % grid_points + 1)
+      lo = uint32_t(from) % grid_points, hi = uint32_t(to - 1) % grid_points + 1;
     bool spread = false;  // pts are the footprint's points
     if (footprint_ > 0) {
       const TexelSample& s = g_.samples[texel];
@@ -306,13 +266,14 @@ class AoTracer {
       if (s.object < low_->objects.size() &&
           texel_steps(low_->objects[s.object], uv_set_, s.triangle, g_.width, g_.image_height, dx, dy))
         spread = footprint_points(surface_, scene_, tr_.hits.hit_at(tr_.hits.slot_from(texel)), dx, dy,
-                                  low_point(*low_, s).n, footprint_, grid_, pts);
+                                  low_point(*low_, s).n, footprint_, grid_, order_, lo, hi, pts);
     }
-    const uint32_t m = uint32_t(pts.size());
+    const uint32_t m = spread ? grid_points : uint32_t(pts.size());
+    if (!spread) lo = 0;
     uint32_t texel_seed = hash32(uint32_t(g_.image_texel(x, y)) ^ 0x5bd1e995U);
     if (seed_) texel_seed = hash_combine(texel_seed, seed_);
-    origins.clear();
-    for (uint32_t p = 0; p < m; ++p) origins.push_back(ray_origin(scene_, pts[p], eps_, hash_combine(texel_seed, p)));
+    origins.resize(pts.size());
+    for (uint32_t p = lo; p < uint32_t(pts.size()); ++p) origins[p] = ray_origin(scene_, pts[p], eps_, hash_combine(texel_seed, p));
     RayPacket rays;
     const unsigned mask = tr_.mask_of(g_.samples[texel * g_.samples_per_texel + first].object);
     for (int k = 0; k < kPacket; ++k) rays.tnear[k] = 0.0f, rays.mask[k] = mask;
@@ -327,7 +288,8 @@ class AoTracer {
     const bool one_sequence = m == 1 || spread;
     if (one_sequence) {
       points_x.resize(size_t(count)), points_y.resize(size_t(count)), order.resize(size_t(count));
-      sobol_points(origins[0].seeds, uint32_t(from), count, points_x.data(), points_y.data());
+      // The texel's one sequence is scrambled by point 0's seeds (point 0 itself may be unset).
+      sobol_points(OwenSeeds(hash_combine(texel_seed, 0)), uint32_t(from), count, points_x.data(), points_y.data());
       // Beyond 32 rays (sampling.h), traced in Morton order of their points: each packet then
       // looks into one patch of the hemisphere, and Embree's packet traversal visits fewer
       // nodes. The estimate is a sum over the same rays, so the order changes no AO value.
@@ -383,21 +345,22 @@ class AoTracer {
   const int uv_set_;
   const double footprint_;
   const int grid_;
+  const GridOrder order_;
 };
 
-// Pass 1: every texel gets min_n rays (all of them without a target error). Marks the texels
-// that have surface points.
-void pilot_pass(const AoTracer& tracer, const GBuffer& g, int min_n, bool adaptive, const ProgressFn& progress,
-                std::vector<uint8_t>& has_points) {
-  RowProgress pilot_progress(progress, adaptive ? "ao pilot" : "ao", g.height);
+// Every texel continues its sequence from ray `from` to `to` (pass 1: from 0, all the rays
+// without a target). Marks the texels that have surface points.
+void uniform_pass(const AoTracer& tracer, const GBuffer& g, int from, int to, const std::string& stage,
+                  const ProgressFn& progress, std::vector<uint8_t>& has_points) {
+  RowProgress pass_progress(progress, stage, g.height);
   tbb::parallel_for(0, g.height, [&](int y) {
     std::vector<SurfacePoint> pts;
     for (int x = 0; x < g.width; ++x) {
       int first;
-      tracer.trace(x, y, 0, min_n, pts, first);
+      tracer.trace(x, y, from, to, pts, first);
       if (!pts.empty()) has_points[size_t(y) * g.width + x] = 1;
     }
-    pilot_progress.row_done();
+    pass_progress.row_done();
   });
 }
 
@@ -415,36 +378,15 @@ std::pair<double, double> convergence_point(const std::vector<TexelState>& state
   return tex ? std::pair{rays / double(tex), std::sqrt(se2 / double(tex))} : std::pair{0.0, 0.0};
 }
 
-// Each texel's ray count for pass 2, from the largest pilot variance of its 3x3 neighbourhood.
-// Judging by the neighbourhood rather than by the texel's own rays alone keeps a texel whose
-// few rays happened to agree from stopping with a value biased toward 0 or 1 (AO varies
-// smoothly across texels).
+// Each texel's ray count for pass 2, from the largest pilot variance of its 3x3 neighbourhood
+// (AO varies smoothly across texels).
 std::vector<int> adaptive_counts(const GBuffer& g, const std::vector<TexelState>& state,
                                  const std::vector<uint8_t>& has_points, const OcclusionSettings& st, int min_n,
                                  int max_n) {
-  const size_t texels = state.size();
-  std::vector<float> pilot(texels, 0.0f), var(texels, 0.0f);
-  tbb::parallel_for(0, g.height, [&](int y) {
-    for (int x = 0; x < g.width; ++x) {
-      size_t t = size_t(y) * g.width + x;
-      if (has_points[t]) pilot[t] = float(sq(standard_error(state[t].sum, state[t].sum2, state[t].n)) * state[t].n);
-    }
-  });
-  tbb::parallel_for(0, g.height, [&](int y) {
-    for (int x = 0; x < g.width; ++x) {
-      size_t t = size_t(y) * g.width + x;
-      if (!has_points[t]) continue;
-      float v = 0;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          int nx = x + dx, ny = y + dy;
-          if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-          size_t nt = size_t(ny) * g.width + nx;
-          if (has_points[nt]) v = std::max(v, pilot[nt]);
-        }
-      var[t] = v;
-    }
-  });
+  std::vector<float> pilot(state.size(), 0.0f);
+  for (size_t t = 0; t < state.size(); ++t)
+    if (has_points[t]) pilot[t] = float(sq(standard_error(state[t].sum, state[t].sum2, state[t].n)) * state[t].n);
+  const std::vector<float> var = neighbourhood_max(pilot, has_points, g.width, g.height);
   return st.target_rmse > 0 ? rays_for_map_error(var, has_points, st.target_rmse, min_n, max_n)
                             : rays_for_texel_error(var, has_points, st.target_error, min_n, max_n);
 }
@@ -529,40 +471,19 @@ OcclusionMaps empty_maps(const GBuffer& g) {
   return om;
 }
 
-// --denoise: the rays of every texel in two halves under independent seeds, traced as two
-// sequences (AoTracer), the maps written from their summed states, and the ao map denoised with
-// the texels' surface points as guide and the halves' difference as its noise (light_denoise.cpp
-// does the same for light maps).
-OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
-                            const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress,
-                            int uv_set) {
-  OcclusionMaps om = empty_maps(g);
+// What a denoised AO bake filters with: the texels' surface points and objects (the variance
+// is filled per round).
+DenoiseGuide denoise_guide(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr,
+                           const std::vector<uint8_t>& has_points) {
   const size_t texels = size_t(g.width) * g.height;
-  const double tfar = st.distance > 0 ? st.distance : INFINITY;
-  DenoiseFigures d;
-  d.samples[0] = st.samples - st.samples / 2, d.samples[1] = st.samples / 2;
-  d.seeds[0] = st.seed, d.seeds[1] = hash32(st.seed ^ 0xB5297A4DU);  // the first half: the bake's own sequence
-  std::vector<TexelState> a(texels), b(texels);
-  std::vector<uint8_t> has_points(texels, 0), unused(texels, 0);
-  pilot_pass(AoTracer(surface, scene, g, tr, tfar, a, d.seeds[0], &low, uv_set, st.footprint, d.samples[0]), g, d.samples[0], false,
-             progress, has_points);
-  pilot_pass(AoTracer(surface, scene, g, tr, tfar, b, d.seeds[1], &low, uv_set, st.footprint, d.samples[0]), g, d.samples[1], false,
-             progress, unused);
-  std::vector<TexelState> sum(texels);
-  for (size_t t = 0; t < texels; ++t)
-    sum[t] = {a[t].sum + b[t].sum, a[t].sum2 + b[t].sum2, a[t].n + b[t].n, a[t].bent + b[t].bent};
-  MapStats s = write_maps(surface, scene, low, g, tr, sum, has_points, om);
-
-  Stopwatch timer;
   DenoiseGuide guide;
   guide.width = g.width, guide.height = g.height;
   guide.position.assign(texels, Vec3{}), guide.normal.assign(texels, Vec3{}), guide.object.assign(texels, -1);
-  std::vector<float> ao(texels, 0.0f), ha(texels, 0.0f), hb(texels, 0.0f), var(texels, 0.0f);
   tbb::parallel_for(0, g.height, [&](int y) {
     std::vector<SurfacePoint> pts;
     for (int x = 0; x < g.width; ++x) {
       const size_t t = size_t(y) * g.width + x;
-      if (!om.ao.filled[t]) continue;
+      if (!has_points[t]) continue;
       int first;
       texel_surfaces(surface, scene, g, tr, x, y, pts, first);
       if (pts.empty()) continue;
@@ -570,11 +491,27 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
       for (const SurfacePoint& q : pts) p += q.p / double(pts.size()), n += q.n;
       guide.position[t] = p, guide.normal[t] = length(n) > 0 ? normalize(n) : pts[0].n;
       guide.object[t] = int32_t(g.samples[t * g.samples_per_texel + first].object);
-      ao[t] = *om.ao.map.image.at(x, y);
-      ha[t] = float(a[t].sum / a[t].n), hb[t] = float(b[t].sum / b[t].n);
-      var[t] = 0.25f * (ha[t] - hb[t]) * (ha[t] - hb[t]);
     }
   });
+  return guide;
+}
+
+// The halves a and b denoised: the filtered mean of the two, and the RMS error over the guide's
+// texels before (of the plain mean, |A - B| / 2) and after (|D(A) - D(B)| / 2, each half filtered
+// with twice the mean's variance).
+struct DenoisedAo {
+  std::vector<float> ao;
+  double before = 0, after = 0;
+};
+DenoisedAo denoise_halves(const std::vector<TexelState>& a, const std::vector<TexelState>& b, DenoiseGuide guide) {
+  const size_t texels = a.size();
+  std::vector<float> mean(texels, 0.0f), ha(texels, 0.0f), hb(texels, 0.0f), var(texels, 0.0f);
+  for (size_t t = 0; t < texels; ++t) {
+    if (guide.object[t] < 0) continue;
+    ha[t] = a[t].sum / float(a[t].n), hb[t] = b[t].sum / float(b[t].n);
+    mean[t] = (a[t].sum + b[t].sum) / float(a[t].n + b[t].n);
+    var[t] = 0.25f * (ha[t] - hb[t]) * (ha[t] - hb[t]);
+  }
   guide.variance = blur_within_objects(var, guide);
   auto rms_half = [&](const std::vector<float>& x, const std::vector<float>& y) {
     double sum2 = 0;
@@ -583,18 +520,73 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
       if (guide.object[t] >= 0) sum2 += 0.25 * (double(x[t]) - y[t]) * (double(x[t]) - y[t]), ++n;
     return n ? std::sqrt(sum2 / double(n)) : 0.0;
   };
-  d.rms_error_before = rms_half(ha, hb);
-  if (progress) progress("ao denoise", 0.0);
-  const std::vector<float> out = denoise(ao, 1, ao, guide);
+  DenoisedAo out;
+  out.before = rms_half(ha, hb);
+  out.ao = denoise(mean, 1, mean, guide);
   DenoiseGuide half = guide;
   for (float& v : half.variance) v *= 2;
-  d.rms_error_after = rms_half(denoise(ha, 1, ha, half), denoise(hb, 1, hb, half));
+  out.after = rms_half(denoise(ha, 1, ha, half), denoise(hb, 1, hb, half));
+  return out;
+}
+
+// --denoise: the rays of every texel in two halves under independent seeds, traced as two
+// sequences (AoTracer), the maps written from their summed states, and the ao map denoised with
+// the texels' surface points as guide and the halves' difference as its noise (light_denoise.cpp
+// does the same for light maps). With target_rmse, in rounds: from min_samples on, both halves
+// continue their sequences until the denoised map's estimated error is below the target (or
+// max_samples is reached), each round's count predicted from the last ones
+// (next_round_samples).
+OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
+                            const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress,
+                            int uv_set) {
+  OcclusionMaps om = empty_maps(g);
+  const size_t texels = size_t(g.width) * g.height;
+  const double tfar = st.distance > 0 ? st.distance : INFINITY;
+  const bool target = st.target_rmse > 0;
+  const int max_n = target ? std::max(2, st.max_samples) : st.samples;
+  int n = target ? std::clamp(st.min_samples + (st.min_samples & 1), 2, max_n) : st.samples;
+  DenoiseFigures d;
+  d.seeds[0] = st.seed, d.seeds[1] = hash32(st.seed ^ 0xB5297A4DU);  // the first half: the bake's own sequence
+  std::vector<TexelState> a(texels), b(texels), sum(texels);
+  std::vector<uint8_t> has_points(texels, 0), unused(texels, 0);
+  // The footprint's grid is that of the most rays a half may take, the same in every round.
+  const int half_max = max_n - max_n / 2;
+  const GridOrder order = target ? GridOrder::Prefixes : GridOrder::Rows;
+  const AoTracer ta(surface, scene, g, tr, tfar, a, d.seeds[0], &low, uv_set, st.footprint, half_max, order);
+  const AoTracer tb(surface, scene, g, tr, tfar, b, d.seeds[1], &low, uv_set, st.footprint, half_max, order);
+  DenoiseGuide guide;
+  DenoisedAo dn;
+  std::vector<std::pair<double, double>> convergence;
+  for (int round = 1;; ++round) {
+    const std::string stage = target ? "ao round " + std::to_string(round) : "ao";
+    uniform_pass(ta, g, d.samples[0], n - n / 2, stage, progress, has_points);
+    uniform_pass(tb, g, d.samples[1], n / 2, stage, progress, unused);
+    d.samples[0] = n - n / 2, d.samples[1] = n / 2;
+    for (size_t t = 0; t < texels; ++t)
+      sum[t] = {a[t].sum + b[t].sum, a[t].sum2 + b[t].sum2, a[t].n + b[t].n, a[t].bent + b[t].bent};
+    convergence.push_back(convergence_point(sum, has_points));
+    Stopwatch timer;
+    if (progress) progress("ao denoise", 0.0);
+    if (round == 1) guide = denoise_guide(surface, scene, g, tr, has_points);
+    dn = denoise_halves(a, b, guide);
+    if (progress) progress("ao denoise", 1.0);
+    d.seconds += timer.seconds();
+    if (target) d.rounds.push_back({n, dn.after});
+    if (!target || dn.after <= st.target_rmse || n >= max_n) break;
+    n = next_round_samples(d.rounds, st.target_rmse, max_n);
+  }
+  d.rms_error_before = dn.before, d.rms_error_after = dn.after;
+  if (target && dn.after > st.target_rmse) {
+    char line[200];
+    std::snprintf(line, sizeof line, "ao: target RMS error %g not reached at max samples %d: estimated %.5f after denoising",
+                  st.target_rmse, max_n, dn.after);
+    om.ao.map.warnings.push_back(line);
+  }
+  MapStats s = write_maps(surface, scene, low, g, tr, sum, has_points, om);
   for (size_t t = 0; t < texels; ++t)
-    if (guide.object[t] >= 0) om.ao.map.image.pixels[t] = std::clamp(out[t], 0.0f, 1.0f);
-  if (progress) progress("ao denoise", 1.0);
-  d.seconds = timer.seconds();
+    if (guide.object[t] >= 0) om.ao.map.image.pixels[t] = std::clamp(dn.ao[t], 0.0f, 1.0f);
   s.denoise = d;
-  s.convergence = {convergence_point(sum, has_points)};
+  s.convergence = std::move(convergence);
   om.ao.stats = s;
   om.bent.stats = s;
   om.bent.stats.denoise.reset();  // bent normals are the halves' mean, not filtered
@@ -622,8 +614,9 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
     dn.ao.stats.seconds = dn.bent.stats.seconds = timer.seconds();
     return dn;
   }
-  const AoTracer tracer(surface, scene, g, tr, tfar, state, st.seed, &low, uv_set, st.footprint, max_n);
-  pilot_pass(tracer, g, min_n, adaptive, progress, has_points);
+  const AoTracer tracer(surface, scene, g, tr, tfar, state, st.seed, &low, uv_set, st.footprint, max_n,
+                        max_n > min_n ? GridOrder::Prefixes : GridOrder::Rows);
+  uniform_pass(tracer, g, 0, min_n, adaptive ? "ao pilot" : "ao", progress, has_points);
   std::vector<std::pair<double, double>> convergence{convergence_point(state, has_points)};
   if (adaptive && max_n > min_n) {
     adaptive_pass(tracer, g, has_points, adaptive_counts(g, state, has_points, st, min_n, max_n), min_n, progress);

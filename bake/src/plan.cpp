@@ -181,15 +181,23 @@ void validate(const LightBakeSettings& st) {
   if (st.samples < 1 || st.min_samples < 1 || st.max_samples < st.min_samples) throw Error("samples must be at least 1");
   if (st.bounces < 0 || st.bounces > 1024) throw Error("bounces must be 0..1024");
   if (!std::isfinite(st.target_error) || st.target_error < 0) throw Error("target error must be finite and >= 0");
+  if (!std::isfinite(st.target_rmse) || st.target_rmse < 0) throw Error("target RMS error must be finite and >= 0");
+  if (st.target_error > 0 && st.target_rmse > 0)
+    throw Error("a per-texel target error or a map RMS target (target_rmse), not both");
   if (!st.direct && !st.indirect) throw Error("direct and indirect light are both off: nothing to bake");
   if (st.stitch_seams < 0 || st.stitch_seams > 1000) throw Error("seam stitching iterations must be 0..1000");
   if (!std::isfinite(st.leak_distance) || st.leak_distance < 0 || st.leak_distance > 1e6)
     throw Error("leak distance must be finite and >= 0 (texels)");
   if (st.leak_rays < 1 || st.leak_rays > 1024) throw Error("leak probe rays must be 1..1024");
   if (st.denoise && st.target_error > 0)
-    throw Error("denoise takes a fixed sample count (samples), not a target error: its error is estimated from two halves of equal size");
-  if (st.denoise && st.samples < 2) throw Error("denoise needs at least 2 samples per texel (two halves)");
+    throw Error("denoise takes a sample count (samples) or a map RMS target (target_rmse), not a per-texel target "
+                "error: its error is estimated from two halves of equal size");
+  if (st.denoise && st.target_rmse <= 0 && st.samples < 2) throw Error("denoise needs at least 2 samples per texel (two halves)");
+  if (st.denoise && st.target_rmse > 0 && st.max_samples < 2)
+    throw Error("denoise needs at least 2 samples per texel (two halves): max samples is below 2");
   if (st.denoise && !st.rows.whole()) throw Error("denoise filters the whole image: it cannot run on a band of rows (a tile)");
+  if (st.target_rmse > 0 && !st.rows.whole())
+    throw Error("target_rmse allocates samples over the whole image: it cannot run on a band of rows (a tile)");
 }
 
 // The UV set (set 1 where every receiving object has one, else 0, unless asked) and the
@@ -358,7 +366,7 @@ void estimate_costs(const Scene& scene, const LightBakeSettings& st, BakePlan& p
     points[r] = uv_area(objects[r], plan.uv_set) * st.width * st.height * st.supersample;
     plan.estimated_points += points[r];
   }
-  const double n = st.target_error > 0 ? st.min_samples : st.samples;
+  const double n = st.target_error > 0 || st.target_rmse > 0 ? st.min_samples : st.samples;
   for (PlannedSource& s : plan.sources) {
     double rays = 0;
     for (uint32_t r : plan.receivers) {
@@ -401,6 +409,8 @@ BakePlan plan_lighting(const Scene& scene, const LightBakeSettings& st, const st
   plan.direct = st.direct;
   plan.samples = st.samples;
   plan.target_error = st.target_error;
+  plan.target_rmse = st.target_rmse;
+  plan.denoise = st.denoise;
   plan_receivers(scene, st, plan);
 
   const Context c = make_context(scene, geo, emitters);
@@ -485,6 +495,8 @@ std::string plan_json(const BakePlan& p, const Scene& scene) {
   j["sampled"] = p.sampled;
   j["samples"] = p.samples;
   j["target_error"] = p.target_error;
+  j["target_rmse"] = p.target_rmse;
+  j["denoise"] = p.denoise;
   j["traces_rays"] = p.needs_ray_scene;
   j["estimated_points"] = p.estimated_points;
   j["estimated_rays"] = p.estimated_rays;
@@ -549,8 +561,12 @@ std::string plan_text(const BakePlan& p, const Scene& scene) {
     }
   }
   if (p.sampled) {
+    const char* denoised = p.denoise ? ", denoised" : "";
     if (p.target_error > 0) std::snprintf(line, sizeof line, "  sampling: adaptive to %g relative error\n", p.target_error);
-    else std::snprintf(line, sizeof line, "  sampling: %d samples per texel\n", p.samples);
+    else if (p.target_rmse > 0)
+      std::snprintf(line, sizeof line, "  sampling: adaptive to %g RMS error over the map's mean%s\n", p.target_rmse,
+                    p.denoise ? " after denoising" : "");
+    else std::snprintf(line, sizeof line, "  sampling: %d samples per texel%s\n", p.samples, denoised);
     out += line;
   } else {
     out += "  sampling: none (every term is exact)\n";

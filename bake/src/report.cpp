@@ -7,6 +7,7 @@
 #include "kiln/bake/bake.h"
 #include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
+#include "sample_allocation.h"
 
 namespace kiln {
 
@@ -63,6 +64,13 @@ std::string report_json(const BakeResult& r, const BakeSettings& s) {
                       {"rms_error_before", d->rms_error_before},
                       {"rms_error_after", d->rms_error_after},
                       {"seconds", d->seconds}};
+    if (m.denoise && !m.denoise->rounds.empty()) {
+      // --target-rmse with --denoise: per round, [rays per texel, estimated RMS error after].
+      nlohmann::json r = nlohmann::json::array();
+      for (const auto& [n, err] : m.denoise->rounds) r.push_back({n, err});
+      e["denoise"]["target_rmse"] = s.occlusion.target_rmse;
+      e["denoise"]["rounds"] = r;
+    }
     if (m.primary_shared) e["shared_with"] = "primary rays";  // `rays` are the primary rays, counted once in primary_rays
     if (m.range) e["range"] = {m.range->first, m.range->second};
     if (m.high_normal_materials) {
@@ -119,6 +127,8 @@ std::string report_table(const BakeResult& r) {
                     "  %s denoised in %.3f s: RMS error %.5f -> %.5f, estimated from two halves of %d and %d rays\n",
                     m.name.c_str(), d->seconds, d->rms_error_before, d->rms_error_after, d->samples[0], d->samples[1]);
       out += line;
+      if (!d->rounds.empty())
+        out += "  " + m.name + " rounds to the target (rays: error after): " + detail::rounds_text(d->rounds) + "\n";
     }
     if (m.octaves) {
       std::snprintf(line, sizeof line, "  %s octaves after frequency clamping: mean %.2f, fewest %.2f\n", m.name.c_str(),

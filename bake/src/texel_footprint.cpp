@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sampling.h"
+
 namespace kiln::detail {
 
 namespace {
@@ -47,7 +49,8 @@ bool texel_steps(const Object& o, int uv_set, uint32_t t, int width, int height,
 }
 
 bool footprint_barycentrics(const std::array<Vec3, 3>& v, double b1, double b2, Vec3 dx, Vec3 dy, const Vec3* ray,
-                            double width, int grid, std::vector<std::array<float, 2>>& out) {
+                            double width, int grid, GridOrder order, std::vector<std::array<float, 2>>& out,
+                            uint32_t lo, uint32_t hi) {
   const Vec3 e1 = v[1] - v[0], e2 = v[2] - v[0];
   const double a = dot(e1, e1), b = dot(e1, e2), c = dot(e2, e2), det = a * c - b * b;
   if (!(det > 1e-12 * a * c) || !std::isfinite(det)) return false;
@@ -56,16 +59,25 @@ bool footprint_barycentrics(const std::array<Vec3, 3>& v, double b1, double b2, 
     dx = transfer(dx, *ray, ng), dy = transfer(dy, *ray, ng);
   }
   const double b0 = 1 - b1 - b2;
-  out.clear();
-  for (int j = 0; j < grid; ++j)
-    for (int i = 0; i < grid; ++i) {
-      const Vec3 d = dx * (((i + 0.5) / grid - 0.5) * width) + dy * (((j + 0.5) / grid - 0.5) * width);
-      const double r1 = dot(e1, d), r2 = dot(e2, d);
-      const double d1 = (c * r1 - b * r2) / det, d2 = (a * r2 - b * r1) / det;
-      // Folded in Cycles' order: corner 0's weight into [0, 1], then corner 1's into what is left.
-      const double w0 = mirror(b0 - d1 - d2, 1.0), w1 = mirror(b1 + d1, 1.0 - w0);
-      out.push_back({float(w1), float(std::max(0.0, 1.0 - w0 - w1))});
+  hi = std::min(hi, uint32_t(grid * grid));
+  out.resize(hi);
+  int bits = 0;
+  while ((1 << bits) < grid) ++bits;
+  for (uint32_t k = lo; k < hi; ++k) {
+    int i = int(k) % grid, j = int(k) / grid;
+    if (order == GridOrder::Prefixes) {  // cell k at the bit-reversed Morton code of k
+      const uint32_t code = bits ? reverse_bits(k) >> (32 - 2 * bits) : 0;
+      i = j = 0;
+      for (int bit = 0; bit < bits; ++bit)
+        i |= int((code >> (2 * bit)) & 1U) << bit, j |= int((code >> (2 * bit + 1)) & 1U) << bit;
     }
+    const Vec3 d = dx * (((i + 0.5) / grid - 0.5) * width) + dy * (((j + 0.5) / grid - 0.5) * width);
+    const double r1 = dot(e1, d), r2 = dot(e2, d);
+    const double d1 = (c * r1 - b * r2) / det, d2 = (a * r2 - b * r1) / det;
+    // Folded in Cycles' order: corner 0's weight into [0, 1], then corner 1's into what is left.
+    const double w0 = mirror(b0 - d1 - d2, 1.0), w1 = mirror(b1 + d1, 1.0 - w0);
+    out[k] = {float(w1), float(std::max(0.0, 1.0 - w0 - w1))};
+  }
   return true;
 }
 

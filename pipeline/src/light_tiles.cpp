@@ -29,6 +29,8 @@ json light_settings_json(const LightBakeSettings& s) {
           {"bounces", s.bounces},
           {"samples", s.samples},
           {"target_error", s.target_error},
+          {"target_rmse", s.target_rmse},
+          {"footprint", s.footprint},
           {"min_samples", s.min_samples},
           {"max_samples", s.max_samples},
           {"direct", s.direct},
@@ -57,6 +59,9 @@ LightBakeSettings light_settings_from_json(const json& j) {
   s.bounces = j["bounces"];
   s.samples = j["samples"];
   s.target_error = j["target_error"];
+  // Absent from manifests written before they were recorded: the defaults those bakes used.
+  s.target_rmse = j.value("target_rmse", 0.0);
+  s.footprint = j.value("footprint", LightBakeSettings().footprint);
   s.min_samples = j["min_samples"];
   s.max_samples = j["max_samples"];
   s.direct = j["direct"];

@@ -68,7 +68,8 @@ json settings_json(const BakeSettings& s) {
   j["high_normal_map"] = s.high_normal_map;
   const OcclusionSettings& o = s.occlusion;
   j["occlusion"] = {{"distance", o.distance},       {"samples", o.samples},         {"target_error", o.target_error},
-                    {"target_rmse", o.target_rmse}, {"min_samples", o.min_samples}, {"max_samples", o.max_samples}};
+                    {"target_rmse", o.target_rmse}, {"min_samples", o.min_samples}, {"max_samples", o.max_samples},
+                    {"seed", o.seed},               {"footprint", o.footprint}};
   j["height_range"] = s.height_range ? json{s.height_range->first, s.height_range->second} : json();
   j["error_map"] = s.error_map;
   j["high_texture"] = s.high_texture.string();
@@ -108,6 +109,9 @@ BakeSettings settings_from_json(const json& j) {
   const json& o = j["occlusion"];
   s.occlusion = {o["distance"].get<double>(),    o["samples"].get<int>(),     o["target_error"].get<double>(),
                  o["target_rmse"].get<double>(), o["min_samples"].get<int>(), o["max_samples"].get<int>()};
+  // Absent from manifests written before they were recorded: the defaults those bakes used.
+  s.occlusion.seed = o.value("seed", OcclusionSettings().seed);
+  s.occlusion.footprint = o.value("footprint", OcclusionSettings().footprint);
   if (!j["height_range"].is_null()) s.height_range = std::pair{j["height_range"][0].get<double>(), j["height_range"][1].get<double>()};
   s.error_map = j["error_map"];
   s.high_texture = j["high_texture"].get<std::string>();

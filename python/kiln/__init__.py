@@ -87,7 +87,8 @@ def bake(low, maps, *, high=None, size=1024, supersample=1, padding=4, padding_m
     (``--udim``, ``--split-by``); the result's maps are then keyed by their file's path without
     extension ("wood/normal.1002"). seed: another scrambling of ao's rays; denoise: ao's rays in
     two halves, the map denoised, the error before and after in the report's "denoise" for the
-    map (``--seed``, ``--denoise``). ao_footprint: ao's rays leave from points spread over this many
+    map (``--seed``, ``--denoise``); with `target_rmse`, in rounds until the denoised map's
+    estimated error is below it. ao_footprint: ao's rays leave from points spread over this many
     texels, carried onto the surface hit, as Cycles bakes; 0 = the texel centre's point
     (``--ao-footprint``). Returns a kiln.BakeResult.
     """
@@ -116,17 +117,19 @@ def load_scene(path, env=None, env_color=None, env_intensity=None, env_rotation=
 def bake_scene(scene, maps=("irradiance", "lightmap"), *, env=None, env_color=None,
                env_intensity=None, env_rotation=None, bounces=2, direct_only=False,
                indirect_only=False, per_light=False, per_object=False, directional=False,
-               leaks="move", leak_distance=1.0, samples=64, target_error=None, max_samples=1024,
-               error_map=False, uv_set=None, size=1024, supersample=1, padding=4,
+               leaks="move", leak_distance=1.0, samples=64, target_error=None, target_rmse=None,
+               max_samples=1024, error_map=False, uv_set=None, size=1024, supersample=1, padding=4,
                padding_mode="flood", stitch_seams=0, threads=None, progress=None, seed=0,
                denoise=False, footprint=0.5):
     """``kiln bake --scene``: irradiance and light maps of a lit scene.
 
     scene: a kiln.Scene, a path (.json/.gltf/.glb scene, or a mesh lit only by `env`/`env_color`)
     or a kiln.Model. uv_set: None chooses TEXCOORD_1 when every receiver has it, else generates
-    it (BakeResult.message says which). seed: another scrambling of the samples. denoise: the
-    samples in two halves, the maps denoised, the error before and after in the report's
-    "denoise". footprint: each texel's light gathered at points spread over this many texels,
+    it (BakeResult.message says which). samples per texel, or adaptive with `target_error`
+    (per texel, relative) or `target_rmse` (the map's RMS relative error; with denoise, the
+    denoised map's, in rounds listed in the report's "denoise"), at most `max_samples`. seed:
+    another scrambling of the samples. denoise: the samples in two halves, the maps denoised,
+    the error before and after in the report's "denoise". footprint: each texel's light gathered at points spread over this many texels,
     as Cycles bakes (``--light-footprint``; 0.5 matches it). Returns a kiln.BakeResult.
     """
     return _kiln._bake_scene(scene, maps, dict(
@@ -134,7 +137,7 @@ def bake_scene(scene, maps=("irradiance", "lightmap"), *, env=None, env_color=No
         bounces=bounces, direct_only=direct_only, indirect_only=indirect_only,
         per_light=per_light, per_object=per_object, directional=directional, leaks=leaks,
         leak_distance=leak_distance, samples=samples, target_error=target_error,
-        max_samples=max_samples, error_map=error_map, uv_set=uv_set, size=size,
+        target_rmse=target_rmse, max_samples=max_samples, error_map=error_map, uv_set=uv_set, size=size,
         supersample=supersample, padding=padding, padding_mode=padding_mode,
         stitch_seams=stitch_seams, threads=threads, progress=progress, seed=seed, denoise=denoise,
         footprint=footprint))

@@ -191,9 +191,10 @@ BakeSettings geometry_settings(const py::dict& d, std::vector<MapKind> maps, boo
   if (seed < 0 || seed > 0xffffffffLL) throw py::value_error("seed: must be within 0..4294967295");
   s.occlusion.seed = uint32_t(seed);
   s.occlusion.denoise = get<bool>(d, "denoise", false);
-  if (s.occlusion.denoise && (s.occlusion.target_error > 0 || s.occlusion.target_rmse > 0))
-    throw py::value_error("denoise: takes samples, not a target error (its error comes from two halves of them)");
-  if (s.occlusion.denoise && s.occlusion.samples < 2) throw py::value_error("denoise: needs samples of 2 or more");
+  if (s.occlusion.denoise && s.occlusion.target_error > 0)
+    throw py::value_error("denoise: takes samples or target_rmse, not target_error (its error comes from two halves of them)");
+  if (s.occlusion.denoise && s.occlusion.target_rmse <= 0 && s.occlusion.samples < 2)
+    throw py::value_error("denoise: needs samples of 2 or more");
   s.error_map = get<bool>(d, "error_map", false);
   s.curvature_scale = get<double>(d, "curvature_scale", 0);
   check_non_negative(s.curvature_scale, "curvature_scale");

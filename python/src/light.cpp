@@ -68,8 +68,12 @@ LightBakeSettings light_settings(const py::dict& d, std::vector<MapKind> maps) {
   s.maps = std::move(maps);
   s.samples = get<int>(d, "samples", 64);
   check_range(s.samples, 1, 1 << 20, "samples");
+  if (given(d, "target_error") && given(d, "target_rmse"))
+    throw py::value_error("target_error and target_rmse are two adaptive targets: give one");
   s.target_error = get<double>(d, "target_error", 0);
   check_non_negative(s.target_error, "target_error");
+  s.target_rmse = get<double>(d, "target_rmse", 0);
+  check_non_negative(s.target_rmse, "target_rmse");
   s.max_samples = get<int>(d, "max_samples", 1024);  // kiln bake's --max-samples default
   check_range(s.max_samples, 1, 1 << 20, "max_samples");
   s.min_samples = std::min(s.min_samples, s.max_samples);
@@ -95,8 +99,8 @@ LightBakeSettings light_settings(const py::dict& d, std::vector<MapKind> maps) {
   s.footprint = get<double>(d, "footprint", LightBakeSettings().footprint);
   if (!(s.footprint >= 0 && s.footprint <= 4)) throw py::value_error("footprint: must be within 0..4 (texels)");
   if (s.denoise && s.target_error > 0)
-    throw py::value_error("denoise: takes samples, not target_error (its error comes from two halves of them)");
-  if (s.denoise && s.samples < 2) throw py::value_error("denoise: needs samples of 2 or more");
+    throw py::value_error("denoise: takes samples or target_rmse, not target_error (its error comes from two halves of them)");
+  if (s.denoise && s.target_rmse <= 0 && s.samples < 2) throw py::value_error("denoise: needs samples of 2 or more");
   return s;
 }
 

@@ -197,6 +197,27 @@ def test_light_denoise_and_seed_match_the_cli(tmp_path, run_kiln):
         kiln.bake_scene(str(scene), "irradiance", size=16, samples=8, seed=-1)
 
 
+def test_light_target_rmse_matches_the_cli(tmp_path, run_kiln):
+    scene = write_scene(tmp_path)
+    for name, flags, kwargs in [("plain", [], {}), ("denoised", ["--denoise"], {"denoise": True})]:
+        run_kiln("bake", "--scene", scene, "--maps", "irradiance", "--size", 32, "--env-color", "0.2,0.2,0.2",
+                 "--target-rmse", 0.01, *flags, "--out", tmp_path / ("cli_" + name))
+        r = kiln.bake_scene(kiln.load_scene(scene, env_color=(0.2, 0.2, 0.2)), "irradiance", size=32,
+                            target_rmse=0.01, **kwargs)
+        r.write(tmp_path / ("py_" + name))
+        assert_same_files(tmp_path / ("cli_" + name), tmp_path / ("py_" + name))
+        if kwargs:
+            rounds = r.report["denoise"]["rounds"]
+            assert rounds[-1][1] <= 0.01 and rounds[-1][1] == r.report["denoise"]["normalized_rmse_after"]
+        else:
+            assert r.report["normalized_rmse"] <= 0.01
+            assert r.report["samples_per_texel"]["max"] > r.report["samples_per_texel"]["mean"]
+    with pytest.raises(ValueError, match="target_rmse"):
+        kiln.bake_scene(str(scene), "irradiance", size=16, target_rmse=-1)
+    with pytest.raises(ValueError, match="two adaptive targets"):
+        kiln.bake_scene(str(scene), "irradiance", size=16, target_rmse=0.01, target_error=0.1)
+
+
 def test_light_footprint_matches_the_cli(tmp_path, run_kiln):
     scene = write_scene(tmp_path)
     run_kiln("bake", "--scene", scene, "--maps", "irradiance", "--size", 32, "--samples", 8, "--light-footprint", 0.5,

@@ -110,4 +110,23 @@ inline const BakedMap& map_named(const LightBakeResult& r, const std::string& na
   throw std::runtime_error("no map " + name);
 }
 
+// Texel i's luminance in an RGB map.
+inline double luminance_at(const Image& im, size_t i) {
+  const float* p = im.pixels.data() + 3 * i;
+  return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+}
+
+// RMS luminance error over the reference's mean, over the texels the reference lights (light
+// bench's rel_rmse; LightBakeResult::normalized_rmse estimates it).
+inline double normalized_rmse(const Image& a, const Image& ref) {
+  double sum = 0, mean = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < size_t(ref.width) * ref.height; ++i) {
+    if (!(luminance_at(ref, i) > 0)) continue;
+    const double d = luminance_at(a, i) - luminance_at(ref, i);
+    sum += d * d, mean += luminance_at(ref, i), ++n;
+  }
+  return std::sqrt(sum / double(n)) / (mean / double(n));
+}
+
 }  // namespace kiln::test

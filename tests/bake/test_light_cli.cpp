@@ -60,12 +60,20 @@ TEST(LightCli, DenoiseAndSeedFlags) {
   r = test::run_kiln("bake --low " + mesh + " --maps ao --size 64 --samples 8 --denoise --seed 2" + out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("ao denoised in"), std::string::npos) << r.out;
+  // Both targets count the denoiser in: the rounds are in the summary.
+  r = test::run_kiln("bake --scene " + scene + " --maps irradiance --size 64 --denoise --target-rmse 0.002" + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("rounds to the target"), std::string::npos) << r.out;
+  r = test::run_kiln("bake --low " + mesh + " --maps ao --size 64 --denoise --target-rmse 0.005" + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("ao rounds to the target"), std::string::npos) << r.out;
   struct Case {
     std::string args, names;
   } cases[] = {
       {"bake --low " + mesh + " --maps normal-object --size 32 --denoise" + out, "--denoise"},
       {"bake --low " + mesh + " --maps position --size 32 --seed 4" + out, "--seed"},
-      {"bake --low " + mesh + " --maps ao --size 32 --denoise --target-rmse 0.01" + out, "--denoise"},
+      {"bake --low " + mesh + " --maps ao --size 32 --denoise --target-error 0.01" + out, "--denoise"},
+      {"bake --scene " + scene + " --maps irradiance --size 96 --target-rmse 0.01 --tile 1/2" + out, "--target-rmse"},
       {"bake --scene " + scene + " --maps irradiance --size 96 --denoise --target-error 0.1" + out, "--denoise"},
       {"bake --scene " + scene + " --maps irradiance --size 96 --denoise --samples 1" + out, "--denoise"},
       {"bake --scene " + scene + " --maps irradiance --size 96 --denoise --tile 1/2" + out, "--denoise"},

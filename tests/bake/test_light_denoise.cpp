@@ -10,7 +10,7 @@
 #include "kiln/bake/scene.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/io.h"
-#include "test_support.h"
+#include "light_fixtures.h"
 
 namespace kiln {
 namespace {
@@ -28,28 +28,9 @@ LightBakeSettings settings(int samples, uint32_t seed, bool denoise) {
   return s;
 }
 
-const Image& irradiance(const LightBakeResult& r) {
-  for (const BakedMap& m : r.maps)
-    if (m.name == "irradiance") return m.image;
-  throw Error("no irradiance map");
-}
+const Image& irradiance(const LightBakeResult& r) { return test::map_named(r, "irradiance").image; }
 
-double lum(const Image& im, size_t i) {
-  const float* p = im.pixels.data() + 3 * i;
-  return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
-}
-
-// RMS error over the reference's mean, over texels the reference lights.
-double normalized_rmse(const Image& a, const Image& ref) {
-  double sum = 0, mean = 0;
-  size_t n = 0;
-  for (size_t i = 0; i < size_t(ref.width) * ref.height; ++i) {
-    if (!(lum(ref, i) > 0)) continue;
-    const double d = lum(a, i) - lum(ref, i);
-    sum += d * d, mean += lum(ref, i), ++n;
-  }
-  return std::sqrt(sum / double(n)) / (mean / double(n));
-}
+using test::normalized_rmse;
 
 TEST(LightDenoise, CloserToTheReferenceAndItsErrorEstimatedFromTwoHalves) {
   Scene scene = load_scene(test::data_dir() / "blender" / "crate_scene.glb");

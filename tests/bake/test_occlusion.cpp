@@ -63,6 +63,20 @@ Model plane_with_wall(Model& high) {
   return low;
 }
 
+// The RMS difference of map 0 of r from the analytic visibility beside the wall (the corner
+// test below, on both sides), over an n x n map.
+double wall_rmse(const BakeResult& r, int n, double D) {
+  double err2 = 0;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const double a = std::abs((x + 0.5) / n - 0.5) / D;
+      const double v = a >= 1 ? 1.0 : 1 - (std::acos(a) - a * std::sqrt(1 - a * a)) / M_PI;
+      const double d = r.maps[0].image.at(x, y)[0] - v;
+      err2 += d * d;
+    }
+  return std::sqrt(err2 / (double(n) * n));
+}
+
 TEST(Occlusion, AdaptiveSamplingStopsOpenTexelsEarlyAndMeetsTarget) {
   // Texels near the wall are partly occluded and need more rays.
   Model high;
@@ -117,21 +131,52 @@ TEST(Occlusion, MapRmsTargetIsMetAndSpendsRaysNearTheWall) {
   // Rays went where AO is uncertain: the texels out of the wall's reach (about half of them) keep
   // their 32 pilot rays, so the mean is far below the most any texel took.
   EXPECT_LT(r.stats[0].samples_mean, 0.6 * r.stats[0].samples_max);
-  // Against the analytic visibility beside an infinite wall (the corner test below, on both
-  // sides): within 3 of the reported RMS error.
-  double err2 = 0;
-  int n = 0;
-  for (int y = 0; y < 32; ++y)
-    for (int x = 0; x < 32; ++x) {
-      double a = std::abs((x + 0.5) / 32 - 0.5) / D;
-      double v = a >= 1 ? 1.0 : 1 - (std::acos(a) - a * std::sqrt(1 - a * a)) / M_PI;
-      const double d = r.maps[0].image.at(x, y)[0] - v;
-      err2 += d * d, ++n;
-    }
-  EXPECT_LT(std::sqrt(err2 / n), 3 * r.stats[0].rms_error);
+  // Against the analytic visibility beside an infinite wall: within 3 of the reported RMS error.
+  EXPECT_LT(wall_rmse(r, 32, D), 3 * r.stats[0].rms_error);
   // A target the pilot rays already meet: no texel takes more.
   s.occlusion.target_rmse = 1.0;
   EXPECT_EQ(bake(low, s).stats[0].samples_max, 32);
+}
+
+// --target-rmse with --denoise: rounds of more rays until the denoised map's error, estimated
+// from the two halves, is below the target; the map is then that close to the analytic answer
+// (the estimate does not see the filter's bias, which is small beside a straight wall).
+TEST(Occlusion, DenoisedMapRmsTargetIsReachedInRounds) {
+  Model high;
+  Model low = plane_with_wall(high);
+  BakeSettings s;
+  s.maps = {MapKind::Ao};
+  s.width = s.height = 64;
+  s.padding = 0;
+  s.high = &high;
+  const double D = 0.2;
+  s.occlusion.distance = D;
+  s.occlusion.denoise = true;
+  s.occlusion.target_rmse = 0.002;
+  s.occlusion.max_samples = 4096;
+  const BakeResult r = bake(low, s);
+  ASSERT_TRUE(r.stats[0].denoise);
+  const DenoiseFigures& d = *r.stats[0].denoise;
+  // Measured: 32 rays 0.00346, 106 rays 0.00205, 134 rays 0.00164; against the analytic AO
+  // 0.00246.
+  ASSERT_GE(d.rounds.size(), 2u);
+  EXPECT_EQ(d.rounds.front().first, s.occlusion.min_samples);
+  for (size_t k = 1; k < d.rounds.size(); ++k) EXPECT_GT(d.rounds[k].first, d.rounds[k - 1].first);
+  EXPECT_EQ(d.samples[0] + d.samples[1], d.rounds.back().first);
+  EXPECT_LE(d.rounds.back().second, 0.002);
+  EXPECT_EQ(d.rms_error_after, d.rounds.back().second);
+  for (size_t k = 0; k + 1 < d.rounds.size(); ++k) EXPECT_GT(d.rounds[k].second, 0.002) << k;
+  EXPECT_EQ(r.stats[0].samples_mean, double(d.rounds.back().first));
+  const double actual = wall_rmse(r, 64, D);
+  EXPECT_LT(actual, 1.5 * 0.002) << actual;
+  EXPECT_TRUE(r.maps[0].warnings.empty());
+  // A target out of reach: the rounds stop at max_samples and say so.
+  s.occlusion.target_rmse = 1e-6;
+  s.occlusion.max_samples = 64;
+  const BakeResult capped = bake(low, s);
+  EXPECT_EQ(capped.stats[0].denoise->rounds.back().first, 64);
+  ASSERT_EQ(capped.maps[0].warnings.size(), 1u);
+  EXPECT_NE(capped.maps[0].warnings[0].find("not reached"), std::string::npos) << capped.maps[0].warnings[0];
 }
 
 TEST(Occlusion, WallCornerMatchesAnalyticVisibility) {

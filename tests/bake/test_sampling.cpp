@@ -68,3 +68,86 @@ TEST(Sampling, MortonOrderIsAPermutationGroupedByCell) {
 
 }  // namespace
 }  // namespace kiln::detail
+
+#include "../../bake/src/sample_allocation.h"
+#include "../../bake/src/texel_footprint.h"
+
+namespace kiln::detail {
+namespace {
+
+// Where the error falls as c n^-a, the rounds of --target-rmse --denoise reach the target by the
+// third (the first two measure a), without overshooting it by much.
+TEST(SampleAllocation, RoundsPredictAPowerLawError) {
+  for (double a : {0.25, 0.35, 0.5, 0.8}) {
+    auto error = [a](int n) { return 0.02 * std::pow(double(n), -a); };
+    const double target = error(1000);
+    std::vector<std::pair<int, double>> rounds{{16, error(16)}};
+    while (rounds.back().second > target && rounds.size() < 10) {
+      const int n = next_round_samples(rounds, target, 1 << 20);
+      EXPECT_EQ(n % 2, 0);
+      EXPECT_GE(n, 1.25 * rounds.back().first);
+      rounds.push_back({n, error(n)});
+    }
+    EXPECT_LE(rounds.back().second, target) << a;
+    EXPECT_LE(rounds.size(), 3u) << a;
+    EXPECT_LT(rounds.back().first, 1.25 * 1000) << a;  // 10 % beyond what is needed, and rounding
+  }
+  // At max_n it stops growing.
+  EXPECT_EQ(next_round_samples({{16, 1.0}}, 1e-9, 100), 100);
+}
+
+// Neyman allocation: twice the standard deviation, twice the samples; texels without variance
+// keep min_n; the map's error sqrt(mean(var / n)) meets the target.
+TEST(SampleAllocation, MapErrorCountsFollowTheStandardDeviation) {
+  const std::vector<float> var = {0.0f, 1.0f, 4.0f, 16.0f};
+  const std::vector<uint8_t> has(4, 1);
+  const std::vector<int> n = rays_for_map_error(var, has, 0.05, 16, 1 << 20);
+  EXPECT_EQ(n[0], 16);
+  EXPECT_NEAR(double(n[2]) / n[1], 2.0, 0.1);
+  EXPECT_NEAR(double(n[3]) / n[2], 2.0, 0.1);
+  double mse = 0;
+  for (size_t i = 0; i < 4; ++i) mse += var[i] / n[i] / 4;
+  EXPECT_LE(std::sqrt(mse), 0.05);
+  // A floor keeps what a texel has; judged by other variances the same shape scales.
+  const std::vector<int> floor = {64, 64, 64, 64};
+  const std::vector<float> judged = {0.0f, 0.25f, 1.0f, 4.0f};
+  const std::vector<int> m = rays_for_map_error(var, has, 0.05, 16, 1 << 20, &floor, &judged);
+  for (size_t i = 0; i < 4; ++i) EXPECT_GE(m[i], 64);
+  EXPECT_LT(m[3], n[3]);
+}
+
+// The footprint's two orders hold the same points; in Prefixes order the first 4^k of them form
+// a 2^k x 2^k subgrid over the whole footprint.
+TEST(TexelFootprint, PrefixOrderSpreadsEveryPrefixOverTheTexel) {
+  const std::array<Vec3, 3> v{Vec3{0, 0, 0}, Vec3{1, 0, 0}, Vec3{0, 1, 0}};
+  const Vec3 dx{0.01, 0, 0}, dy{0, 0.01, 0};
+  std::vector<std::array<float, 2>> rows, prefixes;
+  ASSERT_TRUE(footprint_barycentrics(v, 0.3, 0.3, dx, dy, nullptr, 1.0, 8, GridOrder::Rows, rows));
+  ASSERT_TRUE(footprint_barycentrics(v, 0.3, 0.3, dx, dy, nullptr, 1.0, 8, GridOrder::Prefixes, prefixes));
+  ASSERT_EQ(rows.size(), 64u);
+  ASSERT_EQ(prefixes.size(), 64u);
+  auto sorted = [](std::vector<std::array<float, 2>> p) {
+    std::sort(p.begin(), p.end());
+    return p;
+  };
+  EXPECT_EQ(sorted(rows), sorted(prefixes));
+  // Cell of a point (b1 along x, b2 along y; the footprint spans 0.3 +- 0.005).
+  auto cell = [](const std::array<float, 2>& b, int side) {
+    const int i = int((b[0] - 0.295) / 0.01 * side), j = int((b[1] - 0.295) / 0.01 * side);
+    return std::pair{std::clamp(i, 0, side - 1), std::clamp(j, 0, side - 1)};
+  };
+  for (int side : {1, 2, 4, 8}) {
+    std::vector<std::pair<int, int>> cells;
+    for (int k = 0; k < side * side; ++k) cells.push_back(cell(prefixes[size_t(k)], side));
+    std::sort(cells.begin(), cells.end());
+    EXPECT_EQ(std::unique(cells.begin(), cells.end()), cells.end()) << side;  // one point per cell
+  }
+  // Only the points asked for are computed.
+  std::vector<std::array<float, 2>> part;
+  ASSERT_TRUE(footprint_barycentrics(v, 0.3, 0.3, dx, dy, nullptr, 1.0, 8, GridOrder::Prefixes, part, 16, 32));
+  ASSERT_EQ(part.size(), 32u);
+  for (size_t k = 16; k < 32; ++k) EXPECT_EQ(part[k], prefixes[k]);
+}
+
+}  // namespace
+}  // namespace kiln::detail

@@ -49,9 +49,11 @@ struct OcclusionSettings {
   int min_samples = 32;     // adaptive: never judge a texel on fewer rays
   int max_samples = 1024;   // adaptive: upper bound per texel
   uint32_t seed = 0;        // scrambling of the rays (0: kiln's sequence); another seed, independent noise
-  // ao and bent-normal (fixed `samples` of at least 2): each texel's rays in two halves under
-  // independent seeds, the ao map denoised (kiln/raster/denoise.h), its error before and after
-  // estimated from the halves' difference (MapStats::denoise).
+  // ao and bent-normal: each texel's rays in two halves under independent seeds, the ao map
+  // denoised (kiln/raster/denoise.h), its error before and after estimated from the halves'
+  // difference (MapStats::denoise). With `samples` (at least 2) as given; with target_rmse, in
+  // rounds from min_samples until the denoised map's estimated RMS error is below it (or
+  // max_samples is reached). Not with target_error.
   bool denoise = false;
   // ao and bent-normal at one sample per texel: the rays leave from points spread over the
   // texel's footprint, carried onto the surface each texel's primary ray hit (Cycles' bake, see
@@ -100,7 +102,9 @@ struct DenoiseFigures {
   int samples[2] = {0, 0};
   uint32_t seeds[2] = {0, 0};
   double rms_error_before = 0, rms_error_after = 0;
-  double seconds = 0;
+  double seconds = 0;  // filtering, every round
+  // With a target: per round, (rays per texel of both halves, estimated RMS error after).
+  std::vector<std::pair<int, double>> rounds;
 };
 
 struct MapStats {

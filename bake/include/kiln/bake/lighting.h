@@ -92,7 +92,9 @@ struct DenoiseStats {
   // errors are ruled by the darkest texels (a point under an object that light reaches by rare
   // paths), this by what the map shows.
   double normalized_rmse_before = 0, normalized_rmse_after = 0;
-  double seconds = 0;
+  double seconds = 0;  // filtering, every round
+  // With target_rmse: per round, (samples per texel of both halves, normalized_rmse_after).
+  std::vector<std::pair<int, double>> rounds;
 };
 
 struct LightBakeResult {
@@ -103,6 +105,9 @@ struct LightBakeResult {
   double samples_mean = 0;           // stochastic samples per covered texel (0: nothing sampled)
   int samples_max = 0;
   double rms_relative_error = 0;     // estimated RMS relative standard error of irradiance over covered texels
+  // Estimated RMS standard error of irradiance's luminance over covered texels, over their mean
+  // luminance: what target_rmse aims at (before denoising; after it, DenoiseStats).
+  double normalized_rmse = 0;
   // What accuracy costs: (samples per texel, estimated RMS relative error of irradiance over
   // the texels sampled that far) at 16, 32, 64, ... samples, read off each texel's own samples
   // as the bake takes them (with a target error, texels that stopped earlier are not counted).

@@ -47,6 +47,12 @@ struct LightBakeSettings : TexelSettings {
   int bounces = 2;            // diffuse reflections of indirect light; 0 = direct only
   int samples = 64;           // stochastic samples per texel (fixed count when target_error is 0)
   double target_error = 0;    // > 0: adaptive, a texel stops once its relative standard error is below this
+  // > 0: adaptive, the map's estimated RMS error over its mean, luminance over covered texels
+  // (LightBakeResult::normalized_rmse; light_bench's rel_rmse), below this with the fewest
+  // samples: min_samples per texel, then counts by Neyman allocation from the pilot's
+  // variances. With denoise: the denoised map's estimate (DenoiseStats::normalized_rmse_after),
+  // in rounds of more samples per texel.
+  double target_rmse = 0;
   int min_samples = 16, max_samples = 4096;  // adaptive bounds
   bool direct = true, indirect = true;       // --indirect-only / --direct-only
   bool per_light = false;     // also one map per source: <map>_<source>
@@ -63,8 +69,9 @@ struct LightBakeSettings : TexelSettings {
   bool error_map = false;     // also irradiance-error: per-texel standard error (lux, luminance)
   // Denoise irradiance and lightmap (kiln/raster/denoise.h): each texel's samples are taken in
   // two halves with independent seeds, the maps are the denoised mean, and the error before and
-  // after is estimated from the two halves' difference (LightBakeResult::denoise). Needs a fixed
-  // sample count of at least 2 and the whole image (no rows band).
+  // after is estimated from the two halves' difference (LightBakeResult::denoise). Needs
+  // `samples` of at least 2 or a target_rmse (not target_error), and the whole image (no rows
+  // band).
   bool denoise = false;
   uint32_t seed = 0;
   // At one sample per texel: each texel's light is gathered at points spread over its footprint
@@ -117,6 +124,8 @@ struct BakePlan {
   bool sampled = false;                   // any stochastic estimate (samples per texel apply)
   int samples = 0;
   double target_error = 0;
+  double target_rmse = 0;
+  bool denoise = false;
   bool needs_ray_scene = false;           // any ray is traced at all
   double estimated_points = 0;            // surface points (covered samples), from the UV area
   // The estimates (rays per source and pass, all rays, seconds): from the UV area and a fixed

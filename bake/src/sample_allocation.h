@@ -1,0 +1,45 @@
+// How many samples texels get when a bake aims at an error rather than a count (private to
+// kiln_bake): AO (occlusion_maps.cpp) and light maps (light_baker.cpp) share these rules.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace kiln::detail {
+
+// Per texel of a width x height image, the largest of `values` over its 3x3 neighbourhood,
+// counting only texels where `has` is set (others get 0). Judging a texel by its neighbours
+// keeps one whose few pilot samples happened to agree from stopping with a biased value.
+std::vector<float> neighbourhood_max(const std::vector<float>& values, const std::vector<uint8_t>& has, int width,
+                                     int height);
+
+// --target-error: per texel the smallest power of two n (from min_n up to max_n) with
+// sqrt(var / n) below the target. Powers of two are the fully stratified prefixes of the
+// scrambled Sobol sequence.
+std::vector<int> rays_for_texel_error(const std::vector<float>& var, const std::vector<uint8_t>& has, double target,
+                                      int min_n, int max_n);
+
+// --target-rmse: the counts that bring the map's estimated RMS error sqrt(mean(var / n)) over
+// the texels with `has` below the target with the fewest samples (Neyman allocation, see the
+// definition). var is a per-sample variance (absolute or relative, as the target is). With
+// `floor`, no texel's count is below its floor (the samples it already has). With `judged`,
+// the counts are shaped by var but their constant is the smallest that meets the target by
+// the variances in `judged` (the texels' own, by which the result's estimate will be made).
+std::vector<int> rays_for_map_error(const std::vector<float>& var, const std::vector<uint8_t>& has, double target,
+                                    int min_n, int max_n, const std::vector<int>* floor = nullptr,
+                                    const std::vector<float>* judged = nullptr);
+
+// --target-rmse with --denoise: the total samples per texel (both halves) for the next round,
+// from the rounds so far, each (samples, estimated error after denoising). The error is taken
+// to fall as n^-a: a = 1/2 from one round (the filter's own noise), from the last two rounds
+// otherwise (a denoiser widens its filter where it sees more noise, so its error falls more
+// slowly than 1/sqrt(n)). At least 1.25 times the last round, at most 8 times it after one
+// round (16 after more), at most max_n, even.
+int next_round_samples(const std::vector<std::pair<int, double>>& rounds, double target, int max_n);
+
+// The rounds as a report line reads them: "32: 0.0081, 64: 0.0057".
+std::string rounds_text(const std::vector<std::pair<int, double>>& rounds);
+
+}  // namespace kiln::detail
