@@ -8,7 +8,7 @@
 //   ao_curve [--quick] [--samples 16,32,...] [--targets 0.04,...] [--rmse-targets 0.02,...] [--ref-samples 4096]
 //            [--ref-cache FILE] [--no-kiln-ref] [--size 1024] [--out DIR]
 //
-// --quick: samples 16,64,256, target 0.02 and map target 0.015 (a few minutes once the
+// --quick: samples 16,64,256, target 0.02 and map target 0.005 (a few minutes once the
 // reference is cached).
 // The kiln reference (default 4096 samples) is cached as float EXR in /tmp, keyed by size and
 // sample count; delete it after changing the sampler. It uses the same per-texel scrambled Sobol
@@ -178,7 +178,7 @@ std::string svg_plot(const std::vector<Point>& pts) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<double> samples{16, 32, 64, 128, 256, 512}, targets{0.04, 0.02, 0.01}, rmse_targets{0.02, 0.015, 0.01};
+  std::vector<double> samples{16, 32, 64, 128, 256, 512}, targets{0.04, 0.02, 0.01}, rmse_targets{0.008, 0.005, 0.004};
   int ref_samples = 4096, size = 1024;
   bool kiln_ref = true;
   std::filesystem::path out_dir = std::filesystem::path(KILN_TEST_DATA) / "../../bench/results", ref_cache;
@@ -191,7 +191,7 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--quick") samples = {16, 64, 256}, targets = {0.02}, rmse_targets = {0.015};
+    if (a == "--quick") samples = {16, 64, 256}, targets = {0.02}, rmse_targets = {0.005};
     else if (a == "--samples") samples = parse_list(next());
     else if (a == "--targets") targets = parse_list(next());
     else if (a == "--rmse-targets") rmse_targets = parse_list(next());

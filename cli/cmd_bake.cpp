@@ -105,6 +105,11 @@ void print_light_summary(const LightBake& b) {
                 result.denoise.seconds, result.denoise.samples[0], result.denoise.samples[1],
                 result.denoise.normalized_rmse_before, result.denoise.normalized_rmse_after,
                 result.denoise.rms_relative_error_before, result.denoise.rms_relative_error_after);
+  if (!result.target_passes.empty()) {
+    std::printf("passes to the target (samples/texel: RMS/mean from two halves):");
+    for (const auto& [n, err] : result.target_passes) std::printf(" %.1f: %.4f", n, err);
+    std::printf("\n");
+  }
   if (!result.denoise.rounds.empty()) {
     std::printf("rounds to the target (samples: RMS/mean after):");
     for (const auto& [n, err] : result.denoise.rounds) std::printf(" %d: %.4f", n, err);

@@ -6,11 +6,11 @@
 #   2. 1024² AO: kiln with each of AO_FLAGS (';'-separated flag sets; whole process, RMSE
 #      against Blender's 1024-sample reference printed) against Blender's 256-sample bake call,
 #      whose RMSE against the same reference is 0.0054 (tests/data/golden/README.md).
-# Usage: scripts/speed_vs_blender.sh [BUILD_DIR=build] [AO_FLAGS="--target-rmse 0.015;--target-error 0.02"]
+# Usage: scripts/speed_vs_blender.sh [BUILD_DIR=build] [AO_FLAGS="--target-rmse 0.0045;--target-error 0.02"]
 #        (needs `blender`)
 set -euo pipefail
 build=${1:-build}
-ao_flags=${2:---target-rmse 0.015;--target-error 0.02}
+ao_flags=${2:---target-rmse 0.0045;--target-error 0.02}
 kiln=$build/bin/kiln
 g=tests/data/golden
 high=tests/data/meshes/stanford-bunny.obj

@@ -720,12 +720,13 @@ struct SamplePass {
 };
 
 // With --denoise, the second half of every texel's samples (another seed, kiln/bake/plan.h):
-// its context, its pass, its texels, and the guide's per-texel surface filled on the way.
+// its context, its pass, its texels, and the guide's per-texel surface filled on the way (when
+// there is one).
 struct SecondHalf {
   const BakeContext& cx;
   SamplePass pass;
   ImageTexels& out;
-  DenoiseGuide& guide;
+  DenoiseGuide* guide = nullptr;
 };
 
 // Every texel of g, rows in parallel. Blocks of rows so progress is reported from this thread only.
@@ -753,11 +754,12 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
                          : 0;
       store_texel(texel, n2, w, half->out);
       half->out.filled[texel] = 1;
+      if (!half->guide) continue;
       Vec3 p{}, nrm{};
       for (const SurfacePoint& sp : w.pts) p += sp.p / double(w.pts.size()), nrm += sp.n;
-      half->guide.position[texel] = p;
-      half->guide.normal[texel] = length(nrm) > 0 ? normalize(nrm) : w.pts[0].ng;
-      half->guide.object[texel] = int32_t(w.pts[0].object);
+      half->guide->position[texel] = p;
+      half->guide->normal[texel] = length(nrm) > 0 ? normalize(nrm) : w.pts[0].ng;
+      half->guide->object[texel] = int32_t(w.pts[0].object);
     }
     out.row_rays[size_t(y)] = w.k.rays;
     out.row_shared[size_t(y)] = w.k.shared;
@@ -774,7 +776,7 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
 }
 
 // The map's estimated RMS standard error of luminance over covered texels, over their mean
-// luminance (LightBakeResult::normalized_rmse of one image).
+// luminance, from each texel's own samples.
 double normalized_error(const ImageTexels& t) {
   double e2 = 0, mean = 0;
   size_t covered = 0;
@@ -792,50 +794,93 @@ std::string target_missed(const LightBakeSettings& st, const std::string& prefix
   return line;
 }
 
-// --target-rmse without --denoise: every texel's first min_samples, then passes in which each
-// texel continues its sequence up to the count that Neyman allocation gives it
-// (sample_allocation.h), shaped by the largest per-sample variance of luminance in its 3x3
-// neighbourhood, so that the map's RMS error over its mean luminance meets the target; each
-// pass added into t. Another pass follows while the estimate from all samples so far misses the
-// target (a pilot of a few samples underrates rare bright paths), at most four. A pass probes
-// leaks again (the same points) and takes the pilot's exact terms.
+// The second half's seed of a bake in halves (--denoise, --target-rmse).
+uint32_t second_seed(uint32_t seed) { return detail::hash32(seed ^ 0xB5297A4DU); }
+
+// Per texel, half of `total` samples (rounded down: the second half's), or the rest.
+std::vector<int> halves_of(const std::vector<int>& total, bool first) {
+  std::vector<int> out(total.size());
+  for (size_t i = 0; i < total.size(); ++i) out[i] = first ? total[i] - total[i] / 2 : total[i] / 2;
+  return out;
+}
+
+// --target-rmse without --denoise, in two halves under independent seeds whose difference
+// estimates the map's error as it is (each texel's own sample variance overstates the error of
+// stratified samples, 2x and more: a target judged by it took 10x the samples). Every texel
+// first takes min_samples (half each, in two steps), then passes continue each half's sequences
+// up to the texel's Neyman-allocation count (counts_for_halves_target: the variances'
+// prediction corrected to the halves' error and how fast it falls); another pass follows while
+// the halves' estimate misses the target, at most four. The map is the halves' mean. A pass probes leaks again (the same
+// points) and takes the pilot's exact terms.
 void bake_texels_to_target(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, const std::string& prefix,
                            ImageTexels& t, LightBakeResult& result) {
   const LightBakeSettings& st = cx.st;
-  const int min_n = std::min(st.min_samples, st.max_samples);
-  t.keep_exact();
-  bake_texels(cx, g, probes, prefix + "pilot ", t, nullptr, SamplePass{0, min_n});
-  const size_t texels = t.filled.size();
-  for (int pass = 0; pass < 4 && normalized_error(t) > st.target_rmse; ++pass) {
+  const int min_n = std::max(2, std::min(st.min_samples, st.max_samples));
+  LightBakeSettings second = st;
+  second.seed = second_seed(st.seed);
+  const BakeContext cx2{cx.scene, second, cx.plan, cx.geo, cx.baker, cx.rays, nullptr};
+  const size_t G = cx.baker.groups(), texels = t.filled.size();
+  ImageTexels a(g.width, g.height, G, st.directional), b = a;
+  auto mean_of = [&] {
+    ImageTexels m = a;
+    detail::add_samples(m, b);
+    return m;
+  };
+  std::vector<std::pair<double, double>>& passes = result.target_passes;
+  // The pilot in two steps, so that the first pass knows how fast the error falls.
+  const int first = std::max(1, min_n / 4);
+  a.keep_exact();
+  {
+    SecondHalf half{cx2, SamplePass{0, first}, b};
+    bake_texels(cx, g, probes, prefix + "pilot ", a, &half, SamplePass{0, first});
+  }
+  ImageTexels merged = mean_of();
+  passes.push_back({detail::mean_samples(merged), detail::halves_normalized_error(a, b, merged)});
+  {
+    ImageTexels more_a(g.width, g.height, G, st.directional), more_b = more_a;
+    SecondHalf half{cx2, SamplePass{first, min_n / 2, nullptr, nullptr, &a}, more_b};
+    bake_texels(cx, g, probes, prefix + "pilot ", more_a, &half, SamplePass{first, min_n - min_n / 2, nullptr, nullptr, &a});
+    detail::add_samples(a, more_a), detail::add_samples(b, more_b);
+  }
+  merged = mean_of();
+  for (int pass = 0;; ++pass) {
+    const double e = detail::halves_normalized_error(a, b, merged);
+    passes.push_back({detail::mean_samples(merged), e});
+    if (e <= st.target_rmse || pass == 4) break;
     std::vector<float> var(texels, 0.0f);
     std::vector<uint8_t> sampled(texels, 0);
     double mean = 0;
     size_t covered = 0, with_samples = 0;
     for (size_t i = 0; i < texels; ++i) {
-      if (!t.filled[i]) continue;
-      mean += detail::texel_luminance(t, i), ++covered;
-      if (t.used[i]) var[i] = t.error[i] * t.error[i] * float(t.used[i]), sampled[i] = 1, ++with_samples;
+      if (!merged.filled[i]) continue;
+      mean += detail::texel_luminance(merged, i), ++covered;
+      if (merged.used[i])
+        var[i] = merged.error[i] * merged.error[i] * float(merged.used[i]), sampled[i] = 1, ++with_samples;
     }
     mean = covered ? mean / double(covered) : 0.0;
     // The target over the sampled texels: the others (every term exact) count in the map's
-    // mean error with error 0. Aimed 5 % below: the new samples' variances differ from the
-    // pilot's, and a pass that ends just short costs another pass.
-    const double goal =
-        0.95 * st.target_rmse * mean * std::sqrt(double(covered) / double(std::max<size_t>(1, with_samples)));
-    // Shaped by the neighbourhood (a texel whose pilot missed a rare path still gets samples),
-    // the total set by the texels' own variances, by which the estimate is judged.
-    const std::vector<int> counts = detail::rays_for_map_error(detail::neighbourhood_max(var, sampled, g.width, g.height),
-                                                               sampled, goal, min_n, st.max_samples, &t.used, &var);
-    bool more_samples = false;
-    for (size_t i = 0; i < texels && !more_samples; ++i) more_samples = sampled[i] && counts[i] > t.used[i];
-    if (!more_samples) break;  // every texel at max_samples, or already where the allocation puts it
-    ImageTexels more(g.width, g.height, cx.baker.groups(), st.directional);
-    // Each texel continues from the samples it has: `from` per texel is its count in t.
-    bake_texels(cx, g, probes, prefix, more, nullptr, SamplePass{0, 0, &counts, &t.used, &t});
-    detail::add_samples(t, more);
+    // mean error with error 0. Aimed 10 % below: a pass that ends just short costs another.
+    // In units of the variances' estimate (normalized_error, the same units over the mean).
+    const double to_abs = mean * std::sqrt(double(covered) / double(std::max<size_t>(1, with_samples)));
+    std::vector<std::pair<double, double>> abs_passes = passes;
+    for (auto& p : abs_passes) p.second *= to_abs;
+    // Shaped by the neighbourhood (a texel whose pilot missed a rare path still gets samples).
+    const std::vector<int> counts = detail::counts_for_halves_target(
+        var, detail::neighbourhood_max(var, sampled, g.width, g.height), sampled, 0.9 * st.target_rmse * to_abs, min_n,
+        st.max_samples, merged.used, abs_passes, normalized_error(merged) * to_abs);
+    bool grows = false;
+    for (size_t i = 0; i < texels && !grows; ++i) grows = sampled[i] && counts[i] > merged.used[i];
+    if (!grows) break;  // every texel at max_samples, or already where the allocation puts it
+    const std::vector<int> to_a = halves_of(counts, true), to_b = halves_of(counts, false);
+    ImageTexels more_a(g.width, g.height, G, st.directional), more_b = more_a;
+    SecondHalf half{cx2, SamplePass{0, 0, &to_b, &b.used, &a}, more_b};
+    bake_texels(cx, g, probes, prefix, more_a, &half, SamplePass{0, 0, &to_a, &a.used, &a});
+    detail::add_samples(a, more_a), detail::add_samples(b, more_b);
+    merged = mean_of();
   }
-  if (const double e = normalized_error(t); e > st.target_rmse)
-    result.warnings.push_back(target_missed(st, prefix, e, ""));
+  t = std::move(merged);
+  if (passes.back().second > st.target_rmse)
+    result.warnings.push_back(target_missed(st, prefix, passes.back().second, ""));
 }
 
 // --denoise: the samples in two halves under independent seeds (their rays, leak probes and
@@ -851,7 +896,7 @@ void bake_texels_denoised(const BakeContext& cx, const GBuffer& g, const LeakPro
   const int max_n = target ? std::max(2, st.max_samples) : st.samples;
   int n = target ? std::clamp(st.min_samples + (st.min_samples & 1), 2, max_n) : st.samples;
   LightBakeSettings second = st;
-  second.seed = detail::hash32(st.seed ^ 0xB5297A4DU);
+  second.seed = second_seed(st.seed);
   const BakeContext cx2{cx.scene, second, cx.plan, cx.geo, cx.baker, cx.rays, nullptr};
   const size_t G = cx.baker.groups();
   ImageTexels a(g.width, g.height, G, st.directional), b = a;
@@ -869,7 +914,7 @@ void bake_texels_denoised(const BakeContext& cx, const GBuffer& g, const LeakPro
     const SamplePass pa{d.samples[0], n - n / 2, nullptr, nullptr, exact}, pb{d.samples[1], n / 2, nullptr, nullptr, exact};
     ImageTexels more_a(g.width, g.height, G, st.directional), more_b = more_a;
     if (round == 1 && target) more_a.keep_exact();
-    SecondHalf half{cx2, pb, more_b, guide};
+    SecondHalf half{cx2, pb, more_b, &guide};
     bake_texels(cx, g, probes, target ? prefix + "round " + std::to_string(round) + " " : prefix, more_a, &half, pa);
     if (round == 1) {
       a = std::move(more_a), b = std::move(more_b);

@@ -66,6 +66,10 @@ void unflatten(const std::vector<float>& f, std::vector<Vec3>& v) {
 
 }  // namespace
 
+double halves_normalized_error(const ImageTexels& a, const ImageTexels& b, const ImageTexels& mean) {
+  return normalized_half_difference(total_luminance(a), total_luminance(b), total_luminance(mean), mean.filled);
+}
+
 void denoise_halves(ImageTexels& a, const ImageTexels& b, DenoiseGuide guide, DenoiseStats& stats) {
   Stopwatch timer;
   const size_t G = std::max<size_t>(a.groups, 1), n = a.filled.size();

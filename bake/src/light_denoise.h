@@ -15,4 +15,8 @@ namespace kiln::detail {
 // halves' difference. Fills the stats' errors and seconds.
 void denoise_halves(ImageTexels& a, const ImageTexels& b, DenoiseGuide guide, DenoiseStats& stats);
 
+// The RMS error of `mean` (the sample-weighted mean of halves a and b) over its mean luminance,
+// from the halves' difference: luminance (A - B) / 2 over covered texels.
+double halves_normalized_error(const ImageTexels& a, const ImageTexels& b, const ImageTexels& mean);
+
 }  // namespace kiln::detail

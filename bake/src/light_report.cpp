@@ -34,7 +34,13 @@ std::string light_report_json(const LightBakeResult& result, const Scene& scene)
   j["rays_per_second"] = result.seconds > 0 ? double(result.rays) / result.seconds : 0.0;
   j["samples_per_texel"] = {{"mean", result.samples_mean}, {"max", result.samples_max}};
   j["rms_relative_error"] = result.rms_relative_error;
-  j["normalized_rmse"] = result.normalized_rmse;  // RMS error over the mean luminance, estimated
+  j["normalized_rmse"] = result.normalized_rmse;  // RMS error over the mean luminance, from the samples' variance
+  if (!result.target_passes.empty()) {
+    // target_rmse: after the pilot and each pass, [samples per texel, the halves' estimate].
+    nlohmann::json p = nlohmann::json::array();
+    for (const auto& [n, err] : result.target_passes) p.push_back({n, err});
+    j["target_passes"] = p;
+  }
   if (result.denoise.ran) {
     const DenoiseStats& d = result.denoise;
     j["denoise"] = {{"samples", {d.samples[0], d.samples[1]}},

@@ -52,6 +52,14 @@ double texel_luminance(const ImageTexels& t, size_t i) {
   return luminance(sum);
 }
 
+double mean_samples(const ImageTexels& t) {
+  double sum = 0;
+  size_t covered = 0;
+  for (size_t i = 0; i < t.filled.size(); ++i)
+    if (t.filled[i]) sum += t.used[i], ++covered;
+  return covered ? sum / double(covered) : 0.0;
+}
+
 void add_samples(ImageTexels& a, const ImageTexels& b) {
   const size_t G = std::max<size_t>(a.groups, 1);
   for (size_t i = 0; i < a.filled.size(); ++i) {

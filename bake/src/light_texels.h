@@ -61,6 +61,9 @@ struct ImageTexels {
 // The luminance of texel i's irradiance summed over its groups.
 double texel_luminance(const ImageTexels& t, size_t i);
 
+// Samples per covered texel, on average.
+double mean_samples(const ImageTexels& t);
+
 // a's texels with b's samples added: b is a pass over the same texels and points (the same exact
 // terms) that took b.used[i] more samples of texel i, from its own sequence or from an
 // independent one. Irradiance, lightmap and SH become the sample-weighted means, the errors

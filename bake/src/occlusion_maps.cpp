@@ -21,14 +21,14 @@
 // 0.65, 1 texel), 0.5 agreed best with Cycles on both golden pairs (bench/results/
 // 2026-12-22-golden-character.md).
 //
-// Adaptive sampling (target_error or target_rmse > 0), in two passes: every texel first gets
-// min_samples rays; then each texel's count n (up to max_samples) is chosen from s^2, the largest
-// pilot variance in its 3x3 neighbourhood (see pass 2 for why), so that its estimated error
-// sqrt(s^2 / n) is below target_error (the smallest power of two that does it), or so that the
-// map's estimated RMS error sqrt(mean(s^2 / n)) is below target_rmse with the fewest rays. s^2 is
-// the sample variance of the visibilities, floored by a smoothed binomial variance (see
-// standard_error). For stratified points s^2/n over-estimates the true error, so both rules err
-// on the safe side. The error map and the report give sqrt(s^2 / n) of the texel's own rays.
+// Adaptive sampling. target_error, in two passes: every texel first gets min_samples rays; then
+// each texel's count n (up to max_samples) is the smallest power of two with sqrt(s^2 / n) below
+// the target, s^2 the largest pilot variance in its 3x3 neighbourhood (see adaptive_counts). s^2
+// is the sample variance of the visibilities, floored by a smoothed binomial variance (see
+// standard_error). For stratified points s^2/n over-estimates the true error, so the rule errs
+// on the safe side. target_rmse is judged by two halves of the rays instead (bake_to_target;
+// with denoise, bake_denoised). The error map and the report give sqrt(s^2 / n) of the texel's
+// own rays.
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -247,17 +247,29 @@ class AoTracer {
   // Traces rays [from, to) of texel (x, y)'s sequence into its state; leaves the texel's
   // surface points in pts and its first covered sample in first.
   void trace(int x, int y, int from, int to, std::vector<SurfacePoint>& pts, int& first) const {
-    thread_local std::vector<RayOrigin> origins;
+    trace_halves(x, y, from, to, 0, 0, pts, first);
+  }
+
+  // With a second half (set_second_half): rays [from, to) of the first half's sequence and
+  // [from2, to2) of the second's, from the same surface points (lifted once for both).
+  void trace_halves(int x, int y, int from, int to, int from2, int to2, std::vector<SurfacePoint>& pts,
+                    int& first) const {
     texel_surfaces(surface_, scene_, g_, tr_, x, y, pts, first, true);
-    if (pts.empty() || from >= to) return;
+    if (pts.empty() || (from >= to && from2 >= to2)) return;
     const size_t texel = size_t(y) * g_.width + x;
     // Ray j leaves from point j mod m. A pass of fewer rays than points needs only some of them
     // (a round of a few rays per texel would otherwise lift all 64 points of an 8x8 grid): points
     // [lo, hi), the others left unset.
     const uint32_t grid_points = uint32_t(grid_ * grid_);
-    uint32_t lo = 0, hi = grid_points;
-    if (uint32_t(to - from) < grid_points && from % grid_points < (to - 1) % grid_points + 1)
-      lo = uint32_t(from) % grid_points, hi = uint32_t(to - 1) % grid_points + 1;
+    auto needed = [&](int f, int t, uint32_t& l, uint32_t& h) {
+      l = 0, h = grid_points;
+      if (f >= t) l = grid_points, h = 0;  // none
+      else if (uint32_t(t - f) < grid_points && f % grid_points < (t - 1) % grid_points + 1)
+        l = uint32_t(f) % grid_points, h = uint32_t(t - 1) % grid_points + 1;
+    };
+    uint32_t lo, hi, lo2, hi2;
+    needed(from, to, lo, hi), needed(from2, to2, lo2, hi2);
+    lo = std::min(lo, lo2), hi = std::max(hi, hi2);
     bool spread = false;  // pts are the footprint's points
     if (footprint_ > 0) {
       const TexelSample& s = g_.samples[texel];
@@ -268,16 +280,29 @@ class AoTracer {
         spread = footprint_points(surface_, scene_, tr_.hits.hit_at(tr_.hits.slot_from(texel)), dx, dy,
                                   low_point(*low_, s).n, footprint_, grid_, order_, lo, hi, pts);
     }
-    const uint32_t m = spread ? grid_points : uint32_t(pts.size());
     if (!spread) lo = 0;
+    const unsigned mask = tr_.mask_of(g_.samples[texel * g_.samples_per_texel + first].object);
+    trace_rays(x, y, pts, spread ? grid_points : uint32_t(pts.size()), lo, spread, mask, seed_, state_[texel], from, to);
+    if (state2_) trace_rays(x, y, pts, spread ? grid_points : uint32_t(pts.size()), lo, spread, mask, seed2_,
+                            (*state2_)[texel], from2, to2);
+  }
+
+  // The tracer of a bake in two halves: the second half's states and seed.
+  void set_second_half(std::vector<TexelState>& state, uint32_t seed) { state2_ = &state, seed2_ = seed; }
+
+ private:
+  // Rays [from, to) of the sequence `seed` scrambles, from points pts[lo..] (m of them in the
+  // sequence), into ts.
+  void trace_rays(int x, int y, const std::vector<SurfacePoint>& pts, uint32_t m, uint32_t lo, bool spread,
+                  unsigned mask, uint32_t seed, TexelState& ts, int from, int to) const {
+    if (from >= to) return;
+    thread_local std::vector<RayOrigin> origins;
     uint32_t texel_seed = hash32(uint32_t(g_.image_texel(x, y)) ^ 0x5bd1e995U);
-    if (seed_) texel_seed = hash_combine(texel_seed, seed_);
+    if (seed) texel_seed = hash_combine(texel_seed, seed);
     origins.resize(pts.size());
     for (uint32_t p = lo; p < uint32_t(pts.size()); ++p) origins[p] = ray_origin(scene_, pts[p], eps_, hash_combine(texel_seed, p));
     RayPacket rays;
-    const unsigned mask = tr_.mask_of(g_.samples[texel * g_.samples_per_texel + first].object);
     for (int k = 0; k < kPacket; ++k) rays.tnear[k] = 0.0f, rays.mask[k] = mask;
-    TexelState& ts = state_[texel];
     uint32_t open = 0;
     double bx = 0, by = 0, bz = 0;
     thread_local std::vector<uint32_t> points_x, points_y, order;
@@ -333,7 +358,6 @@ class AoTracer {
     ts.bent += Vec3{bx, by, bz};
   }
 
- private:
   const Model& surface_;
   const EmbreeScene& scene_;
   const GBuffer& g_;
@@ -346,6 +370,8 @@ class AoTracer {
   const double footprint_;
   const int grid_;
   const GridOrder order_;
+  std::vector<TexelState>* state2_ = nullptr;
+  uint32_t seed2_ = 0;
 };
 
 // Every texel continues its sequence from ray `from` to `to` (pass 1: from 0, all the rays
@@ -359,6 +385,29 @@ void uniform_pass(const AoTracer& tracer, const GBuffer& g, int from, int to, co
       int first;
       tracer.trace(x, y, from, to, pts, first);
       if (!pts.empty()) has_points[size_t(y) * g.width + x] = 1;
+    }
+    pass_progress.row_done();
+  });
+}
+
+// Both halves of a bake in halves (AoTracer::set_second_half, states a and b) continue their
+// sequences: texel t's halves up to to(t) = {first's count, second's}, each from the rays it
+// has. Marks the texels that have surface points (the first pass visits every texel, later ones
+// only those).
+template <class To>
+void halves_pass(const AoTracer& tracer, const GBuffer& g, const std::vector<TexelState>& a,
+                 const std::vector<TexelState>& b, To to, const std::string& stage, const ProgressFn& progress,
+                 std::vector<uint8_t>& has_points, bool first_pass) {
+  RowProgress pass_progress(progress, stage, g.height);
+  tbb::parallel_for(0, g.height, [&](int y) {
+    std::vector<SurfacePoint> pts;
+    for (int x = 0; x < g.width; ++x) {
+      const size_t t = size_t(y) * g.width + x;
+      if (!first_pass && !has_points[t]) continue;
+      const auto [to_a, to_b] = to(t);
+      int first;
+      tracer.trace_halves(x, y, a[t].n, to_a, b[t].n, to_b, pts, first);
+      if (!pts.empty()) has_points[t] = 1;
     }
     pass_progress.row_done();
   });
@@ -378,8 +427,8 @@ std::pair<double, double> convergence_point(const std::vector<TexelState>& state
   return tex ? std::pair{rays / double(tex), std::sqrt(se2 / double(tex))} : std::pair{0.0, 0.0};
 }
 
-// Each texel's ray count for pass 2, from the largest pilot variance of its 3x3 neighbourhood
-// (AO varies smoothly across texels).
+// --target-error: each texel's ray count for pass 2, from the largest pilot variance of its 3x3
+// neighbourhood (AO varies smoothly across texels).
 std::vector<int> adaptive_counts(const GBuffer& g, const std::vector<TexelState>& state,
                                  const std::vector<uint8_t>& has_points, const OcclusionSettings& st, int min_n,
                                  int max_n) {
@@ -387,20 +436,20 @@ std::vector<int> adaptive_counts(const GBuffer& g, const std::vector<TexelState>
   for (size_t t = 0; t < state.size(); ++t)
     if (has_points[t]) pilot[t] = float(sq(standard_error(state[t].sum, state[t].sum2, state[t].n)) * state[t].n);
   const std::vector<float> var = neighbourhood_max(pilot, has_points, g.width, g.height);
-  return st.target_rmse > 0 ? rays_for_map_error(var, has_points, st.target_rmse, min_n, max_n)
-                            : rays_for_texel_error(var, has_points, st.target_error, min_n, max_n);
+  return rays_for_texel_error(var, has_points, st.target_error, min_n, max_n);
 }
 
-// Pass 2: every texel with points continues its sequence up to its count.
+// Pass 2 (and later): every texel with points continues its sequence (its rays so far in the
+// tracer's `state`) up to its count.
 void adaptive_pass(const AoTracer& tracer, const GBuffer& g, const std::vector<uint8_t>& has_points,
-                   const std::vector<int>& counts, int min_n, const ProgressFn& progress) {
+                   const std::vector<int>& counts, const std::vector<TexelState>& state, const ProgressFn& progress) {
   RowProgress adaptive_progress(progress, "ao adaptive", g.height);
   tbb::parallel_for(0, g.height, [&](int y) {
     std::vector<SurfacePoint> pts;
     for (int x = 0; x < g.width; ++x) {
       size_t t = size_t(y) * g.width + x;
       int first;
-      if (has_points[t]) tracer.trace(x, y, min_n, counts[t], pts, first);
+      if (has_points[t] && counts[t] > state[t].n) tracer.trace(x, y, state[t].n, counts[t], pts, first);
     }
     adaptive_progress.row_done();
   });
@@ -548,19 +597,19 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
   DenoiseFigures d;
   d.seeds[0] = st.seed, d.seeds[1] = hash32(st.seed ^ 0xB5297A4DU);  // the first half: the bake's own sequence
   std::vector<TexelState> a(texels), b(texels), sum(texels);
-  std::vector<uint8_t> has_points(texels, 0), unused(texels, 0);
+  std::vector<uint8_t> has_points(texels, 0);
   // The footprint's grid is that of the most rays a half may take, the same in every round.
   const int half_max = max_n - max_n / 2;
-  const GridOrder order = target ? GridOrder::Prefixes : GridOrder::Rows;
-  const AoTracer ta(surface, scene, g, tr, tfar, a, d.seeds[0], &low, uv_set, st.footprint, half_max, order);
-  const AoTracer tb(surface, scene, g, tr, tfar, b, d.seeds[1], &low, uv_set, st.footprint, half_max, order);
+  AoTracer tracer(surface, scene, g, tr, tfar, a, d.seeds[0], &low, uv_set, st.footprint, half_max,
+                  target ? GridOrder::Prefixes : GridOrder::Rows);
+  tracer.set_second_half(b, d.seeds[1]);
   DenoiseGuide guide;
   DenoisedAo dn;
   std::vector<std::pair<double, double>> convergence;
   for (int round = 1;; ++round) {
     const std::string stage = target ? "ao round " + std::to_string(round) : "ao";
-    uniform_pass(ta, g, d.samples[0], n - n / 2, stage, progress, has_points);
-    uniform_pass(tb, g, d.samples[1], n / 2, stage, progress, unused);
+    halves_pass(tracer, g, a, b, [&](size_t) { return std::pair{n - n / 2, n / 2}; }, stage, progress, has_points,
+                round == 1);
     d.samples[0] = n - n / 2, d.samples[1] = n / 2;
     for (size_t t = 0; t < texels; ++t)
       sum[t] = {a[t].sum + b[t].sum, a[t].sum2 + b[t].sum2, a[t].n + b[t].n, a[t].bent + b[t].bent};
@@ -594,6 +643,90 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
   return om;
 }
 
+// The states of both halves summed, per texel.
+void add_halves(const std::vector<TexelState>& a, const std::vector<TexelState>& b, std::vector<TexelState>& sum) {
+  for (size_t t = 0; t < a.size(); ++t)
+    sum[t] = {a[t].sum + b[t].sum, a[t].sum2 + b[t].sum2, a[t].n + b[t].n, a[t].bent + b[t].bent};
+}
+
+// The RMS error of the halves' mean over the texels with points, from their difference.
+double halves_rmse(const std::vector<TexelState>& a, const std::vector<TexelState>& b,
+                   const std::vector<uint8_t>& has_points) {
+  double sum2 = 0;
+  size_t n = 0;
+  for (size_t t = 0; t < a.size(); ++t) {
+    if (!has_points[t] || a[t].n <= 0 || b[t].n <= 0) continue;
+    const double d = 0.5 * (double(a[t].sum) / a[t].n - double(b[t].sum) / b[t].n);
+    sum2 += d * d, ++n;
+  }
+  return n ? std::sqrt(sum2 / double(n)) : 0.0;
+}
+
+// --target-rmse without --denoise, in two halves under independent seeds whose difference
+// estimates the map's error as it is (each texel's own sample variance overstates the error of
+// stratified rays 2.5-3x on the golden bunny, so a target judged by it bought rays it did not
+// need). Every texel first takes min_samples (half each, in two steps), then passes continue
+// both halves' sequences up to the texel's Neyman-allocation count (counts_for_halves_target:
+// the variances' prediction corrected to the halves' error and how fast it falls); another
+// pass follows while the halves' estimate misses the target, at most four.
+// The map is the halves' sum.
+OcclusionMaps bake_to_target(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
+                             const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress,
+                             int uv_set) {
+  OcclusionMaps om = empty_maps(g);
+  const size_t texels = size_t(g.width) * g.height;
+  const double tfar = st.distance > 0 ? st.distance : INFINITY;
+  const int max_n = std::max(2, st.max_samples), min_n = std::clamp(st.min_samples, 2, max_n);
+  std::vector<TexelState> a(texels), b(texels), sum(texels);
+  std::vector<uint8_t> has_points(texels, 0);
+  const int half_max = max_n - max_n / 2;
+  AoTracer tracer(surface, scene, g, tr, tfar, a, st.seed, &low, uv_set, st.footprint, half_max, GridOrder::Prefixes);
+  tracer.set_second_half(b, hash32(st.seed ^ 0xB5297A4DU));
+  std::vector<std::pair<double, double>> passes, convergence;
+  auto measure = [&] {
+    add_halves(a, b, sum);
+    convergence.push_back(convergence_point(sum, has_points));
+    passes.push_back({convergence.back().first, halves_rmse(a, b, has_points)});
+  };
+  // The pilot in two steps, so that the first pass knows how fast the error falls.
+  const int first = std::max(1, min_n / 4);
+  halves_pass(tracer, g, a, b, [&](size_t) { return std::pair{first, first}; }, "ao pilot", progress, has_points, true);
+  measure();
+  halves_pass(tracer, g, a, b, [&](size_t) { return std::pair{min_n - min_n / 2, min_n / 2}; }, "ao pilot", progress,
+              has_points, false);
+  for (int pass = 0;; ++pass) {
+    measure();
+    if (passes.back().second <= st.target_rmse || pass == 4) break;
+    std::vector<float> var(texels, 0.0f);
+    std::vector<int> taken(texels, 0);
+    for (size_t t = 0; t < texels; ++t)
+      if (has_points[t])
+        var[t] = float(sq(standard_error(sum[t].sum, sum[t].sum2, sum[t].n)) * sum[t].n), taken[t] = sum[t].n;
+    // Aimed 10 % below the target: a pass that ends just short costs another.
+    const std::vector<int> counts =
+        counts_for_halves_target(var, neighbourhood_max(var, has_points, g.width, g.height), has_points,
+                                 0.9 * st.target_rmse, min_n, max_n, taken, passes, convergence.back().second);
+    bool grows = false;
+    for (size_t t = 0; t < texels && !grows; ++t) grows = has_points[t] && counts[t] > taken[t];
+    if (!grows) break;  // every texel at max_samples, or already where the allocation puts it
+    halves_pass(tracer, g, a, b, [&](size_t t) { return std::pair{counts[t] - counts[t] / 2, counts[t] / 2}; },
+                "ao adaptive", progress, has_points, false);
+  }
+  if (passes.back().second > st.target_rmse) {
+    char line[200];
+    std::snprintf(line, sizeof line, "ao: target RMS error %g not reached at max samples %d: estimated %.5f",
+                  st.target_rmse, max_n, passes.back().second);
+    om.ao.map.warnings.push_back(line);
+  }
+  MapStats s = write_maps(surface, scene, low, g, tr, sum, has_points, om);
+  s.convergence = std::move(convergence);
+  s.target_passes = std::move(passes);
+  om.ao.stats = s;
+  om.bent.stats = s;
+  om.bent.filled = om.ao.filled;
+  return om;
+}
+
 }  // namespace
 
 OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g,
@@ -609,8 +742,9 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
 
   std::vector<TexelState> state(texels);
   std::vector<uint8_t> has_points(texels, 0);
-  if (st.denoise) {
-    OcclusionMaps dn = bake_denoised(surface, scene, low, g, tr, st, progress, uv_set);
+  if (st.denoise || st.target_rmse > 0) {
+    OcclusionMaps dn = st.denoise ? bake_denoised(surface, scene, low, g, tr, st, progress, uv_set)
+                                  : bake_to_target(surface, scene, low, g, tr, st, progress, uv_set);
     dn.ao.stats.seconds = dn.bent.stats.seconds = timer.seconds();
     return dn;
   }
@@ -619,7 +753,7 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
   uniform_pass(tracer, g, 0, min_n, adaptive ? "ao pilot" : "ao", progress, has_points);
   std::vector<std::pair<double, double>> convergence{convergence_point(state, has_points)};
   if (adaptive && max_n > min_n) {
-    adaptive_pass(tracer, g, has_points, adaptive_counts(g, state, has_points, st, min_n, max_n), min_n, progress);
+    adaptive_pass(tracer, g, has_points, adaptive_counts(g, state, has_points, st, min_n, max_n), state, progress);
     convergence.push_back(convergence_point(state, has_points));
   }
 

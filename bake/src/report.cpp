@@ -58,6 +58,12 @@ std::string report_json(const BakeResult& r, const BakeSettings& s) {
       for (const auto& [n, err] : m.convergence) c.push_back({n, err});
       e["convergence"] = c;
     }
+    if (!m.target_passes.empty()) {
+      // --target-rmse: after the pilot and each pass, [mean rays per texel, the halves' estimate].
+      nlohmann::json c = nlohmann::json::array();
+      for (const auto& [n, err] : m.target_passes) c.push_back({n, err});
+      e["target_passes"] = c;
+    }
     if (const auto& d = m.denoise)
       e["denoise"] = {{"samples", {d->samples[0], d->samples[1]}},
                       {"seeds", {d->seeds[0], d->seeds[1]}},
@@ -121,6 +127,14 @@ std::string report_table(const BakeResult& r) {
       std::string names;
       for (const std::string& n : *m.high_normal_materials) names += (names.empty() ? "" : ", ") + n;
       out += "  " + m.name + ": the high's normal maps composited (" + names + ")\n";
+    }
+    if (!m.target_passes.empty()) {
+      std::string p;
+      for (const auto& [n, err] : m.target_passes) {
+        std::snprintf(line, sizeof line, "%s%.1f: %.5f", p.empty() ? "" : ", ", n, err);
+        p += line;
+      }
+      out += "  " + m.name + " passes to the target (rays/texel: RMS error from two halves): " + p + "\n";
     }
     if (const auto& d = m.denoise) {
       std::snprintf(line, sizeof line,

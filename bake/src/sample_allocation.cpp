@@ -77,6 +77,36 @@ std::vector<int> rays_for_map_error(const std::vector<float>& var, const std::ve
   return counts;
 }
 
+std::vector<int> counts_for_halves_target(const std::vector<float>& var, const std::vector<float>& shape_var,
+                                          const std::vector<uint8_t>& has, double goal, int min_n, int max_n,
+                                          const std::vector<int>& taken,
+                                          const std::vector<std::pair<double, double>>& passes, double e_var) {
+  const auto [n_now, e] = passes.back();
+  double a = 0.5;
+  if (passes.size() >= 2) {
+    const auto [n0, e0] = passes[passes.size() - 2];
+    if (n_now > n0 && e0 > 0 && e > 0) a = std::log(e0 / e) / std::log(n_now / n0);
+    a = std::clamp(std::isfinite(a) ? a : 0.5, 0.5, 1.0);
+  }
+  const double kappa = e_var > 0 ? std::clamp(e / e_var, 0.05, 2.0) : 1.0;
+  std::vector<float> judged(var.size());
+  std::vector<int> counts;
+  double ratio = 1;  // the counts' mean over n_now, iterated to a fixed point (damped)
+  for (int k = 0; k < 8; ++k) {
+    const double k2 = kappa * kappa * std::pow(ratio, 1 - 2 * a);
+    for (size_t t = 0; t < var.size(); ++t) judged[t] = float(var[t] * k2);
+    counts = rays_for_map_error(shape_var, has, goal, min_n, max_n, &taken, &judged);
+    double sum = 0;
+    size_t n = 0;
+    for (size_t t = 0; t < counts.size(); ++t)
+      if (has[t]) sum += counts[t], ++n;
+    const double r = n && n_now > 0 ? sum / double(n) / n_now : 1.0;
+    if (std::abs(r - ratio) < 0.01 * ratio) break;
+    ratio = std::sqrt(ratio * std::max(r, 1.0));
+  }
+  return counts;
+}
+
 int next_round_samples(const std::vector<std::pair<int, double>>& rounds, double target, int max_n) {
   const auto [n, e] = rounds.back();
   double a = 0.5;

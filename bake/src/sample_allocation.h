@@ -31,6 +31,19 @@ std::vector<int> rays_for_map_error(const std::vector<float>& var, const std::ve
                                     int min_n, int max_n, const std::vector<int>* floor = nullptr,
                                     const std::vector<float>* judged = nullptr);
 
+// --target-rmse judged by two halves of every texel's samples: the counts of the next pass. var is
+// each texel's per-sample variance (shape_var the same, the largest of its 3x3 neighbourhood,
+// which shapes the counts), passes the (samples per texel on average, the halves' error) so far,
+// taken the samples each texel has. The variances predict an error falling as 1/sqrt(n); the
+// halves' error falls faster for stratified samples, as n^-a with a measured from the last two
+// passes (in [1/2, 1]), and is kappa times the variances' estimate e_var now: the counts are
+// the Neyman allocation whose predicted error, corrected by kappa (n / n_now)^(1/2 - a), meets
+// the goal.
+std::vector<int> counts_for_halves_target(const std::vector<float>& var, const std::vector<float>& shape_var,
+                                          const std::vector<uint8_t>& has, double goal, int min_n, int max_n,
+                                          const std::vector<int>& taken,
+                                          const std::vector<std::pair<double, double>>& passes, double e_var);
+
 // --target-rmse with --denoise: the total samples per texel (both halves) for the next round,
 // from the rounds so far, each (samples, estimated error after denoising). The error is taken
 // to fall as n^-a: a = 1/2 from one round (the filter's own noise), from the last two rounds

@@ -210,7 +210,7 @@ def test_light_target_rmse_matches_the_cli(tmp_path, run_kiln):
             rounds = r.report["denoise"]["rounds"]
             assert rounds[-1][1] <= 0.01 and rounds[-1][1] == r.report["denoise"]["normalized_rmse_after"]
         else:
-            assert r.report["normalized_rmse"] <= 0.01
+            assert r.report["target_passes"][-1][1] <= 0.01
             assert r.report["samples_per_texel"]["max"] > r.report["samples_per_texel"]["mean"]
     with pytest.raises(ValueError, match="target_rmse"):
         kiln.bake_scene(str(scene), "irradiance", size=16, target_rmse=-1)

@@ -1,8 +1,8 @@
 // --target-rmse for light bakes (LightBakeSettings::target_rmse) on a scene Blender exported (a
 // crate on a floor, a sun and a point light, two bounces): without --denoise, samples allocated
-// by the pilot's variances until the map's estimated RMS error over its mean meets the target;
-// with it, rounds of more samples until the denoised map's estimate does. Each checked against
-// a 2048-sample reference.
+// by the texels' variances until the map's RMS error over its mean, estimated from two halves,
+// meets the target; with it, rounds of more samples until the denoised map's estimate does.
+// Each checked against a 2048-sample reference.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -48,23 +48,33 @@ class LightTarget : public ::testing::Test {
 Scene* LightTarget::scene_ = nullptr;
 Image* LightTarget::reference_ = nullptr;
 
-// Measured: estimated 0.00258 with 46.6 samples per texel on average (the most 240); against
-// the reference 0.00210, where 43 samples spread evenly gave 0.00424.
+// Measured: the halves' estimate 0.0100 and 0.0069 after the pilot's 8 and 16 samples, then
+// 0.00243 at 38.7 samples per texel on average (the most 176; each texel's sample variance says
+// 0.00299); against the reference 0.00260, where 39 samples everywhere give 0.00442.
 TEST_F(LightTarget, MapRmsTargetIsMetWithSamplesWhereTheNoiseIs) {
   LightBakeSettings s = settings(0);
   s.target_rmse = 0.003;
   const LightBakeResult r = bake_lighting(*scene_, s);
-  EXPECT_LE(r.normalized_rmse, 0.003);
-  EXPECT_GT(r.normalized_rmse, 0.5 * 0.003);  // the allocation aims at the target, not far below it
+  const auto& passes = r.target_passes;
+  ASSERT_GE(passes.size(), 3u);  // the pilot's two steps, then passes
+  EXPECT_EQ(passes[0].first, s.min_samples / 2);
+  EXPECT_EQ(passes[1].first, s.min_samples);
+  EXPECT_GT(passes[1].second, 0.003);
+  EXPECT_LE(passes.back().second, 0.003);
+  EXPECT_GT(passes.back().second, 0.5 * 0.003);  // the allocation aims at the target, not far below it
+  EXPECT_NEAR(passes.back().first, r.samples_mean, 1e-9);
   EXPECT_GT(r.samples_max, 3 * r.samples_mean);
   EXPECT_FALSE(said(r, "not reached"));
-  // The estimate holds against the reference (whose own noise is in the difference), and beats
-  // the same samples spread evenly.
+  // The halves' estimate holds against the reference (whose own noise is in the difference);
+  // each texel's sample variance overstates it.
   const double actual = normalized_rmse(irradiance(r), *reference_);
-  EXPECT_LT(actual, 1.25 * r.normalized_rmse) << actual << " vs " << r.normalized_rmse;
+  EXPECT_NEAR(actual / passes.back().second, 1.0, 0.3) << actual << " vs " << passes.back().second;
+  EXPECT_GT(r.normalized_rmse, 1.1 * passes.back().second);
+  // As many samples spread evenly do worse.
   LightBakeSettings even = settings(0);
   even.samples = int(std::lround(r.samples_mean));
-  EXPECT_LT(actual, 0.75 * normalized_rmse(irradiance(bake_lighting(*scene_, even)), *reference_));
+  const double even_actual = normalized_rmse(irradiance(bake_lighting(*scene_, even)), *reference_);
+  EXPECT_LT(actual, 0.8 * even_actual);
   // Deterministic for any thread count.
   LightBakeSettings one = s;
   one.threads = 1;

@@ -111,28 +111,40 @@ TEST(Occlusion, AdaptiveSamplingStopsOpenTexelsEarlyAndMeetsTarget) {
   EXPECT_GT(shaded, 100);
 }
 
+// --target-rmse: the map's error, judged from two halves of every texel's rays, below the target
+// with rays where AO is uncertain; the halves' estimate agrees with the analytic answer where
+// each texel's own sample variance overstates it. Measured: 0.0244 and 0.0144 after the pilot's
+// 16 and 32 rays, then 0.00398 at 118.8 rays per texel on average (the most 304); against the
+// analytic AO 0.00401, where the sample variance said 0.0148.
 TEST(Occlusion, MapRmsTargetIsMetAndSpendsRaysNearTheWall) {
   Model high;
   Model low = plane_with_wall(high);
   BakeSettings s;
   s.maps = {MapKind::Ao};
-  s.width = s.height = 32;
+  s.width = s.height = 64;
   s.padding = 0;
   s.high = &high;
   const double D = 0.2;
   s.occlusion.distance = D;
   s.occlusion.min_samples = 32;
   s.occlusion.max_samples = 2048;
-  s.occlusion.target_rmse = 0.01;
-  s.error_map = true;
+  s.occlusion.target_rmse = 0.004;
   BakeResult r = bake(low, s);
-  EXPECT_LE(r.stats[0].rms_error, 0.01);
-  EXPECT_GT(r.stats[0].samples_max, 32);
+  const auto& passes = r.stats[0].target_passes;
+  ASSERT_GE(passes.size(), 3u);  // the pilot's two steps, then passes
+  EXPECT_EQ(passes[0].first, 16.0);
+  EXPECT_EQ(passes[1].first, 32.0);
+  EXPECT_GT(passes[1].second, 0.004);
+  EXPECT_LE(passes.back().second, 0.004);
+  EXPECT_NEAR(passes.back().first, r.stats[0].samples_mean, 1e-9);
+  EXPECT_TRUE(r.maps[0].warnings.empty());
   // Rays went where AO is uncertain: the texels out of the wall's reach (about half of them) keep
   // their 32 pilot rays, so the mean is far below the most any texel took.
+  EXPECT_GT(r.stats[0].samples_max, 32);
   EXPECT_LT(r.stats[0].samples_mean, 0.6 * r.stats[0].samples_max);
-  // Against the analytic visibility beside an infinite wall: within 3 of the reported RMS error.
-  EXPECT_LT(wall_rmse(r, 32, D), 3 * r.stats[0].rms_error);
+  const double actual = wall_rmse(r, 64, D);
+  EXPECT_NEAR(actual / passes.back().second, 1.0, 0.3) << actual;
+  EXPECT_GT(r.stats[0].rms_error, 1.5 * passes.back().second);
   // A target the pilot rays already meet: no texel takes more.
   s.occlusion.target_rmse = 1.0;
   EXPECT_EQ(bake(low, s).stats[0].samples_max, 32);

@@ -45,7 +45,9 @@ struct OcclusionSettings {
   double distance = 0;      // ray length in world units; 0 = unbounded (ao) / the bbox diagonal (thickness)
   int samples = 64;         // rays per texel when neither target is set
   double target_error = 0;  // > 0: adaptive; a texel stops once its standard error is below this
-  double target_rmse = 0;   // > 0: adaptive; the map's RMS standard error below this with the fewest rays
+  // > 0: adaptive; the map's RMS error below this with the fewest rays, judged from two halves
+  // of every texel's rays under independent seeds (MapStats::target_passes)
+  double target_rmse = 0;
   int min_samples = 32;     // adaptive: never judge a texel on fewer rays
   int max_samples = 1024;   // adaptive: upper bound per texel
   uint32_t seed = 0;        // scrambling of the rays (0: kiln's sequence); another seed, independent noise
@@ -136,6 +138,11 @@ struct MapStats {
   // the mean rays per covered texel and the map's estimated RMS standard error then, in pass
   // order; one point for a fixed sample count. Empty for other maps.
   std::vector<std::pair<double, double>> convergence;
+  // ao, bent-normal with target_rmse and without denoise: after the pilot and each pass, the
+  // mean rays per covered texel and the map's RMS error estimated from two halves of every
+  // texel's rays under independent seeds (what the target judges; rms_error, from each texel's
+  // own rays, overstates a stratified map's error).
+  std::vector<std::pair<double, double>> target_passes;
 };
 
 // A map as evaluated, before the steps that need the whole image: normalising height and

@@ -106,8 +106,12 @@ struct LightBakeResult {
   int samples_max = 0;
   double rms_relative_error = 0;     // estimated RMS relative standard error of irradiance over covered texels
   // Estimated RMS standard error of irradiance's luminance over covered texels, over their mean
-  // luminance: what target_rmse aims at (before denoising; after it, DenoiseStats).
+  // luminance, from each texel's own samples (which overstates the error of stratified samples;
+  // target_rmse judges by two halves instead: target_passes, DenoiseStats).
   double normalized_rmse = 0;
+  // With target_rmse and without denoise: after the pilot and each pass, (samples per covered
+  // texel, the map's normalized RMS error estimated from the two halves' difference).
+  std::vector<std::pair<double, double>> target_passes;
   // What accuracy costs: (samples per texel, estimated RMS relative error of irradiance over
   // the texels sampled that far) at 16, 32, 64, ... samples, read off each texel's own samples
   // as the bake takes them (with a target error, texels that stopped earlier are not counted).

@@ -47,11 +47,11 @@ struct LightBakeSettings : TexelSettings {
   int bounces = 2;            // diffuse reflections of indirect light; 0 = direct only
   int samples = 64;           // stochastic samples per texel (fixed count when target_error is 0)
   double target_error = 0;    // > 0: adaptive, a texel stops once its relative standard error is below this
-  // > 0: adaptive, the map's estimated RMS error over its mean, luminance over covered texels
-  // (LightBakeResult::normalized_rmse; light_bench's rel_rmse), below this with the fewest
-  // samples: min_samples per texel, then counts by Neyman allocation from the pilot's
-  // variances. With denoise: the denoised map's estimate (DenoiseStats::normalized_rmse_after),
-  // in rounds of more samples per texel.
+  // > 0: adaptive, the map's RMS error over its mean, luminance over covered texels
+  // (light_bench's rel_rmse), below this with the fewest samples, estimated from two halves of
+  // every texel's samples under independent seeds (LightBakeResult::target_passes): min_samples
+  // per texel, then counts by Neyman allocation from the variances. With denoise: the denoised
+  // map's estimate (DenoiseStats::normalized_rmse_after), in rounds of more samples per texel.
   double target_rmse = 0;
   int min_samples = 16, max_samples = 4096;  // adaptive bounds
   bool direct = true, indirect = true;       // --indirect-only / --direct-only
