@@ -623,7 +623,8 @@ bool exact_terms(const Baker& baker, TexelWork& w) {
 // summed into w.sto (w.sto_l): samples [from, to) of the texel's sequence, or with to 0 the
 // settings' own (samples; with target_error, until the luminance's standard error is below it
 // relative to the texel's total). Returns the samples taken; sets the texel's errors.
-int sampled_terms(const BakeContext& cx, size_t texel, TexelWork& w, int from, int to, float& error, float& rel_error2) {
+int sampled_terms(const BakeContext& cx, size_t texel, TexelWork& w, int from, int to, float& error,
+                  float& rel_error2) {
   const LightBakeSettings& st = cx.st;
   const Baker& baker = cx.baker;
   const size_t G = baker.groups();
@@ -741,7 +742,8 @@ void bake_texels(const BakeContext& cx, const GBuffer& g, const LeakProbes& prob
       w.spread = texel_points(cx, g, probes, x, y, w.pts, out.row_leaks[size_t(y)]);
       if (w.pts.empty()) continue;
       out.filled[texel] = 1;
-      const bool any_sampled = pass.exact ? kept_exact_terms(cx.baker, *pass.exact, texel, w) : exact_terms(cx.baker, w);
+      const bool any_sampled =
+          pass.exact ? kept_exact_terms(cx.baker, *pass.exact, texel, w) : exact_terms(cx.baker, w);
       // Seeded by the texel's place in the whole image, whatever band g holds.
       const int n = any_sampled && G > 0 ? sampled_terms(cx, g.image_texel(x, y), w, pass.begin(texel),
                                                          pass.end(texel), out.error[texel], out.rel_error2[texel])
@@ -810,8 +812,9 @@ std::vector<int> halves_of(const std::vector<int>& total, bool first) {
 // first takes min_samples (half each, in two steps), then passes continue each half's sequences
 // up to the texel's Neyman-allocation count (counts_for_halves_target: the variances'
 // prediction corrected to the halves' error and how fast it falls); another pass follows while
-// the halves' estimate misses the target, at most four. The map is the halves' mean. A pass probes leaks again (the same
-// points) and takes the pilot's exact terms.
+// the halves' estimate misses the target, at most four. The map is the halves' mean. A pass
+// probes leaks again (the same points) and takes the pilot's exact terms. With several images
+// (per_object) each appends its passes to result.target_passes in turn.
 void bake_texels_to_target(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, const std::string& prefix,
                            ImageTexels& t, LightBakeResult& result) {
   const LightBakeSettings& st = cx.st;
@@ -839,7 +842,8 @@ void bake_texels_to_target(const BakeContext& cx, const GBuffer& g, const LeakPr
   {
     ImageTexels more_a(g.width, g.height, G, st.directional), more_b = more_a;
     SecondHalf half{cx2, SamplePass{first, min_n / 2, nullptr, nullptr, &a}, more_b};
-    bake_texels(cx, g, probes, prefix + "pilot ", more_a, &half, SamplePass{first, min_n - min_n / 2, nullptr, nullptr, &a});
+    const SamplePass pass{first, min_n - min_n / 2, nullptr, nullptr, &a};
+    bake_texels(cx, g, probes, prefix + "pilot ", more_a, &half, pass);
     detail::add_samples(a, more_a), detail::add_samples(b, more_b);
   }
   merged = mean_of();
@@ -887,8 +891,8 @@ void bake_texels_to_target(const BakeContext& cx, const GBuffer& g, const LeakPr
 // exact terms shared), combined and denoised into t (light_denoise.h). With target_rmse, in
 // rounds: from min_samples on, both halves continue their sequences until the denoised map's
 // estimated RMS error over its mean luminance is below the target or max_samples is reached,
-// each round's count predicted from the last ones (next_round_samples); a round after the first probes leaks
-// again (the same points) and takes the exact terms of the first.
+// each round's count predicted from the last ones (next_round_samples); a round after the
+// first probes leaks again (the same points) and takes the exact terms of the first.
 void bake_texels_denoised(const BakeContext& cx, const GBuffer& g, const LeakProbes& probes, const std::string& prefix,
                           ImageTexels& t, LightBakeResult& result) {
   const LightBakeSettings& st = cx.st;

@@ -282,9 +282,9 @@ class AoTracer {
     }
     if (!spread) lo = 0;
     const unsigned mask = tr_.mask_of(g_.samples[texel * g_.samples_per_texel + first].object);
-    trace_rays(x, y, pts, spread ? grid_points : uint32_t(pts.size()), lo, spread, mask, seed_, state_[texel], from, to);
-    if (state2_) trace_rays(x, y, pts, spread ? grid_points : uint32_t(pts.size()), lo, spread, mask, seed2_,
-                            (*state2_)[texel], from2, to2);
+    const uint32_t m = spread ? grid_points : uint32_t(pts.size());
+    trace_rays(x, y, pts, m, lo, spread, mask, seed_, state_[texel], from, to);
+    if (state2_) trace_rays(x, y, pts, m, lo, spread, mask, seed2_, (*state2_)[texel], from2, to2);
   }
 
   // The tracer of a bake in two halves: the second half's states and seed.
@@ -300,7 +300,8 @@ class AoTracer {
     uint32_t texel_seed = hash32(uint32_t(g_.image_texel(x, y)) ^ 0x5bd1e995U);
     if (seed) texel_seed = hash_combine(texel_seed, seed);
     origins.resize(pts.size());
-    for (uint32_t p = lo; p < uint32_t(pts.size()); ++p) origins[p] = ray_origin(scene_, pts[p], eps_, hash_combine(texel_seed, p));
+    for (uint32_t p = lo; p < uint32_t(pts.size()); ++p)
+      origins[p] = ray_origin(scene_, pts[p], eps_, hash_combine(texel_seed, p));
     RayPacket rays;
     for (int k = 0; k < kPacket; ++k) rays.tnear[k] = 0.0f, rays.mask[k] = mask;
     uint32_t open = 0;

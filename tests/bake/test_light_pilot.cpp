@@ -49,7 +49,9 @@ TEST(LightPilot, PredictsTheRaysOfEachPassWithinAQuarter) {
     }
     EXPECT_GE(judged, bounces ? 3 : 2);  // the lights' shadow rays, leak probes, and the paths
     // The analytic guess it replaces was several times off with bounces (measured: 7.7x).
-    if (bounces == 4) EXPECT_GT(off(p.analytic_rays, r.rays), 1.0);
+    if (bounces == 4) {
+      EXPECT_GT(off(p.analytic_rays, r.rays), 1.0);
+    }
   }
 }
 

@@ -48,18 +48,6 @@ Vec2 analytic_uv(Vec3 x) {
   return {0.5 + dot(w, kRight) / depth / (2 * half_w), 0.5 + dot(w, kUp) / depth / (2 * half_h)};
 }
 
-Light projector_spot(double inner, double outer) {
-  Light l;
-  l.type = LightType::Spot;
-  l.name = "slide";
-  l.intensity = 30;
-  l.position = kP;
-  l.direction = normalize(kD);
-  l.inner_cone = inner;
-  l.outer_cone = outer;
-  return l;
-}
-
 LightBakeSettings direct_settings(int n) {
   LightBakeSettings s;
   s.footprint = 0;  // at the texel centres, where the analytic answers are

@@ -121,7 +121,9 @@ TEST(HtmlReport, EmbedsEveryMapWithTheReportsRaysAndFetchesNothing) {
   for (const char* fetch : {"href=\"http", "url(http", "import(\"http", "from \"http", "fetch(\"http"})
     EXPECT_EQ(html.find(fetch), std::string::npos) << fetch;
   // The baked low is embedded as a .glb (base64 of its "glTF" magic) in the 3D view.
-  if (viewer_available()) EXPECT_NE(html.find("Z2xURg"), std::string::npos);
+  if (viewer_available()) {
+    EXPECT_NE(html.find("Z2xURg"), std::string::npos);
+  }
 }
 
 TEST(HtmlReport, LargeMapsAreEmbeddedDownscaledWithALinkAndThePageIsOffline) {

@@ -109,8 +109,9 @@ struct LightBakeResult {
   // luminance, from each texel's own samples (which overstates the error of stratified samples;
   // target_rmse judges by two halves instead: target_passes, DenoiseStats).
   double normalized_rmse = 0;
-  // With target_rmse and without denoise: after the pilot and each pass, (samples per covered
-  // texel, the map's normalized RMS error estimated from the two halves' difference).
+  // With target_rmse and without denoise: after the pilot's two steps and each pass, (samples
+  // per covered texel, the map's normalized RMS error estimated from the two halves'
+  // difference); with per_object, each image's passes in turn.
   std::vector<std::pair<double, double>> target_passes;
   // What accuracy costs: (samples per texel, estimated RMS relative error of irradiance over
   // the texels sampled that far) at 16, 32, 64, ... samples, read off each texel's own samples
