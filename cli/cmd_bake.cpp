@@ -199,6 +199,8 @@ int run_light_bake(const BakeArgs& args, const std::vector<MapKind>& maps, const
   if (settings.denoise && settings.target_error > 0)
     throw UsageError{"--denoise: takes --samples N or --target-rmse, not --target-error (its error comes from two halves of N)"};
   if (settings.denoise && settings.target_rmse <= 0 && settings.samples < 2) throw UsageError{"--denoise: needs --samples 2 or more"};
+  if (settings.denoise && settings.target_rmse > 0 && settings.max_samples < 2)
+    throw UsageError{"--denoise: needs --max-samples 2 or more (two halves)"};
   if (!args.tile.empty()) return run_light_tile(args, std::move(settings), out, global);
   LightBake b = bake_scene(load_scene_or_mesh(args.scene.scene, args.low, scene_options(args.scene)), settings);
   end_progress();
@@ -417,6 +419,8 @@ int run_bake(const BakeArgs& args, const GlobalOptions& global) {
   if (args.scene.denoise && args.target_error > 0)
     throw UsageError{"--denoise: takes --samples N or --target-rmse, not --target-error (its error comes from two halves of N)"};
   if (args.scene.denoise && args.target_rmse <= 0 && args.samples < 2) throw UsageError{"--denoise: needs --samples 2 or more"};
+  if (args.scene.denoise && args.target_rmse > 0 && args.max_samples < 2)
+    throw UsageError{"--denoise: needs --max-samples 2 or more (two halves)"};
   if (args.scene.denoise && !args.tile.empty()) throw UsageError{"--denoise: not with --tile (the filter needs the whole image)"};
   if (args.low.empty()) throw UsageError{"--low: required for geometry maps"};
   if (args.pack_orm && std::find(maps.begin(), maps.end(), MapKind::Ao) == maps.end())

@@ -887,6 +887,23 @@ void bake_texels_to_target(const BakeContext& cx, const GBuffer& g, const LeakPr
     result.warnings.push_back(target_missed(st, prefix, passes.back().second, ""));
 }
 
+// One image's denoise figures added to the bake's (per_object: several images): the RMS figures
+// pooled over the images' texels with samples.
+void add_denoise_stats(const DenoiseStats& d, DenoiseStats& total) {
+  const double n0 = double(total.texels), n1 = double(d.texels);
+  auto pool = [&](double& t, double x) { t = n0 + n1 > 0 ? std::sqrt((t * t * n0 + x * x * n1) / (n0 + n1)) : 0.0; };
+  pool(total.rms_relative_error_before, d.rms_relative_error_before);
+  pool(total.rms_relative_error_after, d.rms_relative_error_after);
+  pool(total.normalized_rmse_before, d.normalized_rmse_before);
+  pool(total.normalized_rmse_after, d.normalized_rmse_after);
+  total.ran = true;
+  total.samples[0] = std::max(total.samples[0], d.samples[0]), total.samples[1] = std::max(total.samples[1], d.samples[1]);
+  total.seeds[0] = d.seeds[0], total.seeds[1] = d.seeds[1];
+  total.seconds += d.seconds;
+  total.rounds.insert(total.rounds.end(), d.rounds.begin(), d.rounds.end());
+  total.texels += d.texels;
+}
+
 // --denoise: the samples in two halves under independent seeds (their rays, leak probes and
 // exact terms shared), combined and denoised into t (light_denoise.h). With target_rmse, in
 // rounds: from min_samples on, both halves continue their sequences until the denoised map's
@@ -909,7 +926,7 @@ void bake_texels_denoised(const BakeContext& cx, const GBuffer& g, const LeakPro
   guide.position.assign(size_t(g.width) * g.height, Vec3{});
   guide.normal.assign(guide.position.size(), Vec3{});
   guide.object.assign(guide.position.size(), -1);
-  DenoiseStats& d = result.denoise;
+  DenoiseStats d;
   d.ran = true;
   d.seeds[0] = st.seed, d.seeds[1] = second.seed;
   double seconds = 0;
@@ -938,6 +955,8 @@ void bake_texels_denoised(const BakeContext& cx, const GBuffer& g, const LeakPro
   if (target && d.normalized_rmse_after > st.target_rmse)
     result.warnings.push_back(target_missed(st, prefix, d.normalized_rmse_after, " after denoising"));
   d.seconds = seconds;
+  d.texels = size_t(std::count_if(t.used.begin(), t.used.end(), [](int n) { return n > 0; }));
+  add_denoise_stats(d, result.denoise);
 }
 
 // The image's rays, leak probes, samples and errors, added to the bake's.

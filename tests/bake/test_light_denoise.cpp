@@ -54,6 +54,23 @@ TEST(LightDenoise, CloserToTheReferenceAndItsErrorEstimatedFromTwoHalves) {
   EXPECT_NEAR(double(dn.rays) / double(raw.rays), 1.0, 0.02);
 }
 
+// One image per receiver: each takes all its samples (an image once read the halves' counts the
+// one before it had taken as its own), and the figures pool the images'.
+TEST(LightDenoise, EveryImageOfAPerObjectBakeIsSampledAndCounted) {
+  Scene scene = load_scene(test::data_dir() / "blender" / "crate_scene.glb");
+  LightBakeSettings s = settings(16, 0, true);
+  s.width = s.height = 64;
+  s.per_object = true;
+  LightBakeResult r = bake_lighting(scene, s);
+  ASSERT_TRUE(r.denoise.ran);
+  EXPECT_GE(r.plan.images.size(), 2u);
+  EXPECT_EQ(r.samples_max, 16);
+  EXPECT_DOUBLE_EQ(r.samples_mean, 16.0);
+  EXPECT_EQ(r.denoise.texels, r.raster.covered_texels);
+  EXPECT_GT(r.denoise.normalized_rmse_before, r.denoise.normalized_rmse_after);
+  EXPECT_GT(r.denoise.normalized_rmse_after, 0.0);
+}
+
 TEST(LightDenoise, TheSameBytesForAnyThreadCount) {
   Scene scene = load_scene(test::data_dir() / "blender" / "crate_scene.glb");
   LightBakeSettings a = settings(8, 3, true), b = a;

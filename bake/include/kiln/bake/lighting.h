@@ -93,8 +93,12 @@ struct DenoiseStats {
   // paths), this by what the map shows.
   double normalized_rmse_before = 0, normalized_rmse_after = 0;
   double seconds = 0;  // filtering, every round
-  // With target_rmse: per round, (samples per texel of both halves, normalized_rmse_after).
+  // With target_rmse: per round, (samples per texel of both halves, normalized_rmse_after);
+  // with per_object, each image's rounds in turn.
   std::vector<std::pair<int, double>> rounds;
+  // The texels with samples the figures are over. With per_object, the images' figures pooled
+  // by these counts (an image whose every term is exact adds none).
+  size_t texels = 0;
 };
 
 struct LightBakeResult {
