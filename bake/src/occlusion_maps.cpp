@@ -572,10 +572,16 @@ DenoisedAo denoise_halves(const std::vector<TexelState>& a, const std::vector<Te
   };
   DenoisedAo out;
   out.before = rms_half(ha, hb);
-  out.ao = denoise(mean, 1, mean, guide);
+  // Three levels (steps of 1, 2 and 4 texels) rather than the filter's five: on both golden
+  // pairs, at 32, 64 and 128 rays, the wider levels added more bias than they took noise
+  // (against Cycles' 1024 samples, 64 rays: bunny 0.00613 -> 0.00602, character 0.01145 ->
+  // 0.01136), and they cost two fifths of the filter's time.
+  DenoiseOptions options;
+  options.levels = 3;
+  out.ao = denoise(mean, 1, mean, guide, options);
   DenoiseGuide half = guide;
   for (float& v : half.variance) v *= 2;
-  out.after = rms_half(denoise(ha, 1, ha, half), denoise(hb, 1, hb, half));
+  out.after = rms_half(denoise(ha, 1, ha, half, options), denoise(hb, 1, hb, half, options));
   return out;
 }
 

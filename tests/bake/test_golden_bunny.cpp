@@ -115,7 +115,7 @@ TEST_F(GoldenBunny, DenoisedAoIsCloserAndStatesItsError) {
   const double e_raw = golden::rmse(raw.maps[0].image, ref, *mask), e_dn = golden::rmse(dn.maps[0].image, ref, *mask);
   ASSERT_TRUE(dn.stats[0].denoise.has_value());
   const DenoiseFigures& d = *dn.stats[0].denoise;
-  // Measured: RMSE 0.0238 -> 0.0102; estimated 0.0271 before (per-texel variance: 0.0456), 0.0080 after.
+  // Measured: RMSE 0.0239 -> 0.0100; estimated 0.0272 before (per-texel variance: 0.0456), 0.0081 after.
   EXPECT_LT(e_dn, 0.7 * e_raw) << e_raw << " -> " << e_dn;
   EXPECT_NEAR(d.rms_error_before / e_raw, 1.0, 0.35);
   EXPECT_LT(std::fabs(d.rms_error_before / e_raw - 1), std::fabs(raw.stats[0].rms_error / e_raw - 1));

@@ -169,8 +169,7 @@ TEST(Occlusion, DenoisedMapRmsTargetIsReachedInRounds) {
   const BakeResult r = bake(low, s);
   ASSERT_TRUE(r.stats[0].denoise);
   const DenoiseFigures& d = *r.stats[0].denoise;
-  // Measured: 32 rays 0.00346, 106 rays 0.00205, 134 rays 0.00164; against the analytic AO
-  // 0.00246.
+  // Measured: 32 rays 0.00469, then 194 rays 0.00199; against the analytic AO 0.00244.
   ASSERT_GE(d.rounds.size(), 2u);
   EXPECT_EQ(d.rounds.front().first, s.occlusion.min_samples);
   for (size_t k = 1; k < d.rounds.size(); ++k) EXPECT_GT(d.rounds[k].first, d.rounds[k - 1].first);
