@@ -796,9 +796,6 @@ std::string target_missed(const LightBakeSettings& st, const std::string& prefix
   return line;
 }
 
-// The second half's seed of a bake in halves (--denoise, --target-rmse).
-uint32_t second_seed(uint32_t seed) { return detail::hash32(seed ^ 0xB5297A4DU); }
-
 // Per texel, half of `total` samples (rounded down: the second half's), or the rest.
 std::vector<int> halves_of(const std::vector<int>& total, bool first) {
   std::vector<int> out(total.size());
@@ -820,7 +817,7 @@ void bake_texels_to_target(const BakeContext& cx, const GBuffer& g, const LeakPr
   const LightBakeSettings& st = cx.st;
   const int min_n = std::max(2, std::min(st.min_samples, st.max_samples));
   LightBakeSettings second = st;
-  second.seed = second_seed(st.seed);
+  second.seed = detail::second_half_seed(st.seed);
   const BakeContext cx2{cx.scene, second, cx.plan, cx.geo, cx.baker, cx.rays, nullptr};
   const size_t G = cx.baker.groups(), texels = t.filled.size();
   ImageTexels a(g.width, g.height, G, st.directional), b = a;
@@ -862,16 +859,15 @@ void bake_texels_to_target(const BakeContext& cx, const GBuffer& g, const LeakPr
         var[i] = merged.error[i] * merged.error[i] * float(merged.used[i]), sampled[i] = 1, ++with_samples;
     }
     mean = covered ? mean / double(covered) : 0.0;
-    // The target over the sampled texels: the others (every term exact) count in the map's
-    // mean error with error 0. Aimed 10 % below: a pass that ends just short costs another.
-    // In units of the variances' estimate (normalized_error, the same units over the mean).
-    const double to_abs = mean * std::sqrt(double(covered) / double(std::max<size_t>(1, with_samples)));
-    std::vector<std::pair<double, double>> abs_passes = passes;
-    for (auto& p : abs_passes) p.second *= to_abs;
+    // The target in luminance over the sampled texels: the others (every term exact) count in
+    // the map's mean error with error 0. Aimed 10 % below: a pass that ends just short costs
+    // another. The passes' and the variances' errors stay over the mean: only their ratio and
+    // how fast they fall count.
+    const double goal = 0.9 * st.target_rmse * mean * std::sqrt(double(covered) / double(std::max<size_t>(1, with_samples)));
     // Shaped by the neighbourhood (a texel whose pilot missed a rare path still gets samples).
-    const std::vector<int> counts = detail::counts_for_halves_target(
-        var, detail::neighbourhood_max(var, sampled, g.width, g.height), sampled, 0.9 * st.target_rmse * to_abs, min_n,
-        st.max_samples, merged.used, abs_passes, normalized_error(merged) * to_abs);
+    const std::vector<int> counts =
+        detail::counts_for_halves_target(var, detail::neighbourhood_max(var, sampled, g.width, g.height), sampled, goal,
+                                         min_n, st.max_samples, merged.used, passes, normalized_error(merged));
     bool grows = false;
     for (size_t i = 0; i < texels && !grows; ++i) grows = sampled[i] && counts[i] > merged.used[i];
     if (!grows) break;  // every texel at max_samples, or already where the allocation puts it
@@ -917,7 +913,7 @@ void bake_texels_denoised(const BakeContext& cx, const GBuffer& g, const LeakPro
   const int max_n = target ? std::max(2, st.max_samples) : st.samples;
   int n = target ? std::clamp(st.min_samples + (st.min_samples & 1), 2, max_n) : st.samples;
   LightBakeSettings second = st;
-  second.seed = second_seed(st.seed);
+  second.seed = detail::second_half_seed(st.seed);
   const BakeContext cx2{cx.scene, second, cx.plan, cx.geo, cx.baker, cx.rays, nullptr};
   const size_t G = cx.baker.groups();
   ImageTexels a(g.width, g.height, G, st.directional), b = a;

@@ -35,12 +35,8 @@ std::string light_report_json(const LightBakeResult& result, const Scene& scene)
   j["samples_per_texel"] = {{"mean", result.samples_mean}, {"max", result.samples_max}};
   j["rms_relative_error"] = result.rms_relative_error;
   j["normalized_rmse"] = result.normalized_rmse;  // RMS error over the mean luminance, from the samples' variance
-  if (!result.target_passes.empty()) {
-    // target_rmse: after the pilot and each pass, [samples per texel, the halves' estimate].
-    nlohmann::json p = nlohmann::json::array();
-    for (const auto& [n, err] : result.target_passes) p.push_back({n, err});
-    j["target_passes"] = p;
-  }
+  // target_rmse: after the pilot and each pass, [samples per texel, the halves' estimate].
+  if (!result.target_passes.empty()) j["target_passes"] = result.target_passes;
   if (result.denoise.ran) {
     const DenoiseStats& d = result.denoise;
     j["denoise"] = {{"samples", {d.samples[0], d.samples[1]}},
@@ -50,12 +46,8 @@ std::string light_report_json(const LightBakeResult& result, const Scene& scene)
                     {"normalized_rmse_before", d.normalized_rmse_before},
                     {"normalized_rmse_after", d.normalized_rmse_after},
                     {"seconds", d.seconds}};
-    if (!d.rounds.empty()) {
-      // target_rmse: per round, [samples per texel, estimated normalized RMSE after denoising].
-      nlohmann::json r = nlohmann::json::array();
-      for (const auto& [n, err] : d.rounds) r.push_back({n, err});
-      j["denoise"]["rounds"] = r;
-    }
+    // target_rmse: per round, [samples per texel, estimated normalized RMSE after denoising].
+    if (!d.rounds.empty()) j["denoise"]["rounds"] = d.rounds;
   }
   j["convergence"] = nlohmann::json::array();  // (samples per texel, estimated RMS relative error)
   for (const auto& [n, err] : result.convergence) j["convergence"].push_back({n, err});

@@ -585,6 +585,47 @@ DenoisedAo denoise_halves(const std::vector<TexelState>& a, const std::vector<Te
   return out;
 }
 
+// The states of both halves summed, per texel.
+void add_halves(const std::vector<TexelState>& a, const std::vector<TexelState>& b, std::vector<TexelState>& sum) {
+  for (size_t t = 0; t < a.size(); ++t)
+    sum[t] = {a[t].sum + b[t].sum, a[t].sum2 + b[t].sum2, a[t].n + b[t].n, a[t].bent + b[t].bent};
+}
+
+// What a bake in two halves under independent seeds holds (--denoise, --target-rmse): both
+// halves' states and their sum, the texels with surface points, and the tracer of both, whose
+// footprint grid is that of the most rays a half may take (max_n total), the same in every pass.
+struct Halves {
+  Halves(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g, const PrimaryTrace& tr,
+         const OcclusionSettings& st, int uv_set, int max_n, GridOrder order)
+      : g(g), texels(size_t(g.width) * g.height), a(texels), b(texels), sum(texels), has_points(texels, 0),
+        tracer(surface, scene, g, tr, st.distance > 0 ? st.distance : INFINITY, a, st.seed, &low, uv_set, st.footprint,
+               max_n - max_n / 2, order) {
+    tracer.set_second_half(b, second_half_seed(st.seed));
+  }
+  Halves(const Halves&) = delete;
+
+  // Both halves continue: texel t's up to to(t) = {first's count, second's}; then their sum.
+  template <class To>
+  void pass(To to, const std::string& stage, const ProgressFn& progress, bool first_pass) {
+    halves_pass(tracer, g, a, b, to, stage, progress, has_points, first_pass);
+    add_halves(a, b, sum);
+  }
+
+  const GBuffer& g;
+  const size_t texels;
+  std::vector<TexelState> a, b, sum;
+  std::vector<uint8_t> has_points;
+  AoTracer tracer;
+};
+
+// A target error the bake stopped short of, at max_n rays, as the ao map's warning.
+void warn_target_missed(OcclusionMaps& om, const OcclusionSettings& st, int max_n, double estimate, const char* after) {
+  char line[200];
+  std::snprintf(line, sizeof line, "ao: target RMS error %g not reached at max samples %d: estimated %.5f%s",
+                st.target_rmse, max_n, estimate, after);
+  om.ao.map.warnings.push_back(line);
+}
+
 // --denoise: the rays of every texel in two halves under independent seeds, traced as two
 // sequences (AoTracer), the maps written from their summed states, and the ao map denoised with
 // the texels' surface points as guide and the halves' difference as its noise (light_denoise.cpp
@@ -596,35 +637,24 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
                             const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress,
                             int uv_set) {
   OcclusionMaps om = empty_maps(g);
-  const size_t texels = size_t(g.width) * g.height;
-  const double tfar = st.distance > 0 ? st.distance : INFINITY;
   const bool target = st.target_rmse > 0;
   const int max_n = target ? std::max(2, st.max_samples) : st.samples;
   int n = target ? std::clamp(st.min_samples + (st.min_samples & 1), 2, max_n) : st.samples;
+  Halves h(surface, scene, low, g, tr, st, uv_set, max_n, target ? GridOrder::Prefixes : GridOrder::Rows);
   DenoiseFigures d;
-  d.seeds[0] = st.seed, d.seeds[1] = hash32(st.seed ^ 0xB5297A4DU);  // the first half: the bake's own sequence
-  std::vector<TexelState> a(texels), b(texels), sum(texels);
-  std::vector<uint8_t> has_points(texels, 0);
-  // The footprint's grid is that of the most rays a half may take, the same in every round.
-  const int half_max = max_n - max_n / 2;
-  AoTracer tracer(surface, scene, g, tr, tfar, a, d.seeds[0], &low, uv_set, st.footprint, half_max,
-                  target ? GridOrder::Prefixes : GridOrder::Rows);
-  tracer.set_second_half(b, d.seeds[1]);
+  d.seeds[0] = st.seed, d.seeds[1] = second_half_seed(st.seed);
   DenoiseGuide guide;
   DenoisedAo dn;
   std::vector<std::pair<double, double>> convergence;
   for (int round = 1;; ++round) {
     const std::string stage = target ? "ao round " + std::to_string(round) : "ao";
-    halves_pass(tracer, g, a, b, [&](size_t) { return std::pair{n - n / 2, n / 2}; }, stage, progress, has_points,
-                round == 1);
+    h.pass([&](size_t) { return std::pair{n - n / 2, n / 2}; }, stage, progress, round == 1);
     d.samples[0] = n - n / 2, d.samples[1] = n / 2;
-    for (size_t t = 0; t < texels; ++t)
-      sum[t] = {a[t].sum + b[t].sum, a[t].sum2 + b[t].sum2, a[t].n + b[t].n, a[t].bent + b[t].bent};
-    convergence.push_back(convergence_point(sum, has_points));
+    convergence.push_back(convergence_point(h.sum, h.has_points));
     Stopwatch timer;
     if (progress) progress("ao denoise", 0.0);
-    if (round == 1) guide = denoise_guide(surface, scene, g, tr, has_points);
-    dn = denoise_halves(a, b, guide);
+    if (round == 1) guide = denoise_guide(surface, scene, g, tr, h.has_points);
+    dn = denoise_halves(h.a, h.b, guide);
     if (progress) progress("ao denoise", 1.0);
     d.seconds += timer.seconds();
     if (target) d.rounds.push_back({n, dn.after});
@@ -632,14 +662,9 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
     n = next_round_samples(d.rounds, st.target_rmse, max_n);
   }
   d.rms_error_before = dn.before, d.rms_error_after = dn.after;
-  if (target && dn.after > st.target_rmse) {
-    char line[200];
-    std::snprintf(line, sizeof line, "ao: target RMS error %g not reached at max samples %d: estimated %.5f after denoising",
-                  st.target_rmse, max_n, dn.after);
-    om.ao.map.warnings.push_back(line);
-  }
-  MapStats s = write_maps(surface, scene, low, g, tr, sum, has_points, om);
-  for (size_t t = 0; t < texels; ++t)
+  if (target && dn.after > st.target_rmse) warn_target_missed(om, st, max_n, dn.after, " after denoising");
+  MapStats s = write_maps(surface, scene, low, g, tr, h.sum, h.has_points, om);
+  for (size_t t = 0; t < h.texels; ++t)
     if (guide.object[t] >= 0) om.ao.map.image.pixels[t] = std::clamp(dn.ao[t], 0.0f, 1.0f);
   s.denoise = d;
   s.convergence = std::move(convergence);
@@ -648,12 +673,6 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
   om.bent.stats.denoise.reset();  // bent normals are the halves' mean, not filtered
   om.bent.filled = om.ao.filled;
   return om;
-}
-
-// The states of both halves summed, per texel.
-void add_halves(const std::vector<TexelState>& a, const std::vector<TexelState>& b, std::vector<TexelState>& sum) {
-  for (size_t t = 0; t < a.size(); ++t)
-    sum[t] = {a[t].sum + b[t].sum, a[t].sum2 + b[t].sum2, a[t].n + b[t].n, a[t].bent + b[t].bent};
 }
 
 // The RMS error of the halves' mean over the texels with points, from their difference.
@@ -681,51 +700,38 @@ OcclusionMaps bake_to_target(const Model& surface, const EmbreeScene& scene, con
                              const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress,
                              int uv_set) {
   OcclusionMaps om = empty_maps(g);
-  const size_t texels = size_t(g.width) * g.height;
-  const double tfar = st.distance > 0 ? st.distance : INFINITY;
   const int max_n = std::max(2, st.max_samples), min_n = std::clamp(st.min_samples, 2, max_n);
-  std::vector<TexelState> a(texels), b(texels), sum(texels);
-  std::vector<uint8_t> has_points(texels, 0);
-  const int half_max = max_n - max_n / 2;
-  AoTracer tracer(surface, scene, g, tr, tfar, a, st.seed, &low, uv_set, st.footprint, half_max, GridOrder::Prefixes);
-  tracer.set_second_half(b, hash32(st.seed ^ 0xB5297A4DU));
+  Halves h(surface, scene, low, g, tr, st, uv_set, max_n, GridOrder::Prefixes);
   std::vector<std::pair<double, double>> passes, convergence;
   auto measure = [&] {
-    add_halves(a, b, sum);
-    convergence.push_back(convergence_point(sum, has_points));
-    passes.push_back({convergence.back().first, halves_rmse(a, b, has_points)});
+    convergence.push_back(convergence_point(h.sum, h.has_points));
+    passes.push_back({convergence.back().first, halves_rmse(h.a, h.b, h.has_points)});
   };
   // The pilot in two steps, so that the first pass knows how fast the error falls.
   const int first = std::max(1, min_n / 4);
-  halves_pass(tracer, g, a, b, [&](size_t) { return std::pair{first, first}; }, "ao pilot", progress, has_points, true);
+  h.pass([&](size_t) { return std::pair{first, first}; }, "ao pilot", progress, true);
   measure();
-  halves_pass(tracer, g, a, b, [&](size_t) { return std::pair{min_n - min_n / 2, min_n / 2}; }, "ao pilot", progress,
-              has_points, false);
+  h.pass([&](size_t) { return std::pair{min_n - min_n / 2, min_n / 2}; }, "ao pilot", progress, false);
   for (int pass = 0;; ++pass) {
     measure();
     if (passes.back().second <= st.target_rmse || pass == 4) break;
-    std::vector<float> var(texels, 0.0f);
-    std::vector<int> taken(texels, 0);
-    for (size_t t = 0; t < texels; ++t)
-      if (has_points[t])
-        var[t] = float(sq(standard_error(sum[t].sum, sum[t].sum2, sum[t].n)) * sum[t].n), taken[t] = sum[t].n;
+    std::vector<float> var(h.texels, 0.0f);
+    std::vector<int> taken(h.texels, 0);
+    for (size_t t = 0; t < h.texels; ++t)
+      if (h.has_points[t])
+        var[t] = float(sq(standard_error(h.sum[t].sum, h.sum[t].sum2, h.sum[t].n)) * h.sum[t].n), taken[t] = h.sum[t].n;
     // Aimed 10 % below the target: a pass that ends just short costs another.
     const std::vector<int> counts =
-        counts_for_halves_target(var, neighbourhood_max(var, has_points, g.width, g.height), has_points,
+        counts_for_halves_target(var, neighbourhood_max(var, h.has_points, g.width, g.height), h.has_points,
                                  0.9 * st.target_rmse, min_n, max_n, taken, passes, convergence.back().second);
     bool grows = false;
-    for (size_t t = 0; t < texels && !grows; ++t) grows = has_points[t] && counts[t] > taken[t];
+    for (size_t t = 0; t < h.texels && !grows; ++t) grows = h.has_points[t] && counts[t] > taken[t];
     if (!grows) break;  // every texel at max_samples, or already where the allocation puts it
-    halves_pass(tracer, g, a, b, [&](size_t t) { return std::pair{counts[t] - counts[t] / 2, counts[t] / 2}; },
-                "ao adaptive", progress, has_points, false);
+    h.pass([&](size_t t) { return std::pair{counts[t] - counts[t] / 2, counts[t] / 2}; }, "ao adaptive", progress,
+           false);
   }
-  if (passes.back().second > st.target_rmse) {
-    char line[200];
-    std::snprintf(line, sizeof line, "ao: target RMS error %g not reached at max samples %d: estimated %.5f",
-                  st.target_rmse, max_n, passes.back().second);
-    om.ao.map.warnings.push_back(line);
-  }
-  MapStats s = write_maps(surface, scene, low, g, tr, sum, has_points, om);
+  if (passes.back().second > st.target_rmse) warn_target_missed(om, st, max_n, passes.back().second, "");
+  MapStats s = write_maps(surface, scene, low, g, tr, h.sum, h.has_points, om);
   s.convergence = std::move(convergence);
   s.target_passes = std::move(passes);
   om.ao.stats = s;
@@ -740,21 +746,20 @@ OcclusionMaps bake_occlusion(const Model& surface, const EmbreeScene& scene, con
                              const PrimaryTrace& tr, const OcclusionSettings& st, const ProgressFn& progress,
                              int uv_set) {
   Stopwatch timer;
-  OcclusionMaps om = empty_maps(g);
-  const size_t texels = size_t(g.width) * g.height;
-  const double tfar = st.distance > 0 ? st.distance : INFINITY;
-  const bool adaptive = st.target_error > 0 || st.target_rmse > 0;
-  const int min_n = adaptive ? std::max(1, std::min(st.min_samples, st.max_samples)) : st.samples;
-  const int max_n = adaptive ? std::max(1, st.max_samples) : st.samples;
-
-  std::vector<TexelState> state(texels);
-  std::vector<uint8_t> has_points(texels, 0);
-  if (st.denoise || st.target_rmse > 0) {
+  if (st.denoise || st.target_rmse > 0) {  // in two halves
     OcclusionMaps dn = st.denoise ? bake_denoised(surface, scene, low, g, tr, st, progress, uv_set)
                                   : bake_to_target(surface, scene, low, g, tr, st, progress, uv_set);
     dn.ao.stats.seconds = dn.bent.stats.seconds = timer.seconds();
     return dn;
   }
+  OcclusionMaps om = empty_maps(g);
+  const size_t texels = size_t(g.width) * g.height;
+  const double tfar = st.distance > 0 ? st.distance : INFINITY;
+  const bool adaptive = st.target_error > 0;
+  const int min_n = adaptive ? std::max(1, std::min(st.min_samples, st.max_samples)) : st.samples;
+  const int max_n = adaptive ? std::max(1, st.max_samples) : st.samples;
+  std::vector<TexelState> state(texels);
+  std::vector<uint8_t> has_points(texels, 0);
   const AoTracer tracer(surface, scene, g, tr, tfar, state, st.seed, &low, uv_set, st.footprint, max_n,
                         max_n > min_n ? GridOrder::Prefixes : GridOrder::Rows);
   uniform_pass(tracer, g, 0, min_n, adaptive ? "ao pilot" : "ao", progress, has_points);

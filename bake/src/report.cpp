@@ -7,11 +7,23 @@
 #include "kiln/bake/bake.h"
 #include "kiln/mesh/atomic_file.h"
 #include "kiln/mesh/error.h"
-#include "sample_allocation.h"
 
 namespace kiln {
 
 namespace {
+
+// (count, error) pairs as a report line reads them, "32: 0.0081, 64: 0.0057" with fmt "%d: %.4f".
+template <class N>
+std::string pairs_text(const std::vector<std::pair<N, double>>& pairs, const char* fmt) {
+  std::string out;
+  char buf[64];
+  for (const auto& [n, e] : pairs) {
+    std::snprintf(buf, sizeof buf, fmt, n, e);
+    out += (out.empty() ? "" : ", ") + std::string(buf);
+  }
+  return out;
+}
+
 const char* mode_name(RayMode m) {
   return m == RayMode::Extrusion ? "extrusion" : m == RayMode::FrontBack ? "front-back" : "cage";
 }
@@ -58,12 +70,8 @@ std::string report_json(const BakeResult& r, const BakeSettings& s) {
       for (const auto& [n, err] : m.convergence) c.push_back({n, err});
       e["convergence"] = c;
     }
-    if (!m.target_passes.empty()) {
-      // --target-rmse: after the pilot and each pass, [mean rays per texel, the halves' estimate].
-      nlohmann::json c = nlohmann::json::array();
-      for (const auto& [n, err] : m.target_passes) c.push_back({n, err});
-      e["target_passes"] = c;
-    }
+    // --target-rmse: after the pilot and each pass, [mean rays per texel, the halves' estimate].
+    if (!m.target_passes.empty()) e["target_passes"] = m.target_passes;
     if (const auto& d = m.denoise)
       e["denoise"] = {{"samples", {d->samples[0], d->samples[1]}},
                       {"seeds", {d->seeds[0], d->seeds[1]}},
@@ -72,10 +80,8 @@ std::string report_json(const BakeResult& r, const BakeSettings& s) {
                       {"seconds", d->seconds}};
     if (m.denoise && !m.denoise->rounds.empty()) {
       // --target-rmse with --denoise: per round, [rays per texel, estimated RMS error after].
-      nlohmann::json r = nlohmann::json::array();
-      for (const auto& [n, err] : m.denoise->rounds) r.push_back({n, err});
       e["denoise"]["target_rmse"] = s.occlusion.target_rmse;
-      e["denoise"]["rounds"] = r;
+      e["denoise"]["rounds"] = m.denoise->rounds;
     }
     if (m.primary_shared) e["shared_with"] = "primary rays";  // `rays` are the primary rays, counted once in primary_rays
     if (m.range) e["range"] = {m.range->first, m.range->second};
@@ -128,21 +134,16 @@ std::string report_table(const BakeResult& r) {
       for (const std::string& n : *m.high_normal_materials) names += (names.empty() ? "" : ", ") + n;
       out += "  " + m.name + ": the high's normal maps composited (" + names + ")\n";
     }
-    if (!m.target_passes.empty()) {
-      std::string p;
-      for (const auto& [n, err] : m.target_passes) {
-        std::snprintf(line, sizeof line, "%s%.1f: %.5f", p.empty() ? "" : ", ", n, err);
-        p += line;
-      }
-      out += "  " + m.name + " passes to the target (rays/texel: RMS error from two halves): " + p + "\n";
-    }
+    if (!m.target_passes.empty())
+      out += "  " + m.name + " passes to the target (rays/texel: RMS error from two halves): " +
+             pairs_text(m.target_passes, "%.1f: %.5f") + "\n";
     if (const auto& d = m.denoise) {
       std::snprintf(line, sizeof line,
                     "  %s denoised in %.3f s: RMS error %.5f -> %.5f, estimated from two halves of %d and %d rays\n",
                     m.name.c_str(), d->seconds, d->rms_error_before, d->rms_error_after, d->samples[0], d->samples[1]);
       out += line;
       if (!d->rounds.empty())
-        out += "  " + m.name + " rounds to the target (rays: error after): " + detail::rounds_text(d->rounds) + "\n";
+        out += "  " + m.name + " rounds to the target (rays: error after): " + pairs_text(d->rounds, "%d: %.5f") + "\n";
     }
     if (m.octaves) {
       std::snprintf(line, sizeof line, "  %s octaves after frequency clamping: mean %.2f, fewest %.2f\n", m.name.c_str(),

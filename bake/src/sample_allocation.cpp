@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 namespace kiln::detail {
 
@@ -122,16 +121,6 @@ int next_round_samples(const std::vector<std::pair<int, double>>& rounds, double
   next = std::min(next, (rounds.size() >= 2 ? 16.0 : 8.0) * n);
   next = std::clamp(std::ceil(std::max(next, 1.25 * n)), 0.0, double(max_n));
   return std::min(max_n, int(next) + (int(next) & 1));
-}
-
-std::string rounds_text(const std::vector<std::pair<int, double>>& rounds) {
-  std::string out;
-  char buf[64];
-  for (const auto& [n, e] : rounds) {
-    std::snprintf(buf, sizeof buf, "%s%d: %.5f", out.empty() ? "" : ", ", n, e);
-    out += buf;
-  }
-  return out;
 }
 
 }  // namespace kiln::detail

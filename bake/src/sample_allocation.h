@@ -3,7 +3,6 @@
 #pragma once
 
 #include <cstdint>
-#include <string>
 #include <utility>
 #include <vector>
 
@@ -51,8 +50,5 @@ std::vector<int> counts_for_halves_target(const std::vector<float>& var, const s
 // slowly than 1/sqrt(n)). At least 1.25 times the last round, at most 8 times it after one
 // round (16 after more), at most max_n, even.
 int next_round_samples(const std::vector<std::pair<int, double>>& rounds, double target, int max_n);
-
-// The rounds as a report line reads them: "32: 0.0081, 64: 0.0057".
-std::string rounds_text(const std::vector<std::pair<int, double>>& rounds);
 
 }  // namespace kiln::detail

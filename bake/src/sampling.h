@@ -33,6 +33,9 @@ inline uint32_t hash32(uint32_t x) {
   return x;
 }
 inline uint32_t hash_combine(uint32_t seed, uint32_t v) { return hash32(seed ^ (v + 0x9e3779b9U + (seed << 6) + (seed >> 2))); }
+// The seed of the second half of a bake in two halves (--denoise, --target-rmse); the first
+// half is the bake's own sequence.
+inline uint32_t second_half_seed(uint32_t seed) { return hash32(seed ^ 0xB5297A4DU); }
 
 // Sample `index` of the Owen-scrambled 2D Sobol sequence for `seed`, in [0,1)^2.
 Vec2 sobol_owen_2d(uint32_t index, uint32_t seed);

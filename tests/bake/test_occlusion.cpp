@@ -63,6 +63,18 @@ Model plane_with_wall(Model& high) {
   return low;
 }
 
+// An n x n AO bake of the plane beside the wall (high from plane_with_wall), rays D long,
+// without padding (so every texel is compared).
+BakeSettings wall_ao(const Model& high, int n, double D) {
+  BakeSettings s;
+  s.maps = {MapKind::Ao};
+  s.width = s.height = n;
+  s.padding = 0;
+  s.high = &high;
+  s.occlusion.distance = D;
+  return s;
+}
+
 // The RMS difference of map 0 of r from the analytic visibility beside the wall (the corner
 // test below, on both sides), over an n x n map.
 double wall_rmse(const BakeResult& r, int n, double D) {
@@ -119,13 +131,8 @@ TEST(Occlusion, AdaptiveSamplingStopsOpenTexelsEarlyAndMeetsTarget) {
 TEST(Occlusion, MapRmsTargetIsMetAndSpendsRaysNearTheWall) {
   Model high;
   Model low = plane_with_wall(high);
-  BakeSettings s;
-  s.maps = {MapKind::Ao};
-  s.width = s.height = 64;
-  s.padding = 0;
-  s.high = &high;
   const double D = 0.2;
-  s.occlusion.distance = D;
+  BakeSettings s = wall_ao(high, 64, D);
   s.occlusion.min_samples = 32;
   s.occlusion.max_samples = 2048;
   s.occlusion.target_rmse = 0.004;
@@ -156,13 +163,8 @@ TEST(Occlusion, MapRmsTargetIsMetAndSpendsRaysNearTheWall) {
 TEST(Occlusion, DenoisedMapRmsTargetIsReachedInRounds) {
   Model high;
   Model low = plane_with_wall(high);
-  BakeSettings s;
-  s.maps = {MapKind::Ao};
-  s.width = s.height = 64;
-  s.padding = 0;
-  s.high = &high;
   const double D = 0.2;
-  s.occlusion.distance = D;
+  BakeSettings s = wall_ao(high, 64, D);
   s.occlusion.denoise = true;
   s.occlusion.target_rmse = 0.002;
   s.occlusion.max_samples = 4096;
