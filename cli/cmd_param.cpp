@@ -135,7 +135,7 @@ Command add_param(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(1.0, 1e9))
       ->capture_default_str();
   app.add_option("--pack-rotate", args->pack_rotate,
-                 "Turns the packer may give a chart: free (16 angles), 90 (quarter turns) or none")
+                 "Turns the packer may give a chart: free (64 angles), 90 (quarter turns) or none")
       ->check(CLI::IsMember({"free", "90", "none"}))
       ->capture_default_str();
   app.add_option("--pack-effort", args->pack_effort, "Placement orders the packer tries: more is denser and slower")

@@ -358,12 +358,14 @@ struct Oriented {
 
 // The turns tried: n evenly spaced from the chart's base angle, n even so that the second half
 // are half turns of the first (exact: the conservative footprint of -p is the mirrored one).
-// None keeps the chart as it is.
+// None keeps the chart as it is. Free is 64 turns: on the reference meshes mean utilization
+// went 0.697 / 0.705 / 0.708 / 0.712 / 0.712 at 16 / 32 / 48 / 64 / 96, the packing time
+// about linearly (lab note 2026-12-22-atlas.md).
 int turns_of(PackRotation rotation) {
   switch (rotation) {
     case PackRotation::None: return 1;
     case PackRotation::Quarter: return 4;
-    default: return 16;
+    default: return 64;
   }
 }
 

@@ -43,7 +43,7 @@ struct PackResult {
 };
 
 // Every chart is rasterized conservatively (every texel it touches) at each orientation the
-// rotation mode allows (16 turns for Free, 4 for Quarter, as given for None), and placed in an
+// rotation mode allows (64 turns for Free, 4 for Quarter, as given for None), and placed in an
 // order (largest first, then effort - 1 perturbed orders, then 5 x effort promotions of the
 // chart that found no room) at the orientation and position of lowest gravity (see pack.cpp); no two footprints come closer than `padding` texels, and
 // charts nest into each other's concavities and holes. With a fixed atlas size the scale is the

@@ -139,7 +139,7 @@ TEST(Pack, TurnsStayWithinTheRotationMode) {
     o.rotation = mode;
     PackResult r = detail::pack_charts(views(charts, true), o);
     ASSERT_TRUE(r.ok);
-    double step = mode == PackRotation::Free ? M_PI / 8 : M_PI / 2;
+    double step = mode == PackRotation::Free ? M_PI / 32 : M_PI / 2;
     for (size_t i = 0; i < charts.size(); ++i) {
       if (mode == PackRotation::None) {
         EXPECT_EQ(r.angle[i], 0.0) << i;

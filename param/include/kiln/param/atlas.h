@@ -22,7 +22,7 @@ enum class AtlasMethod {
   Box,                // each triangle projected onto the cube face its normal points at
 };
 
-// Turns the packer may give a chart (`--pack-rotate free|90|none`): any of 16 evenly spaced
+// Turns the packer may give a chart (`--pack-rotate free|90|none`): any of 64 evenly spaced
 // ones, the four quarter turns, or none (charts keep the orientation their solve gave them).
 enum class PackRotate { Free, Quarter, None };
 
