@@ -85,28 +85,29 @@ void denoise_halves(ImageTexels& a, const ImageTexels& b, DenoiseGuide guide, De
   stats.rms_relative_error_before = rms_half_difference(lum_a, lum_b, lum, a.filled);
   stats.normalized_rmse_before = normalized_half_difference(lum_a, lum_b, lum, a.filled);
 
-  // The maps: every group of irradiance and lightmap with the weights of the total, in one
-  // pass (the weights are computed once per tap).
-  {
-    std::vector<float> both = flatten(a.irr), lit = flatten(a.lit);
-    const size_t c = 3 * G;
-    std::vector<float> packed(n * 2 * c);
-    for (size_t i = 0; i < n; ++i) {
-      std::copy_n(both.begin() + long(i * c), c, packed.begin() + long(2 * i * c));
-      std::copy_n(lit.begin() + long(i * c), c, packed.begin() + long(2 * i * c + c));
-    }
-    packed = denoise(packed, int(2 * c), lum, guide);
-    for (size_t i = 0; i < n; ++i) {
-      std::copy_n(packed.begin() + long(2 * i * c), c, both.begin() + long(i * c));
-      std::copy_n(packed.begin() + long(2 * i * c + c), c, lit.begin() + long(i * c));
-    }
-    unflatten(both, a.irr);
-    unflatten(lit, a.lit);
+  // The maps (every group of irradiance and lightmap with the weights of the total) and, for
+  // the error after, each half alone (its variance twice the mean's): one filter pass, whose
+  // guide weights serve all three.
+  std::vector<float> both = flatten(a.irr), lit = flatten(a.lit);
+  const size_t c = 3 * G;
+  std::vector<float> packed(n * 2 * c);
+  for (size_t i = 0; i < n; ++i) {
+    std::copy_n(both.begin() + long(i * c), c, packed.begin() + long(2 * i * c));
+    std::copy_n(lit.begin() + long(i * c), c, packed.begin() + long(2 * i * c + c));
   }
-  // The error after: each half denoised alone (its variance twice the mean's).
-  DenoiseGuide half = guide;
-  for (float& v : half.variance) v *= 2;
-  const std::vector<float> da = denoise(lum_a, 1, lum_a, half), db = denoise(lum_b, 1, lum_b, half);
+  std::vector<float> half_variance = guide.variance;
+  for (float& v : half_variance) v *= 2;
+  std::vector<std::vector<float>> d = denoise_signals({{&packed, int(2 * c), &lum, &guide.variance},
+                                                       {&lum_a, 1, &lum_a, &half_variance},
+                                                       {&lum_b, 1, &lum_b, &half_variance}},
+                                                      guide);
+  for (size_t i = 0; i < n; ++i) {
+    std::copy_n(d[0].begin() + long(2 * i * c), c, both.begin() + long(i * c));
+    std::copy_n(d[0].begin() + long(2 * i * c + c), c, lit.begin() + long(i * c));
+  }
+  unflatten(both, a.irr);
+  unflatten(lit, a.lit);
+  const std::vector<float>&da = d[1], &db = d[2];
   const std::vector<float> denoised = total_luminance(a);
   stats.rms_relative_error_after = rms_half_difference(da, db, denoised, a.filled);
   stats.normalized_rmse_after = normalized_half_difference(da, db, denoised, a.filled);

@@ -553,7 +553,7 @@ struct DenoisedAo {
   std::vector<float> ao;
   double before = 0, after = 0;
 };
-DenoisedAo denoise_halves(const std::vector<TexelState>& a, const std::vector<TexelState>& b, DenoiseGuide guide) {
+DenoisedAo denoise_halves(const std::vector<TexelState>& a, const std::vector<TexelState>& b, const DenoiseGuide& guide) {
   const size_t texels = a.size();
   std::vector<float> mean(texels, 0.0f), ha(texels, 0.0f), hb(texels, 0.0f), var(texels, 0.0f);
   for (size_t t = 0; t < texels; ++t) {
@@ -562,7 +562,7 @@ DenoisedAo denoise_halves(const std::vector<TexelState>& a, const std::vector<Te
     mean[t] = (a[t].sum + b[t].sum) / float(a[t].n + b[t].n);
     var[t] = 0.25f * (ha[t] - hb[t]) * (ha[t] - hb[t]);
   }
-  guide.variance = blur_within_objects(var, guide);
+  const std::vector<float> variance = blur_within_objects(var, guide);
   auto rms_half = [&](const std::vector<float>& x, const std::vector<float>& y) {
     double sum2 = 0;
     size_t n = 0;
@@ -578,10 +578,12 @@ DenoisedAo denoise_halves(const std::vector<TexelState>& a, const std::vector<Te
   // 0.01136), and they cost two fifths of the filter's time.
   DenoiseOptions options;
   options.levels = 3;
-  out.ao = denoise(mean, 1, mean, guide, options);
-  DenoiseGuide half = guide;
-  for (float& v : half.variance) v *= 2;
-  out.after = rms_half(denoise(ha, 1, ha, half, options), denoise(hb, 1, hb, half, options));
+  std::vector<float> half_variance = variance;
+  for (float& v : half_variance) v *= 2;
+  std::vector<std::vector<float>> d = denoise_signals(
+      {{&mean, 1, &mean, &variance}, {&ha, 1, &ha, &half_variance}, {&hb, 1, &hb, &half_variance}}, guide, options);
+  out.ao = std::move(d[0]);
+  out.after = rms_half(d[1], d[2]);
   return out;
 }
 

@@ -6,7 +6,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <string>
 
 #include "kiln/mesh/error.h"
 
@@ -14,16 +16,10 @@ namespace kiln {
 
 namespace {
 
+constexpr float kDrop = 16;  // taps whose exponent passes this (e^-16) are dropped
 constexpr double kKernel[5] = {1.0 / 16, 1.0 / 4, 3.0 / 8, 1.0 / 4, 1.0 / 16};  // B3 spline
 
-// x^p for x in [0, 1]: by squarings when p is a power of two (the default 64: six products
-// instead of a pow per tap, which was most of the filter's time).
-double power(double x, double p, int squarings) {
-  if (squarings < 0) return std::pow(x, p);
-  for (int i = 0; i < squarings; ++i) x *= x;
-  return x;
-}
-
+// k when p = 2^k (the default 64: x^p by six products), else -1 (std::pow).
 int squarings_of(double p) {
   for (int k = 0; k <= 10; ++k)
     if (p == double(1 << k)) return k;
@@ -64,77 +60,218 @@ std::vector<float> blur_within_objects(const std::vector<float>& v, const Denois
   return out;
 }
 
-std::vector<float> denoise(const std::vector<float>& values, int channels, const std::vector<float>& luminance,
-                           const DenoiseGuide& g, const DenoiseOptions& o) {
+
+namespace {
+
+// The guide in rows of floats, for a tap loop the compiler vectorizes. Positions are taken
+// relative to their bounding box's centre: a float then keeps the offset between neighbours
+// to 24 bits of the model's size, however far from the origin the model lies.
+struct FloatGuide {
+  std::vector<float> px, py, pz, nx, ny, nz;
+  explicit FloatGuide(const DenoiseGuide& g) {
+    const size_t n = g.position.size();
+    Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i < n; ++i)
+      if (g.object[i] >= 0) lo = min(lo, g.position[i]), hi = max(hi, g.position[i]);
+    const Vec3 c = lo.x <= hi.x ? (lo + hi) * 0.5 : Vec3{0, 0, 0};
+    for (std::vector<float>* v : {&px, &py, &pz, &nx, &ny, &nz}) v->resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      if (g.object[i] < 0) continue;
+      const Vec3 q = g.position[i] - c;
+      px[i] = float(q.x), py[i] = float(q.y), pz[i] = float(q.z);
+      nx[i] = float(g.normal[i].x), ny[i] = float(g.normal[i].y), nz[i] = float(g.normal[i].z);
+    }
+  }
+};
+
+// e^-e for e in [0, 17], branch-free (std::exp is a call, which keeps the loop scalar): 2^t with
+// t = -e log2(e) split into round(t) and a remainder in [-1/2, 1/2], whose power of two is its
+// Taylor series to the 6th term (relative error below 3e-6, far inside what a weight needs).
+inline float exp_neg(float e) {
+  const float t = -e * 1.44269504f;
+  const int i = int(t + 32.5f) - 32;  // round(t) for t > -32
+  const float f = (t - float(i)) * 0.693147181f;
+  const float p = 1 + f * (1 + f * (0.5f + f * (1.0f / 6 + f * (1.0f / 24 + f * (1.0f / 120 + f * (1.0f / 720))))));
+  return p * std::bit_cast<float>(int32_t(uint32_t(i + 127) << 23));
+}
+
+// One tap along a row: texel p = row + x against q = qrow + x.
+struct TapRow {
+  const int32_t* obj;
+  const FloatGuide& f;
+  size_t row, qrow;
+  float inv_p, k, normal_power;
+};
+
+// The tap's guide weight k e^-d (n.n')^power per texel of the row (0 for texels of other
+// objects, uncovered ones, and taps whose position exponent d already drops them), and d.
+// Compiled per normal power (by Squarings products, the default 64 = 2^6, or by std::pow) so
+// that the loop has no branch and vectorizes.
+template <int Squarings>
+void guide_weights(const TapRow& t, int x0, int x1, float* __restrict w, float* __restrict d) {
+  // Raw pointers, so that the stores cannot alias the vectors' own pointers.
+  const float *__restrict px = t.f.px.data(), *__restrict py = t.f.py.data(), *__restrict pz = t.f.pz.data();
+  const float *__restrict nx = t.f.nx.data(), *__restrict ny = t.f.ny.data(), *__restrict nz = t.f.nz.data();
+  const int32_t* __restrict obj = t.obj;
+  const size_t row = t.row, qrow = t.qrow;
+  const float inv_p = t.inv_p, k = t.k;
+  for (int x = x0; x < x1; ++x) {
+    const size_t p = row + x, q = qrow + x;
+    const float ddx = px[q] - px[p], ddy = py[q] - py[p], ddz = pz[q] - pz[p];
+    const float e = (ddx * ddx + ddy * ddy + ddz * ddz) * inv_p;
+    float cn = std::max(0.0f, nx[p] * nx[q] + ny[p] * ny[q] + nz[p] * nz[q]);
+    if constexpr (Squarings >= 0) {
+      for (int s = 0; s < Squarings; ++s) cn *= cn;
+    } else {
+      cn = float(std::pow(double(cn), double(t.normal_power)));
+    }
+    const bool keep = (obj[p] >= 0) & (obj[q] == obj[p]) & (e <= kDrop);
+    const float weight = k * exp_neg(std::min(e, kDrop + 1)) * cn;
+    w[x] = keep ? weight : 0.0f;
+    d[x] = e;
+  }
+}
+
+// One signal's weights for the tap: the guide's, times the value term e^-v with
+// v = (l_q - l_p)^2 / (sigma^2 (var_p + var_q)); dropped where d + v passes kDrop.
+void value_weights(const float* __restrict gw, const float* __restrict d, const float* __restrict lum,
+                   const float* __restrict var, size_t row, size_t qrow, float vs2, int x0, int x1,
+                   float* __restrict w) {
+  for (int x = x0; x < x1; ++x) {
+    const size_t p = row + x, q = qrow + x;
+    const float dl = lum[q] - lum[p];
+    const float v = dl * dl / (vs2 * (var[p] + var[q]) + 1e-30f);
+    const float weight = gw[x] * exp_neg(std::min(v, kDrop + 1));
+    w[x] = d[x] + v <= kDrop ? weight : 0.0f;
+  }
+}
+
+// A signal while it is filtered: its values, luminance and variance at the current level and
+// the next, and the row's sums.
+struct SignalState {
+  int channels;
+  bool valued;
+  std::vector<float> cur, next, lum, lum_next, var, var_next;
+};
+
+void copy_row(SignalState& s, size_t row, int W) {
+  const size_t C = size_t(s.channels);
+  std::copy_n(s.cur.begin() + long(row * C), size_t(W) * C, s.next.begin() + long(row * C));
+  std::copy_n(s.lum.begin() + long(row), W, s.lum_next.begin() + long(row));
+  if (s.valued) std::copy_n(s.var.begin() + long(row), W, s.var_next.begin() + long(row));
+}
+
+}  // namespace
+
+std::vector<std::vector<float>> denoise_signals(const std::vector<DenoiseSignal>& signals, const DenoiseGuide& g,
+                                                const DenoiseOptions& o) {
   const size_t n = size_t(g.width) * g.height;
-  if (g.position.size() != n || g.normal.size() != n || g.object.size() != n || luminance.size() != n ||
-      values.size() != n * size_t(channels) || (!g.variance.empty() && g.variance.size() != n))
-    throw Error("denoise: the values, luminance and guide must all be " + std::to_string(g.width) + "x" +
-                std::to_string(g.height) + " texels");
+  const std::string size = std::to_string(g.width) + "x" + std::to_string(g.height) + " texels";
+  if (g.position.size() != n || g.normal.size() != n || g.object.size() != n)
+    throw Error("denoise: the guide must be " + size);
+  std::vector<SignalState> state;
+  for (const DenoiseSignal& sg : signals) {
+    if (!sg.values || !sg.luminance || sg.channels < 1 || sg.values->size() != n * size_t(sg.channels) ||
+        sg.luminance->size() != n || (sg.variance && !sg.variance->empty() && sg.variance->size() != n))
+      throw Error("denoise: the values, luminance and variance must all be " + size);
+    SignalState st{sg.channels, sg.variance && !sg.variance->empty(), *sg.values, {}, *sg.luminance, {}, {}, {}};
+    st.next.resize(st.cur.size()), st.lum_next.resize(n);
+    if (st.valued) st.var = *sg.variance, st.var_next.resize(n);
+    state.push_back(std::move(st));
+  }
   const double texel = texel_world_size(g);
-  std::vector<float> cur = values, next(values.size());
-  std::vector<float> lum = luminance, lum_next(n);
-  std::vector<float> var = g.variance, var_next(var.size());
-  const bool valued = !var.empty();
+  const FloatGuide f(g);
+  const int32_t* obj = g.object.data();
+  const int W = g.width;
   const int squarings = squarings_of(o.normal_power);
+  const float vs2 = float(o.value_sigma * o.value_sigma);
   for (int level = 0; level < o.levels; ++level) {
     const int step = 1 << level;
     const double sp = o.position_sigma * step * texel;
-    const double inv_p = sp > 0 ? 1 / (2 * sp * sp) : 0;
-    const double vs2 = o.value_sigma * o.value_sigma;
+    const float inv_p = float(sp > 0 ? 1 / (2 * sp * sp) : 0);
     tbb::parallel_for(0, g.height, [&](int y) {
-      std::vector<double> sum(static_cast<size_t>(channels), 0.0);
-      for (int x = 0; x < g.width; ++x) {
-        const size_t p = size_t(y) * g.width + x;
-        if (g.object[p] < 0) {
-          for (int c = 0; c < channels; ++c) next[p * channels + c] = cur[p * channels + c];
-          lum_next[p] = lum[p];
-          if (valued) var_next[p] = var[p];
-          continue;
-        }
-        std::fill(sum.begin(), sum.end(), 0.0);
-        double wsum = 0, lsum = 0, vsum = 0;
-        for (int dy = -2; dy <= 2; ++dy) {
-          const int qy = y + dy * step;
-          if (qy < 0 || qy >= g.height) continue;
-          for (int dx = -2; dx <= 2; ++dx) {
-            const int qx = x + dx * step;
-            if (qx < 0 || qx >= g.width) continue;
-            const size_t q = size_t(qy) * g.width + qx;
-            if (g.object[q] != g.object[p]) continue;
-            double w = kKernel[dx + 2] * kKernel[dy + 2];
-            if (q != p) {
-              // One exponential for the position and value terms; taps whose exponent already
-              // makes them negligible (e^-16) are skipped before the rest.
-              const Vec3 d = g.position[q] - g.position[p];
-              double e = dot(d, d) * inv_p;
-              if (e > 16) continue;
-              const double cn = dot(g.normal[p], g.normal[q]);
-              if (!(cn > 0)) continue;
-              if (valued) {
-                const double dl = double(lum[q]) - lum[p];
-                e += dl * dl / (vs2 * (double(var[p]) + var[q]) + 1e-30);
-                if (e > 16) continue;
-              }
-              w *= std::exp(-e) * power(cn, o.normal_power, squarings);
-              if (!(w > 0)) continue;
+      const size_t row = size_t(y) * W;
+      if (std::all_of(obj + row, obj + row + W, [](int32_t id) { return id < 0; })) {
+        for (SignalState& s : state) copy_row(s, row, W);
+        return;
+      }
+      // Per signal and texel of the row: the summed weights, weighted values, luminance and
+      // variance.
+      const size_t S = state.size();
+      std::vector<float> gw(W), d(W), w(W);
+      std::vector<std::vector<float>> wsum(S, std::vector<float>(W, 0.0f)), lsum = wsum, vsum = wsum, sum(S);
+      for (size_t i = 0; i < S; ++i) sum[i].assign(size_t(W) * state[i].channels, 0.0f);
+      for (int dy = -2; dy <= 2; ++dy) {
+        const int qy = y + dy * step;
+        if (qy < 0 || qy >= g.height) continue;
+        for (int dx = -2; dx <= 2; ++dx) {
+          const int off = dx * step;
+          const int x0 = std::max(0, -off), x1 = std::min(W, W - off);
+          const size_t qrow = size_t(qy) * W + off;  // q = qrow + x
+          const float k = float(kKernel[dx + 2] * kKernel[dy + 2]);
+          const bool centre = dx == 0 && dy == 0;
+          if (centre) {
+            // The texel itself: the kernel's weight alone.
+            for (int x = x0; x < x1; ++x) gw[x] = obj[row + x] >= 0 ? k : 0.0f;
+          } else {
+            const TapRow t{obj, f, row, qrow, inv_p, k, float(o.normal_power)};
+            if (squarings == 6) guide_weights<6>(t, x0, x1, gw.data(), d.data());
+            else guide_weights<-1>(t, x0, x1, gw.data(), d.data());
+          }
+          for (size_t i = 0; i < S; ++i) {
+            SignalState& s = state[i];
+            const float* wi = gw.data();
+            if (s.valued && !centre) {
+              value_weights(gw.data(), d.data(), s.lum.data(), s.var.data(), row, qrow, vs2, x0, x1, w.data());
+              wi = w.data();
             }
-            wsum += w;
-            for (int c = 0; c < channels; ++c) sum[size_t(c)] += w * cur[q * channels + c];
-            lsum += w * lum[q];
-            if (valued) vsum += w * w * var[q];
+            float *ws = wsum[i].data(), *ls = lsum[i].data(), *vs = vsum[i].data();
+            const float *lum = s.lum.data(), *var = s.var.data();
+            for (int x = x0; x < x1; ++x) ws[x] += wi[x], ls[x] += wi[x] * lum[qrow + x];
+            if (s.valued)
+              for (int x = x0; x < x1; ++x) vs[x] += wi[x] * wi[x] * var[qrow + x];
+            const size_t C = size_t(s.channels);
+            float* sm = sum[i].data();
+            const float* cur = s.cur.data();
+            if (C == 1)
+              for (int x = x0; x < x1; ++x) sm[x] += wi[x] * cur[qrow + x];
+            else
+              for (int x = x0; x < x1; ++x)
+                for (size_t c = 0; c < C; ++c) sm[size_t(x) * C + c] += wi[x] * cur[(qrow + x) * C + c];
           }
         }
-        for (int c = 0; c < channels; ++c) next[p * channels + c] = float(sum[size_t(c)] / wsum);
-        lum_next[p] = float(lsum / wsum);
-        if (valued) var_next[p] = float(vsum / (wsum * wsum));
+      }
+      for (size_t i = 0; i < S; ++i) {
+        SignalState& s = state[i];
+        const size_t C = size_t(s.channels);
+        for (int x = 0; x < W; ++x) {
+          const size_t p = row + x;
+          if (obj[p] < 0) {
+            for (size_t c = 0; c < C; ++c) s.next[p * C + c] = s.cur[p * C + c];
+            s.lum_next[p] = s.lum[p];
+            if (s.valued) s.var_next[p] = s.var[p];
+            continue;
+          }
+          for (size_t c = 0; c < C; ++c) s.next[p * C + c] = sum[i][size_t(x) * C + c] / wsum[i][x];
+          s.lum_next[p] = lsum[i][x] / wsum[i][x];
+          if (s.valued) s.var_next[p] = vsum[i][x] / (wsum[i][x] * wsum[i][x]);
+        }
       }
     });
-    std::swap(cur, next);
-    std::swap(lum, lum_next);
-    std::swap(var, var_next);
+    for (SignalState& s : state) {
+      std::swap(s.cur, s.next);
+      std::swap(s.lum, s.lum_next);
+      std::swap(s.var, s.var_next);
+    }
   }
-  return cur;
+  std::vector<std::vector<float>> out;
+  for (SignalState& s : state) out.push_back(std::move(s.cur));
+  return out;
+}
+
+std::vector<float> denoise(const std::vector<float>& values, int channels, const std::vector<float>& luminance,
+                           const DenoiseGuide& g, const DenoiseOptions& o) {
+  return std::move(denoise_signals({{&values, channels, &luminance, &g.variance}}, g, o)[0]);
 }
 
 }  // namespace kiln

@@ -131,6 +131,40 @@ TEST(Denoise, ChannelsShareTheWeightsOfTheLuminance) {
   }
 }
 
+TEST(Denoise, SignalsFilteredTogetherAreEachFilteredAlone) {
+  // A map and its two halves in one pass, the guide's weights shared: bit for bit what three
+  // calls give, with and without value weights and for several channels.
+  DenoiseGuide g = plane();
+  const size_t n = size_t(kSize) * kSize;
+  std::vector<float> a = noisy(std::vector<float>(n, 1.0f), 0.1, 5), b = noisy(std::vector<float>(n, 1.0f), 0.2, 6);
+  std::vector<float> two(2 * n), var(n, 0.01f), none;
+  for (size_t i = 0; i < n; ++i) two[2 * i] = a[i], two[2 * i + 1] = b[i];
+  std::vector<std::vector<float>> d = denoise_signals({{&a, 1, &a, &var}, {&two, 2, &b, &var}, {&b, 1, &b, &none}}, g);
+  ASSERT_EQ(d.size(), 3u);
+  DenoiseGuide valued = g;
+  valued.variance = var;
+  EXPECT_EQ(d[0], denoise(a, 1, a, valued));
+  EXPECT_EQ(d[1], denoise(two, 2, b, valued));
+  EXPECT_EQ(d[2], denoise(b, 1, b, g));
+}
+
+TEST(Denoise, FarFromTheOriginFiltersAsAtIt) {
+  // Positions millions of units from the origin, where floats are 0.25 apart, with texels 1 and
+  // 1e-3 units apart: the filter works on offsets from the guide's centre, so the far copy
+  // filters as the near one (taken as raw floats, it fails).
+  for (double texel : {1.0, 1e-3}) {
+    DenoiseGuide near = plane(), far = plane();
+    for (size_t i = 0; i < near.position.size(); ++i) {
+      near.position[i] = near.position[i] * texel;
+      far.position[i] = near.position[i] + Vec3{1e6, -2e6, 3e6};
+    }
+    std::vector<float> in = noisy(std::vector<float>(near.position.size(), 1.0f), 0.1, 7);
+    std::vector<float> a = denoise(in, 1, in, near), b = denoise(in, 1, in, far);
+    EXPECT_LT(rms(a, b), 1e-4) << texel;
+    EXPECT_LT(rms(b, std::vector<float>(in.size(), 1.0f)), rms(in, std::vector<float>(in.size(), 1.0f)) / 5) << texel;
+  }
+}
+
 TEST(Denoise, SizesThatDisagreeThrow) {
   DenoiseGuide g = plane();
   std::vector<float> v(10, 0.0f);
@@ -138,6 +172,9 @@ TEST(Denoise, SizesThatDisagreeThrow) {
   std::vector<float> ok(size_t(kSize) * kSize, 0.0f);
   g.variance.assign(3, 0.0f);
   EXPECT_THROW(denoise(ok, 1, ok, g), Error);
+  std::vector<float> short_variance(5, 0.0f);
+  EXPECT_THROW(denoise_signals({{&ok, 1, &ok, &short_variance}}, plane()), Error);
+  EXPECT_THROW(denoise_signals({{&ok, 2, &ok, nullptr}}, plane()), Error);
 }
 
 }  // namespace

@@ -47,4 +47,19 @@ std::vector<float> blur_within_objects(const std::vector<float>& values, const D
 std::vector<float> denoise(const std::vector<float>& values, int channels, const std::vector<float>& luminance,
                            const DenoiseGuide& guide, const DenoiseOptions& options = {});
 
+// One array to filter: `channels` floats per texel, the luminance its weights compare and that
+// luminance's variance (null or empty: no value weight). The guide's own variance is not used.
+struct DenoiseSignal {
+  const std::vector<float>* values = nullptr;
+  int channels = 1;
+  const std::vector<float>* luminance = nullptr;
+  const std::vector<float>* variance = nullptr;
+};
+
+// Several signals over one guide, each filtered exactly as denoise() would filter it alone:
+// the guide's part of each tap's weight (positions, normals, objects) is computed once for all
+// of them, which is most of the filter's work (a map and its two halves, say).
+std::vector<std::vector<float>> denoise_signals(const std::vector<DenoiseSignal>& signals, const DenoiseGuide& guide,
+                                                const DenoiseOptions& options = {});
+
 }  // namespace kiln
