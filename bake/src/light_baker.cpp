@@ -1149,6 +1149,15 @@ void run_pilot(const BakeContext& cx, BakePlan& plan, double setup_seconds) {
   small.width = pw, small.height = ph;
   LightBakeSettings sst = cx.st;
   sst.width = pw, sst.height = ph;
+  // A denoised target: the filter, a fixed number of texels wide, does less at the pilot's
+  // size, where charts are a few texels across; the error before denoising is the same at both
+  // sizes. Measured on both bench scenes (crate and grazing, 256²–1024² against 64² and 128²
+  // pilots): at the bake's size the denoised error is the pilot's times k^-0.5 at 16 samples
+  // and about k^-0.4 from 100 on (k the linear size ratio). The pilot aims at the target
+  // times k^0.45: its rays then came within -22..+25 % of the bake's in 22 cases
+  // (bench/results/2026-12-22-error-targets.md), against +69..+235 % aiming at the target.
+  if (sst.denoise && sst.target_rmse > 0)
+    sst.target_rmse *= std::pow(double(plan.width) * plan.height / (double(pw) * ph), 0.45 / 2);
   // Shown as its own stage; cancelling still works through the caller's callback.
   sst.progress = cx.st.progress ? ProgressFn([&](std::string_view, double f) { cx.st.progress("pilot", f); })
                                 : ProgressFn();

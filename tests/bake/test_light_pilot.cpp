@@ -55,6 +55,22 @@ TEST(LightPilot, PredictsTheRaysOfEachPassWithinAQuarter) {
   }
 }
 
+TEST(LightPilot, PredictsADenoisedTargetsRaysWithinAQuarter) {
+  // The pilot's filter works on charts a quarter as wide, so it aims at the target corrected
+  // for the size (light_baker.cpp). Targets of one round (16 samples) and of three: measured
+  // +0 % and +12 %; aiming at the target itself the pilot predicted +58 % and +265 %.
+  Scene scene = crate();
+  for (double target : {0.002, 0.001}) {
+    LightBakeSettings s = settings(256, 4);
+    s.denoise = true;
+    s.target_rmse = target;
+    LightBakeResult r = bake_lighting(scene, s);
+    ASSERT_TRUE(r.plan.piloted);
+    EXPECT_LE(r.denoise.normalized_rmse_after, target);
+    EXPECT_LT(std::fabs(off(r.plan.estimated_rays, r.rays)), 0.25) << target << ": " << r.plan.estimated_rays << " vs " << r.rays;
+  }
+}
+
 TEST(LightPilot, APlanIsTheEstimateItsBakeMakes) {
   Scene scene = crate();
   LightBakeSettings s = settings(256, 2);
