@@ -11,6 +11,7 @@
 #include <string>
 
 #include "kiln/mesh/error.h"
+#include "seam_partners.h"
 
 namespace kiln {
 
@@ -146,6 +147,21 @@ void value_weights(const float* __restrict gw, const float* __restrict d, const 
   }
 }
 
+// A seam partner's guide weight (seam_partners.h): the kernel's weight of a tap beside the
+// centre, with the position and normal terms of any tap; 0 where the position term drops it.
+constexpr float kSeamKernel = float(3.0 / 8 * 1.0 / 4);
+float seam_weight(const FloatGuide& f, size_t p, size_t q, float inv_p, float normal_power, int squarings, float& e) {
+  const float ddx = f.px[q] - f.px[p], ddy = f.py[q] - f.py[p], ddz = f.pz[q] - f.pz[p];
+  e = (ddx * ddx + ddy * ddy + ddz * ddz) * inv_p;
+  if (e > kDrop) return 0;
+  float cn = std::max(0.0f, f.nx[p] * f.nx[q] + f.ny[p] * f.ny[q] + f.nz[p] * f.nz[q]);
+  if (squarings >= 0)
+    for (int s = 0; s < squarings; ++s) cn *= cn;
+  else
+    cn = float(std::pow(double(cn), double(normal_power)));
+  return kSeamKernel * exp_neg(e) * cn;
+}
+
 // A signal while it is filtered: its values, luminance and variance at the current level and
 // the next, and the row's sums.
 struct SignalState {
@@ -181,6 +197,7 @@ std::vector<std::vector<float>> denoise_signals(const std::vector<DenoiseSignal>
   }
   const double texel = texel_world_size(g);
   const FloatGuide f(g);
+  const detail::SeamPartners seams = o.seams ? detail::seam_partners(g, texel) : detail::SeamPartners{};
   const int32_t* obj = g.object.data();
   const int W = g.width;
   const int squarings = squarings_of(o.normal_power);
@@ -241,6 +258,34 @@ std::vector<std::vector<float>> denoise_signals(const std::vector<DenoiseSignal>
           }
         }
       }
+      // Seam partners lie about a texel away, the first level's spacing; at the coarser levels
+      // they would be as close as the texel's own value is, and weighed as a neighbour they
+      // took weight from the independent taps (a plane cut by a seam: its border's error rose
+      // 1.7x at five levels). Carrying each level's taps across the seam is not done.
+      if (!seams.empty() && level == 0)
+        for (int x = 0; x < W; ++x) {
+          const size_t p = row + x;
+          for (uint32_t j = seams.start[p]; j < seams.start[p + 1]; ++j) {
+            const size_t q = seams.index[j];
+            float e = 0;
+            const float gq = seam_weight(f, p, q, inv_p, float(o.normal_power), squarings, e);
+            if (!(gq > 0)) continue;
+            for (size_t i = 0; i < S; ++i) {
+              SignalState& s = state[i];
+              float w = gq;
+              if (s.valued) {
+                const float dl = s.lum[q] - s.lum[p];
+                const float v = dl * dl / (vs2 * (s.var[p] + s.var[q]) + 1e-30f);
+                if (e + v > kDrop) continue;
+                w *= exp_neg(v);
+              }
+              wsum[i][x] += w, lsum[i][x] += w * s.lum[q];
+              if (s.valued) vsum[i][x] += w * w * s.var[q];
+              const size_t C = size_t(s.channels);
+              for (size_t c = 0; c < C; ++c) sum[i][size_t(x) * C + c] += w * s.cur[q * C + c];
+            }
+          }
+        }
       for (size_t i = 0; i < S; ++i) {
         SignalState& s = state[i];
         const size_t C = size_t(s.channels);

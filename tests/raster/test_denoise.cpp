@@ -165,6 +165,59 @@ TEST(Denoise, FarFromTheOriginFiltersAsAtIt) {
   }
 }
 
+// A plane 64 units wide cut at x = 32 into two charts packed far apart in a 160-texel-wide
+// texture (columns 0..31 and 120..151): on the surface column 31 meets column 120, in the
+// texture they are 89 texels apart, beyond the widest level's reach (2 x 16).
+DenoiseGuide seam_plane() {
+  DenoiseGuide g;
+  g.width = 160, g.height = kSize;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const bool a = x < 32, b = x >= 120 && x < 152;
+      g.position.push_back({a ? double(x) : b ? double(x - 88) : 0.0, double(y), 0});
+      g.normal.push_back({0, 0, 1});
+      g.object.push_back(a || b ? 0 : -1);
+    }
+  return g;
+}
+
+TEST(Denoise, TexelsAcrossAUvSeamFilterTogether) {
+  // Chart A holds 0, chart B 1 (no value weight): with seams, A's seam column takes some of
+  // B's value, as its neighbours on the surface; without, none reaches it.
+  DenoiseGuide g = seam_plane();
+  std::vector<float> v(g.object.size(), 0.0f);
+  for (size_t i = 0; i < v.size(); ++i)
+    if (i % 160 >= 120) v[i] = 1.0f;
+  DenoiseOptions with, without;
+  without.seams = false;
+  std::vector<float> a = denoise(v, 1, v, g, with), b = denoise(v, 1, v, g, without);
+  for (int y = 8; y < kSize - 8; ++y) {
+    EXPECT_GT(a[size_t(y) * 160 + 31], 0.05f) << y;
+    EXPECT_LT(a[size_t(y) * 160 + 120], 0.95f) << y;
+    EXPECT_EQ(b[size_t(y) * 160 + 31], 0.0f) << y;
+    EXPECT_EQ(a[size_t(y) * 160 + 16], 0.0f) << y;  // far from the seam, as without
+  }
+}
+
+TEST(Denoise, ASeamsBorderIsLessNoisyWithItsPartners) {
+  // Three levels, as AO filters: the two border columns each side of the seam.
+  DenoiseGuide g = seam_plane();
+  const size_t n = g.object.size();
+  std::vector<float> in = noisy(std::vector<float>(n, 1.0f), 0.1, 8);
+  g.variance.assign(n, 0.01f);
+  DenoiseOptions with, without;
+  with.levels = without.levels = 3;
+  without.seams = false;
+  std::vector<float> a = denoise(in, 1, in, g, with), b = denoise(in, 1, in, g, without);
+  double ea = 0, eb = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x : {30, 31, 120, 121}) {
+      const size_t i = size_t(y) * 160 + x;
+      ea += (a[i] - 1.0) * (a[i] - 1.0), eb += (b[i] - 1.0) * (b[i] - 1.0);
+    }
+  EXPECT_LT(ea, 0.95 * eb);  // measured: 0.0477 against 0.0522
+}
+
 TEST(Denoise, SizesThatDisagreeThrow) {
   DenoiseGuide g = plane();
   std::vector<float> v(10, 0.0f);

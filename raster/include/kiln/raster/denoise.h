@@ -5,7 +5,8 @@
 // the G-buffer knows of the two texels: their surface positions (a texel of another chart packed
 // next to this one lies elsewhere on the surface, so it never mixes in unless the two meet in
 // 3D), their normals (a crease stops the filter), their object, and their values against the
-// noise the two estimates carry (a shadow edge stops it).
+// noise the two estimates carry (a shadow edge stops it). Texels on either side of a UV seam,
+// apart in the texture but side by side on the surface, filter together.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +29,12 @@ struct DenoiseOptions {
   double position_sigma = 1.0;   // in texel sizes per step: neighbours this far in 3D weigh e^-1/2
   double normal_power = 64;      // weight max(0, n.n')^p
   double value_sigma = 4.0;      // in standard deviations of the two values' difference
+  // Texels that meet across a UV seam filter together: at the first level a border texel also
+  // takes the texels of the same object within 1.5 texel sizes of it on the surface that lie
+  // outside its 5x5 neighbourhood (the other chart's border; at most four), weighted as a tap
+  // beside the centre with the same position, normal and value terms. Coarser levels then
+  // carry what crossed.
+  bool seams = true;
 };
 
 // The world size of one texel: the median distance between horizontally adjacent covered
