@@ -5,9 +5,11 @@
 #include "pack.h"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <numeric>
+#include <tuple>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -165,28 +167,44 @@ Mask make_mask(const std::vector<Vec2>& pts, const std::vector<std::array<uint32
   Vec2 origin{std::floor(lx), std::floor(ly)};
   int w = int(std::floor(hx) - origin.x) + 1, h = int(std::floor(hy) - origin.y) + 1;
   BitRows core(w, h);
-  std::vector<std::pair<int, double>> crossings;  // (row, x) where the row's center line crosses
-  for (const auto& e : edges) {
-    Vec2 p = pts[e[0]] - origin, q = pts[e[1]] - origin;
-    if (q.y < p.y) std::swap(p, q);
-    int r0 = std::max(0, int(std::floor(p.y))), r1 = std::min(h - 1, int(std::floor(q.y)));
-    for (int r = r0; r <= r1; ++r) {
-      double xa = INFINITY, xb = -INFINITY;
-      clip_to_slab(p, q, r, xa, xb);
-      if (xa <= xb) core.set(r, std::max(0, int(std::floor(xa))), std::min(w - 1, int(std::floor(xb))));
-      double yc = r + 0.5;  // half-open [p.y, q.y): a vertex on the line counts once
-      if (p.y <= yc && yc < q.y) crossings.push_back({r, p.x + (yc - p.y) * (q.x - p.x) / (q.y - p.y)});
+  // Where each row's center line crosses the boundary, bucketed by row (a counting sort: one
+  // sort of (row, x) pairs was a third of the masks' time), then sorted along each row.
+  std::vector<uint32_t> row_start(size_t(h) + 1, 0);
+  std::vector<double> crossings;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<uint32_t> fill;
+    if (pass == 1) {
+      for (int r = 0; r < h; ++r) row_start[size_t(r) + 1] += row_start[size_t(r)];
+      crossings.resize(row_start[size_t(h)]);
+      fill.assign(row_start.begin(), row_start.end() - 1);
+    }
+    for (const auto& e : edges) {
+      Vec2 p = pts[e[0]] - origin, q = pts[e[1]] - origin;
+      if (q.y < p.y) std::swap(p, q);
+      int r0 = std::max(0, int(std::floor(p.y))), r1 = std::min(h - 1, int(std::floor(q.y)));
+      for (int r = r0; r <= r1; ++r) {
+        double yc = r + 0.5;  // half-open [p.y, q.y): a vertex on the line counts once
+        const bool crosses = p.y <= yc && yc < q.y;
+        if (pass == 0) {
+          double xa = INFINITY, xb = -INFINITY;
+          clip_to_slab(p, q, r, xa, xb);
+          if (xa <= xb) core.set(r, std::max(0, int(std::floor(xa))), std::min(w - 1, int(std::floor(xb))));
+          row_start[size_t(r) + 1] += crosses;
+        } else if (crosses) {
+          crossings[fill[size_t(r)]++] = p.x + (yc - p.y) * (q.x - p.x) / (q.y - p.y);
+        }
+      }
     }
   }
-  std::sort(crossings.begin(), crossings.end());
-  for (size_t i = 0; i + 1 < crossings.size(); i += 2) {
-    if (crossings[i + 1].first != crossings[i].first) {  // odd count on a row (rounding): skip one
-      --i;
-      continue;
+  for (int r = 0; r < h; ++r) {
+    auto first = crossings.begin() + long(row_start[size_t(r)]), last = crossings.begin() + long(row_start[size_t(r) + 1]);
+    std::sort(first, last);
+    // An odd count on a row (rounding) drops its last crossing.
+    for (auto c = first; c + 1 < last; c += 2) {
+      // Texel x has its center x + 1/2 in [xa, xb].
+      int a = int(std::ceil(*c - 0.5)), b = int(std::floor(*(c + 1) - 0.5));
+      if (a <= b) core.set(r, std::max(a, 0), std::min(b, w - 1));
     }
-    // Texel x has its center x + 1/2 in [xa, xb].
-    int a = int(std::ceil(crossings[i].second - 0.5)), b = int(std::floor(crossings[i + 1].second - 0.5));
-    if (a <= b) core.set(crossings[i].first, std::max(a, 0), std::min(b, w - 1));
   }
   return mask_of(core, origin);
 }
@@ -393,6 +411,44 @@ std::vector<std::vector<Oriented>> make_masks(const std::vector<PackChart>& char
   return out;
 }
 
+// Where one chart goes: its turn k (-1: nowhere) and the texel of its mask's corner.
+struct Placement {
+  double cost = INFINITY;  // the footprint's centre of mass row there
+  int x = 0, y = 0, k = -1;
+  bool before(const Placement& o) const {  // lower, then further left, then the earlier turn
+    return std::tie(cost, x, k) < std::tie(o.cost, o.x, o.k);
+  }
+};
+
+// Every turn's first fit in scan order, the turns searched in parallel (the atlas is only read),
+// and the lowest centre of mass kept. The best cost found so far is shared to cut the others'
+// searches short: a turn whose centre could only lie lower than it is skipped, which never
+// drops the winner, so the result does not depend on the threads.
+Placement best_placement(const Atlas& atlas, const std::vector<Oriented>& turns, int width, int height) {
+  std::atomic<double> bound{INFINITY};
+  std::vector<Placement> found(turns.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, turns.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k != r.end(); ++k) {
+      const Mask& m = turns[k].mask;
+      if (m.w > width || m.h > height) continue;
+      const double b = bound.load(std::memory_order_relaxed);
+      if (m.center_y > b) continue;
+      // Rows from which the centre would lie below the bound cannot win.
+      const int limit = std::isinf(b) ? height : std::min(height, int(b - m.center_y) + 1 + m.h);
+      int x, y;
+      if (!atlas.find(m, x, y, limit)) continue;
+      found[k] = {y + m.center_y, x, y, int(k)};
+      double cur = bound.load(std::memory_order_relaxed);
+      while (found[k].cost < cur && !bound.compare_exchange_weak(cur, found[k].cost, std::memory_order_relaxed)) {
+      }
+    }
+  });
+  Placement best;
+  for (const Placement& p : found)
+    if (p.k >= 0 && (best.k < 0 || p.before(best))) best = p;
+  return best;
+}
+
 // Places every chart in `order` into width x height at one scale: each at the first position in
 // scan order that fits, at the turn whose footprint's center of mass then lies lowest (a
 // gravity rule: it settles charts into the hollows the others left, where lowest-top favours
@@ -404,21 +460,8 @@ bool pack_at(const std::vector<std::vector<Oriented>>& masks, const std::vector<
   result.angle.assign(masks.size(), 0);
   result.offset.assign(masks.size(), {});
   for (uint32_t i : order) {
-    int best_x = 0, best_y = 0, best_k = -1;
-    double best_cost = 0;
-    for (int k = 0; k < int(masks[i].size()); ++k) {
-      const Mask& m = masks[i][k].mask;
-      if (m.w > width || m.h > height) continue;
-      // A turn whose best possible center (at row 0) is not lower cannot win; nor can one whose
-      // top row would have to start lower than the best cost allows.
-      if (best_k >= 0 && m.center_y >= best_cost) continue;
-      int limit = best_k < 0 ? height : std::min(height, int(best_cost - m.center_y) + 1 + m.h);
-      int x, y;
-      if (!atlas.find(m, x, y, limit)) continue;
-      double cost = y + m.center_y;
-      if (best_k < 0 || cost < best_cost || (cost == best_cost && x < best_x))
-        best_x = x, best_y = y, best_k = k, best_cost = cost;
-    }
+    const Placement best_place = best_placement(atlas, masks[i], width, height);
+    const int best_x = best_place.x, best_y = best_place.y, best_k = best_place.k;
     if (best_k < 0) {
       if (failed) *failed = i;
       return false;
