@@ -13,6 +13,8 @@ packages=(
   libjs-three chromium
   # xxHash: the content hashes of kiln batch's stamps.
   libxxhash-dev
+  # libdeflate: bench/deflate_bench only (zlib against libdeflate on the PNG writer's bytes).
+  libdeflate-dev
   # A one-node Slurm that the farm tests (ctest -L slurm) start on this machine: kiln submit
   # submits job arrays to it (tests/slurm/).
   slurm-wlm munge
