@@ -46,7 +46,8 @@ struct OwenSeeds {
 };
 Vec2 sobol_owen_2d(uint32_t index, const OwenSeeds& seeds);
 // The same point as 32-bit fixed point (coordinate = bits / 2^32), inline for ray generators.
-inline void sobol_owen_2d_bits(uint32_t index, const OwenSeeds& seeds, uint32_t& x, uint32_t& y);
+__attribute__((always_inline)) inline void sobol_owen_2d_bits(uint32_t index, const OwenSeeds& seeds, uint32_t& x,
+                                                              uint32_t& y);
 
 // A unit direction, cosine-distributed about +z, from a point of [0,1)^2.
 Vec3 cosine_hemisphere(Vec2 u);
@@ -112,7 +113,11 @@ struct SobolDim1Tables {
 };
 inline constexpr SobolDim1Tables kSobolDim1Reversed;
 
-inline void sobol_owen_2d_bits(uint32_t index, const OwenSeeds& seeds, uint32_t& x, uint32_t& y) {
+// Always inlined: the ray generators' AVX2 clones (occlusion_maps.cpp) vectorize their loops
+// over it only with its body in them; left to itself GCC 12 called an out-of-line copy there,
+// one point at a time.
+__attribute__((always_inline)) inline void sobol_owen_2d_bits(uint32_t index, const OwenSeeds& seeds, uint32_t& x,
+                                                              uint32_t& y) {
   // The nested uniform scramble of v is reverse(LK(reverse(v))). The shuffled index is
   // i = scramble(index); dimension 0 is reverse(i), so its own scramble is reverse(LK(i)), and
   // dimension 1 is tabulated already reversed: four bit reversals where the plain composition

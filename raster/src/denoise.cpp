@@ -109,7 +109,8 @@ struct TapRow {
 // Compiled per normal power (by Squarings products, the default 64 = 2^6, or by std::pow) so
 // that the loop has no branch and vectorizes.
 template <int Squarings>
-void guide_weights(const TapRow& t, int x0, int x1, float* __restrict w, float* __restrict d) {
+__attribute__((always_inline)) inline void guide_weights(const TapRow& t, int x0, int x1, float* __restrict w,
+                                                         float* __restrict d) {
   // Raw pointers, so that the stores cannot alias the vectors' own pointers.
   const float *__restrict px = t.f.px.data(), *__restrict py = t.f.py.data(), *__restrict pz = t.f.pz.data();
   const float *__restrict nx = t.f.nx.data(), *__restrict ny = t.f.ny.data(), *__restrict nz = t.f.nz.data();
@@ -135,7 +136,14 @@ void guide_weights(const TapRow& t, int x0, int x1, float* __restrict w, float* 
 
 // One signal's weights for the tap: the guide's, times the value term e^-v with
 // v = (l_q - l_p)^2 / (sigma^2 (var_p + var_q)); dropped where d + v passes kDrop.
-void value_weights(const float* __restrict gw, const float* __restrict d, const float* __restrict lum,
+// The loops below are also compiled for AVX2, chosen at load time where the CPU has it (eight
+// lanes instead of SSE2's four; no FMA, so both give the same bytes).
+__attribute__((target_clones("avx2", "default"))) void guide_weights_64(const TapRow& t, int x0, int x1, float* w,
+                                                                       float* d) {
+  guide_weights<6>(t, x0, x1, w, d);
+}
+
+__attribute__((target_clones("avx2", "default"))) void value_weights(const float* __restrict gw, const float* __restrict d, const float* __restrict lum,
                    const float* __restrict var, size_t row, size_t qrow, float vs2, int x0, int x1,
                    float* __restrict w) {
   for (int x = x0; x < x1; ++x) {
@@ -160,6 +168,20 @@ float seam_weight(const FloatGuide& f, size_t p, size_t q, float inv_p, float no
   else
     cn = float(std::pow(double(cn), double(normal_power)));
   return kSeamKernel * exp_neg(e) * cn;
+}
+
+// One tap's weights w added into a row's sums: weights, luminance, variance (when valued) and
+// single-channel values.
+__attribute__((target_clones("avx2", "default"))) void accumulate(const float* __restrict w, const float* __restrict lum,
+                                                                 const float* __restrict var, const float* __restrict cur,
+                                                                 size_t qrow, int x0, int x1, float* __restrict ws,
+                                                                 float* __restrict ls, float* __restrict vs,
+                                                                 float* __restrict sm) {
+  for (int x = x0; x < x1; ++x) ws[x] += w[x], ls[x] += w[x] * lum[qrow + x];
+  if (var)
+    for (int x = x0; x < x1; ++x) vs[x] += w[x] * w[x] * var[qrow + x];
+  if (cur)
+    for (int x = x0; x < x1; ++x) sm[x] += w[x] * cur[qrow + x];
 }
 
 // A signal while it is filtered: its values, luminance and variance at the current level and
@@ -232,7 +254,7 @@ std::vector<std::vector<float>> denoise_signals(const std::vector<DenoiseSignal>
             for (int x = x0; x < x1; ++x) gw[x] = obj[row + x] >= 0 ? k : 0.0f;
           } else {
             const TapRow t{obj, f, row, qrow, inv_p, k, float(o.normal_power)};
-            if (squarings == 6) guide_weights<6>(t, x0, x1, gw.data(), d.data());
+            if (squarings == 6) guide_weights_64(t, x0, x1, gw.data(), d.data());
             else guide_weights<-1>(t, x0, x1, gw.data(), d.data());
           }
           for (size_t i = 0; i < S; ++i) {
@@ -242,17 +264,12 @@ std::vector<std::vector<float>> denoise_signals(const std::vector<DenoiseSignal>
               value_weights(gw.data(), d.data(), s.lum.data(), s.var.data(), row, qrow, vs2, x0, x1, w.data());
               wi = w.data();
             }
-            float *ws = wsum[i].data(), *ls = lsum[i].data(), *vs = vsum[i].data();
-            const float *lum = s.lum.data(), *var = s.var.data();
-            for (int x = x0; x < x1; ++x) ws[x] += wi[x], ls[x] += wi[x] * lum[qrow + x];
-            if (s.valued)
-              for (int x = x0; x < x1; ++x) vs[x] += wi[x] * wi[x] * var[qrow + x];
             const size_t C = size_t(s.channels);
             float* sm = sum[i].data();
             const float* cur = s.cur.data();
-            if (C == 1)
-              for (int x = x0; x < x1; ++x) sm[x] += wi[x] * cur[qrow + x];
-            else
+            accumulate(wi, s.lum.data(), s.valued ? s.var.data() : nullptr, C == 1 ? cur : nullptr, qrow, x0, x1,
+                       wsum[i].data(), lsum[i].data(), vsum[i].data(), sm);
+            if (C > 1)
               for (int x = x0; x < x1; ++x)
                 for (size_t c = 0; c < C; ++c) sm[size_t(x) * C + c] += wi[x] * cur[(qrow + x) * C + c];
           }
