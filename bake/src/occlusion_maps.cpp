@@ -57,6 +57,7 @@ Vec3 to_world(Vec3 local, Vec3 n) {
 // A point rays leave from: the surface, and the point lifted to the smooth surface.
 struct SurfacePoint : Surface {
   Vec3 p_smooth;
+  bool turned = false;  // n and ng turned around (ao_point: seen from the back)
 };
 
 // The surface at hit h as AO's rays leave it: with its smooth-surface point, and seen from the
@@ -69,7 +70,7 @@ SurfacePoint ao_point(const Model& surface, const EmbreeScene& scene, const HitP
   static_cast<Surface&>(sp) = surface_at(surface, scene, h, sp.p_smooth);
   const Vec3 v0 = scene.corner(h.object, h.triangle, 0);
   const Vec3 wound = cross(scene.corner(h.object, h.triangle, 1) - v0, scene.corner(h.object, h.triangle, 2) - v0);
-  if (dot(wound, sp.n) < 0) sp.n = -sp.n, sp.ng = -sp.ng, sp.p_smooth = sp.p;
+  if (dot(wound, sp.n) < 0) sp.n = -sp.n, sp.ng = -sp.ng, sp.p_smooth = sp.p, sp.turned = true;
   return sp;
 }
 
@@ -95,6 +96,16 @@ void texel_surfaces(const Model& surface, const EmbreeScene& scene, const GBuffe
     }
     out.push_back(sp);
   }
+}
+
+// Texel t's entry of a denoise guide from its surface points (texel_surfaces, in any mode):
+// their mean position, and their normals as the surface has them (not turned around).
+void fill_guide(const std::vector<SurfacePoint>& pts, int32_t object, size_t t, DenoiseGuide& guide) {
+  Vec3 p{}, n{};
+  for (const SurfacePoint& q : pts) p += q.p / double(pts.size()), n += q.turned ? -q.n : q.n;
+  guide.position[t] = p;
+  guide.normal[t] = length(n) > 0 ? normalize(n) : pts[0].turned ? -pts[0].n : pts[0].n;
+  guide.object[t] = object;
 }
 
 // Footprint points [lo, hi) of hit h (texel_footprint.h) into out[lo, hi) (out has hi points,
@@ -255,8 +266,10 @@ class AoTracer {
   void trace_halves(int x, int y, int from, int to, int from2, int to2, std::vector<SurfacePoint>& pts,
                     int& first) const {
     texel_surfaces(surface_, scene_, g_, tr_, x, y, pts, first, true);
-    if (pts.empty() || (from >= to && from2 >= to2)) return;
     const size_t texel = size_t(y) * g_.width + x;
+    if (guide_ && !pts.empty())
+      fill_guide(pts, int32_t(g_.samples[texel * g_.samples_per_texel + first].object), texel, *guide_);
+    if (pts.empty() || (from >= to && from2 >= to2)) return;
     // Ray j leaves from point j mod m. A pass of fewer rays than points needs only some of them
     // (a round of a few rays per texel would otherwise lift all 64 points of an 8x8 grid): points
     // [lo, hi), the others left unset.
@@ -289,6 +302,10 @@ class AoTracer {
 
   // The tracer of a bake in two halves: the second half's states and seed.
   void set_second_half(std::vector<TexelState>& state, uint32_t seed) { state2_ = &state, seed2_ = seed; }
+  // While set, tracing a texel also fills its entry of `guide` (width x height, objects -1
+  // where the texel has no surface point): the denoiser's guide, from the points the rays
+  // need anyway.
+  void set_guide(DenoiseGuide* guide) { guide_ = guide; }
 
  private:
   // Rays [from, to) of the sequence `seed` scrambles, from points pts[lo..] (m of them in the
@@ -373,6 +390,7 @@ class AoTracer {
   const GridOrder order_;
   std::vector<TexelState>* state2_ = nullptr;
   uint32_t seed2_ = 0;
+  DenoiseGuide* guide_ = nullptr;
 };
 
 // Every texel continues its sequence from ray `from` to `to` (pass 1: from 0, all the rays
@@ -521,28 +539,13 @@ OcclusionMaps empty_maps(const GBuffer& g) {
   return om;
 }
 
-// What a denoised AO bake filters with: the texels' surface points and objects (the variance
-// is filled per round).
-DenoiseGuide denoise_guide(const Model& surface, const EmbreeScene& scene, const GBuffer& g, const PrimaryTrace& tr,
-                           const std::vector<uint8_t>& has_points) {
+// What a denoised AO bake filters with, empty: the first pass fills each texel's surface
+// point and object (AoTracer::set_guide), the rounds its variance.
+DenoiseGuide empty_guide(const GBuffer& g) {
   const size_t texels = size_t(g.width) * g.height;
   DenoiseGuide guide;
   guide.width = g.width, guide.height = g.height;
   guide.position.assign(texels, Vec3{}), guide.normal.assign(texels, Vec3{}), guide.object.assign(texels, -1);
-  tbb::parallel_for(0, g.height, [&](int y) {
-    std::vector<SurfacePoint> pts;
-    for (int x = 0; x < g.width; ++x) {
-      const size_t t = size_t(y) * g.width + x;
-      if (!has_points[t]) continue;
-      int first;
-      texel_surfaces(surface, scene, g, tr, x, y, pts, first);
-      if (pts.empty()) continue;
-      Vec3 p{}, n{};
-      for (const SurfacePoint& q : pts) p += q.p / double(pts.size()), n += q.n;
-      guide.position[t] = p, guide.normal[t] = length(n) > 0 ? normalize(n) : pts[0].n;
-      guide.object[t] = int32_t(g.samples[t * g.samples_per_texel + first].object);
-    }
-  });
   return guide;
 }
 
@@ -645,17 +648,18 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
   Halves h(surface, scene, low, g, tr, st, uv_set, max_n, target ? GridOrder::Prefixes : GridOrder::Rows);
   DenoiseFigures d;
   d.seeds[0] = st.seed, d.seeds[1] = second_half_seed(st.seed);
-  DenoiseGuide guide;
+  DenoiseGuide guide = empty_guide(g);
+  h.tracer.set_guide(&guide);
   DenoisedAo dn;
   std::vector<std::pair<double, double>> convergence;
   for (int round = 1;; ++round) {
     const std::string stage = target ? "ao round " + std::to_string(round) : "ao";
     h.pass([&](size_t) { return std::pair{n - n / 2, n / 2}; }, stage, progress, round == 1);
+    h.tracer.set_guide(nullptr);  // filled by the first pass, which visits every texel
     d.samples[0] = n - n / 2, d.samples[1] = n / 2;
     convergence.push_back(convergence_point(h.sum, h.has_points));
     Stopwatch timer;
     if (progress) progress("ao denoise", 0.0);
-    if (round == 1) guide = denoise_guide(surface, scene, g, tr, h.has_points);
     dn = denoise_halves(h.a, h.b, guide);
     if (progress) progress("ao denoise", 1.0);
     d.seconds += timer.seconds();

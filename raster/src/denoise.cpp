@@ -189,13 +189,17 @@ __attribute__((target_clones("avx2", "default"))) void accumulate(const float* _
 struct SignalState {
   int channels;
   bool valued;
+  // One channel that is its own luminance (AO, a half's luminance): lum and lum_next stay empty
+  // and the values stand in for them, which saves two image-sized arrays and their zeroing.
+  bool lum_is_values;
   std::vector<float> cur, next, lum, lum_next, var, var_next;
+  const float* luminance() const { return lum_is_values ? cur.data() : lum.data(); }
 };
 
 void copy_row(SignalState& s, size_t row, int W) {
   const size_t C = size_t(s.channels);
   std::copy_n(s.cur.begin() + long(row * C), size_t(W) * C, s.next.begin() + long(row * C));
-  std::copy_n(s.lum.begin() + long(row), W, s.lum_next.begin() + long(row));
+  if (!s.lum_is_values) std::copy_n(s.lum.begin() + long(row), W, s.lum_next.begin() + long(row));
   if (s.valued) std::copy_n(s.var.begin() + long(row), W, s.var_next.begin() + long(row));
 }
 
@@ -212,8 +216,10 @@ std::vector<std::vector<float>> denoise_signals(const std::vector<DenoiseSignal>
     if (!sg.values || !sg.luminance || sg.channels < 1 || sg.values->size() != n * size_t(sg.channels) ||
         sg.luminance->size() != n || (sg.variance && !sg.variance->empty() && sg.variance->size() != n))
       throw Error("denoise: the values, luminance and variance must all be " + size);
-    SignalState st{sg.channels, sg.variance && !sg.variance->empty(), *sg.values, {}, *sg.luminance, {}, {}, {}};
-    st.next.resize(st.cur.size()), st.lum_next.resize(n);
+    const bool alias = sg.luminance == sg.values && sg.channels == 1;
+    SignalState st{sg.channels, sg.variance && !sg.variance->empty(), alias, *sg.values, {}, {}, {}, {}, {}};
+    st.next.resize(st.cur.size());
+    if (!alias) st.lum = *sg.luminance, st.lum_next.resize(n);
     if (st.valued) st.var = *sg.variance, st.var_next.resize(n);
     state.push_back(std::move(st));
   }
@@ -239,7 +245,8 @@ std::vector<std::vector<float>> denoise_signals(const std::vector<DenoiseSignal>
       const size_t S = state.size();
       std::vector<float> gw(W), d(W), w(W);
       std::vector<std::vector<float>> wsum(S, std::vector<float>(W, 0.0f)), lsum = wsum, vsum = wsum, sum(S);
-      for (size_t i = 0; i < S; ++i) sum[i].assign(size_t(W) * state[i].channels, 0.0f);
+      for (size_t i = 0; i < S; ++i)
+        if (!state[i].lum_is_values) sum[i].assign(size_t(W) * state[i].channels, 0.0f);
       for (int dy = -2; dy <= 2; ++dy) {
         const int qy = y + dy * step;
         if (qy < 0 || qy >= g.height) continue;
@@ -261,14 +268,14 @@ std::vector<std::vector<float>> denoise_signals(const std::vector<DenoiseSignal>
             SignalState& s = state[i];
             const float* wi = gw.data();
             if (s.valued && !centre) {
-              value_weights(gw.data(), d.data(), s.lum.data(), s.var.data(), row, qrow, vs2, x0, x1, w.data());
+              value_weights(gw.data(), d.data(), s.luminance(), s.var.data(), row, qrow, vs2, x0, x1, w.data());
               wi = w.data();
             }
             const size_t C = size_t(s.channels);
             float* sm = sum[i].data();
             const float* cur = s.cur.data();
-            accumulate(wi, s.lum.data(), s.valued ? s.var.data() : nullptr, C == 1 ? cur : nullptr, qrow, x0, x1,
-                       wsum[i].data(), lsum[i].data(), vsum[i].data(), sm);
+            accumulate(wi, s.luminance(), s.valued ? s.var.data() : nullptr, C == 1 && !s.lum_is_values ? cur : nullptr,
+                       qrow, x0, x1, wsum[i].data(), lsum[i].data(), vsum[i].data(), sm);
             if (C > 1)
               for (int x = x0; x < x1; ++x)
                 for (size_t c = 0; c < C; ++c) sm[size_t(x) * C + c] += wi[x] * cur[(qrow + x) * C + c];
@@ -291,15 +298,17 @@ std::vector<std::vector<float>> denoise_signals(const std::vector<DenoiseSignal>
               SignalState& s = state[i];
               float w = gq;
               if (s.valued) {
-                const float dl = s.lum[q] - s.lum[p];
+                const float* lum = s.luminance();
+                const float dl = lum[q] - lum[p];
                 const float v = dl * dl / (vs2 * (s.var[p] + s.var[q]) + 1e-30f);
                 if (e + v > kDrop) continue;
                 w *= exp_neg(v);
               }
-              wsum[i][x] += w, lsum[i][x] += w * s.lum[q];
+              wsum[i][x] += w, lsum[i][x] += w * s.luminance()[q];
               if (s.valued) vsum[i][x] += w * w * s.var[q];
               const size_t C = size_t(s.channels);
-              for (size_t c = 0; c < C; ++c) sum[i][size_t(x) * C + c] += w * s.cur[q * C + c];
+              if (!s.lum_is_values)
+                for (size_t c = 0; c < C; ++c) sum[i][size_t(x) * C + c] += w * s.cur[q * C + c];
             }
           }
         }
@@ -310,12 +319,16 @@ std::vector<std::vector<float>> denoise_signals(const std::vector<DenoiseSignal>
           const size_t p = row + x;
           if (obj[p] < 0) {
             for (size_t c = 0; c < C; ++c) s.next[p * C + c] = s.cur[p * C + c];
-            s.lum_next[p] = s.lum[p];
+            if (!s.lum_is_values) s.lum_next[p] = s.lum[p];
             if (s.valued) s.var_next[p] = s.var[p];
             continue;
           }
-          for (size_t c = 0; c < C; ++c) s.next[p * C + c] = sum[i][size_t(x) * C + c] / wsum[i][x];
-          s.lum_next[p] = lsum[i][x] / wsum[i][x];
+          if (s.lum_is_values) {
+            s.next[p] = lsum[i][x] / wsum[i][x];
+          } else {
+            for (size_t c = 0; c < C; ++c) s.next[p * C + c] = sum[i][size_t(x) * C + c] / wsum[i][x];
+            s.lum_next[p] = lsum[i][x] / wsum[i][x];
+          }
           if (s.valued) s.var_next[p] = vsum[i][x] / (wsum[i][x] * wsum[i][x]);
         }
       }
