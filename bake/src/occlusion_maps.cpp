@@ -119,7 +119,13 @@ bool footprint_points(const Model& surface, const EmbreeScene& scene, const HitP
   if (!footprint_barycentrics(v, h.b1, h.b2, dx, dy, &ray, width, grid, order, bary, uint32_t(lo), uint32_t(hi)))
     return false;
   out.assign(hi, SurfacePoint{});
-  for (size_t k = lo; k < hi; ++k) out[k] = ao_point(surface, scene, HitPoint{h.object, h.triangle, bary[k][0], bary[k][1]});
+  // All points lie on h's triangle: read once (ao_point's surface, turned around the same way).
+  const TriangleSurface tri(surface, scene, h.object, h.triangle);
+  for (size_t k = lo; k < hi; ++k) {
+    SurfacePoint& sp = out[k];
+    static_cast<Surface&>(sp) = tri.at(bary[k][0], bary[k][1], sp.p_smooth);
+    if (dot(tri.wound(), sp.n) < 0) sp.n = -sp.n, sp.ng = -sp.ng, sp.p_smooth = sp.p, sp.turned = true;
+  }
   return true;
 }
 

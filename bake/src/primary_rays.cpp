@@ -138,6 +138,48 @@ Surface surface_at(const Model& model, const EmbreeScene& scene, const HitPoint&
   return s;
 }
 
+TriangleSurface::TriangleSurface(const Model& model, const EmbreeScene& scene, uint32_t object, uint32_t triangle)
+    : object_(&model.objects[object]), has_normals_(!object_->normals.empty()),
+      moved_(!object_->transform.is_identity()) {
+  for (int k = 0; k < 3; ++k) {
+    v_[k] = scene.corner(object, triangle, k);
+    n_[k] = has_normals_ ? object_->normals.at(triangle, k) : Vec3{};
+    // As smooth_point_of turns and normalizes each corner's normal.
+    unit_n_[k] = normalize(moved_ ? transform_normal(object_->transform, n_[k]) : n_[k]);
+  }
+  wound_ = cross(v_[1] - v_[0], v_[2] - v_[0]);
+  ng_ = normalize(wound_);  // face_normal
+}
+
+Surface TriangleSurface::at(float b1, float b2, Vec3& p_smooth) const {
+  // The same operations in the same order as hit_triangle, surface_of and smooth_point_of.
+  const double w[3] = {1.0 - double(b1) - double(b2), double(b1), double(b2)};
+  Surface s;
+  s.p = v_[0] * w[0] + v_[1] * w[1] + v_[2] * w[2];
+  s.ng = ng_;
+  s.n = {};
+  if (has_normals_) {
+    Vec3 n = n_[0] * w[0] + n_[1] * w[1] + n_[2] * w[2];
+    if (moved_) n = transform_normal(object_->transform, n);
+    s.n = normalize(n);
+  }
+  if (s.n == Vec3{}) s.n = s.ng;
+  if (s.n == Vec3{}) s.n = {0, 0, 1};
+  if (dot(s.ng, s.n) < 0) s.ng = -s.ng;
+  if (s.ng == Vec3{}) s.ng = s.n;
+  p_smooth = s.p;
+  if (has_normals_) {
+    Vec3 q{};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 d = s.p - v_[k];
+      const double along = std::min(0.0, dot(d, unit_n_[k]));
+      q = q + (v_[k] + d - unit_n_[k] * along) * w[k];
+    }
+    if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) p_smooth = q;
+  }
+  return s;
+}
+
 Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const HitPoint& h, Vec3 p) {
   return smooth_point_of(hit_triangle(model, scene, h, true), p);
 }

@@ -125,6 +125,23 @@ Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const HitPoint& 
 // surface_at, and smooth_point of its p, reading the triangle once.
 Surface surface_at(const Model& model, const EmbreeScene& scene, const HitPoint& h, Vec3& p_smooth);
 
+// surface_at with its smooth point for many points of one triangle (a texel's footprint): the
+// corners, the face normal and the unit corner normals read and computed once, each point then
+// exactly as surface_at(model, scene, h, p_smooth) gives it.
+class TriangleSurface {
+ public:
+  TriangleSurface(const Model& model, const EmbreeScene& scene, uint32_t object, uint32_t triangle);
+  Surface at(float b1, float b2, Vec3& p_smooth) const;  // barycentrics as HitPoint holds them
+  // The triangle's winding normal, (v1 - v0) x (v2 - v0), unnormalized.
+  Vec3 wound() const { return wound_; }
+
+ private:
+  const Object* object_;
+  Vec3 v_[3], n_[3], unit_n_[3];  // corners; raw and unit (world) corner normals
+  Vec3 ng_, wound_;
+  bool has_normals_, moved_;
+};
+
 // World-space normal -> the object space of `object` (n_obj ∝ M^T n_world), unit.
 Vec3 world_to_object_normal(const Object& object, Vec3 n_world);
 
