@@ -302,8 +302,12 @@ class AoTracer {
     if (!spread) lo = 0;
     const unsigned mask = tr_.mask_of(g_.samples[texel * g_.samples_per_texel + first].object);
     const uint32_t m = spread ? grid_points : uint32_t(pts.size());
-    trace_rays(x, y, pts, m, lo, spread, mask, seed_, state_[texel], from, to);
-    if (state2_) trace_rays(x, y, pts, m, lo, spread, mask, seed2_, (*state2_)[texel], from2, to2);
+    // The points' ray origins, once for both halves (only their scrambling seeds differ).
+    thread_local std::vector<RayOrigin> origins;
+    origins.resize(pts.size());
+    for (uint32_t p = lo; p < uint32_t(pts.size()); ++p) origins[p] = ray_origin(scene_, pts[p], eps_, 0);
+    trace_rays(x, y, origins, m, lo, spread, mask, seed_, state_[texel], from, to);
+    if (state2_) trace_rays(x, y, origins, m, lo, spread, mask, seed2_, (*state2_)[texel], from2, to2);
   }
 
   // The tracer of a bake in two halves: the second half's states and seed.
@@ -314,17 +318,13 @@ class AoTracer {
   void set_guide(DenoiseGuide* guide) { guide_ = guide; }
 
  private:
-  // Rays [from, to) of the sequence `seed` scrambles, from points pts[lo..] (m of them in the
-  // sequence), into ts.
-  void trace_rays(int x, int y, const std::vector<SurfacePoint>& pts, uint32_t m, uint32_t lo, bool spread,
+  // Rays [from, to) of the sequence `seed` scrambles, from the points' origins[lo..] (m of them
+  // in the sequence), into ts. The origins' own seeds are set here where they are used.
+  void trace_rays(int x, int y, std::vector<RayOrigin>& origins, uint32_t m, uint32_t lo, bool spread,
                   unsigned mask, uint32_t seed, TexelState& ts, int from, int to) const {
     if (from >= to) return;
-    thread_local std::vector<RayOrigin> origins;
     uint32_t texel_seed = hash32(uint32_t(g_.image_texel(x, y)) ^ 0x5bd1e995U);
     if (seed) texel_seed = hash_combine(texel_seed, seed);
-    origins.resize(pts.size());
-    for (uint32_t p = lo; p < uint32_t(pts.size()); ++p)
-      origins[p] = ray_origin(scene_, pts[p], eps_, hash_combine(texel_seed, p));
     RayPacket rays;
     for (int k = 0; k < kPacket; ++k) rays.tnear[k] = 0.0f, rays.mask[k] = mask;
     uint32_t open = 0;
@@ -335,6 +335,8 @@ class AoTracer {
     // directions, ray j from point j mod m (split into m sequences of their own, the points'
     // short sequences would add noise: inside charts of the character pair 0.0054 -> 0.0065).
     const bool one_sequence = m == 1 || spread;
+    if (!one_sequence)  // each point its own sequence
+      for (uint32_t p = lo; p < uint32_t(origins.size()); ++p) origins[p].seeds = OwenSeeds(hash_combine(texel_seed, p));
     if (one_sequence) {
       points_x.resize(size_t(count)), points_y.resize(size_t(count)), order.resize(size_t(count));
       // The texel's one sequence is scrambled by point 0's seeds (point 0 itself may be unset).
@@ -440,16 +442,22 @@ void halves_pass(const AoTracer& tracer, const GBuffer& g, const std::vector<Tex
 
 // The state of the map after a pass: mean rays per texel with surface points, and the map's
 // estimated RMS standard error sqrt(mean(se^2)) over them (as write_maps reports it).
-std::pair<double, double> convergence_point(const std::vector<TexelState>& state,
-                                            const std::vector<uint8_t>& has_points) {
+// `state(t)` gives texel t's state.
+template <class State>
+std::pair<double, double> convergence_point(size_t texels, State state, const std::vector<uint8_t>& has_points) {
   double rays = 0, se2 = 0;
   size_t tex = 0;
-  for (size_t t = 0; t < state.size(); ++t) {
-    if (!has_points[t] || state[t].n <= 0) continue;
-    const double se = standard_error(state[t].sum, state[t].sum2, state[t].n);
-    rays += state[t].n, se2 += se * se, ++tex;
+  for (size_t t = 0; t < texels; ++t) {
+    const TexelState ts = state(t);
+    if (!has_points[t] || ts.n <= 0) continue;
+    const double se = standard_error(ts.sum, ts.sum2, ts.n);
+    rays += ts.n, se2 += se * se, ++tex;
   }
   return tex ? std::pair{rays / double(tex), std::sqrt(se2 / double(tex))} : std::pair{0.0, 0.0};
+}
+std::pair<double, double> convergence_point(const std::vector<TexelState>& state,
+                                            const std::vector<uint8_t>& has_points) {
+  return convergence_point(state.size(), [&](size_t t) { return state[t]; }, has_points);
 }
 
 // --target-error: each texel's ray count for pass 2, from the largest pilot variance of its 3x3
@@ -596,19 +604,26 @@ DenoisedAo denoise_halves(const std::vector<TexelState>& a, const std::vector<Te
   return out;
 }
 
+// A texel's state of both halves together.
+TexelState summed(const TexelState& a, const TexelState& b) {
+  return {a.sum + b.sum, a.sum2 + b.sum2, a.n + b.n, a.bent + b.bent};
+}
+
 // The states of both halves summed, per texel.
 void add_halves(const std::vector<TexelState>& a, const std::vector<TexelState>& b, std::vector<TexelState>& sum) {
-  for (size_t t = 0; t < a.size(); ++t)
-    sum[t] = {a[t].sum + b[t].sum, a[t].sum2 + b[t].sum2, a[t].n + b[t].n, a[t].bent + b[t].bent};
+  for (size_t t = 0; t < a.size(); ++t) sum[t] = summed(a[t], b[t]);
 }
 
 // What a bake in two halves under independent seeds holds (--denoise, --target-rmse): both
 // halves' states and their sum, the texels with surface points, and the tracer of both, whose
 // footprint grid is that of the most rays a half may take (max_n total), the same in every pass.
 struct Halves {
+  // keep_sum: `sum` is kept after every pass; else it stays empty (the denoised bake sums the
+  // halves once, at the end: one image-sized array fewer to allocate and touch).
   Halves(const Model& surface, const EmbreeScene& scene, const Model& low, const GBuffer& g, const PrimaryTrace& tr,
-         const OcclusionSettings& st, int uv_set, int max_n, GridOrder order)
-      : g(g), texels(size_t(g.width) * g.height), a(texels), b(texels), sum(texels), has_points(texels, 0),
+         const OcclusionSettings& st, int uv_set, int max_n, GridOrder order, bool keep_sum = true)
+      : g(g), texels(size_t(g.width) * g.height), a(texels), b(texels), sum(keep_sum ? texels : 0),
+        has_points(texels, 0), keep_sum(keep_sum),
         tracer(surface, scene, g, tr, st.distance > 0 ? st.distance : INFINITY, a, st.seed, &low, uv_set, st.footprint,
                max_n - max_n / 2, order) {
     tracer.set_second_half(b, second_half_seed(st.seed));
@@ -619,13 +634,14 @@ struct Halves {
   template <class To>
   void pass(To to, const std::string& stage, const ProgressFn& progress, bool first_pass) {
     halves_pass(tracer, g, a, b, to, stage, progress, has_points, first_pass);
-    add_halves(a, b, sum);
+    if (keep_sum) add_halves(a, b, sum);
   }
 
   const GBuffer& g;
   const size_t texels;
   std::vector<TexelState> a, b, sum;
   std::vector<uint8_t> has_points;
+  const bool keep_sum;
   AoTracer tracer;
 };
 
@@ -651,7 +667,7 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
   const bool target = st.target_rmse > 0;
   const int max_n = target ? std::max(2, st.max_samples) : st.samples;
   int n = target ? std::clamp(st.min_samples + (st.min_samples & 1), 2, max_n) : st.samples;
-  Halves h(surface, scene, low, g, tr, st, uv_set, max_n, target ? GridOrder::Prefixes : GridOrder::Rows);
+  Halves h(surface, scene, low, g, tr, st, uv_set, max_n, target ? GridOrder::Prefixes : GridOrder::Rows, false);
   DenoiseFigures d;
   d.seeds[0] = st.seed, d.seeds[1] = second_half_seed(st.seed);
   DenoiseGuide guide = empty_guide(g);
@@ -663,7 +679,8 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
     h.pass([&](size_t) { return std::pair{n - n / 2, n / 2}; }, stage, progress, round == 1);
     h.tracer.set_guide(nullptr);  // filled by the first pass, which visits every texel
     d.samples[0] = n - n / 2, d.samples[1] = n / 2;
-    convergence.push_back(convergence_point(h.sum, h.has_points));
+    convergence.push_back(
+        convergence_point(h.texels, [&](size_t t) { return summed(h.a[t], h.b[t]); }, h.has_points));
     Stopwatch timer;
     if (progress) progress("ao denoise", 0.0);
     dn = denoise_halves(h.a, h.b, guide);
@@ -675,7 +692,8 @@ OcclusionMaps bake_denoised(const Model& surface, const EmbreeScene& scene, cons
   }
   d.rms_error_before = dn.before, d.rms_error_after = dn.after;
   if (target && dn.after > st.target_rmse) warn_target_missed(om, st, max_n, dn.after, " after denoising");
-  MapStats s = write_maps(surface, scene, low, g, tr, h.sum, h.has_points, om);
+  for (size_t t = 0; t < h.texels; ++t) h.a[t] = summed(h.a[t], h.b[t]);  // the halves are done with
+  MapStats s = write_maps(surface, scene, low, g, tr, h.a, h.has_points, om);
   for (size_t t = 0; t < h.texels; ++t)
     if (guide.object[t] >= 0) om.ao.map.image.pixels[t] = std::clamp(dn.ao[t], 0.0f, 1.0f);
   s.denoise = d;
