@@ -145,15 +145,14 @@ double standard_error(double sum, double sum2, int n) {
 
 // A surface point prepared for its AO rays, in the scene's float frame (EmbreeScene::local): the
 // origin on the triangle moved off it by eps along ng, the way to the smooth surface
-// (p_smooth - p), the geometric normal, the tangent frame (t, b, n) about the shading normal, and
-// the point's scrambling seeds.
+// (p_smooth - p), the geometric normal and the tangent frame (t, b, n) about the shading normal.
+// The same for both halves of a texel: their seeds differ, not their points.
 struct RayOrigin {
   float p[3], lift[3], ng[3], t[3], b[3], n[3];
-  OwenSeeds seeds{0U};
 };
 
-RayOrigin ray_origin(const EmbreeScene& scene, const SurfacePoint& s, double eps, uint32_t seed) {
-  RayOrigin o{{}, {}, {}, {}, {}, {}, OwenSeeds(seed)};
+RayOrigin ray_origin(const EmbreeScene& scene, const SurfacePoint& s, double eps) {
+  RayOrigin o{};
   scene.local(s.p + s.ng * eps, o.p);
   Vec3 t, b;
   orthonormal_basis(s.n, t, b);
@@ -302,10 +301,10 @@ class AoTracer {
     if (!spread) lo = 0;
     const unsigned mask = tr_.mask_of(g_.samples[texel * g_.samples_per_texel + first].object);
     const uint32_t m = spread ? grid_points : uint32_t(pts.size());
-    // The points' ray origins, once for both halves (only their scrambling seeds differ).
+    // The points' ray origins, once for both halves.
     thread_local std::vector<RayOrigin> origins;
     origins.resize(pts.size());
-    for (uint32_t p = lo; p < uint32_t(pts.size()); ++p) origins[p] = ray_origin(scene_, pts[p], eps_, 0);
+    for (uint32_t p = lo; p < uint32_t(pts.size()); ++p) origins[p] = ray_origin(scene_, pts[p], eps_);
     trace_rays(x, y, origins, m, lo, spread, mask, seed_, state_[texel], from, to);
     if (state2_) trace_rays(x, y, origins, m, lo, spread, mask, seed2_, (*state2_)[texel], from2, to2);
   }
@@ -319,8 +318,8 @@ class AoTracer {
 
  private:
   // Rays [from, to) of the sequence `seed` scrambles, from the points' origins[lo..] (m of them
-  // in the sequence), into ts. The origins' own seeds are set here where they are used.
-  void trace_rays(int x, int y, std::vector<RayOrigin>& origins, uint32_t m, uint32_t lo, bool spread,
+  // in the sequence), into ts.
+  void trace_rays(int x, int y, const std::vector<RayOrigin>& origins, uint32_t m, uint32_t lo, bool spread,
                   unsigned mask, uint32_t seed, TexelState& ts, int from, int to) const {
     if (from >= to) return;
     uint32_t texel_seed = hash32(uint32_t(g_.image_texel(x, y)) ^ 0x5bd1e995U);
@@ -335,8 +334,11 @@ class AoTracer {
     // directions, ray j from point j mod m (split into m sequences of their own, the points'
     // short sequences would add noise: inside charts of the character pair 0.0054 -> 0.0065).
     const bool one_sequence = m == 1 || spread;
-    if (!one_sequence)  // each point its own sequence
-      for (uint32_t p = lo; p < uint32_t(origins.size()); ++p) origins[p].seeds = OwenSeeds(hash_combine(texel_seed, p));
+    thread_local std::vector<OwenSeeds> point_seeds;  // each point its own sequence
+    if (!one_sequence) {
+      point_seeds.assign(origins.size(), OwenSeeds(0U));
+      for (uint32_t p = lo; p < uint32_t(origins.size()); ++p) point_seeds[p] = OwenSeeds(hash_combine(texel_seed, p));
+    }
     if (one_sequence) {
       points_x.resize(size_t(count)), points_y.resize(size_t(count)), order.resize(size_t(count));
       // The texel's one sequence is scrambled by point 0's seeds (point 0 itself may be unset).
@@ -368,7 +370,7 @@ class AoTracer {
         for (int k = 0; k < batch; ++k) {
           const uint32_t j = uint32_t(from + n + k);
           uint32_t ux, uy;
-          sobol_owen_2d_bits(j / m, origins[j % m].seeds, ux, uy);
+          sobol_owen_2d_bits(j / m, point_seeds[j % m], ux, uy);
           ao_lane(origins[j % m], ux, uy, rays, k);
         }
       }

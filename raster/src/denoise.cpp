@@ -134,8 +134,6 @@ __attribute__((always_inline)) inline void guide_weights(const TapRow& t, int x0
   }
 }
 
-// One signal's weights for the tap: the guide's, times the value term e^-v with
-// v = (l_q - l_p)^2 / (sigma^2 (var_p + var_q)); dropped where d + v passes kDrop.
 // The loops below are also compiled for AVX2, chosen at load time where the CPU has it (eight
 // lanes instead of SSE2's four; no FMA, so both give the same bytes).
 __attribute__((target_clones("avx2", "default"))) void guide_weights_64(const TapRow& t, int x0, int x1, float* w,
@@ -143,6 +141,8 @@ __attribute__((target_clones("avx2", "default"))) void guide_weights_64(const Ta
   guide_weights<6>(t, x0, x1, w, d);
 }
 
+// One signal's weights for the tap: the guide's, times the value term e^-v with
+// v = (l_q - l_p)^2 / (sigma^2 (var_p + var_q)); dropped where d + v passes kDrop.
 __attribute__((target_clones("avx2", "default"))) void value_weights(const float* __restrict gw, const float* __restrict d, const float* __restrict lum,
                    const float* __restrict var, size_t row, size_t qrow, float vs2, int x0, int x1,
                    float* __restrict w) {
