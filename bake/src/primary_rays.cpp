@@ -61,15 +61,10 @@ namespace {
 
 // A hit's triangle as the surface functions read it: world corners, the vertex normals as
 // stored, and the barycentrics.
-struct HitTriangle {
-  const Object* object;
-  Vec3 v[3], n[3];
-  double w[3];
-};
-
 HitTriangle hit_triangle(const Model& model, const EmbreeScene& scene, const HitPoint& h, bool corners) {
   HitTriangle t;
   t.object = &model.objects[h.object];
+  t.moved = !t.object->transform.is_identity();
   for (int k = 0; k < 3; ++k) {
     if (corners) t.v[k] = scene.corner(h.object, h.triangle, k);
     t.n[k] = t.object->normals.empty() ? Vec3{} : t.object->normals.at(h.triangle, k);
@@ -81,17 +76,20 @@ HitTriangle hit_triangle(const Model& model, const EmbreeScene& scene, const Hit
 Vec3 face_normal(const HitTriangle& t) { return normalize(cross(t.v[1] - t.v[0], t.v[2] - t.v[0])); }
 
 // The interpolated vertex normal, unit; zero where the model has none or they cancel.
-Vec3 interpolated_normal(const HitTriangle& t) {
+__attribute__((always_inline)) inline Vec3 interpolated_normal(const HitTriangle& t) {
   if (t.object->normals.empty()) return {};
   Vec3 n = t.n[0] * t.w[0] + t.n[1] * t.w[1] + t.n[2] * t.w[2];
-  if (!t.object->transform.is_identity()) n = transform_normal(t.object->transform, n);
+  if (t.moved) n = transform_normal(t.object->transform, n);
   return normalize(n);
 }
 
-Surface surface_of(const HitTriangle& t) {
+// The surface at t's barycentrics, its unit face normal ng given (face_normal(t)). This, the
+// interpolated normal and the lift are always inlined: TriangleSurface::at calls them for every
+// footprint point, and as calls they cost the AO bake 2.5 % (golden bunny, 96 denoised rays).
+__attribute__((always_inline)) inline Surface surface_from(const HitTriangle& t, Vec3 ng) {
   Surface s;
   s.p = t.v[0] * t.w[0] + t.v[1] * t.w[1] + t.v[2] * t.w[2];  // as EmbreeScene::point
-  s.ng = face_normal(t);
+  s.ng = ng;
   s.n = interpolated_normal(t);
   if (s.n == Vec3{}) s.n = s.ng;
   if (s.n == Vec3{}) s.n = {0, 0, 1};
@@ -100,22 +98,33 @@ Surface surface_of(const HitTriangle& t) {
   return s;
 }
 
-Vec3 smooth_point_of(const HitTriangle& t, Vec3 p) {
+Surface surface_of(const HitTriangle& t) { return surface_from(t, face_normal(t)); }
+
+// t's corner normals in world space, unit (smooth_point_of's tangent planes).
+void unit_corner_normals(const HitTriangle& t, Vec3 unit[3]) {
+  for (int k = 0; k < 3; ++k) unit[k] = normalize(t.moved ? transform_normal(t.object->transform, t.n[k]) : t.n[k]);
+}
+
+// Point p of t lifted to the smooth surface, its unit corner normals given.
+__attribute__((always_inline)) inline Vec3 lift_to_smooth(const HitTriangle& t, const Vec3 unit[3], Vec3 p) {
   if (t.object->normals.empty()) return p;
   // Hanika 2021, "Hacking the Shadow Terminator" (Ray Tracing Gems II, ch. 4): project p onto
   // each corner's tangent plane (corner position, unit vertex normal) where that moves it
   // outward, and interpolate the projections with the hit's barycentrics.
-  const bool moved = !t.object->transform.is_identity();
   Vec3 q{};
   for (int k = 0; k < 3; ++k) {
-    Vec3 nk = t.n[k];
-    if (moved) nk = transform_normal(t.object->transform, nk);
-    nk = normalize(nk);
     Vec3 d = p - t.v[k];
-    double along = std::min(0.0, dot(d, nk));
-    q = q + (t.v[k] + d - nk * along) * t.w[k];
+    double along = std::min(0.0, dot(d, unit[k]));
+    q = q + (t.v[k] + d - unit[k] * along) * t.w[k];
   }
   return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) ? q : p;
+}
+
+Vec3 smooth_point_of(const HitTriangle& t, Vec3 p) {
+  if (t.object->normals.empty()) return p;
+  Vec3 unit[3];
+  unit_corner_normals(t, unit);
+  return lift_to_smooth(t, unit, p);
 }
 
 }  // namespace
@@ -139,44 +148,17 @@ Surface surface_at(const Model& model, const EmbreeScene& scene, const HitPoint&
 }
 
 TriangleSurface::TriangleSurface(const Model& model, const EmbreeScene& scene, uint32_t object, uint32_t triangle)
-    : object_(&model.objects[object]), has_normals_(!object_->normals.empty()),
-      moved_(!object_->transform.is_identity()) {
-  for (int k = 0; k < 3; ++k) {
-    v_[k] = scene.corner(object, triangle, k);
-    n_[k] = has_normals_ ? object_->normals.at(triangle, k) : Vec3{};
-    // As smooth_point_of turns and normalizes each corner's normal.
-    unit_n_[k] = normalize(moved_ ? transform_normal(object_->transform, n_[k]) : n_[k]);
-  }
-  wound_ = cross(v_[1] - v_[0], v_[2] - v_[0]);
-  ng_ = normalize(wound_);  // face_normal
+    : t_(hit_triangle(model, scene, HitPoint{object, triangle, 0, 0}, true)) {
+  wound_ = cross(t_.v[1] - t_.v[0], t_.v[2] - t_.v[0]);
+  ng_ = face_normal(t_);
+  if (!t_.object->normals.empty()) unit_corner_normals(t_, unit_n_);
 }
 
 Surface TriangleSurface::at(float b1, float b2, Vec3& p_smooth) const {
-  // The same operations in the same order as hit_triangle, surface_of and smooth_point_of.
-  const double w[3] = {1.0 - double(b1) - double(b2), double(b1), double(b2)};
-  Surface s;
-  s.p = v_[0] * w[0] + v_[1] * w[1] + v_[2] * w[2];
-  s.ng = ng_;
-  s.n = {};
-  if (has_normals_) {
-    Vec3 n = n_[0] * w[0] + n_[1] * w[1] + n_[2] * w[2];
-    if (moved_) n = transform_normal(object_->transform, n);
-    s.n = normalize(n);
-  }
-  if (s.n == Vec3{}) s.n = s.ng;
-  if (s.n == Vec3{}) s.n = {0, 0, 1};
-  if (dot(s.ng, s.n) < 0) s.ng = -s.ng;
-  if (s.ng == Vec3{}) s.ng = s.n;
-  p_smooth = s.p;
-  if (has_normals_) {
-    Vec3 q{};
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 d = s.p - v_[k];
-      const double along = std::min(0.0, dot(d, unit_n_[k]));
-      q = q + (v_[k] + d - unit_n_[k] * along) * w[k];
-    }
-    if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z)) p_smooth = q;
-  }
+  HitTriangle t = t_;
+  t.w[0] = HitPoint{0, 0, b1, b2}.b0(), t.w[1] = double(b1), t.w[2] = double(b2);  // as hit_triangle
+  const Surface s = surface_from(t, ng_);
+  p_smooth = lift_to_smooth(t, unit_n_, s.p);
   return s;
 }
 

@@ -125,9 +125,17 @@ Vec3 smooth_point(const Model& model, const EmbreeScene& scene, const HitPoint& 
 // surface_at, and smooth_point of its p, reading the triangle once.
 Surface surface_at(const Model& model, const EmbreeScene& scene, const HitPoint& h, Vec3& p_smooth);
 
+// The hit's triangle as the surface functions read it (primary_rays.cpp).
+struct HitTriangle {
+  const Object* object;
+  bool moved;  // the object has a transform other than the identity
+  Vec3 v[3], n[3];
+  double w[3];
+};
+
 // surface_at with its smooth point for many points of one triangle (a texel's footprint): the
-// corners, the face normal and the unit corner normals read and computed once, each point then
-// exactly as surface_at(model, scene, h, p_smooth) gives it.
+// triangle read and its face normal and unit corner normals computed once, by the functions
+// surface_at uses, so each point is exactly what surface_at(model, scene, h, p_smooth) gives.
 class TriangleSurface {
  public:
   TriangleSurface(const Model& model, const EmbreeScene& scene, uint32_t object, uint32_t triangle);
@@ -136,10 +144,8 @@ class TriangleSurface {
   Vec3 wound() const { return wound_; }
 
  private:
-  const Object* object_;
-  Vec3 v_[3], n_[3], unit_n_[3];  // corners; raw and unit (world) corner normals
-  Vec3 ng_, wound_;
-  bool has_normals_, moved_;
+  HitTriangle t_;
+  Vec3 unit_n_[3]{}, ng_, wound_;
 };
 
 // World-space normal -> the object space of `object` (n_obj ∝ M^T n_world), unit.
