@@ -238,12 +238,20 @@ void encode_unit(const Vec3& v, float* out) {
   out[0] = float(n.x * 0.5 + 0.5), out[1] = float(n.y * 0.5 + 0.5), out[2] = float(n.z * 0.5 + 0.5);
 }
 
-// Per-texel running sums, so the adaptive pass can continue where the pilot pass stopped.
+// Per-texel running sums, so the adaptive pass can continue where the pilot pass stopped. A
+// visibility is 0 or 1, its own square, so `sum` is also the sum of squares; the bent direction
+// is summed in floats. 20 bytes a texel, not 40: a bake in halves holds two of these per texel,
+// and on this project's machine fresh memory costs about 1.7 ms per MB to touch.
 struct TexelState {
-  float sum = 0, sum2 = 0;
+  float sum = 0;
   int n = 0;
-  Vec3 bent{};
+  float bent[3] = {0, 0, 0};
+
+  Vec3 bent_sum() const { return {bent[0], bent[1], bent[2]}; }
+  void add_bent(Vec3 d) { bent[0] += float(d.x), bent[1] += float(d.y), bent[2] += float(d.z); }
 };
+
+double standard_error(const TexelState& ts) { return standard_error(ts.sum, ts.sum, ts.n); }
 
 // Traces the AO rays of texels into their states.
 class AoTracer {
@@ -382,8 +390,8 @@ class AoTracer {
         bx += o ? rays.dir_x[k] : 0.0f, by += o ? rays.dir_y[k] : 0.0f, bz += o ? rays.dir_z[k] : 0.0f;
       }
     }
-    ts.sum += float(open), ts.sum2 += float(open), ts.n = to;
-    ts.bent += Vec3{bx, by, bz};
+    ts.sum += float(open), ts.n = to;
+    ts.add_bent({bx, by, bz});
   }
 
   const Model& surface_;
@@ -452,7 +460,7 @@ std::pair<double, double> convergence_point(size_t texels, State state, const st
   for (size_t t = 0; t < texels; ++t) {
     const TexelState ts = state(t);
     if (!has_points[t] || ts.n <= 0) continue;
-    const double se = standard_error(ts.sum, ts.sum2, ts.n);
+    const double se = standard_error(ts);
     rays += ts.n, se2 += se * se, ++tex;
   }
   return tex ? std::pair{rays / double(tex), std::sqrt(se2 / double(tex))} : std::pair{0.0, 0.0};
@@ -469,7 +477,7 @@ std::vector<int> adaptive_counts(const GBuffer& g, const std::vector<TexelState>
                                  int max_n) {
   std::vector<float> pilot(state.size(), 0.0f);
   for (size_t t = 0; t < state.size(); ++t)
-    if (has_points[t]) pilot[t] = float(sq(standard_error(state[t].sum, state[t].sum2, state[t].n)) * state[t].n);
+    if (has_points[t]) pilot[t] = float(sq(standard_error(state[t])) * state[t].n);
   const std::vector<float> var = neighbourhood_max(pilot, has_points, g.width, g.height);
   return rays_for_texel_error(var, has_points, st.target_error, min_n, max_n);
 }
@@ -514,11 +522,11 @@ MapStats write_maps(const Model& surface, const EmbreeScene& scene, const Model&
         continue;
       }
       const TexelState& ts = state[texel];
-      double se = standard_error(ts.sum, ts.sum2, ts.n);
+      double se = standard_error(ts);
       *om.ao.map.image.at(x, y) = float(ts.sum / ts.n);
       *om.error.image.at(x, y) = float(se);
       const Object& lo = low.objects[g.samples[base + first].object];
-      Vec3 b = ts.bent;
+      Vec3 b = ts.bent_sum();
       if (b == Vec3{}) {
         std::vector<SurfacePoint> pts;
         int f;
@@ -608,7 +616,9 @@ DenoisedAo denoise_halves(const std::vector<TexelState>& a, const std::vector<Te
 
 // A texel's state of both halves together.
 TexelState summed(const TexelState& a, const TexelState& b) {
-  return {a.sum + b.sum, a.sum2 + b.sum2, a.n + b.n, a.bent + b.bent};
+  TexelState s{a.sum + b.sum, a.n + b.n};
+  for (int c = 0; c < 3; ++c) s.bent[c] = a.bent[c] + b.bent[c];
+  return s;
 }
 
 // The states of both halves summed, per texel.
@@ -751,7 +761,7 @@ OcclusionMaps bake_to_target(const Model& surface, const EmbreeScene& scene, con
     std::vector<int> taken(h.texels, 0);
     for (size_t t = 0; t < h.texels; ++t)
       if (h.has_points[t])
-        var[t] = float(sq(standard_error(h.sum[t].sum, h.sum[t].sum2, h.sum[t].n)) * h.sum[t].n), taken[t] = h.sum[t].n;
+        var[t] = float(sq(standard_error(h.sum[t])) * h.sum[t].n), taken[t] = h.sum[t].n;
     // Aimed 10 % below the target: a pass that ends just short costs another.
     const std::vector<int> counts =
         counts_for_halves_target(var, neighbourhood_max(var, h.has_points, g.width, g.height), h.has_points,
