@@ -136,7 +136,7 @@ int for_each_translate(const Setup& s, int64_t pu, int64_t pv, int w, int h, F&&
 }
 
 // The sample array is by far the largest allocation (16 bytes per sample: 268 MB at 4096^2) and
-// is first touched right here, so it gets huge pages (kiln/mesh/memory.h).
+// is first touched right here, faulted in on every core (kiln/mesh/memory.h).
 void allocate_samples(std::vector<TexelSample>& samples, size_t count) { assign_large(samples, count, TexelSample{}); }
 
 struct TileStats {

@@ -1,11 +1,15 @@
-// Large buffers backed by transparent huge pages.
+// Large buffers: faulted in on every core, optionally backed by transparent huge pages.
 //
-// A 2048² bake touches a few hundred MB of fresh buffers (G-buffer, hits, images). With 4 KiB
-// pages the kernel takes one fault per page, and on a virtual machine each costs microseconds:
-// on this project's machine a third of a 2048² normal-map bake went to page faults. Asking for
-// huge pages (madvise MADV_HUGEPAGE, honoured when THP is "madvise" or "always") cuts the faults
-// 512-fold. glibc serves allocations this large with mmap, so reserving first gets untouched
-// pages the hint can still apply to.
+// A 2048² bake touches a few hundred MB of fresh buffers (G-buffer, hits, images), and on a
+// virtual machine every page fault costs microseconds. Huge pages (madvise MADV_HUGEPAGE,
+// honoured when THP is "madvise" or "always") cut the faults 512-fold, but whether that pays
+// depends on the kernel: on this project's machine under Linux 6.18 a third of a 2048²
+// normal-map bake went to 4 KiB faults and huge pages removed most of it; under Linux 7.3 (with
+// free-page reporting to the host) a first-touch huge page costs more than its 512 small ones
+// (256 MB: 0.65-0.89 s against 0.15 s), and the bake after an idle pause took 0.44-0.62 s with
+// them and 0.32-0.36 s without. So they are asked for only with KILN_HUGE_PAGES=1 in the
+// environment. glibc serves allocations this large with mmap, so reserving first gets
+// untouched pages the hint can still apply to.
 #pragma once
 
 #include <sys/mman.h>
@@ -13,6 +17,8 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <thread>
 #include <type_traits>
@@ -21,12 +27,21 @@
 
 namespace kiln {
 
-// Hints the kernel to back [data, data + bytes) with huge pages; no effect below 4 MiB or
-// where the kernel does not support it.
+// Whether KILN_HUGE_PAGES=1 asks for huge pages (read once).
+inline bool huge_pages_wanted() {
+  static const bool wanted = [] {
+    const char* v = std::getenv("KILN_HUGE_PAGES");
+    return v && std::strcmp(v, "1") == 0;
+  }();
+  return wanted;
+}
+
+// With KILN_HUGE_PAGES=1, hints the kernel to back [data, data + bytes) with huge pages; no
+// effect below 4 MiB or where the kernel does not support it.
 inline void advise_huge_pages(void* data, size_t bytes) {
 #ifdef MADV_HUGEPAGE
   constexpr uintptr_t kHuge = uintptr_t(2) << 20;
-  if (!data || bytes < (size_t(4) << 20)) return;
+  if (!data || bytes < (size_t(4) << 20) || !huge_pages_wanted()) return;
   uintptr_t begin = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
   uintptr_t end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
   if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint
@@ -55,9 +70,10 @@ inline void touch_pages(void* data, size_t bytes) {
   for (std::thread& th : pool) th.join();
 }
 
-// v.assign(n, value), with v's storage hinted to huge pages and faulted in on every core before
-// it is filled. On this project's machine the fault-in of fresh memory runs at well under
-// 1 GB/s, so a 2048² bake's few hundred MB of buffers cost a third of a second in one thread.
+// v.assign(n, value), with v's storage faulted in on every core before it is filled (and hinted
+// to huge pages where wanted). On this project's machine the fault-in of fresh memory runs at
+// 0.3-1.7 GB/s (first-touch huge pages, small pages), so a 2048² bake's few hundred MB of buffers cost a tenth of a second or more in one
+// thread.
 template <class T>
 void assign_large(std::vector<T>& v, size_t n, const T& value = T()) {
   if (n * sizeof(T) >= (size_t(4) << 20)) {
@@ -94,7 +110,7 @@ struct UninitializedAllocator {
 template <class T>
 using UninitializedVector = std::vector<T, UninitializedAllocator<T>>;
 
-// v.resize(n) without writing the elements, with v's storage hinted to huge pages.
+// v.resize(n) without writing the elements, with v's storage hinted to huge pages where wanted.
 template <class T>
 void resize_uninitialized(UninitializedVector<T>& v, size_t n) {
   UninitializedVector<T>().swap(v);
