@@ -3,7 +3,7 @@
 # golden bunny pair (tests/data/golden) with the same ray settings.
 #   1. 2048² tangent-space normal map: the whole `kiln bake` process against Blender's bake call
 #      (and its whole process), median of 3 runs each.
-#   2. 1024² AO: kiln with each of AO_FLAGS (';'-separated flag sets; whole process, RMSE
+#   2. 1024² AO: kiln with each of AO_FLAGS (';'-separated flag sets; whole process, median of 3, RMSE
 #      against Blender's 1024-sample reference printed) against Blender's 256-sample bake call,
 #      whose RMSE against the same reference is 0.0054 (tests/data/golden/README.md).
 # Usage: scripts/speed_vs_blender.sh [BUILD_DIR=build] [AO_FLAGS="--target-rmse 0.0045;--target-error 0.02"]
@@ -43,8 +43,13 @@ ba=$(grep -o 'bake_seconds [0-9.]*' "$tmp/log" | cut -d' ' -f2)
 IFS=';' read -ra flag_sets <<<"$ao_flags"
 for flags in "${flag_sets[@]}"; do
   # shellcheck disable=SC2086  # a flag set is several words
-  ka=$(wall "$kiln" bake --quiet --low $g/bunny_low.obj --high $high --maps ao --size 1024 --extrusion 0.005 \
-          --max-distance 0.01 --ao-distance 0.05 $flags --out "$tmp/kiln_ao")
+  # Median of three: one run moves by 10-20 % with the machine's drift.
+  kr=()
+  for i in 1 2 3; do
+    kr+=("$(wall "$kiln" bake --quiet --low $g/bunny_low.obj --high $high --maps ao --size 1024 --extrusion 0.005 \
+            --max-distance 0.01 --ao-distance 0.05 $flags --out "$tmp/kiln_ao")")
+  done
+  ka=$(median3 "${kr[@]}")
   rmse=$("$build/bin/golden_compare" --ao-image "$tmp/kiln_ao/ao.png" | grep -o 'RMSE [0-9.]*' | cut -d' ' -f2)
   echo "ao 1024²: kiln $flags, whole process ${ka} s, RMSE $rmse; Blender 256 samples bake call ${ba} s" \
        "(RMSE 0.0054); kiln takes $(ratio "$ka" "$ba") of Blender's time"
