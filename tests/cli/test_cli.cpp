@@ -234,7 +234,7 @@ namespace {
 TEST(Cli, QuietPrintsNothingOnSuccess) {
   fs::path dir = test::temp_dir("cli-quiet");
   const fs::path low = test::data_dir() / "golden" / "bunny_low.obj", high = test::data_dir() / "meshes" / "stanford-bunny.obj";
-  for (const std::string args :
+  for (const std::string& args :
        {"bake --low " + q(low) + " --high " + q(high) + " --maps normal,ao --samples 4 --size 32 --report " +
             q(dir / "r.json") + " --out " + q(dir / "geo"),
         "bake --low " + q(low) + " --env-color 1,1,1 --maps irradiance --samples 4 --size 16 --out " + q(dir / "lit"),
