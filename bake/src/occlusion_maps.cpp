@@ -241,7 +241,7 @@ void encode_unit(const Vec3& v, float* out) {
 // Per-texel running sums, so the adaptive pass can continue where the pilot pass stopped. A
 // visibility is 0 or 1, its own square, so `sum` is also the sum of squares; the bent direction
 // is summed in floats. 20 bytes a texel, not 40: a bake in halves holds two of these per texel,
-// and on this project's machine fresh memory costs about 1.7 ms per MB to touch.
+// and on this project's machine fresh memory costs about 0.6 ms per MB to touch after a pause.
 struct TexelState {
   float sum = 0;
   int n = 0;
