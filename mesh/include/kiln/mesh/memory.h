@@ -72,8 +72,8 @@ inline void touch_pages(void* data, size_t bytes) {
 
 // v.assign(n, value), with v's storage faulted in on every core before it is filled (and hinted
 // to huge pages where wanted). On this project's machine the fault-in of fresh memory runs at
-// 0.3-1.7 GB/s (first-touch huge pages, small pages), so a 2048² bake's few hundred MB of buffers cost a tenth of a second or more in one
-// thread.
+// 0.3-1.7 GB/s (first-touch huge pages, small pages), so a 2048² bake's few hundred MB of
+// buffers cost a tenth of a second or more in one thread.
 template <class T>
 void assign_large(std::vector<T>& v, size_t n, const T& value = T()) {
   if (n * sizeof(T) >= (size_t(4) << 20)) {
