@@ -1,4 +1,4 @@
-// zlib against libdeflate on the bytes kiln's PNG writer deflates (issue 20: "zlib ... libdeflate
+// zlib, libdeflate and ISA-L's igzip on the bytes kiln's PNG writer deflates (issue 20: "zlib ... libdeflate
 // is a faster DEFLATE encoder by its authors' figures: measure it"). Reads a PNG (a baked normal
 // map, say), filters it as raster/src/image_png.cpp does (Up on every row, 16-bit samples
 // big-endian) and deflates the result:
@@ -9,8 +9,11 @@
 //                    ends every buffer with a final block, so it cannot write bands that
 //                    concatenate into the one zlib stream a PNG holds);
 //   libdeflate bands level 1, independent buffers on every core: the speed a banded libdeflate
-//                    would have, were the format to allow it.
+//                    would have, were the format to allow it;
+//   igzip banded     ISA-L's igzip, levels 0-3, bands ended by a sync flush (what kiln does since
+//                    2026-12-24, at level 1), and level 1 in one thread.
 // Fastest of five runs each. Usage: deflate_bench IMAGE.png
+#include <isa-l/igzip_lib.h>
 #include <libdeflate.h>
 #include <tbb/parallel_for.h>
 #include <zlib.h>
@@ -19,6 +22,7 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "kiln/raster/image.h"
@@ -64,6 +68,18 @@ size_t libdeflate_buffer(const uint8_t* in, size_t n, int level, std::vector<uin
   return size;
 }
 
+size_t igzip_stream(const uint8_t* in, size_t n, bool last, int level, std::vector<uint8_t>& out) {
+  std::vector<uint8_t> level_buffer(ISAL_DEF_LVL3_DEFAULT);
+  isal_zstream z;
+  isal_deflate_init(&z);
+  z.level = uint32_t(level), z.level_buf = level_buffer.data(), z.level_buf_size = uint32_t(level_buffer.size());
+  z.end_of_stream = last, z.flush = last ? NO_FLUSH : SYNC_FLUSH;
+  out.resize(n + n / 4 + 65536);  // this bench's inputs compress
+  z.next_in = const_cast<uint8_t*>(in), z.avail_in = uint32_t(n);
+  z.next_out = out.data(), z.avail_out = uint32_t(out.size());
+  return isal_deflate(&z) == COMP_OK && z.avail_in == 0 ? z.total_out : 0;
+}
+
 // Bands of about 1 MiB of whole rows, compressed in parallel by f(band begin, bytes, last, out).
 size_t banded(const std::vector<uint8_t>& data, size_t row_bytes,
               const std::function<size_t(const uint8_t*, size_t, bool, std::vector<uint8_t>&)>& f) {
@@ -106,7 +122,7 @@ int main(int argc, char** argv) {
                 double(data.size()) / 1e6);
     std::printf("| encoder | seconds | MB | ratio |\n|---|---|---|---|\n");
     std::vector<uint8_t> out;
-    run("zlib 1 RLE, banded, all cores (kiln)", [&] { return banded(data, row_bytes, zlib_stream); }, data.size());
+    run("zlib 1 RLE, banded, all cores (kiln until 2026-12-24)", [&] { return banded(data, row_bytes, zlib_stream); }, data.size());
     run("zlib 1 RLE, one thread", [&] { return zlib_stream(data.data(), data.size(), true, out); }, data.size());
     run("libdeflate 1, one thread", [&] { return libdeflate_buffer(data.data(), data.size(), 1, out); }, data.size());
     run("libdeflate 6, one thread", [&] { return libdeflate_buffer(data.data(), data.size(), 6, out); }, data.size());
@@ -115,6 +131,15 @@ int main(int argc, char** argv) {
         return libdeflate_buffer(in, n, 1, o);
       });
     }, data.size());
+    for (int level = 0; level <= 3; ++level) {
+      const std::string name = "igzip " + std::to_string(level) + ", banded, all cores" + (level == 1 ? " (kiln)" : "");
+      run(name.c_str(), [&] {
+        return banded(data, row_bytes, [level](const uint8_t* in, size_t n, bool last, std::vector<uint8_t>& o) {
+          return igzip_stream(in, n, last, level, o);
+        });
+      }, data.size());
+    }
+    run("igzip 1, one thread", [&] { return igzip_stream(data.data(), data.size(), true, 1, out); }, data.size());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "deflate_bench: %s\n", e.what());
     return 1;

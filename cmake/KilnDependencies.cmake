@@ -18,3 +18,6 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # xxHash (libxxhash-dev): the content hashes in kiln batch's stamps (pipeline/src/farm.cpp).
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
+# ISA-L's igzip (libisal-dev): the PNG writer's deflate (raster/src/image_png.cpp says why).
+find_path(ISAL_INCLUDE_DIR isa-l/igzip_lib.h REQUIRED)
+find_library(ISAL_LIBRARY isal REQUIRED)

@@ -1,6 +1,8 @@
 kiln_module(kiln_raster)
 target_link_libraries(kiln_raster PUBLIC kiln_mesh PRIVATE PNG::PNG ${CMAKE_DL_LIBS} TBB::tbb Eigen3::Eigen)  # Eigen: the FFT of synth.cpp
 target_link_libraries(kiln_raster PRIVATE nanoflann::nanoflann Eigen3::Eigen)  # synth_exemplar.cpp: k-d tree and PCA
+target_include_directories(kiln_raster PRIVATE ${ISAL_INCLUDE_DIR})
+target_link_libraries(kiln_raster PRIVATE ${ISAL_LIBRARY})  # image_png.cpp: the deflate
 
 # Every image format but PNG goes through OpenImageIO in a module loaded on first use
 # (src/image_module.h says why); the build's copy sits beside the executables.

@@ -13,7 +13,9 @@ packages=(
   libjs-three chromium
   # xxHash: the content hashes of kiln batch's stamps.
   libxxhash-dev
-  # libdeflate: bench/deflate_bench only (zlib against libdeflate on the PNG writer's bytes).
+  # ISA-L's igzip: the PNG writer's deflate (raster/src/image_png.cpp).
+  libisal-dev
+  # libdeflate: bench/deflate_bench only (zlib, libdeflate and igzip on the PNG writer's bytes).
   libdeflate-dev
   # A one-node Slurm that the farm tests (ctest -L slurm) start on this machine: kiln submit
   # submits job arrays to it (tests/slurm/).

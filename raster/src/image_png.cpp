@@ -6,15 +6,17 @@
 //
 // Writing is tuned for speed. On the golden bunny's 2048² 16-bit normal map, zlib level 1 with
 // the Up filter took 0.24 s of CPU against 0.67 s for libpng's defaults (level 6, adaptive
-// filters), for 7.5 MB against 7.3 MB; run-length matching then took another 0.09 s off the
-// whole bake, for 7.66 MB. The image data is filtered and deflated here, in bands of rows on
-// every core (each band a deflate stream of its own, flushed to a byte boundary and
+// filters), for 7.5 MB against 7.3 MB. The image data is filtered and deflated here, in bands of
+// rows on every core (each band a deflate stream of its own, flushed to a byte boundary and
 // concatenated, as pigz does; the Adler-32 checksums combined), and libpng writes the chunks
-// around it: compression was then half of the whole 2048² normal-map bake, in one thread.
-// zlib's memLevel 9 (twice the symbol buffer, so half as many Huffman blocks) deflated that
-// map's data 7 % faster than 8 (0.212 s against 0.228 s in one thread), 0.2 % smaller.
+// around it. The deflate is ISA-L's igzip at its level 1 (libisal, a Debian package): on that
+// map's 25.2 MB of filtered rows (bench/deflate_bench, 2026-12-24) its bands took 0.022 s on both
+// cores for 7.06 MB, where zlib's fastest (level 1, run-length matching, memLevel 9) took 0.072 s
+// for 7.64 MB, and the whole bake went from 0.50 to 0.455 s (medians of ten, interleaved).
+// libdeflate cannot write bands (every buffer ends in a final block).
 #include "image_png.h"
 
+#include <isa-l/igzip_lib.h>
 #include <png.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -54,22 +56,45 @@ struct FileCloser {
   }
 };
 
-// What one thread reuses from band to band: its deflate state and band buffers. Fresh buffers
+// What one thread reuses from band to band: its deflate buffers and band buffers. Fresh buffers
 // per band cost more in page faults and zeroing than the filtering itself (at 2048² 16-bit,
 // three image-sized buffers were first-touched per write).
 template <class T>
 struct BandScratch {
-  z_stream z{};
-  bool z_ready = false;
+  std::vector<uint8_t> level_buffer = std::vector<uint8_t>(ISAL_DEF_LVL1_DEFAULT);  // igzip level 1's
   std::vector<T> above, row;  // quantized rows
   UninitializedVector<uint8_t> filtered, compressed;
-  BandScratch() = default;
-  BandScratch(const BandScratch&) = delete;
-  BandScratch& operator=(const BandScratch&) = delete;
-  ~BandScratch() {
-    if (z_ready) deflateEnd(&z);
-  }
 };
+
+// Deflates in[0, n) into out as one band of the stream: the last band ends it (a final block),
+// the others end on a byte boundary without one (a sync flush). Returns the bytes written, 0 on
+// failure. `out` grows if the data does not compress (input plus headers, rarely hit).
+size_t deflate_band(const uint8_t* in, size_t n, bool last, std::vector<uint8_t>& level_buffer,
+                    UninitializedVector<uint8_t>& out) {
+  if (out.size() < n / 2 + 4096) resize_uninitialized(out, n / 2 + 4096);
+  isal_zstream z;
+  isal_deflate_init(&z);
+  z.level = 1;
+  z.level_buf = level_buffer.data();
+  z.level_buf_size = uint32_t(level_buffer.size());
+  z.gzip_flag = IGZIP_DEFLATE;
+  z.end_of_stream = last;
+  z.flush = last ? NO_FLUSH : SYNC_FLUSH;
+  z.next_in = const_cast<uint8_t*>(in);
+  z.avail_in = uint32_t(n);
+  z.next_out = out.data();
+  z.avail_out = uint32_t(out.size());
+  for (;;) {
+    if (isal_deflate(&z) != COMP_OK) return 0;
+    // igzip's own test that a flush completed: input consumed and room left in the output.
+    const bool done = last ? z.internal_state.state == ZSTATE_END : z.avail_in == 0 && z.avail_out > 0;
+    if (done) return z.total_out;
+    if (z.avail_out > 0) return 0;  // stopped with room to spare: not a state this code expects
+    out.resize(out.size() * 2);
+    z.next_out = out.data() + z.total_out;
+    z.avail_out = uint32_t(out.size() - z.total_out);
+  }
+}
 
 // The zlib stream of the image data (quantized, PNG filter Up on every row, 16-bit samples
 // big-endian), as IDAT chunk payloads: one per band of rows, the zlib header before the first
@@ -110,26 +135,13 @@ std::vector<std::vector<uint8_t>> deflate_image(const Image& image, bool srgb) {
         for (size_t i = 0; i < values; ++i) dst[1 + i] = uint8_t(s.row[i] - s.above[i]);
       std::swap(s.row, s.above);
     }
-    if (!s.z_ready) {
-      if (deflateInit2(&s.z, 1, Z_DEFLATED, -15, 9, Z_RLE) != Z_OK) return void(failed = true);
-      s.z_ready = true;
-    } else if (deflateReset(&s.z) != Z_OK) {
-      return void(failed = true);
-    }
-    const size_t bound = deflateBound(&s.z, uLong(band_bytes)) + 16;
-    if (s.compressed.size() < bound) resize_uninitialized(s.compressed, bound);
-    s.z.next_in = s.filtered.data();
-    s.z.avail_in = uInt(band_bytes);
-    s.z.next_out = s.compressed.data();
-    s.z.avail_out = uInt(bound);
-    // The last band ends the stream; the others end on a byte boundary without a final block.
-    const int status = deflate(&s.z, b + 1 == n ? Z_FINISH : Z_SYNC_FLUSH);
-    if (status != (b + 1 == n ? Z_STREAM_END : Z_OK) || s.z.avail_in != 0) return void(failed = true);
+    const size_t size = deflate_band(s.filtered.data(), band_bytes, b + 1 == n, s.level_buffer, s.compressed);
+    if (size == 0) return void(failed = true);
     const size_t head = b == 0 ? 2 : 0, tail = b + 1 == n ? 4 : 0;
     std::vector<uint8_t>& o = out[b];
-    o.resize(head + s.z.total_out + tail);
-    std::memcpy(o.data() + head, s.compressed.data(), s.z.total_out);
-    adler[b] = adler32(adler32(0, nullptr, 0), s.filtered.data(), uInt(band_bytes));
+    o.resize(head + size + tail);
+    std::memcpy(o.data() + head, s.compressed.data(), size);
+    adler[b] = isal_adler32(1, s.filtered.data(), band_bytes);
     length[b] = uLong(band_bytes);
   });
   if (failed) return {};
