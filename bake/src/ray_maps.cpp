@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "high_normal_map.h"
+#include "kiln/mesh/memory.h"
 #include "kiln/mesh/timer.h"
 #include "ray_maps.h"
 
@@ -28,28 +29,28 @@ RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, cons
   Stopwatch timer;
   RayMap rm;
   rm.map.image = Image(g.width, g.height, channels);
-  rm.filled.assign(size_t(g.width) * g.height, 0);
+  assign_large(rm.filled, size_t(g.width) * g.height, uint8_t(0));
   std::vector<size_t> row_misses(g.height, 0), row_covered(g.height, 0);
   const int spp = g.samples_per_texel;
   tbb::parallel_for(0, g.height, [&](int y) {
     double sum[4], v[4] = {0, 0, 0, 0};
-    const size_t row = size_t(y) * g.width * spp;
+    const size_t row = size_t(y) * g.width * spp, row_end = row + size_t(g.width) * spp;
     size_t slot = tr.hits.slot_from(row);
-    for (int x = 0; x < g.width; ++x) {
-      int n = 0;
-      bool covered = false;
-      std::fill(sum, sum + 4, 0.0);
+    // Covered texels only: the bits skip the rest of the row 64 samples at a time.
+    for (size_t i = tr.hits.next_covered(row, row_end); i < row_end;) {
+      const int x = int((i - row) / spp);
       const size_t base = row + size_t(x) * spp;
+      int n = 0;
+      std::fill(sum, sum + channels, 0.0);
       for (int s = 0; s < spp; ++s) {
         if (!tr.hits.is_covered(base + s)) continue;
-        covered = true;
         const HitPoint& h = tr.hits.hit_at(slot++);
         if (!h.hit()) continue;
         value(base + s, h, v);
         for (int c = 0; c < channels; ++c) sum[c] += v[c];
         ++n;
       }
-      if (!covered) continue;
+      i = tr.hits.next_covered(base + spp, row_end);
       ++row_covered[y];
       if (n == 0) {
         ++row_misses[y];
@@ -155,6 +156,9 @@ class HighNormals {
 RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
                            const EmbreeScene& scene, bool y_down, const HighNormalMap* normal_map) {
   const HighNormals normals(low, high, scene, normal_map);
+  // Samples are averaged as unit vectors; a texel's one sample is left for encode_unit to
+  // normalise (the same direction, one square root fewer).
+  const bool unit_samples = g.samples_per_texel > 1;
   auto value = [&](size_t i, const HitPoint& h, double* out) {
     const TexelSample& s = g.samples[i];
     const Object& o = low.objects[s.object];
@@ -170,7 +174,8 @@ RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrac
     const double det = dot(T, BxN);
     Vec3 x{0, 0, 1};
     if (std::abs(det) > 1e-12 && std::isfinite(det)) {
-      x = unit_or_zero(Vec3{dot(n, BxN), dot(T, cross(n, N)), dot(T, cross(B, n))} * std::copysign(1.0, det));
+      x = Vec3{dot(n, BxN), dot(T, cross(n, N)), dot(T, cross(B, n))} * std::copysign(1.0, det);
+      if (unit_samples) x = unit_or_zero(x);
       if (x == Vec3{}) x = {0, 0, 1};
     }
     if (y_down) x.y = -x.y;
