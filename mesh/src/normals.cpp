@@ -3,6 +3,9 @@
 // Unlike area weighting, the result does not depend on how a surface is triangulated.
 #include "kiln/mesh/normals.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -22,18 +25,32 @@ void compute_vertex_normals(Object& object) {
   // because their UVs differ get the normal of the whole one-ring, not of their own side.
   uint32_t count = 0;
   const std::vector<uint32_t> welded = weld_positions(object.positions, &count);
+  // Each corner's weighted normal is computed on every core (three acos per triangle are most
+  // of the time: 18 ms of a 69k-triangle scan's load in one thread), then summed in triangle
+  // order in one, so the sums are the same, bit for bit, whatever the thread count.
+  const size_t tris = object.triangles.size();
+  std::vector<Vec3> corner(3 * tris);
+  std::vector<uint8_t> adds(tris, 1);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, tris, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const auto& t = object.triangles[i];
+      const Vec3 p0 = object.positions[t[0]], p1 = object.positions[t[1]], p2 = object.positions[t[2]];
+      const Vec3 e01 = normalize(p1 - p0), e12 = normalize(p2 - p1), e20 = normalize(p0 - p2);
+      const Vec3 n = normalize(cross(p1 - p0, p2 - p0));
+      // Zero-area (or repeated-vertex) triangles have no normal; they add nothing.
+      if (n == Vec3{} || e01 == Vec3{} || e12 == Vec3{} || e20 == Vec3{}) {
+        adds[i] = 0;
+        continue;
+      }
+      corner[3 * i] = n * angle_between(e01, -e20);
+      corner[3 * i + 1] = n * angle_between(e12, -e01);
+      corner[3 * i + 2] = n * angle_between(e20, -e12);
+    }
+  });
   std::vector<Vec3> sum(count, Vec3{});
-  for (const auto& t : object.triangles) {
-    const std::array<uint32_t, 3> tri{welded[t[0]], welded[t[1]], welded[t[2]]};
-    const Vec3 p0 = object.positions[t[0]], p1 = object.positions[t[1]], p2 = object.positions[t[2]];
-    const Vec3 e01 = normalize(p1 - p0), e12 = normalize(p2 - p1), e20 = normalize(p0 - p2);
-    const Vec3 n = normalize(cross(p1 - p0, p2 - p0));
-    // Zero-area (or repeated-vertex) triangles have no normal; they add nothing.
-    if (n == Vec3{} || e01 == Vec3{} || e12 == Vec3{} || e20 == Vec3{}) continue;
-    sum[tri[0]] += n * angle_between(e01, -e20);
-    sum[tri[1]] += n * angle_between(e12, -e01);
-    sum[tri[2]] += n * angle_between(e20, -e12);
-  }
+  for (size_t i = 0; i < tris; ++i)
+    if (adds[i])
+      for (int c = 0; c < 3; ++c) sum[welded[object.triangles[i][c]]] += corner[3 * i + c];
   object.normals.values.resize(object.positions.size());
   for (size_t v = 0; v < object.positions.size(); ++v) {
     Vec3 n = normalize(sum[welded[v]]);

@@ -2,6 +2,8 @@
 // by their first appearance.
 #include "kiln/mesh/weld.h"
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -21,7 +23,8 @@ std::vector<uint32_t> weld_positions(const std::vector<Vec3>& positions, uint32_
     const Vec3& p = positions[v];
     if (!std::isnan(p.x) && !std::isnan(p.y) && !std::isnan(p.z)) keys.push_back({p.x, p.y, p.z, v});
   }
-  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+  // Indices are unique, so the order is total and the parallel sort's result is the sequential one.
+  tbb::parallel_sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
     if (a.x != b.x) return a.x < b.x;
     if (a.y != b.y) return a.y < b.y;
     if (a.z != b.z) return a.z < b.z;

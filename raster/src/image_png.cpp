@@ -96,6 +96,29 @@ size_t deflate_band(const uint8_t* in, size_t n, bool last, std::vector<uint8_t>
   }
 }
 
+// PNG's Up filter: each byte minus the byte above it, modulo 256, 16-bit samples big-endian
+// (the high byte first). SSE2 takes 8 samples a step; GCC left the byte-interleaving loop scalar.
+template <class T>
+void filter_up(const T* row, const T* above, size_t values, uint8_t* dst) {
+  size_t i = 0;
+  if constexpr (sizeof(T) == 2) {
+#if defined(__SSE2__)
+    for (; i + 8 <= values; i += 8) {
+      // Bytewise differences of the little-endian samples, then each pair swapped.
+      const __m128i d = _mm_sub_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + i)),
+                                     _mm_loadu_si128(reinterpret_cast<const __m128i*>(above + i)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + 2 * i), _mm_or_si128(_mm_slli_epi16(d, 8), _mm_srli_epi16(d, 8)));
+    }
+#endif
+    for (; i < values; ++i) {
+      dst[2 * i] = uint8_t((row[i] >> 8) - (above[i] >> 8));
+      dst[2 * i + 1] = uint8_t(row[i] - above[i]);
+    }
+  } else {
+    for (; i < values; ++i) dst[i] = uint8_t(row[i] - above[i]);
+  }
+}
+
 // The zlib stream of the image data (quantized, PNG filter Up on every row, 16-bit samples
 // big-endian), as IDAT chunk payloads: one per band of rows, the zlib header before the first
 // and the Adler-32 after the last. Each band quantizes its own rows (and the one above them).
@@ -125,14 +148,7 @@ std::vector<std::vector<uint8_t>> deflate_image(const Image& image, bool srgb) {
       quantize(image, srgb, y * values, (y + 1) * values, s.row.data());
       uint8_t* dst = s.filtered.data() + (y - y0) * row_bytes;
       dst[0] = 2;  // Up: each byte minus the byte above it
-      // Bytewise modulo 256, the high byte first for 16-bit samples.
-      if constexpr (sizeof(T) == 2)
-        for (size_t i = 0; i < values; ++i) {
-          dst[1 + 2 * i] = uint8_t((s.row[i] >> 8) - (s.above[i] >> 8));
-          dst[2 + 2 * i] = uint8_t(s.row[i] - s.above[i]);
-        }
-      else
-        for (size_t i = 0; i < values; ++i) dst[1 + i] = uint8_t(s.row[i] - s.above[i]);
+      filter_up(s.row.data(), s.above.data(), values, dst + 1);
       std::swap(s.row, s.above);
     }
     const size_t size = deflate_band(s.filtered.data(), band_bytes, b + 1 == n, s.level_buffer, s.compressed);

@@ -1,6 +1,7 @@
 // Image files: round trips per format and type, sRGB encoding, failures leave nothing behind.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -55,6 +56,34 @@ TEST(Image, Png16RoundTripWithinHalfStep) {
   Image back = read_image(dir / "a.png");
   EXPECT_LE(max_difference(img, back), 0.5 / 65535 + 1e-7);
   EXPECT_EQ(back.color_space, ColorSpace::Linear);
+}
+
+TEST(Image, PngValuesRoundToNearestWithTiesUp) {
+  // The integer a PNG stores is lround(clamp(v, 0, 1) * max) of the float in double, NaN 0: on
+  // values that lie exactly on, just below and just above half steps, on out-of-range and
+  // non-finite values, and on widths that are no multiple of the 8-value vector steps.
+  auto dir = test::temp_dir("png_rounding");
+  std::mt19937 rng(5);
+  for (PixelType type : {PixelType::UInt8, PixelType::UInt16}) {
+    const double max = type == PixelType::UInt8 ? 255 : 65535;
+    std::vector<float> values = {-0.0f, 0.0f, -1e-30f, 1e-30f, 1.0f, 1.0000001f, -INFINITY, INFINITY, NAN, -NAN};
+    std::uniform_int_distribution<int> step(0, int(max) - 1);
+    while (values.size() < 3 * 37 * 5) {
+      const float tie = float((step(rng) + 0.5) / max);
+      values.insert(values.end(), {tie, std::nextafter(tie, 0.0f), std::nextafter(tie, 1.0f)});
+    }
+    values.resize(3 * 37 * 5);
+    Image img(37, 5, 3);
+    img.pixels = values;
+    SCOPED_TRACE(type == PixelType::UInt8 ? "8-bit" : "16-bit");
+    write_image(img, dir / "a.png", {type});
+    const Image back = read_image(dir / "a.png");
+    ASSERT_EQ(back.pixels.size(), values.size());
+    for (size_t i = 0; i < values.size(); ++i) {
+      const double v = std::isnan(values[i]) ? 0.0 : std::clamp(double(values[i]), 0.0, 1.0);
+      ASSERT_EQ(std::lround(double(back.pixels[i]) * max), std::lround(v * max)) << "value " << values[i];
+    }
+  }
 }
 
 TEST(Image, FloatToPngFallsBackTo16Bit) {
