@@ -94,7 +94,7 @@ void check_settings(const Model& low, const BakeSettings& settings) {
   for (MapKind m : settings.maps) {
     const MapTraits& t = traits(m);
     if (t.lighting) throw Error(std::string("map '") + t.name + "' is a lighting map: bake it with bake_lighting");
-    if (t.needs_high && !settings.high)
+    if (t.needs_high && !settings.high && !settings.await_high)
       throw Error(std::string("map '") + t.name + "' needs a high mesh to trace rays to");
   }
   if (settings.rays.mode == RayMode::Cage) {
@@ -422,16 +422,25 @@ BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
   Shared sh{rasterize(low, ro, settings.progress), {}, {}, nullptr};
   result.raster = sh.g.stats;
   result.seconds_raster = time.seconds();
-  trace_for_maps(low, settings, sh, result);
+  // A high still loading is waited for here, the first use of it.
+  std::optional<BakeSettings> with_high;
+  if (settings.await_high) {
+    with_high = settings;
+    with_high->high = settings.await_high();
+    with_high->await_high = nullptr;
+    check_settings(low, *with_high);
+  }
+  const BakeSettings& st = with_high ? *with_high : settings;
+  trace_for_maps(low, st, sh, result);
 
   time.restart();
-  MapBaker baker(low, settings, sh, result);
-  for (size_t i = 0; i < settings.maps.size(); ++i) {
-    if (settings.progress)
-      settings.progress(std::string("bake ") + map_name(settings.maps[i]), double(i) / settings.maps.size());
-    result.unfinished.push_back(baker.bake(settings.maps[i]));
+  MapBaker baker(low, st, sh, result);
+  for (size_t i = 0; i < st.maps.size(); ++i) {
+    if (st.progress)
+      st.progress(std::string("bake ") + map_name(st.maps[i]), double(i) / st.maps.size());
+    result.unfinished.push_back(baker.bake(st.maps[i]));
   }
-  if (settings.error_map && baker.occlusion()) {
+  if (st.error_map && baker.occlusion()) {
     UnfinishedMap e;
     e.stats = baker.occlusion()->ao.stats;
     e.stats.name = "ao-error";
@@ -439,8 +448,8 @@ BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
     e.map = baker.occlusion()->error;
     result.unfinished.push_back(std::move(e));
   }
-  if (settings.rows.whole()) finish_in_this_arena(low, settings, result);
-  if (settings.progress) settings.progress("bake", 1.0);
+  if (st.rows.whole()) finish_in_this_arena(low, st, result);
+  if (st.progress) st.progress("bake", 1.0);
   result.seconds_maps = time.seconds();
   return result;
 }

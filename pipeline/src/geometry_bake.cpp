@@ -3,9 +3,11 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <future>
 #include <map>
 #include <optional>
 #include <string_view>
+#include <thread>
 
 #include "bake_warnings.h"
 #include "files.h"
@@ -175,8 +177,13 @@ std::string BakePart::label() const {
   return out;
 }
 
-GeometryBake bake_geometry(std::shared_ptr<const Model> low, std::shared_ptr<const Model> high,
-                           std::shared_ptr<const Model> cage, BakeSettings settings, const BakeLayout& layout) {
+namespace {
+
+// bake_geometry, with the high mesh either given or still loading (`pending`, valid: then
+// `high` is null, and bake() waits for it after rasterizing the low).
+GeometryBake bake_geometry_with(std::shared_ptr<const Model> low, std::shared_ptr<const Model> high,
+                                std::future<std::shared_ptr<const Model>> pending, std::shared_ptr<const Model> cage,
+                                BakeSettings settings, const BakeLayout& layout) {
   if (!low) throw Error("no low mesh to bake into");
   GeometryBake b;
   b.low = std::move(low);
@@ -185,10 +192,23 @@ GeometryBake bake_geometry(std::shared_ptr<const Model> low, std::shared_ptr<con
   settings.high = b.high.get();
   settings.cage = b.cage.get();
   b.layout = layout;
-  if (layout.split())
-    b.parts = bake_parts(*b.low, settings, layout);
-  else
-    b.result = bake(*b.low, settings);
+  if (pending.valid())
+    settings.await_high = [&] {
+      b.high = pending.get();
+      return b.high.get();
+    };
+  try {
+    if (layout.split())
+      b.parts = bake_parts(*b.low, settings, layout);
+    else
+      b.result = bake(*b.low, settings);
+  } catch (...) {
+    // A high that failed to load is the first error, as when it was read before the bake.
+    if (pending.valid()) pending.get();
+    throw;
+  }
+  settings.high = b.high.get();
+  settings.await_high = nullptr;
   b.settings = std::move(settings);
   add_load_warnings(b.low, b.warnings);
   add_load_warnings(b.high, b.warnings);
@@ -197,16 +217,41 @@ GeometryBake bake_geometry(std::shared_ptr<const Model> low, std::shared_ptr<con
   return b;
 }
 
+}  // namespace
+
+GeometryBake bake_geometry(std::shared_ptr<const Model> low, std::shared_ptr<const Model> high,
+                           std::shared_ptr<const Model> cage, BakeSettings settings, const BakeLayout& layout) {
+  return bake_geometry_with(std::move(low), std::move(high), {}, std::move(cage), std::move(settings), layout);
+}
+
 GeometryBake bake_geometry_files(const std::filesystem::path& low, const std::filesystem::path& high,
                                  const std::filesystem::path& cage, BakeSettings settings,
                                  const BakeLayout& layout) {
   auto load = [](const std::filesystem::path& p) {
     return p.empty() ? nullptr : std::make_shared<const Model>(load_mesh(p));
   };
+  // The high mesh is read on a thread of its own while the low rasterizes (loading is mostly
+  // one thread's work). On the golden low's 2048² normal map from a 1.1M-triangle high (a 41 MB
+  // OBJ) the whole process went from 1.95 to 1.78 s; from the 69k-triangle bunny it moved by
+  // less than the machine's drift (0.44 -> 0.42 s, 0.385 -> 0.385 s; medians of interleaved
+  // runs, 2026-12-24). Not for split bakes, whose parts each need the high, nor on one thread.
+  const bool overlap = !high.empty() && !layout.split() && settings.threads != 1 &&
+                       (settings.threads > 1 || std::thread::hardware_concurrency() > 1);
   auto l = load(low);
-  auto h = load(high);
-  auto c = load(cage);
-  return bake_geometry(std::move(l), std::move(h), std::move(c), std::move(settings), layout);
+  if (!overlap) {
+    auto h = load(high);
+    auto c = load(cage);
+    return bake_geometry(std::move(l), std::move(h), std::move(c), std::move(settings), layout);
+  }
+  std::future<std::shared_ptr<const Model>> pending = std::async(std::launch::async, load, high);
+  std::shared_ptr<const Model> c;
+  try {
+    c = load(cage);
+  } catch (...) {
+    pending.get();  // the high's error first, as when the meshes loaded one after the other
+    throw;
+  }
+  return bake_geometry_with(std::move(l), nullptr, std::move(pending), std::move(c), std::move(settings), layout);
 }
 
 std::vector<MapFile> map_files(const GeometryBake& b) {

@@ -62,6 +62,48 @@ TEST(Pipeline, GeometryBakeGivesTheCliBytes) {
   expect_same_files(dir / "cli", dir / "api");
 }
 
+// bake_geometry_files reads the high mesh while the low rasterizes. What the run reports must not
+// show it: the high's load warnings are kept, the settings as run point at the high, and a high
+// that fails to load is the error even when the bake would also have refused its settings (as
+// when the meshes were read one after the other).
+TEST(Pipeline, TheHighMeshReadDuringRasterizationIsReportedAsBefore) {
+  auto dir = test::temp_dir("pipeline_high_overlap");
+  Model square = test::unit_square(3, 4);
+  save_obj(square, dir / "low.obj");
+  const std::string high_text = "mtllib missing.mtl\nv 0 0 -0.001\nv 1 0 -0.001\nv 0 1 -0.001\nv 1 1 -0.001\n"
+                                "f 1 2 3\nf 2 4 3\n";
+  test::write_file(dir / "high.obj", high_text);
+  BakeSettings s;
+  s.maps = {MapKind::Normal};
+  s.width = s.height = 32;
+  s.rays.mode = RayMode::Extrusion;
+  s.rays.extrusion = 0.01;
+  s.rays.max_distance = 0.02;
+  GeometryBake b = bake_geometry_files(dir / "low.obj", dir / "high.obj", {}, s);
+  ASSERT_TRUE(b.high);
+  EXPECT_EQ(b.settings.high, b.high.get());
+  EXPECT_FALSE(b.settings.await_high);
+  EXPECT_EQ(b.result.missed_texels, 0u);
+  bool warned = false;
+  for (const std::string& w : b.warnings) warned = warned || w.find("missing.mtl") != std::string::npos;
+  EXPECT_TRUE(warned);
+
+  test::write_file(dir / "bad_high.obj", "v 0 0 0\nv 1 0 0\nv 0 1 nan\nf 1 2 3\n");
+  auto expect_high_error = [&](const BakeSettings& settings) {
+    try {
+      bake_geometry_files(dir / "low.obj", dir / "bad_high.obj", {}, settings);
+      ADD_FAILURE() << "baked from a high with a NaN vertex";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("bad_high.obj"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("NaN"), std::string::npos) << e.what();
+    }
+  };
+  expect_high_error(s);
+  BakeSettings refused = s;
+  refused.occlusion.samples = 0;  // refused by the bake before it rasterizes
+  expect_high_error(refused);
+}
+
 // A floor lit by a point light, with TEXCOORD_1 generated (the pipeline's choice).
 // uv_scale shrinks UV set 0 into the lower-left corner of the image.
 std::filesystem::path light_scene(const std::filesystem::path& dir, double uv_scale = 1) {

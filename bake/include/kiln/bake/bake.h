@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -69,6 +70,10 @@ struct BakeSettings : TexelSettings {
   // The high mesh rays look for; null: maps of the low alone (ao, bent-normal, thickness of the
   // low on itself; normal, height, miss need a high mesh).
   const Model* high = nullptr;
+  // A high mesh still being read (bake_geometry_files reads it while the low rasterizes): when
+  // set, bake() calls it once, after rasterizing and before anything reads the high, and bakes
+  // from the model it returns in place of `high`. What it throws, bake() throws.
+  std::function<const Model*()> await_high;
   const Model* cage = nullptr;    // RayMode::Cage: same objects, positions and triangles as the low
   RaySettings rays;
   bool normal_y_down = false;     // DirectX green channel (tangent-space normal map)
