@@ -436,9 +436,12 @@ Model ObjParser::build() {
   // Global -> local index maps, reset after each object (objects can be many).
   std::vector<uint32_t> pos_map(positions_.size(), kNone), uv_map(texcoords_.size(), kNone),
       normal_map(normals_.size(), kNone);
-  // Collects the distinct global indices `get` yields, sorted (file order), and numbers them.
+  // Collects the distinct global indices `get` yields, and `globals` (indices no corner uses),
+  // sorted (file order), and numbers them. An object using much of the file's range (a scan:
+  // one object, every position) reads the marks in order instead of sorting them.
   auto local_indices = [](const std::vector<Corner>& corners, auto get, std::vector<uint32_t>& map,
                           std::vector<uint32_t> globals) {
+    for (uint32_t g : globals) map[g] = 0;
     for (const Corner& c : corners) {
       uint32_t g = get(c);
       if (g != kNone && map[g] == kNone) {
@@ -446,7 +449,13 @@ Model ObjParser::build() {
         globals.push_back(g);
       }
     }
-    std::sort(globals.begin(), globals.end());
+    if (globals.size() * 8 >= map.size()) {
+      globals.clear();
+      for (uint32_t g = 0; g < map.size(); ++g)
+        if (map[g] == 0) globals.push_back(g);
+    } else {
+      std::sort(globals.begin(), globals.end());
+    }
     for (size_t i = 0; i < globals.size(); ++i) map[globals[i]] = uint32_t(i);
     return globals;
   };
