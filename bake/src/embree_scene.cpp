@@ -36,6 +36,7 @@ struct EmbreeScene::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   RTCScene occlusion = nullptr;  // the fast occlusion BVH, when asked for
+  bool native16 = false;         // Embree traces packets of 16 natively (AVX-512)
 
   void check(const std::string& what) {
     std::lock_guard lock(errors.mutex);
@@ -72,6 +73,7 @@ EmbreeScene::EmbreeScene(const Model& model, const std::string& what, const std:
   impl_->device = rtcNewDevice(nullptr);
   if (!impl_->device) throw Error(what + ": cannot create an Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
   rtcSetDeviceErrorFunction(impl_->device, on_embree_error, &impl_->errors);
+  impl_->native16 = rtcGetDeviceProperty(impl_->device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) != 0;
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
@@ -173,9 +175,9 @@ Hit EmbreeScene::intersect(const Ray& ray) const {
 
 namespace {
 
-static_assert(sizeof(RayPacket) == sizeof(RTCRay8) && alignof(RayPacket) >= alignof(RTCRay8));
-static_assert(offsetof(RayPacket, dir_x) == offsetof(RTCRay8, dir_x) &&
-              offsetof(RayPacket, tfar) == offsetof(RTCRay8, tfar) && offsetof(RayPacket, flags) == offsetof(RTCRay8, flags));
+static_assert(sizeof(RayPacket) == sizeof(RTCRay16) && alignof(RayPacket) >= alignof(RTCRay16));
+static_assert(offsetof(RayPacket, dir_x) == offsetof(RTCRay16, dir_x) &&
+              offsetof(RayPacket, tfar) == offsetof(RTCRay16, tfar) && offsetof(RayPacket, flags) == offsetof(RTCRay16, flags));
 
 // The lanes' fixed fields, and to_float's guard against direction components far below float
 // resolution of the others, for lanes [0, n). Unused lanes are masked off in `valid` and still
@@ -204,16 +206,48 @@ void prepare(RayPacket& r, int n, int* valid) {
 
 }  // namespace
 
+namespace {
+
+// Lanes [8 * half, 8 * half + 8) of a packet of 16 as a packet of 8, and back.
+template <class Ray8, class Ray16>
+void copy_half(const Ray16& from, int half, Ray8& to) {
+  const float* src = reinterpret_cast<const float*>(&from);
+  float* dst = reinterpret_cast<float*>(&to);
+  static_assert(sizeof(Ray16) == 2 * sizeof(Ray8) && sizeof(Ray8) % (8 * sizeof(float)) == 0);
+  for (size_t field = 0; field < sizeof(Ray8) / (8 * sizeof(float)); ++field)
+    std::memcpy(dst + 8 * field, src + 16 * field + 8 * half, 8 * sizeof(float));
+}
+template <class Ray8, class Ray16>
+void copy_half_back(const Ray8& from, int half, Ray16& to) {
+  const float* src = reinterpret_cast<const float*>(&from);
+  float* dst = reinterpret_cast<float*>(&to);
+  for (size_t field = 0; field < sizeof(Ray8) / (8 * sizeof(float)); ++field)
+    std::memcpy(dst + 16 * field + 8 * half, src + 8 * field, 8 * sizeof(float));
+}
+
+}  // namespace
+
 void EmbreeScene::intersect(RayPacket& rays, int n, Hit* hits, bool coherent) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  alignas(32) RTCRayHit8 rh;
-  alignas(32) int valid[kPacket];
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[kPacket];
   prepare(rays, n, valid);
-  std::memcpy(&rh.ray, &rays, sizeof(RTCRay8));
+  std::memcpy(&rh.ray, &rays, sizeof(RTCRay16));
   for (int k = 0; k < kPacket; ++k) rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID, rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect8(valid, impl_->scene, &ctx, &rh);
+  if (impl_->native16) {
+    rtcIntersect16(valid, impl_->scene, &ctx, &rh);
+  } else {
+    for (int half = 0; half < 2 && 8 * half < n; ++half) {
+      alignas(32) RTCRayHit8 h8;
+      copy_half(rh.ray, half, h8.ray);
+      copy_half(rh.hit, half, h8.hit);
+      rtcIntersect8(valid + 8 * half, impl_->scene, &ctx, &h8);
+      copy_half_back(h8.ray, half, rh.ray);
+      copy_half_back(h8.hit, half, rh.hit);
+    }
+  }
   for (int k = 0; k < n; ++k)
     hits[k] = from_embree(rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k], rh.ray.tfar[k]);
 }
@@ -241,9 +275,19 @@ void EmbreeScene::intersect(const Ray* rays, Hit* hits, size_t n, bool coherent)
 uint32_t EmbreeScene::occluded(RayPacket& rays, int n) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  alignas(32) int valid[kPacket];
+  alignas(64) int valid[kPacket];
   prepare(rays, n, valid);
-  rtcOccluded8(valid, impl_->occlusion ? impl_->occlusion : impl_->scene, &ctx, reinterpret_cast<RTCRay8*>(&rays));
+  RTCScene scene = impl_->occlusion ? impl_->occlusion : impl_->scene;
+  if (impl_->native16) {
+    rtcOccluded16(valid, scene, &ctx, reinterpret_cast<RTCRay16*>(&rays));
+  } else {
+    for (int half = 0; half < 2 && 8 * half < n; ++half) {
+      alignas(32) RTCRay8 r8;
+      copy_half(*reinterpret_cast<RTCRay16*>(&rays), half, r8);
+      rtcOccluded8(valid + 8 * half, scene, &ctx, &r8);
+      copy_half_back(r8, half, *reinterpret_cast<RTCRay16*>(&rays));
+    }
+  }
   // Embree marks a blocked ray by setting its tfar to -inf.
   uint32_t blocked = 0;
   for (int k = 0; k < n; ++k) blocked |= uint32_t(rays.tfar[k] == -INFINITY) << k;

@@ -51,12 +51,16 @@ struct Hit : HitPoint {
 // Up to kPacket rays in Embree's float layout and in the scene's local frame
 // (EmbreeScene::local): ray generators that fill it directly skip the double-precision Ray and
 // its conversion. The generator sets origin, direction, tnear, tfar and mask of the lanes it
-// uses; the scene sets the rest. Same layout as RTCRay8 (checked in embree_scene.cpp): 8 is
-// Embree's native packet width on AVX2, and this project's CPUs have no AVX-512. On the golden
-// bunny's rays, one core traced rtcOccluded8 18 % faster than rtcOccluded16 (AO) and
-// rtcIntersect8 10 % faster than rtcIntersect16 (primary rays).
-inline constexpr int kPacket = 8;
-struct alignas(32) RayPacket {
+// uses; the scene sets the rest. Same layout as RTCRay16 (checked in embree_scene.cpp). Where
+// Embree traces 16 rays natively (AVX-512) the scene passes the packet whole; elsewhere as two
+// packets of 8, each half of it. On the golden bunny's rays (bench/embree_throughput), on this
+// project's AVX2 CPU one core traced rtcOccluded8 18 % faster than rtcOccluded16 and
+// rtcIntersect8 10 % faster than rtcIntersect16 (2026-12-17); on its AVX-512 CPU since then
+// rtcOccluded16 was 18-21 % faster than rtcOccluded8 and rtcIntersect16 as fast as
+// rtcIntersect8, and the golden AO bake (96 denoised rays) took 3.07 s in packets of 16 against
+// 3.375 s in packets of 8 (medians of six interleaved runs, 2026-12-24), with the same bytes.
+inline constexpr int kPacket = 16;
+struct alignas(64) RayPacket {
   float org_x[kPacket], org_y[kPacket], org_z[kPacket], tnear[kPacket];
   float dir_x[kPacket], dir_y[kPacket], dir_z[kPacket], time[kPacket];
   float tfar[kPacket];
