@@ -204,26 +204,19 @@ void prepare(RayPacket& r, int n, int* valid) {
   }
 }
 
-}  // namespace
-
-namespace {
-
-// Lanes [8 * half, 8 * half + 8) of a packet of 16 as a packet of 8, and back.
-template <class Ray8, class Ray16>
-void copy_half(const Ray16& from, int half, Ray8& to) {
-  const float* src = reinterpret_cast<const float*>(&from);
-  float* dst = reinterpret_cast<float*>(&to);
-  static_assert(sizeof(Ray16) == 2 * sizeof(Ray8) && sizeof(Ray8) % (8 * sizeof(float)) == 0);
-  for (size_t field = 0; field < sizeof(Ray8) / (8 * sizeof(float)); ++field)
-    std::memcpy(dst + 8 * field, src + 16 * field + 8 * half, 8 * sizeof(float));
+// Embree's packets are structures of arrays: each 4-byte field a run of its lanes. Eight lanes
+// of each of `fields` fields, from lane from_lane of a packet from_width wide into lane to_lane
+// of one to_width wide: the halves of a packet of 16 as packets of 8, and back.
+void copy_8_lanes(const void* from, int from_width, int from_lane, void* to, int to_width, int to_lane,
+                  size_t fields) {
+  const auto* src = static_cast<const uint32_t*>(from);
+  auto* dst = static_cast<uint32_t*>(to);
+  for (size_t f = 0; f < fields; ++f)
+    std::memcpy(dst + size_t(to_width) * f + to_lane, src + size_t(from_width) * f + from_lane, 8 * sizeof(uint32_t));
 }
-template <class Ray8, class Ray16>
-void copy_half_back(const Ray8& from, int half, Ray16& to) {
-  const float* src = reinterpret_cast<const float*>(&from);
-  float* dst = reinterpret_cast<float*>(&to);
-  for (size_t field = 0; field < sizeof(Ray8) / (8 * sizeof(float)); ++field)
-    std::memcpy(dst + 16 * field + 8 * half, src + 8 * field, 8 * sizeof(float));
-}
+constexpr size_t kRayFields = sizeof(RTCRay8) / (8 * sizeof(uint32_t));
+constexpr size_t kHitFields = sizeof(RTCHit8) / (8 * sizeof(uint32_t));
+static_assert(sizeof(RTCRay16) == 2 * sizeof(RTCRay8) && sizeof(RTCHit16) == 2 * sizeof(RTCHit8));
 
 }  // namespace
 
@@ -241,11 +234,11 @@ void EmbreeScene::intersect(RayPacket& rays, int n, Hit* hits, bool coherent) co
   } else {
     for (int half = 0; half < 2 && 8 * half < n; ++half) {
       alignas(32) RTCRayHit8 h8;
-      copy_half(rh.ray, half, h8.ray);
-      copy_half(rh.hit, half, h8.hit);
+      copy_8_lanes(&rh.ray, 16, 8 * half, &h8.ray, 8, 0, kRayFields);
+      copy_8_lanes(&rh.hit, 16, 8 * half, &h8.hit, 8, 0, kHitFields);
       rtcIntersect8(valid + 8 * half, impl_->scene, &ctx, &h8);
-      copy_half_back(h8.ray, half, rh.ray);
-      copy_half_back(h8.hit, half, rh.hit);
+      copy_8_lanes(&h8.ray, 8, 0, &rh.ray, 16, 8 * half, kRayFields);
+      copy_8_lanes(&h8.hit, 8, 0, &rh.hit, 16, 8 * half, kHitFields);
     }
   }
   for (int k = 0; k < n; ++k)
@@ -283,9 +276,9 @@ uint32_t EmbreeScene::occluded(RayPacket& rays, int n) const {
   } else {
     for (int half = 0; half < 2 && 8 * half < n; ++half) {
       alignas(32) RTCRay8 r8;
-      copy_half(*reinterpret_cast<RTCRay16*>(&rays), half, r8);
+      copy_8_lanes(&rays, 16, 8 * half, &r8, 8, 0, kRayFields);
       rtcOccluded8(valid + 8 * half, scene, &ctx, &r8);
-      copy_half_back(r8, half, *reinterpret_cast<RTCRay16*>(&rays));
+      copy_8_lanes(&r8, 8, 0, &rays, 16, 8 * half, kRayFields);
     }
   }
   // Embree marks a blocked ray by setting its tfar to -inf.
