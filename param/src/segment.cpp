@@ -181,16 +181,22 @@ bool fan_in_chart(const AtlasMesh& mesh, const std::vector<uint32_t>& label, uin
   return false;
 }
 
+// Each chart's area-weighted mean face normal (unit; zero for an empty chart).
+std::vector<Vec3> mean_normals(const AtlasMesh& mesh, const std::vector<uint32_t>& label, size_t charts) {
+  std::vector<Vec3> mean(charts, Vec3{0, 0, 0});
+  for (uint32_t f = 0; f < mesh.face_count(); ++f)
+    if (label[f] != kNone) mean[label[f]] = mean[label[f]] + mesh.normal[f] * mesh.area[f];
+  for (Vec3& m : mean) m = length(m) > 0 ? normalize(m) : m;
+  return mean;
+}
+
 // Boundary smoothing: region growing leaves saw-tooth boundaries (a face joins the chart whose
 // front reaches it first), which lengthen the seams and keep packed charts apart by their
 // teeth. A face with two or three sides on one other chart moves to it when its normal is
 // within the merge cone of that chart's mean normal and the move neither disconnects its chart
 // nor closes a loop; passes repeat until nothing moves. Each move shortens the boundary.
 void smooth_boundaries(const AtlasMesh& mesh, std::vector<uint32_t>& label, size_t charts, double limit) {
-  std::vector<Vec3> mean(charts, Vec3{0, 0, 0});
-  for (uint32_t f = 0; f < mesh.face_count(); ++f)
-    if (label[f] != kNone) mean[label[f]] = mean[label[f]] + mesh.normal[f] * mesh.area[f];
-  for (Vec3& m : mean) m = length(m) > 0 ? normalize(m) : m;
+  const std::vector<Vec3> mean = mean_normals(mesh, label, charts);
   const double cos_limit = std::cos(limit);
   for (int pass = 0; pass < 16; ++pass) {
     size_t moved = 0;
@@ -215,6 +221,85 @@ void smooth_boundaries(const AtlasMesh& mesh, std::vector<uint32_t>& label, size
         ++moved;
         break;
       }
+    }
+    if (!moved) break;
+  }
+}
+
+// The faces sharing a vertex with f, in cyclic order: each edge neighbour, then the fan around
+// the vertex it shares with the next one. False where the ring is open (a cut, the mesh
+// boundary) or longer than a valence of 64 allows; such faces are left where they are.
+bool vertex_ring(const AtlasMesh& mesh, uint32_t f, std::vector<uint32_t>& ring) {
+  ring.clear();
+  for (int c = 0; c < 3; ++c) {
+    uint32_t g = mesh.neighbor[f][c], target = mesh.neighbor[f][(c + 1) % 3];
+    if (g == kNone || target == kNone) return false;
+    const uint32_t v = mesh.welded[mesh.triangles[f][(c + 1) % 3]];
+    int e = mesh.neighbor_edge[f][c];
+    ring.push_back(g);
+    for (int step = 0;; ++step) {
+      if (step == 64) return false;
+      const auto& t = mesh.triangles[g];
+      int next = mesh.welded[t[e]] == v ? (e + 2) % 3 : (e + 1) % 3;  // g's other edge at v
+      uint32_t h = mesh.neighbor[g][next];
+      if (h == kNone || h == f) return false;
+      if (h == target) break;
+      ring.push_back(h);
+      e = mesh.neighbor_edge[g][next];
+      g = h;
+    }
+  }
+  return true;
+}
+
+// Runs of label l in the cyclic sequence (0 if absent; 1 if it is everything).
+int runs_of(const std::vector<uint32_t>& labels, uint32_t l) {
+  int runs = 0;
+  for (size_t i = 0; i < labels.size(); ++i)
+    runs += labels[i] == l && labels[(i + labels.size() - 1) % labels.size()] != l;
+  return std::max(runs, int(!labels.empty() && labels[0] == l && runs == 0));
+}
+
+// Boundary straightening: a majority filter over each boundary face's vertex ring. A face goes
+// to the chart that holds more of the faces around it than its own does, if it shares an edge
+// with that chart, its normal lies within the merge cone of that chart's mean normal, and the
+// move keeps both charts' topology (each is one run around the face: the digital-topology test
+// of a simple point), so no chart is split and none closes around a hole. Each move lowers the
+// count of vertex-sharing face pairs with different charts, so the passes end; unlike the
+// two-sides rule below it also erodes teeth several faces deep, which is what keeps charts
+// apart in the packing (their padding follows every tooth).
+void straighten_boundaries(const AtlasMesh& mesh, std::vector<uint32_t>& label, size_t charts, double limit) {
+  const std::vector<Vec3> mean = mean_normals(mesh, label, charts);
+  const double cos_limit = std::cos(limit);
+  std::vector<uint32_t> ring, labels;
+  for (int pass = 0; pass < 32; ++pass) {
+    size_t moved = 0;
+    for (uint32_t f = 0; f < mesh.face_count(); ++f) {
+      const uint32_t a = label[f];
+      if (a == kNone) continue;
+      bool edge_on_other = false;
+      for (int c = 0; c < 3; ++c) {
+        uint32_t g = mesh.neighbor[f][c];
+        edge_on_other |= g != kNone && label[g] != a;
+      }
+      if (!edge_on_other || !vertex_ring(mesh, f, ring)) continue;
+      labels.resize(ring.size());
+      for (size_t i = 0; i < ring.size(); ++i) labels[i] = label[ring[i]];
+      auto count = [&](uint32_t l) { return std::count(labels.begin(), labels.end(), l); };
+      const long own = count(a);
+      uint32_t best = kNone;
+      long best_count = own;
+      for (int c = 0; c < 3; ++c) {
+        uint32_t b = label[mesh.neighbor[f][c]];
+        if (b == a || b == kNone) continue;
+        long n = count(b);
+        if (n > best_count || (n == best_count && best != kNone && b < best)) best = b, best_count = n;
+      }
+      if (best == kNone || best_count <= own) continue;
+      if (dot(mesh.normal[f], mean[best]) < cos_limit) continue;
+      if (runs_of(labels, a) != 1 || runs_of(labels, best) != 1) continue;
+      label[f] = best;
+      ++moved;
     }
     if (!moved) break;
   }
@@ -271,6 +356,7 @@ std::vector<std::vector<uint32_t>> segment(const AtlasMesh& mesh, const SegmentO
   std::vector<uint32_t> label(n, kNone);
   for (uint32_t f = 0; f < n; ++f)
     if (owner[f] != kNone) label[f] = find(owner[f]);
+  if (options.straighten_boundaries) straighten_boundaries(mesh, label, k, merge_limit);
   if (options.smooth_boundaries) smooth_boundaries(mesh, label, k, merge_limit);
 
   // Charts in order of their first face.

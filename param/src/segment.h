@@ -14,6 +14,7 @@ struct SegmentOptions {
   int relax_iterations = 2;         // Lloyd re-seeding passes
   double small_chart_fraction = 0.002;  // charts below this fraction of the area merge more eagerly
   bool smooth_boundaries = true;    // move saw teeth to the chart they poke into (segment.cpp)
+  bool straighten_boundaries = true;  // ... and first a majority filter over vertex rings (segment.cpp)
 };
 
 // Charts as lists of atlas faces, each connected over mesh.neighbor. Degenerate faces are in no

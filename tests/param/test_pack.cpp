@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "../../param/src/atlas_mesh.h"
 #include "../../param/src/lscm.h"
@@ -281,6 +282,19 @@ double boundary_length(const detail::AtlasMesh& mesh, const std::vector<std::vec
   return sum / 2;
 }
 
+// V - E + F of the faces on the welded surface: 1 for a disk, less for each hole.
+long euler(const detail::AtlasMesh& mesh, const std::vector<uint32_t>& faces) {
+  std::set<uint32_t> vertices;
+  std::set<std::pair<uint32_t, uint32_t>> edges;
+  for (uint32_t f : faces)
+    for (int c = 0; c < 3; ++c) {
+      uint32_t p = mesh.welded[mesh.triangles[f][c]], q = mesh.welded[mesh.triangles[f][(c + 1) % 3]];
+      vertices.insert(p);
+      edges.insert({std::min(p, q), std::max(p, q)});
+    }
+  return long(vertices.size()) - long(edges.size()) + long(faces.size());
+}
+
 bool connected(const detail::AtlasMesh& mesh, const std::vector<uint32_t>& faces) {
   std::vector<uint8_t> in(mesh.face_count(), 0), seen(mesh.face_count(), 0);
   for (uint32_t f : faces) in[f] = 1;
@@ -301,7 +315,7 @@ TEST(Segment, SmoothingShortensTheSeamsAndKeepsChartsConnected) {
   Model m = load_mesh(test::data_dir() / "meshes" / "stanford-bunny.obj");
   detail::AtlasMesh mesh = detail::build_atlas_mesh(m, {0});
   detail::SegmentOptions rough, smooth;
-  rough.smooth_boundaries = false;
+  rough.smooth_boundaries = rough.straighten_boundaries = false;
   auto a = detail::segment(mesh, rough), b = detail::segment(mesh, smooth);
   double la = boundary_length(mesh, a), lb = boundary_length(mesh, b);
   EXPECT_LT(lb, 0.9 * la) << la << " -> " << lb;  // measured: 0.87 of the length
@@ -312,6 +326,33 @@ TEST(Segment, SmoothingShortensTheSeamsAndKeepsChartsConnected) {
   }
   size_t faces_before = 0;
   for (const auto& c : a) faces_before += c.size();
+  EXPECT_EQ(faces, faces_before);
+}
+
+TEST(Segment, StraighteningShortensTheSeamsFurtherAndKeepsEveryChartADisk) {
+  // The vertex-ring majority filter erodes teeth several faces deep, which the two-sides rule
+  // alone leaves; both keep every chart one piece of the same topology.
+  Model m = load_mesh(test::data_dir() / "meshes" / "stanford-bunny.obj");
+  detail::AtlasMesh mesh = detail::build_atlas_mesh(m, {0});
+  detail::SegmentOptions rough, teeth_only, both;
+  rough.smooth_boundaries = rough.straighten_boundaries = false;
+  teeth_only.straighten_boundaries = false;
+  auto a = detail::segment(mesh, rough), b = detail::segment(mesh, teeth_only), c = detail::segment(mesh, both);
+  double la = boundary_length(mesh, a), lb = boundary_length(mesh, b), lc = boundary_length(mesh, c);
+  EXPECT_LT(lc, 0.985 * lb) <<  // measured: 8.67 -> 7.51 -> 7.31
+      la << " -> " << lb << " -> " << lc;
+  EXPECT_LE(c.size(), a.size());
+  size_t faces = 0;
+  size_t disks_before = 0, disks = 0;
+  for (const auto& chart : b) disks_before += euler(mesh, chart) == 1;
+  for (const auto& chart : c) {
+    EXPECT_TRUE(connected(mesh, chart));
+    disks += euler(mesh, chart) == 1;
+    faces += chart.size();
+  }
+  EXPECT_EQ(c.size() - disks, b.size() - disks_before);  // no chart closed around a hole
+  size_t faces_before = 0;
+  for (const auto& chart : a) faces_before += chart.size();
   EXPECT_EQ(faces, faces_before);
 }
 
