@@ -4,6 +4,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
 #include "kiln/mesh/weld.h"
 
 namespace kiln::detail {
@@ -35,18 +39,20 @@ AtlasMesh build_atlas_mesh(const Model& model, const std::vector<uint32_t>& obje
   m.centroid.resize(n);
   m.area.resize(n);
   m.degenerate.assign(n, 0);
-  for (size_t f = 0; f < n; ++f) {
-    Vec3 a = m.positions[m.triangles[f][0]], b = m.positions[m.triangles[f][1]], c = m.positions[m.triangles[f][2]];
-    Vec3 cr = cross(b - a, c - a);
-    double area = 0.5 * length(cr);
-    double longest = std::max({length(b - a), length(c - b), length(a - c)});
-    m.centroid[f] = (a + b + c) / 3.0;
-    bool degenerate = !(area > 1e-10 * longest * longest) || !std::isfinite(area);
-    m.degenerate[f] = degenerate;
-    m.degenerate_faces += degenerate;
-    m.area[f] = degenerate ? 0.0 : area;
-    m.normal[f] = degenerate ? Vec3{} : cr / (2 * area);
-  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t f = r.begin(); f != r.end(); ++f) {
+      Vec3 a = m.positions[m.triangles[f][0]], b = m.positions[m.triangles[f][1]], c = m.positions[m.triangles[f][2]];
+      Vec3 cr = cross(b - a, c - a);
+      double area = 0.5 * length(cr);
+      double longest = std::max({length(b - a), length(c - b), length(a - c)});
+      m.centroid[f] = (a + b + c) / 3.0;
+      bool degenerate = !(area > 1e-10 * longest * longest) || !std::isfinite(area);
+      m.degenerate[f] = degenerate;
+      m.area[f] = degenerate ? 0.0 : area;
+      m.normal[f] = degenerate ? Vec3{} : cr / (2 * area);
+    }
+  });
+  m.degenerate_faces = size_t(std::count(m.degenerate.begin(), m.degenerate.end(), uint8_t(1)));
 
   // Half-edges sorted by undirected key of welded ends, so each edge's sides are adjacent in the
   // list and the result does not depend on hash order. split_key: the same edge by position index.
@@ -66,7 +72,8 @@ AtlasMesh build_atlas_mesh(const Model& model, const std::vector<uint32_t>& obje
       if (wa == wb) continue;
       halves.push_back({undirected(wa, wb), undirected(a, b), f, c, wa < wb});
     }
-  std::sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) {
+  // (key, face, corner) is unique: the parallel sort's order does not depend on the threads.
+  tbb::parallel_sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) {
     return x.key != y.key ? x.key < y.key : x.face != y.face ? x.face < y.face : x.corner < y.corner;
   });
   m.neighbor.assign(n, {kNone, kNone, kNone});

@@ -14,6 +14,9 @@
 #include <map>
 #include <queue>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 namespace kiln::detail {
 
 namespace {
@@ -21,6 +24,7 @@ namespace {
 struct Cone {
   Vec3 axis;
   double angle = 0;
+  double cos_angle = 1;  // cos(angle), for the quick test below
 };
 
 double angle_between(Vec3 a, Vec3 b) { return std::atan2(length(cross(a, b)), dot(a, b)); }
@@ -39,8 +43,16 @@ Cone merge(const Cone& a, const Cone& b) {
   if (beta + b.angle <= a.angle) return a;
   if (beta + a.angle <= b.angle) return b;
   double half = 0.5 * (a.angle + b.angle + beta);
-  if (half >= M_PI / 2 || beta > M_PI - 1e-6) return {a.axis, M_PI};
-  return {rotate_toward(a.axis, b.axis, half - a.angle), half};
+  if (half >= M_PI / 2 || beta > M_PI - 1e-6) return {a.axis, M_PI, -1};
+  return {rotate_toward(a.axis, b.axis, half - a.angle), half, std::cos(half)};
+}
+
+// The smallest cone holding a and unit normal n: merge(a, {n, 0}), but a normal clearly inside
+// (by a margin far above the rounding of either test) skips merge's arc tangent, which the
+// growth would otherwise pay for every face it takes.
+Cone with_normal(const Cone& a, Vec3 n) {
+  if (dot(a.axis, n) >= a.cos_angle + 1e-12) return a;
+  return merge(a, {n, 0, 1});
 }
 
 using Item = std::pair<double, uint32_t>;  // (distance, face)
@@ -60,7 +72,7 @@ struct Grower {
   void grow_one(uint32_t seed) {
     if (dist.empty()) dist.assign(mesh.face_count(), INFINITY);
     uint32_t id = uint32_t(cones.size());
-    cones.push_back({mesh.normal[seed], 0});
+    cones.push_back({mesh.normal[seed], 0, 1});
     area.push_back(0);
     Queue queue;
     queue.push({0.0, seed});
@@ -70,7 +82,7 @@ struct Grower {
       auto [d, f] = queue.top();
       queue.pop();
       if (owner[f] != kNone || d > dist[f]) continue;
-      Cone next = merge(cones[id], {mesh.normal[f], 0});
+      Cone next = with_normal(cones[id], mesh.normal[f]);
       if (f != seed && next.angle > limit) continue;
       cones[id] = next;
       owner[f] = id;
@@ -100,14 +112,14 @@ struct Grower {
     using Item3 = std::tuple<double, uint32_t, uint32_t>;  // distance, chart, face
     std::priority_queue<Item3, std::vector<Item3>, std::greater<Item3>> queue;
     for (uint32_t i = 0; i < k; ++i) {
-      cones[i] = {mesh.normal[seeds[i]], 0};
+      cones[i] = {mesh.normal[seeds[i]], 0, 1};
       queue.push({0.0, i, seeds[i]});
     }
     while (!queue.empty()) {
       auto [d, id, f] = queue.top();
       queue.pop();
       if (owner[f] != kNone) continue;
-      Cone next = merge(cones[id], {mesh.normal[f], 0});
+      Cone next = with_normal(cones[id], mesh.normal[f]);
       if (next.angle > limit && d > 0) continue;
       cones[id] = next;
       owner[f] = id;
@@ -128,38 +140,53 @@ struct Grower {
 
 // The face of each chart farthest (geodesically) from the chart's boundary: its center.
 std::vector<uint32_t> chart_centers(const AtlasMesh& mesh, const std::vector<uint32_t>& owner, size_t charts) {
-  size_t n = mesh.face_count();
+  // Each chart's faces in index order (a counting sort), then each chart's distances from its
+  // boundary by its own Dijkstra, on every core: the fronts never leave their chart, so this is
+  // the one multi-source search over the whole mesh it replaces, distance for distance.
+  const size_t n = mesh.face_count();
+  std::vector<uint32_t> start(charts + 1, 0), faces;
+  for (uint32_t f = 0; f < n; ++f)
+    if (owner[f] != kNone) ++start[owner[f] + 1];
+  for (size_t c = 0; c < charts; ++c) start[c + 1] += start[c];
+  faces.resize(start[charts]);
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (uint32_t f = 0; f < n; ++f)
+      if (owner[f] != kNone) faces[fill[owner[f]]++] = f;
+  }
   std::vector<double> dist(n, INFINITY);
-  Queue queue;
-  for (uint32_t f = 0; f < n; ++f) {
-    if (owner[f] == kNone) continue;
-    bool boundary = false;
-    for (int c = 0; c < 3; ++c) {
-      uint32_t g = mesh.neighbor[f][c];
-      boundary |= g == kNone || owner[g] != owner[f];
-    }
-    if (boundary) dist[f] = 0, queue.push({0.0, f});
-  }
-  while (!queue.empty()) {
-    auto [d, f] = queue.top();
-    queue.pop();
-    if (d > dist[f]) continue;
-    for (int c = 0; c < 3; ++c) {
-      uint32_t g = mesh.neighbor[f][c];
-      if (g == kNone || owner[g] != owner[f]) continue;
-      double nd = d + length(mesh.centroid[g] - mesh.centroid[f]);
-      if (nd < dist[g]) dist[g] = nd, queue.push({nd, g});
-    }
-  }
   std::vector<uint32_t> center(charts, kNone);
-  for (uint32_t f = 0; f < n; ++f) {
-    uint32_t c = owner[f];
-    if (c == kNone) continue;
-    if (center[c] == kNone || dist[f] > dist[center[c]]) center[c] = f;
-  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, charts, 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t chart = r.begin(); chart != r.end(); ++chart) {
+      Queue queue;
+      for (uint32_t i = start[chart]; i < start[chart + 1]; ++i) {
+        const uint32_t f = faces[i];
+        bool boundary = false;
+        for (int c = 0; c < 3; ++c) {
+          uint32_t g = mesh.neighbor[f][c];
+          boundary |= g == kNone || owner[g] != owner[f];
+        }
+        if (boundary) dist[f] = 0, queue.push({0.0, f});
+      }
+      while (!queue.empty()) {
+        auto [d, f] = queue.top();
+        queue.pop();
+        if (d > dist[f]) continue;
+        for (int c = 0; c < 3; ++c) {
+          uint32_t g = mesh.neighbor[f][c];
+          if (g == kNone || owner[g] != owner[f]) continue;
+          double nd = d + length(mesh.centroid[g] - mesh.centroid[f]);
+          if (nd < dist[g]) dist[g] = nd, queue.push({nd, g});
+        }
+      }
+      for (uint32_t i = start[chart]; i < start[chart + 1]; ++i) {
+        const uint32_t f = faces[i];
+        if (center[chart] == kNone || dist[f] > dist[center[chart]]) center[chart] = f;
+      }
+    }
+  });
   return center;
 }
-
 
 // Whether the faces around welded vertex v from g1 to g2, not through f, all lie in chart b
 // (then giving f to b fills a notch; otherwise it would close a loop of b around something).
