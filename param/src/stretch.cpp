@@ -1,9 +1,13 @@
 // UV layout metrics: Sander et al. 2001 stretch, angle distortion, utilization, seams, and an
 // exact texel-center overlap count (see metrics.h).
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/weld.h"
@@ -78,8 +82,11 @@ struct Coverage {
           inside = f > 0 || (f == 0 && owns[e]);
         }
         if (inside) {
-          uint8_t& k = count[size_t(y) * width + x];
-          if (k < 2) ++k;
+          // Triangles are rasterized on every core: a saturating count is the same in any order.
+          std::atomic_ref<uint8_t> k(count[size_t(y) * width + x]);
+          uint8_t seen = k.load(std::memory_order_relaxed);
+          while (seen < 2 && !k.compare_exchange_weak(seen, uint8_t(seen + 1), std::memory_order_relaxed)) {
+          }
         }
       }
     }
@@ -87,6 +94,71 @@ struct Coverage {
 
   size_t overlaps() const { return size_t(std::count(count.begin(), count.end(), uint8_t(2))); }
 };
+
+// Seams: an undirected edge of the welded surface (kiln/mesh/weld.h: vertices split only because
+// an attribute differs are one) is cut when two triangles on it disagree on an endpoint's UV.
+// The sides of each edge meet in a parallel sort by (edge, first use); the lengths are summed in
+// order of each edge's first use, so the sums do not depend on how the vertices are numbered
+// (a hash map of edges did the same in 30 % of a million-triangle atlas's measuring).
+struct SeamLengths {
+  double total = 0, cut = 0;
+};
+
+SeamLengths seam_lengths(const Object& o, const CornerAttribute<Vec2>& uv) {
+  const std::vector<uint32_t> welded = weld_positions(o.positions);
+  // Side (t, c): corner c to c + 1 of triangle t, oriented from the smaller welded end.
+  auto side = [&](uint32_t use, uint32_t& a, uint32_t& b, Vec2& ua, Vec2& ub) {
+    const uint32_t t = use / 3;
+    const int c = int(use % 3), d = (c + 1) % 3;
+    a = o.triangles[t][c], b = o.triangles[t][d], ua = uv.at(t, c), ub = uv.at(t, d);
+    if (welded[a] > welded[b]) std::swap(a, b), std::swap(ua, ub);
+  };
+  struct Side {
+    uint64_t edge;
+    uint32_t use;  // 3 t + c
+    bool operator<(const Side& o) const { return edge != o.edge ? edge < o.edge : use < o.use; }
+  };
+  std::vector<Side> sides(3 * o.triangles.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, sides.size(), 1 << 15), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      uint32_t a, b;
+      Vec2 ua, ub;
+      side(uint32_t(i), a, b, ua, ub);
+      sides[i] = {welded[a] == welded[b] ? ~uint64_t(0) : (uint64_t(welded[a]) << 32) | welded[b], uint32_t(i)};
+    }
+  });
+  tbb::parallel_sort(sides.begin(), sides.end());  // unique keys: the order does not depend on the threads
+  struct Edge {
+    uint32_t first_use;
+    bool cut;
+  };
+  std::vector<Edge> edges;
+  edges.reserve(sides.size() / 2 + 16);
+  for (size_t i = 0; i < sides.size() && sides[i].edge != ~uint64_t(0);) {
+    size_t j = i + 1;
+    uint32_t a, b, a2, b2;
+    Vec2 ua, ub, va, vb;
+    side(sides[i].use, a, b, ua, ub);
+    bool cut = false;
+    for (; j < sides.size() && sides[j].edge == sides[i].edge; ++j) {
+      side(sides[j].use, a2, b2, va, vb);
+      cut |= !(va == ua) || !(vb == ub);
+    }
+    edges.push_back({sides[i].use, cut});
+    i = j;
+  }
+  tbb::parallel_sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) { return x.first_use < y.first_use; });
+  SeamLengths out;
+  for (const Edge& e : edges) {
+    uint32_t a, b;
+    Vec2 ua, ub;
+    side(e.first_use, a, b, ua, ub);
+    double len = length(transform_point(o.transform, o.positions[a]) - transform_point(o.transform, o.positions[b]));
+    out.total += len;
+    if (e.cut) out.cut += len;
+  }
+  return out;
+}
 
 void check_size(int width, int height) {
   if (width < 1 || height < 1 || width > 16384 || height > 16384)
@@ -99,7 +171,9 @@ void check_size(int width, int height) {
 size_t count_overlapping_texels(const std::vector<std::array<Vec2, 3>>& triangles, int width, int height) {
   check_size(width, height);
   Coverage cov{width, height, std::vector<uint8_t>(size_t(width) * height, 0)};
-  for (const auto& t : triangles) cov.add(t);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, triangles.size(), 1 << 12), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) cov.add(triangles[i]);
+  });
   return cov.overlaps();
 }
 
@@ -147,39 +221,9 @@ UvMetrics measure_uvs(const Model& model, int uv_set, int width, int height) {
       m.utilization += s.area2d;
     }
 
-    // Seams: an undirected edge of the welded surface (kiln/mesh/weld.h: vertices split only
-    // because an attribute differs are one) is cut when two triangles on it disagree on an
-    // endpoint's UV.
-    // One entry per edge, in order of first use (so the sums do not depend on how the vertices
-    // are numbered), holding the first side's UVs and whether another side disagreed.
-    struct Edge {
-      uint32_t a, b;  // positions of the first side, welded[a] < welded[b]
-      Vec2 ua, ub;
-      bool cut;
-    };
-    const std::vector<uint32_t> welded = weld_positions(o.positions);
-    std::unordered_map<uint64_t, uint32_t> slot;
-    slot.reserve(o.triangles.size() * 2);
-    std::vector<Edge> edges;
-    edges.reserve(o.triangles.size() * 3 / 2 + 16);
-    for (size_t t = 0; t < o.triangles.size(); ++t)
-      for (int c = 0; c < 3; ++c) {
-        int d = (c + 1) % 3;
-        uint32_t a = o.triangles[t][c], b = o.triangles[t][d];
-        Vec2 ua = uv.at(t, c), ub = uv.at(t, d);
-        if (welded[a] > welded[b]) std::swap(a, b), std::swap(ua, ub);
-        if (welded[a] == welded[b]) continue;
-        auto [it, inserted] = slot.try_emplace((uint64_t(welded[a]) << 32) | welded[b], uint32_t(edges.size()));
-        if (inserted)
-          edges.push_back({a, b, ua, ub, false});
-        else if (Edge& e = edges[it->second]; !(ua == e.ua) || !(ub == e.ub))
-          e.cut = true;
-      }
-    for (const Edge& e : edges) {
-      double len = length(transform_point(o.transform, o.positions[e.a]) - transform_point(o.transform, o.positions[e.b]));
-      edge_total += len;
-      if (e.cut) edge_cut += len;
-    }
+    const SeamLengths seams = seam_lengths(o, uv);
+    edge_total += seams.total;
+    edge_cut += seams.cut;
   }
   if (sum_a3 > 0 && sum_a2 > 0) {
     double norm = std::sqrt(sum_a2 / sum_a3);
