@@ -533,16 +533,27 @@ namespace {
 // pack into the atlas width with room to spare in height and correct the scale by the height it
 // needed (height grows like scale^2 at a fixed width). `floor` is the best scale of earlier
 // orders: an order that does not fit just above it is dropped after one packing.
-struct ScaleSearch {
+// The masks of the last scale asked for: the orders after the first all start at the same scale
+// (just above the best so far), and a failed promotion retries its scale in another order.
+struct MaskCache {
   const std::vector<PackChart>& charts;
   const std::vector<double>& base_angle;
+  int turns;
+  double scale = 0;
+  std::vector<std::vector<Oriented>> masks;
+  const std::vector<std::vector<Oriented>>& at(double s) {
+    if (s != scale) masks = make_masks(charts, base_angle, s, turns), scale = s;
+    return masks;
+  }
+};
+
+struct ScaleSearch {
+  MaskCache& cache;
   const PackOptions& options;
   double total_area;
-  int turns;
 
   bool try_scale(const std::vector<uint32_t>& order, double s, PackResult& r) const {
-    std::vector<std::vector<Oriented>> masks = make_masks(charts, base_angle, s, turns);
-    return pack_at(masks, order, options.width, 2 * options.height, options.padding, s, r);
+    return pack_at(cache.at(s), order, options.width, 2 * options.height, options.padding, s, r);
   }
 
   // Returns the largest fitting scale found (0 if none) and its packing in `good`.
@@ -621,7 +632,8 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
     return best;
   }
 
-  ScaleSearch search{charts, base_angle, options, total_area, turns};
+  MaskCache cache{charts, base_angle, turns};
+  ScaleSearch search{cache, options, total_area};
   double s0 = options.initial_scale > 0
                   ? options.initial_scale
                   : std::sqrt(0.7 * double(options.width) * options.height / std::max(total_area, 1e-300));
@@ -646,7 +658,7 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
     std::vector<uint32_t> order = best_order;
     double s = good_scale * step;
     for (int it = 0; it < promotions; ++it) {
-      std::vector<std::vector<Oriented>> masks = make_masks(charts, base_angle, s, turns);
+      const std::vector<std::vector<Oriented>>& masks = cache.at(s);
       PackResult r;
       uint32_t failed = 0;
       if (pack_at(masks, order, options.width, options.height, options.padding, s, r, &failed)) {
