@@ -529,10 +529,6 @@ double best_orientation(const std::vector<Vec2>& points) {
 
 namespace {
 
-// One placement order's search for the largest scale at which the charts fit the fixed atlas:
-// pack into the atlas width with room to spare in height and correct the scale by the height it
-// needed (height grows like scale^2 at a fixed width). `floor` is the best scale of earlier
-// orders: an order that does not fit just above it is dropped after one packing.
 // The masks of the last scale asked for: the orders after the first all start at the same scale
 // (just above the best so far), and a failed promotion retries its scale in another order.
 struct MaskCache {
@@ -547,6 +543,10 @@ struct MaskCache {
   }
 };
 
+// One placement order's search for the largest scale at which the charts fit the fixed atlas:
+// pack into the atlas width with room to spare in height and correct the scale by the height it
+// needed (height grows like scale^2 at a fixed width). `floor` is the best scale of earlier
+// orders: an order that does not fit just above it is dropped after one packing.
 struct ScaleSearch {
   MaskCache& cache;
   const PackOptions& options;
@@ -632,7 +632,7 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
     return best;
   }
 
-  MaskCache cache{charts, base_angle, turns};
+  MaskCache cache{charts, base_angle, turns, 0, {}};
   ScaleSearch search{cache, options, total_area};
   double s0 = options.initial_scale > 0
                   ? options.initial_scale

@@ -106,54 +106,53 @@ struct SeamLengths {
 
 SeamLengths seam_lengths(const Object& o, const CornerAttribute<Vec2>& uv) {
   const std::vector<uint32_t> welded = weld_positions(o.positions);
-  // Side (t, c): corner c to c + 1 of triangle t, oriented from the smaller welded end.
-  auto side = [&](uint32_t use, uint32_t& a, uint32_t& b, Vec2& ua, Vec2& ub) {
+  // Side `use` = 3 t + c: corner c to c + 1 of triangle t, oriented from the smaller welded end.
+  struct Side {
+    uint32_t a, b;
+    Vec2 ua, ub;
+  };
+  auto side = [&](uint32_t use) {
     const uint32_t t = use / 3;
     const int c = int(use % 3), d = (c + 1) % 3;
-    a = o.triangles[t][c], b = o.triangles[t][d], ua = uv.at(t, c), ub = uv.at(t, d);
-    if (welded[a] > welded[b]) std::swap(a, b), std::swap(ua, ub);
+    Side s{o.triangles[t][c], o.triangles[t][d], uv.at(t, c), uv.at(t, d)};
+    if (welded[s.a] > welded[s.b]) std::swap(s.a, s.b), std::swap(s.ua, s.ub);
+    return s;
   };
-  struct Side {
-    uint64_t edge;
-    uint32_t use;  // 3 t + c
-    bool operator<(const Side& o) const { return edge != o.edge ? edge < o.edge : use < o.use; }
+  struct Key {
+    uint64_t edge;  // welded ends, ~0 for a side collapsed by the weld (sorted last)
+    uint32_t use;
+    bool operator<(const Key& o) const { return edge != o.edge ? edge < o.edge : use < o.use; }
   };
-  std::vector<Side> sides(3 * o.triangles.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, sides.size(), 1 << 15), [&](const tbb::blocked_range<size_t>& r) {
+  std::vector<Key> keys(3 * o.triangles.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, keys.size(), 1 << 15), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
-      uint32_t a, b;
-      Vec2 ua, ub;
-      side(uint32_t(i), a, b, ua, ub);
-      sides[i] = {welded[a] == welded[b] ? ~uint64_t(0) : (uint64_t(welded[a]) << 32) | welded[b], uint32_t(i)};
+      const Side s = side(uint32_t(i));
+      keys[i] = {welded[s.a] == welded[s.b] ? ~uint64_t(0) : (uint64_t(welded[s.a]) << 32) | welded[s.b], uint32_t(i)};
     }
   });
-  tbb::parallel_sort(sides.begin(), sides.end());  // unique keys: the order does not depend on the threads
+  tbb::parallel_sort(keys.begin(), keys.end());  // unique keys: the order does not depend on the threads
   struct Edge {
     uint32_t first_use;
     bool cut;
   };
   std::vector<Edge> edges;
-  edges.reserve(sides.size() / 2 + 16);
-  for (size_t i = 0; i < sides.size() && sides[i].edge != ~uint64_t(0);) {
-    size_t j = i + 1;
-    uint32_t a, b, a2, b2;
-    Vec2 ua, ub, va, vb;
-    side(sides[i].use, a, b, ua, ub);
+  edges.reserve(keys.size() / 2 + 16);
+  for (size_t i = 0; i < keys.size() && keys[i].edge != ~uint64_t(0);) {
+    const Side first = side(keys[i].use);
     bool cut = false;
-    for (; j < sides.size() && sides[j].edge == sides[i].edge; ++j) {
-      side(sides[j].use, a2, b2, va, vb);
-      cut |= !(va == ua) || !(vb == ub);
+    size_t j = i + 1;
+    for (; j < keys.size() && keys[j].edge == keys[i].edge; ++j) {
+      const Side other = side(keys[j].use);
+      cut |= !(other.ua == first.ua) || !(other.ub == first.ub);
     }
-    edges.push_back({sides[i].use, cut});
+    edges.push_back({keys[i].use, cut});
     i = j;
   }
   tbb::parallel_sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) { return x.first_use < y.first_use; });
   SeamLengths out;
   for (const Edge& e : edges) {
-    uint32_t a, b;
-    Vec2 ua, ub;
-    side(e.first_use, a, b, ua, ub);
-    double len = length(transform_point(o.transform, o.positions[a]) - transform_point(o.transform, o.positions[b]));
+    const Side s = side(e.first_use);
+    double len = length(transform_point(o.transform, o.positions[s.a]) - transform_point(o.transform, o.positions[s.b]));
     out.total += len;
     if (e.cut) out.cut += len;
   }
