@@ -5,3 +5,6 @@ if(KILN_SANITIZE)
   # (CGAL/Eigen_sparse_matrix.h:94): UBSan's bool check fires inside CGAL, not in kiln.
   set_source_files_properties(src/cgal_parametrize.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=bool)
 endif()
+# LSCM's complex arithmetic: the products of finite values need no C99 Annex G rescue of
+# infinities (GCC's __muldc3 call per multiplication); lscm() checks its result is finite.
+set_source_files_properties(src/lscm.cpp PROPERTIES COMPILE_OPTIONS -fcx-limited-range)
