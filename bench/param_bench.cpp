@@ -126,6 +126,11 @@ int main(int argc, char** argv) {
   // paths) to run instead of all of them, e.g. for `valgrind --tool=callgrind param_bench woody`.
   bool big = false, sweep = false;
   std::vector<std::string> names;
+  if (argc == 3 && std::strcmp(argv[1], "--sweep-level") == 0) {  // one size of the sweep (see below)
+    kiln::Model m = subdivided_scan(std::atoi(argv[2]));
+    row(m.objects[0].name, m);
+    return 0;
+  }
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--big") == 0)
       big = true;
@@ -159,9 +164,12 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     pid_t child = fork();
     if (child == 0) {
-      kiln::Model m = subdivided_scan(levels);
-      row(m.objects[0].name, m);
-      _exit(0);
+      // A fresh image of this program: a forked child keeps only the forking thread, and TBB,
+      // once started by the meshes above, would run the child's work on that one thread.
+      const std::string level = std::to_string(levels);
+      execl("/proc/self/exe", argv[0], "--sweep-level", level.c_str(), static_cast<char*>(nullptr));
+      std::perror("param_bench: exec /proc/self/exe");
+      _exit(1);
     }
     int status = 0;
     waitpid(child, &status, 0);

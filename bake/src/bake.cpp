@@ -171,13 +171,17 @@ void trace_for_maps(const Model& low, const BakeSettings& settings, Shared& sh, 
   if (high) result.missed.assign(size_t(g.width) * g.height, 0);
   const int spp = g.samples_per_texel;
   tbb::parallel_for(0, g.height, [&](int y) {
-    const size_t row = size_t(y) * g.width * spp;
+    const size_t row = size_t(y) * g.width * spp, row_end = row + size_t(g.width) * spp;
     size_t slot = sh.trace.hits.slot_from(row);
-    for (int x = 0; x < g.width; ++x) {
-      bool covered = false, hit = false;
-      for (size_t i = row + size_t(x) * spp; i < row + size_t(x + 1) * spp; ++i)
-        if (sh.trace.hits.is_covered(i)) covered = true, hit = sh.trace.hits.hit_at(slot++).hit() || hit;
-      if (covered && !hit) {
+    // Covered texels only: the bits skip the rest of the row 64 samples at a time.
+    for (size_t i = sh.trace.hits.next_covered(row, row_end); i < row_end;) {
+      const int x = int((i - row) / spp);
+      const size_t base = row + size_t(x) * spp;
+      bool hit = false;
+      for (int s = 0; s < spp; ++s)
+        if (sh.trace.hits.is_covered(base + s)) hit = sh.trace.hits.hit_at(slot++).hit() || hit;
+      i = sh.trace.hits.next_covered(base + spp, row_end);
+      if (!hit) {
         ++row_missed[y];
         if (!result.missed.empty()) result.missed[size_t(y) * g.width + x] = 1;
       }
