@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 
+#include "band_join.h"
 #include "embree_scene.h"
 #include "high_normal_map.h"
 #include "kiln/bake/bump.h"
@@ -136,19 +138,21 @@ void trace_for_maps(const Model& low, const BakeSettings& settings, Shared& sh, 
   sh.surface = high ? settings.high : &low;
   if (!any_rays) return;
   Stopwatch scene_time;
-  if (settings.progress) settings.progress("build ray scene", 0.0);
   detail::ObjectMatch match;
   if (high) {
     match = detail::match_objects(low, *settings.high, settings.pairs);
     result.warnings.insert(result.warnings.end(), match.warnings.begin(), match.warnings.end());
     result.matched_pairs = match.matched_pairs;
   }
-  // AO and bent normals trace most of a bake's rays, all of them occlusion queries.
-  const bool hemisphere = has(settings, MapKind::Ao) || has(settings, MapKind::BentNormal);
-  sh.scene = std::make_unique<detail::EmbreeScene>(*sh.surface, name_of(*sh.surface, high ? "high mesh" : "low mesh"),
-                                                   match.matched_pairs ? match.high_mask : std::vector<unsigned>{},
-                                                   hemisphere);
-  result.seconds_scene = scene_time.seconds();
+  if (!sh.scene) {  // a banded bake's later bands trace the first band's scene
+    if (settings.progress) settings.progress("build ray scene", 0.0);
+    // AO and bent normals trace most of a bake's rays, all of them occlusion queries.
+    const bool hemisphere = has(settings, MapKind::Ao) || has(settings, MapKind::BentNormal);
+    sh.scene = std::make_unique<detail::EmbreeScene>(*sh.surface, name_of(*sh.surface, high ? "high mesh" : "low mesh"),
+                                                     match.matched_pairs ? match.high_mask : std::vector<unsigned>{},
+                                                     hemisphere);
+    result.seconds_scene = scene_time.seconds();
+  }
   if (high) {
     RaySettings rs = settings.rays;
     if (rs.mode == RayMode::FrontBack && rs.relative) {
@@ -194,7 +198,16 @@ void trace_for_maps(const Model& low, const BakeSettings& settings, Shared& sh, 
 class MapBaker {
  public:
   MapBaker(const Model& low, const BakeSettings& settings, const Shared& sh, const BakeResult& result)
-      : low_(low), st_(settings), sh_(sh), result_(result) {}
+      : low_(low), st_(settings), sh_(sh), result_(&result) {}
+
+  // The next band of a banded bake: `sh` now holds its G-buffer and hits, `result` its figures.
+  // What was derived from the last band's G-buffer is dropped; the low's tangents and the high's
+  // normal textures are kept.
+  void next_band(const BakeResult& result) {
+    result_ = &result;
+    mask_.clear();
+    surface_hits_.reset();
+  }
 
   // The map as evaluated (finish_map does the rest).
   UnfinishedMap bake(MapKind kind) {
@@ -246,7 +259,7 @@ class MapBaker {
       case MapKind::Thickness: return detail::bake_thickness(*sh_.surface, *sh_.scene, g, trace, st_.occlusion);
       case MapKind::Miss:
         rm.map = detail::bake_miss(g, trace);
-        rm.stats.misses = result_.missed_texels;
+        rm.stats.misses = result_->missed_texels;
         ray_map = false;
         return rm;
       case MapKind::Texture: return detail::transfer_high_texture(g, trace, *st_.high, st_);
@@ -346,7 +359,7 @@ class MapBaker {
   const Model& low_;
   const BakeSettings& st_;
   const Shared& sh_;
-  const BakeResult& result_;
+  const BakeResult* result_;
   std::vector<uint8_t> mask_;
   std::unique_ptr<Model> low_tangents_;
   std::unique_ptr<detail::HighNormalMap> high_normal_map_;
@@ -400,6 +413,95 @@ void finish_in_this_arena(const Model& low, const BakeSettings& settings, BakeRe
   result.unfinished.clear();
 }
 
+RasterOptions raster_options(const BakeSettings& settings) {
+  RasterOptions ro;
+  ro.width = settings.width;
+  ro.height = settings.height;
+  ro.supersample = settings.supersample;
+  ro.uv_set = settings.uv_set;
+  return ro;
+}
+
+// A map whose texels depend on their own samples and hits alone, so that it can be baked band by
+// band and come out the same.
+bool per_texel(MapKind kind) {
+  switch (kind) {
+    case MapKind::Normal:
+    case MapKind::NormalObject:
+    case MapKind::Height:
+    case MapKind::Position:
+    case MapKind::Coverage:
+    case MapKind::Color: return true;
+    default: return false;
+  }
+}
+
+// Rows per band for a whole bake of per-texel maps (BakeSettings::band_rows), else 0 (one
+// pass). Banded, a large bake's G-buffer and hits are a band's: the golden bunny's 8192² normal
+// map peaked at 1.13 GB against 2.46 GB in one pass, in the same time (4.20 / 4.43 s against
+// 4.28 / 4.50 s); at 4096² with 4 samples, 0.40 GB against 1.72 GB, in 3.16-3.38 s against
+// 2.87-3.21 s. Smaller bakes stay in one pass: each band's buffers are new memory (glibc maps
+// and unmaps blocks this large), and at 2048² the bands took 0.47-0.59 s against 0.43-0.52 s.
+// At most kMaxBands: every band sets up and bins all of the low's triangles again.
+int band_rows(const BakeSettings& settings) {
+  constexpr double kBandBytes = 64 << 20, kMinBytes = double(1 << 30);
+  constexpr int kMaxBands = 16;
+  if (!settings.rows.whole() || settings.error_map || settings.band_rows == 0) return 0;
+  for (MapKind m : settings.maps)
+    if (!per_texel(m)) return 0;
+  if (settings.band_rows > 0) return std::min(settings.band_rows, settings.height);
+  const double bytes = double(settings.width) * settings.height * settings.supersample * sizeof(TexelSample);
+  if (bytes < kMinBytes) return 0;
+  const int bands = int(std::clamp<double>(std::ceil(bytes / kBandBytes), 2, kMaxBands));
+  return (settings.height + bands - 1) / bands;
+}
+
+// The whole image band by band (band_rows), the ray scene built once, the bands joined into
+// what one pass would have left, then finished as one image.
+BakeResult bake_in_bands(const Model& low, const BakeSettings& settings, int rows, size_t objects_without_uvs) {
+  detail::BandJoin join(settings.width, settings.height);
+  Shared sh;
+  std::optional<BakeSettings> with_high;
+  const BakeSettings* st = &settings;
+  std::optional<MapBaker> baker;
+  for (int y0 = 0; y0 < settings.height; y0 += rows) {
+    BakeResult band;
+    band.objects_without_uvs = objects_without_uvs;
+    Stopwatch time;
+    RasterOptions ro = raster_options(settings);
+    ro.row_begin = y0, ro.row_end = std::min(settings.height, y0 + rows);
+    // The last band's buffers go first, so that this band's can take their memory.
+    sh.g = GBuffer();
+    sh.trace = detail::PrimaryTrace();
+    sh.g = rasterize(low, ro);
+    band.raster = sh.g.stats;
+    band.seconds_raster = time.seconds();
+    if (settings.await_high && !with_high) {  // waited for at its first use, as in one pass
+      with_high = settings;
+      with_high->high = settings.await_high();
+      with_high->await_high = nullptr;
+      check_settings(low, *with_high);
+      st = &*with_high;
+    }
+    trace_for_maps(low, *st, sh, band);
+    time.restart();
+    if (baker)
+      baker->next_band(band);
+    else
+      baker.emplace(low, *st, sh, band);
+    for (MapKind m : st->maps) band.unfinished.push_back(baker->bake(m));
+    band.seconds_maps = time.seconds();
+    join.add(std::move(band), y0);
+    if (st->progress) st->progress("bake", 0.95 * ro.row_end / settings.height);
+  }
+  BakeResult result = join.take();
+  Stopwatch time;
+  finish_in_this_arena(low, *st, result);
+  result.seconds_maps += time.seconds();
+  if (st->progress) st->progress("bake", 1.0);
+  return result;
+}
+
 BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
   check_settings(low, settings);
   BakeResult result;
@@ -409,12 +511,10 @@ BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
     throw Error(name_of(low, "low mesh") + ": no UV set " + std::to_string(settings.uv_set) +
                 " to bake into (give the mesh UVs first, e.g. kiln param --method spherical)");
 
+  if (const int rows = band_rows(settings)) return bake_in_bands(low, settings, rows, result.objects_without_uvs);
+
   Stopwatch time;
-  RasterOptions ro;
-  ro.width = settings.width;
-  ro.height = settings.height;
-  ro.supersample = settings.supersample;
-  ro.uv_set = settings.uv_set;
+  RasterOptions ro = raster_options(settings);
   // A band bake rasterizes, traces and holds only its rows (the G-buffer, hits and maps are the
   // band's), with the whole image's sample points.
   if (!settings.rows.whole()) {

@@ -440,37 +440,6 @@ std::vector<std::string> read_data_parts(const Manifest& t, const std::vector<si
   return parts;
 }
 
-// Merges the tiles' figures of one map into the whole image's, as the whole bake counts them:
-// sums of rays and misses, and means over texels. A tile's texel count is read back from its
-// mean (rays / mean, rounded: exact for integer rays), so means of rays are the untiled bake's
-// to the last bit; RMS errors are combined from the tiles' and agree to rounding.
-MapStats merge_stats(const std::vector<MapStats>& tiles) {
-  MapStats m = tiles[0];
-  m.rays = m.misses = 0;
-  m.samples_max = 0;
-  m.seconds = 0;
-  double texels = 0, se2 = 0, oct_sum = 0, oct_n = 0;
-  std::vector<double> conv_rays(tiles[0].convergence.size(), 0), conv_se2(conv_rays.size(), 0);
-  for (const MapStats& t : tiles) {
-    m.rays += t.rays, m.misses += t.misses, m.seconds += t.seconds;
-    m.samples_max = std::max(m.samples_max, t.samples_max);
-    const double n = t.samples_mean > 0 ? std::round(double(t.rays) / t.samples_mean) : 0;
-    texels += n, se2 += t.rms_error * t.rms_error * n;
-    for (size_t k = 0; k < t.convergence.size() && k < conv_rays.size() && n > 0; ++k)
-      conv_rays[k] += std::round(t.convergence[k].first * n), conv_se2[k] += t.convergence[k].second * t.convergence[k].second * n;
-    if (t.octaves) {
-      oct_sum += t.octaves->first * n, oct_n += n;
-      m.octaves->second = std::min(m.octaves->second, t.octaves->second);
-    }
-  }
-  m.samples_mean = texels > 0 ? double(m.rays) / texels : 0;
-  m.rms_error = texels > 0 ? std::sqrt(se2 / texels) : 0;
-  for (size_t k = 0; k < conv_rays.size(); ++k)
-    m.convergence[k] = texels > 0 ? std::pair{conv_rays[k] / texels, std::sqrt(conv_se2[k] / texels)} : std::pair{0.0, 0.0};
-  if (m.octaves && oct_n > 0) m.octaves->first = oct_sum / oct_n;
-  return m;
-}
-
 // A mesh that only stands for the high (or cage) in the merged bake: its file and load
 // warnings, for the report and the messages; nothing is traced at merge.
 std::shared_ptr<const Model> stand_in(const json& input, const json& warnings) {
@@ -580,7 +549,7 @@ MergedBake merge_tiles(const fs::path& dir, int threads) {
     r.seconds_primary += tr["seconds"][3].get<double>();
     out.tiles.push_back({{t.index(), t.j["tiles"]}, rows, t.j["report"]["rays"], t.j["report"]["seconds"], t.path});
   }
-  for (size_t i = 0; i < maps_j.size(); ++i) r.unfinished[i].stats = merge_stats(stats[i]);
+  for (size_t i = 0; i < maps_j.size(); ++i) r.unfinished[i].stats = merge_band_stats(stats[i]);
   out.seconds_read = read_time.seconds();
   Stopwatch finish_time;
   finish_bake(*b.low, settings, r);

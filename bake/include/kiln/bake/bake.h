@@ -87,6 +87,12 @@ struct BakeSettings : TexelSettings {
   OcclusionSettings occlusion;
   std::optional<std::pair<double, double>> height_range;  // maps to [0,1]; default: the baked min..max
   bool error_map = false;         // also write "ao-error": per-texel standard error of ao
+  // A whole bake whose G-buffer would take 1 GB or more (8192² at one sample, 4096² at four),
+  // of maps that each texel's own samples decide (normal, normal-object, height, position,
+  // coverage, color), runs in bands of rows (at most 16, of about 64 MB of samples), so that its
+  // G-buffer and hits are a band's; the maps and figures are the same either way. -1: so;
+  // 0: one pass over the whole image; N > 0: bands of N rows for any such bake.
+  int band_rows = -1;
   std::filesystem::path high_texture;         // texture: the image to transfer ("" = the high's baseColor texture)
   Filter texture_filter = Filter::Bilinear;   // texture: how it is sampled at each hit
   // Several objects: low object LOW bakes from high object HIGH. Without pairs, "x_low" bakes
@@ -194,6 +200,13 @@ BakeResult bake(const Model& low, const BakeSettings& settings);
 // settings.curvature_scale or the 99th percentile, padding, seam stitching of the low's seams.
 // `low` is the mesh baked into. The unfinished maps must have the settings' image size.
 void finish_bake(const Model& low, const BakeSettings& settings, BakeResult& result);
+
+// One map's figures over the whole image from its figures over bands of rows (tiles), as the
+// bake of the whole image counts them: sums of rays, misses and seconds, means over texels. A
+// band's texel count is read back from its mean (rays / mean, rounded: exact for integer rays),
+// so means of rays are the whole bake's to the last bit; RMS errors are combined from the
+// bands' and agree to rounding.
+MapStats merge_band_stats(const std::vector<MapStats>& bands);
 
 // Writes `map` to dir/<name><ext>, where ext is the map's default or `format` ("png", "exr",
 // "tif"); a two-channel normal map in the layout of two_channel_normal_file (bump.h). Atomic.
