@@ -108,7 +108,6 @@ struct Grower {
     size_t k = seeds.size();
     cones.assign(k, {});
     area.assign(k, 0);
-    std::vector<double> dist(mesh.face_count(), INFINITY);
     using Item3 = std::tuple<double, uint32_t, uint32_t>;  // distance, chart, face
     std::priority_queue<Item3, std::vector<Item3>, std::greater<Item3>> queue;
     for (uint32_t i = 0; i < k; ++i) {
