@@ -398,7 +398,8 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
     };
     PackResult base = coarse ? pack_trial(charts, packed.scale / 2) : packed;
     double best = packed_utilization(charts, base);
-    std::vector<Chart> trial = charts;
+    const double unsplit = packed_utilization(charts, packed);
+    std::vector<Chart> trial = charts, kept = charts;
     bool changed = false;
     for (int attempt = 0; attempt < kSplitAttempts && best < kSplitBelow; ++attempt) {
       size_t largest = 0;
@@ -426,7 +427,13 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
     if (changed && coarse) {
       PackOptions o = pack_options;
       o.initial_scale = 2 * base.scale;
-      packed = pack(charts, o);
+      PackResult full = pack(charts, o);
+      // The half-resolution trials only estimate: the split charts stay only if they also
+      // pack denser at full resolution.
+      if (packed_utilization(charts, full) > unsplit)
+        packed = std::move(full);
+      else
+        charts = std::move(kept);
     } else if (changed) {
       packed = std::move(base);
     }
