@@ -470,7 +470,7 @@ BakeResult bake_in_bands(const Model& low, const BakeSettings& settings, int row
     Stopwatch time;
     RasterOptions ro = raster_options(settings);
     ro.row_begin = y0, ro.row_end = std::min(settings.height, y0 + rows);
-    // The last band's buffers go first, so that this band's can take their memory.
+    // The last band's buffers are freed first: two bands' at once would raise the peak.
     sh.g = GBuffer();
     sh.trace = detail::PrimaryTrace();
     sh.g = rasterize(low, ro);
