@@ -424,24 +424,32 @@ struct Placement {
 // and the lowest centre of mass kept. The best cost found so far is shared to cut the others'
 // searches short: a turn whose centre could only lie lower than it is skipped, which never
 // drops the winner, so the result does not depend on the threads.
-Placement best_placement(const Atlas& atlas, const std::vector<Oriented>& turns, int width, int height) {
+//
+// `first` (if a turn) is searched alone before the others: the turn that won for this chart in
+// the last packing usually wins again at a nearby scale or order, and the bound it sets first
+// cuts the other turns' searches shortest.
+Placement best_placement(const Atlas& atlas, const std::vector<Oriented>& turns, int width, int height, int first) {
   std::atomic<double> bound{INFINITY};
   std::vector<Placement> found(turns.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, turns.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t k = r.begin(); k != r.end(); ++k) {
-      const Mask& m = turns[k].mask;
-      if (m.w > width || m.h > height) continue;
-      const double b = bound.load(std::memory_order_relaxed);
-      if (m.center_y > b) continue;
-      // Rows from which the centre would lie below the bound cannot win.
-      const int limit = std::isinf(b) ? height : std::min(height, int(b - m.center_y) + 1 + m.h);
-      int x, y;
-      if (!atlas.find(m, x, y, limit)) continue;
-      found[k] = {y + m.center_y, x, y, int(k)};
-      double cur = bound.load(std::memory_order_relaxed);
-      while (found[k].cost < cur && !bound.compare_exchange_weak(cur, found[k].cost, std::memory_order_relaxed)) {
-      }
+  auto search = [&](size_t k) {
+    const Mask& m = turns[k].mask;
+    if (m.w > width || m.h > height) return;
+    const double b = bound.load(std::memory_order_relaxed);
+    if (m.center_y > b) return;
+    // Rows from which the centre would lie below the bound cannot win.
+    const int limit = std::isinf(b) ? height : std::min(height, int(b - m.center_y) + 1 + m.h);
+    int x, y;
+    if (!atlas.find(m, x, y, limit)) return;
+    found[k] = {y + m.center_y, x, y, int(k)};
+    double cur = bound.load(std::memory_order_relaxed);
+    while (found[k].cost < cur && !bound.compare_exchange_weak(cur, found[k].cost, std::memory_order_relaxed)) {
     }
+  };
+  const bool hinted = first >= 0 && size_t(first) < turns.size();
+  if (hinted) search(size_t(first));
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, turns.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t k = r.begin(); k != r.end(); ++k)
+      if (!hinted || k != size_t(first)) search(k);
   });
   Placement best;
   for (const Placement& p : found)
@@ -454,18 +462,23 @@ Placement best_placement(const Atlas& atlas, const std::vector<Oriented>& turns,
 // gravity rule: it settles charts into the hollows the others left, where lowest-top favours
 // tall thin turns). Returns false when a chart finds no room; else fills result, whose height is
 // the rows used.
+// `turn_hint` (one per chart, -1: none) names the turn to search first (best_placement) and
+// comes back with the turns this packing chose.
 bool pack_at(const std::vector<std::vector<Oriented>>& masks, const std::vector<uint32_t>& order, int width,
-             int height, int padding, double scale, PackResult& result, uint32_t* failed = nullptr) {
+             int height, int padding, double scale, std::vector<int>& turn_hint, PackResult& result,
+             uint32_t* failed = nullptr) {
   Atlas atlas(width, height);
   result.angle.assign(masks.size(), 0);
   result.offset.assign(masks.size(), {});
+  turn_hint.resize(masks.size(), -1);
   for (uint32_t i : order) {
-    const Placement best_place = best_placement(atlas, masks[i], width, height);
+    const Placement best_place = best_placement(atlas, masks[i], width, height, turn_hint[i]);
     const int best_x = best_place.x, best_y = best_place.y, best_k = best_place.k;
     if (best_k < 0) {
       if (failed) *failed = i;
       return false;
     }
+    turn_hint[i] = best_k;
     const Oriented& best = masks[i][best_k];
     // The grown mask starts `padding` texels before the mask.
     atlas.place(grow_mask(best.mask, padding), best_x - padding, best_y - padding);
@@ -537,6 +550,7 @@ struct MaskCache {
   int turns;
   double scale = 0;
   std::vector<std::vector<Oriented>> masks;
+  std::vector<int> turn_hint;  // the turns of the last packing (pack_at)
   const std::vector<std::vector<Oriented>>& at(double s) {
     if (s != scale) masks = make_masks(charts, base_angle, s, turns), scale = s;
     return masks;
@@ -553,7 +567,7 @@ struct ScaleSearch {
   double total_area;
 
   bool try_scale(const std::vector<uint32_t>& order, double s, PackResult& r) const {
-    return pack_at(cache.at(s), order, options.width, 2 * options.height, options.padding, s, r);
+    return pack_at(cache.at(s), order, options.width, 2 * options.height, options.padding, s, cache.turn_hint, r);
   }
 
   // Returns the largest fitting scale found (0 if none) and its packing in `good`.
@@ -615,6 +629,7 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
     // smallest atlas.
     double s = options.texels_per_unit;
     std::vector<std::vector<Oriented>> masks = make_masks(charts, base_angle, s, turns);
+    std::vector<int> turn_hint;
     double estimate = std::sqrt(total_area) * s * 1.25 + 2 * options.padding;
     PackResult best;
     for (int trial = 0; trial < effort; ++trial) {
@@ -622,7 +637,7 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
       for (double f : {0.9, 1.0, 1.15, 1.35, 1.6, 2.0, 3.0}) {
         int w = std::clamp(int(std::ceil(estimate * f)), 1, options.max_size);
         PackResult r;
-        if (pack_at(masks, order, w, options.max_size, options.padding, s, r) &&
+        if (pack_at(masks, order, w, options.max_size, options.padding, s, turn_hint, r) &&
             (!best.ok || double(r.width) * r.height < double(best.width) * best.height))
           best = r;
       }
@@ -632,7 +647,7 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
     return best;
   }
 
-  MaskCache cache{charts, base_angle, turns, 0, {}};
+  MaskCache cache{charts, base_angle, turns, 0, {}, {}};
   ScaleSearch search{cache, options, total_area};
   double s0 = options.initial_scale > 0
                   ? options.initial_scale
@@ -661,7 +676,7 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
       const std::vector<std::vector<Oriented>>& masks = cache.at(s);
       PackResult r;
       uint32_t failed = 0;
-      if (pack_at(masks, order, options.width, options.height, options.padding, s, r, &failed)) {
+      if (pack_at(masks, order, options.width, options.height, options.padding, s, cache.turn_hint, r, &failed)) {
         good = std::move(r), good_scale = s;
         s *= step;
         continue;
