@@ -281,26 +281,31 @@ std::vector<std::vector<uint32_t>> segment_charts(const AtlasMesh& mesh, const A
 }
 
 // Charts above kDirectSolveFaces halved (geodesically) until none is: the merge rounds join
-// what flattens well together again, from the halves' solutions.
+// what flattens well together again, from the halves' solutions. Level by level, the charts
+// of a level split on every core: each carries a temporary label of its own, set before and
+// cleared after, so a split only reads `owner` and walks its own faces, as one at a time did.
 std::vector<std::vector<uint32_t>> halve_large(const AtlasMesh& mesh, std::vector<std::vector<uint32_t>> pending,
                                                std::vector<uint32_t>& owner) {
-  const uint32_t id = kNone - 1;  // a temporary label: split_faces walks faces carrying it
   std::vector<std::vector<uint32_t>> out;
   while (!pending.empty()) {
-    std::vector<uint32_t> faces = std::move(pending.back());
-    pending.pop_back();
-    if (faces.size() <= kDirectSolveFaces) {
-      out.push_back(std::move(faces));
-      continue;
+    std::vector<std::vector<uint32_t>> level;
+    for (auto& faces : pending) (faces.size() <= kDirectSolveFaces ? out : level).push_back(std::move(faces));
+    pending.clear();
+    auto label = [](size_t k) { return kNone - 1 - uint32_t(k); };
+    for (size_t k = 0; k < level.size(); ++k)
+      for (uint32_t f : level[k]) owner[f] = label(k);
+    std::vector<std::vector<std::vector<uint32_t>>> parts(level.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, level.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t k = r.begin(); k != r.end(); ++k) parts[k] = split_faces(mesh, level[k], owner, label(k));
+    });
+    for (size_t k = 0; k < level.size(); ++k) {
+      for (uint32_t f : level[k]) owner[f] = kNone;
+      if (parts[k].size() < 2) {
+        out.push_back(std::move(level[k]));
+        continue;
+      }
+      for (auto& p : parts[k]) pending.push_back(std::move(p));
     }
-    for (uint32_t f : faces) owner[f] = id;
-    std::vector<std::vector<uint32_t>> parts = split_faces(mesh, faces, owner, id);
-    for (uint32_t f : faces) owner[f] = kNone;
-    if (parts.size() < 2) {
-      out.push_back(std::move(faces));
-      continue;
-    }
-    for (auto& p : parts) pending.push_back(std::move(p));
   }
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.front() < b.front(); });
   return out;
