@@ -72,6 +72,10 @@ void run(size_t triangles, int size, int supersample) {
 
 int main(int argc, char** argv) {
   const int supersample = argc > 1 ? std::atoi(argv[1]) : 1;
+  if (argc > 2 || supersample < 1 || supersample > 256) {
+    std::fprintf(stderr, "usage: raster_bench [supersample in 1..256]\n");
+    return 2;
+  }
   std::printf("%9s %6s %3s %9s %12s %12s %10s %10s %12s\n", "triangles", "size", "N", "seconds", "texels/s",
               "triangles/s", "GB B/texel", "peak MiB", "peak B/texel");
   std::fflush(stdout);
