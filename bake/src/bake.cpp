@@ -413,6 +413,18 @@ void finish_in_this_arena(const Model& low, const BakeSettings& settings, BakeRe
   result.unfinished.clear();
 }
 
+// The settings with a high that was still loading (BakeSettings::await_high) waited for and
+// in place, held in `with_high`; `settings` itself when there is none to wait for.
+const BakeSettings& awaited_high(const Model& low, const BakeSettings& settings,
+                                 std::optional<BakeSettings>& with_high) {
+  if (!settings.await_high) return settings;
+  with_high = settings;
+  with_high->high = settings.await_high();
+  with_high->await_high = nullptr;
+  check_settings(low, *with_high);
+  return *with_high;
+}
+
 RasterOptions raster_options(const BakeSettings& settings) {
   RasterOptions ro;
   ro.width = settings.width;
@@ -476,13 +488,7 @@ BakeResult bake_in_bands(const Model& low, const BakeSettings& settings, int row
     sh.g = rasterize(low, ro);
     band.raster = sh.g.stats;
     band.seconds_raster = time.seconds();
-    if (settings.await_high && !with_high) {  // waited for at its first use, as in one pass
-      with_high = settings;
-      with_high->high = settings.await_high();
-      with_high->await_high = nullptr;
-      check_settings(low, *with_high);
-      st = &*with_high;
-    }
+    if (y0 == 0) st = &awaited_high(low, settings, with_high);  // at its first use, as in one pass
     trace_for_maps(low, *st, sh, band);
     time.restart();
     if (baker)
@@ -528,13 +534,7 @@ BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
   result.seconds_raster = time.seconds();
   // A high still loading is waited for here, the first use of it.
   std::optional<BakeSettings> with_high;
-  if (settings.await_high) {
-    with_high = settings;
-    with_high->high = settings.await_high();
-    with_high->await_high = nullptr;
-    check_settings(low, *with_high);
-  }
-  const BakeSettings& st = with_high ? *with_high : settings;
+  const BakeSettings& st = awaited_high(low, settings, with_high);
   trace_for_maps(low, st, sh, result);
 
   time.restart();
