@@ -170,28 +170,10 @@ void trace_for_maps(const Model& low, const BakeSettings& settings, Shared& sh, 
   result.covered_samples = sh.trace.covered_samples;
   result.missed_samples = sh.trace.missed_samples;
   result.seconds_primary = sh.trace.seconds;
-  std::vector<size_t> row_missed(sh.g.height, 0);
-  const GBuffer& g = sh.g;
-  if (high) result.missed.assign(size_t(g.width) * g.height, 0);
-  const int spp = g.samples_per_texel;
-  tbb::parallel_for(0, g.height, [&](int y) {
-    const size_t row = size_t(y) * g.width * spp, row_end = row + size_t(g.width) * spp;
-    size_t slot = sh.trace.hits.slot_from(row);
-    // Covered texels only: the bits skip the rest of the row 64 samples at a time.
-    for (size_t i = sh.trace.hits.next_covered(row, row_end); i < row_end;) {
-      const int x = int((i - row) / spp);
-      const size_t base = row + size_t(x) * spp;
-      bool hit = false;
-      for (int s = 0; s < spp; ++s)
-        if (sh.trace.hits.is_covered(base + s)) hit = sh.trace.hits.hit_at(slot++).hit() || hit;
-      i = sh.trace.hits.next_covered(base + spp, row_end);
-      if (!hit) {
-        ++row_missed[y];
-        if (!result.missed.empty()) result.missed[size_t(y) * g.width + x] = 1;
-      }
-    }
-  });
-  for (size_t m : row_missed) result.missed_texels += m;
+  if (high) {
+    result.missed = std::move(sh.trace.missed_texels);
+    result.missed_texels = sh.trace.missed_texel_count;
+  }
 }
 
 // Evaluates the maps one by one over what they share, caching what several maps read.

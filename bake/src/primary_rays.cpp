@@ -273,6 +273,23 @@ void low_points_local(const LowTriangle* const* tri, const float* b1, const floa
     for (int k = 0; k < 16; ++k) out.n[c][k] /= len[k];
 }
 
+// Marks row y's covered texels whose samples all missed (out: the row's texels); returns how many.
+size_t mark_missed_texels(const GBuffer& g, const SampleHits& hits, int y, uint8_t* out) {
+  const int spp = g.samples_per_texel;
+  const size_t row = size_t(y) * g.width * spp, row_end = row + size_t(g.width) * spp;
+  size_t slot = hits.slot_from(row), count = 0;
+  // Covered texels only: the bits skip the rest of the row 64 samples at a time.
+  for (size_t i = hits.next_covered(row, row_end); i < row_end;) {
+    const size_t x = (i - row) / spp, base = row + x * spp;
+    bool hit = false;
+    for (int s = 0; s < spp; ++s)
+      if (hits.is_covered(base + s)) hit = hits.hit_at(slot++).hit() || hit;
+    i = hits.next_covered(base + spp, row_end);
+    if (!hit) out[x] = 1, ++count;
+  }
+  return count;
+}
+
 }  // namespace
 
 PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene& high, const RaySettings& rs,
@@ -283,8 +300,9 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
   tr.hits.reset(g, keep_heights);
   const double eps = high.epsilon();
   const bool two_way = rs.mode == RayMode::FrontBack;
-  std::atomic<size_t> rays{0}, missed{0};
+  std::atomic<size_t> rays{0}, missed{0}, missed_texels{0};
   const size_t row = size_t(g.width) * g.samples_per_texel;
+  assign_large(tr.missed_texels, size_t(g.width) * g.height, uint8_t(0));
   const std::vector<std::vector<LowTriangle>> triangles =
       rs.mode == RayMode::Cage ? std::vector<std::vector<LowTriangle>>{} : low_triangles(low, high);
 
@@ -400,7 +418,9 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
     flush();
     rays += n_rays;
     missed += miss;
+    missed_texels += mark_missed_texels(g, tr.hits, y, tr.missed_texels.data() + size_t(y) * g.width);
   });
+  tr.missed_texel_count = missed_texels;
   tr.rays = rays;
   tr.covered_samples = tr.hits.covered();
   tr.missed_samples = missed;

@@ -89,6 +89,10 @@ class SampleHits {
 struct PrimaryTrace {
   SampleHits hits;
   size_t rays = 0, covered_samples = 0, missed_samples = 0;
+  // trace_primary's: per texel, 1 where the rays of all its covered samples missed, and their
+  // count (marked row by row as the row's last packet comes back, while its hits are in cache).
+  std::vector<uint8_t> missed_texels;
+  size_t missed_texel_count = 0;
   double seconds = 0;
   std::vector<unsigned> object_mask;  // per low object: the ray mask of its rays (empty: all)
   unsigned mask_of(uint32_t low_object) const { return low_object < object_mask.size() ? object_mask[low_object] : ~0u; }

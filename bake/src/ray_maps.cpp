@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <type_traits>
 
@@ -151,7 +152,147 @@ class HighNormals {
   std::vector<char> high_moved_, low_moved_;
 };
 
+
+// The tangent-space solve for a batch of one-sample texels, component by component so that the
+// loop over lanes vectorizes (also compiled for AVX2, chosen at load time). The operations and
+// their order are those of bake_tangent_normal's per-sample path followed by encode_unit, so
+// the bytes are the same; lanes whose interpolated high normal is zero (`ok` false) are redone
+// by that path. On the golden bunny's 2048² map the decode's loop took 0.05 s on both cores
+// sample by sample.
+struct TangentBatch {
+  static constexpr int kSize = 16;
+  double b0[kSize], b1[kSize], b2[kSize];      // the low sample's barycentrics
+  double h0[kSize], h1[kSize], h2[kSize];      // the hit's
+  double t[3][3][kSize], tw[3][kSize];         // the low corners' tangents [corner][axis], signs
+  double n[3][3][kSize];                       // the low corners' normals
+  double hn[3][3][kSize];                      // the high corners' normals
+  double out[3][kSize];                        // 0.5 n_t + 0.5
+  double ok[kSize];                            // 1 where solved (a double: one vector type)
+};
+
+// 1 or 0: conditions as doubles, so that the loop below has one vector type (bool conditions
+// combined with && kept GCC 12 from vectorizing it).
+inline double flag(bool c) { return c ? 1.0 : 0.0; }
+
+__attribute__((target_clones("avx2", "default"))) void solve_tangent_batch(TangentBatch& tb, int count,
+                                                                          bool y_down) {
+  const double y_sign = y_down ? -1.0 : 1.0;
+  for (int k = 0; k < count; ++k) {
+    const double b0 = tb.b0[k], b1 = tb.b1[k], b2 = tb.b2[k], h0 = tb.h0[k], h1 = tb.h1[k], h2 = tb.h2[k];
+    auto lerp = [&](const double (&c)[3][3][TangentBatch::kSize], int a, double w0, double w1, double w2) {
+      return c[0][a][k] * w0 + c[1][a][k] * w1 + c[2][a][k] * w2;
+    };
+    const double nx = lerp(tb.hn, 0, h0, h1, h2), ny = lerp(tb.hn, 1, h0, h1, h2), nz = lerp(tb.hn, 2, h0, h1, h2);
+    const double l2 = nx * nx + ny * ny + nz * nz;
+    tb.ok[k] = flag(l2 > 0) * flag(l2 <= DBL_MAX);
+    const double Tx = lerp(tb.t, 0, b0, b1, b2), Ty = lerp(tb.t, 1, b0, b1, b2), Tz = lerp(tb.t, 2, b0, b1, b2);
+    const double Nx = lerp(tb.n, 0, b0, b1, b2), Ny = lerp(tb.n, 1, b0, b1, b2), Nz = lerp(tb.n, 2, b0, b1, b2);
+    const double sign = (tb.tw[0][k] * b0 + tb.tw[1][k] * b1 + tb.tw[2][k] * b2) < 0 ? -1.0 : 1.0;
+    const double Bx = (Ny * Tz - Nz * Ty) * sign, By = (Nz * Tx - Nx * Tz) * sign, Bz = (Nx * Ty - Ny * Tx) * sign;
+    const double cx = By * Nz - Bz * Ny, cy = Bz * Nx - Bx * Nz, cz = Bx * Ny - By * Nx;  // B x N
+    const double det = Tx * cx + Ty * cy + Tz * cz, abs_det = std::abs(det);
+    const double flip = det < 0 ? -1.0 : 1.0;  // copysign(1, det); -0 fails the test below anyway
+    const double ex = ny * Nz - nz * Ny, ey = nz * Nx - nx * Nz, ez = nx * Ny - ny * Nx;  // n x N
+    const double fx = By * nz - Bz * ny, fy = Bz * nx - Bx * nz, fz = Bx * ny - By * nx;  // B x n
+    double x = (nx * cx + ny * cy + nz * cz) * flip, y = (Tx * ex + Ty * ey + Tz * ez) * flip,
+           z = (Tx * fx + Ty * fy + Tz * fz) * flip;
+    const double zero = flag(x == 0) * flag(y == 0) * flag(z == 0);
+    const double keep = flag(abs_det > 1e-12) * flag(abs_det <= DBL_MAX) * (1 - zero);
+    x = keep != 0 ? x : 0, y = (keep != 0 ? y : 0) * y_sign, z = keep != 0 ? z : 1;
+    // encode_unit
+    const double l = std::sqrt(x * x + y * y + z * z), inv = 1 / l;
+    const double unit = flag(l > 0) * flag(l <= DBL_MAX);
+    double ux = unit != 0 ? x * inv : 0, uy = unit != 0 ? y * inv : 0, uz = unit != 0 ? z * inv : 1;
+    const double none = flag(ux == 0) * flag(uy == 0) * flag(uz == 0);
+    ux = none != 0 ? 0 : ux, uy = none != 0 ? 0 : uy, uz = none != 0 ? 1 : uz;
+    tb.out[0][k] = ux * 0.5 + 0.5, tb.out[1][k] = uy * 0.5 + 0.5, tb.out[2][k] = uz * 0.5 + 0.5;
+  }
+}
 }  // namespace
+
+// Whether bake_tangent_normal can take the batched path: one sample per texel, no normal
+// textures, vertex normals on the high, and no object moved (the normal is then the
+// interpolated vertex normal itself, in the low's object space).
+bool batched_tangent_normals(const Model& low, const GBuffer& g, const Model& high, const HighNormalMap* normal_map) {
+  if (g.samples_per_texel != 1 || (normal_map && !normal_map->empty())) return false;
+  for (const Object& o : high.objects)
+    if (o.normals.empty() || !o.transform.is_identity()) return false;
+  for (const Object& o : low.objects)
+    if (!o.transform.is_identity()) return false;
+  return true;
+}
+
+// Fills lane k of the batch from low sample s and its hit h.
+void gather_tangent_lane(TangentBatch& tb, int k, const Model& low, const Model& high, const TexelSample& s,
+                         const HitPoint& h) {
+  const Object& lo = low.objects[s.object];
+  const double b1 = s.b1, b2 = s.b2;
+  tb.b0[k] = 1 - b1 - b2, tb.b1[k] = b1, tb.b2[k] = b2;
+  tb.h0[k] = h.b0(), tb.h1[k] = double(h.b1), tb.h2[k] = double(h.b2);
+  const Object& hi = high.objects[h.object];
+  for (int c = 0; c < 3; ++c) {
+    const Vec4& t = lo.tangents.at(s.triangle, c);
+    const Vec3 &n = lo.normals.at(s.triangle, c), &hn = hi.normals.at(h.triangle, c);
+    tb.t[c][0][k] = t.x, tb.t[c][1][k] = t.y, tb.t[c][2][k] = t.z, tb.tw[c][k] = t.w;
+    tb.n[c][0][k] = n.x, tb.n[c][1][k] = n.y, tb.n[c][2][k] = n.z;
+    tb.hn[c][0][k] = hn.x, tb.hn[c][1][k] = hn.y, tb.hn[c][2][k] = hn.z;
+  }
+}
+
+// average_hits for one sample per texel and the tangent-space decode, in batches of texels
+// (TangentBatch); `fallback(i, h, out)` is the per-sample value, for lanes the batch cannot solve.
+template <class Fallback>
+RayMap batched_tangent_map(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high, bool y_down,
+                           const Fallback& fallback) {
+  Stopwatch timer;
+  RayMap rm;
+  rm.map.image = Image(g.width, g.height, 3);
+  assign_large(rm.filled, size_t(g.width) * g.height, uint8_t(0));
+  std::vector<size_t> row_misses(g.height, 0), row_covered(g.height, 0);
+  tbb::parallel_for(0, g.height, [&](int y) {
+    TangentBatch tb;
+    size_t texel[TangentBatch::kSize];
+    const HitPoint* hit[TangentBatch::kSize];
+    int count = 0;
+    auto flush = [&] {
+      solve_tangent_batch(tb, count, y_down);
+      for (int k = 0; k < count; ++k) {
+        float* out = rm.map.image.pixels.data() + texel[k] * 3;
+        if (tb.ok[k] != 0) {
+          out[0] = float(tb.out[0][k]), out[1] = float(tb.out[1][k]), out[2] = float(tb.out[2][k]);
+        } else {
+          double v[3];
+          fallback(texel[k], *hit[k], v);
+          encode_unit(v);
+          out[0] = float(v[0]), out[1] = float(v[1]), out[2] = float(v[2]);
+        }
+        rm.filled[texel[k]] = 1;
+      }
+      count = 0;
+    };
+    const size_t row = size_t(y) * g.width, row_end = row + size_t(g.width);
+    size_t slot = tr.hits.slot_from(row);
+    for (size_t i = tr.hits.next_covered(row, row_end); i < row_end; i = tr.hits.next_covered(i + 1, row_end)) {
+      ++row_covered[y];
+      const HitPoint& h = tr.hits.hit_at(slot++);
+      if (!h.hit()) {
+        ++row_misses[y];
+        continue;
+      }
+      gather_tangent_lane(tb, count, low, high, g.samples[i], h);
+      texel[count] = i, hit[count] = &h;
+      if (++count == TangentBatch::kSize) flush();
+    }
+    if (count) flush();
+  });
+  size_t texels = 0;
+  for (int y = 0; y < g.height; ++y) rm.stats.misses += row_misses[y], texels += row_covered[y];
+  rm.stats.rays = tr.rays;
+  rm.stats.samples_mean = texels ? double(tr.rays) / texels : 0;
+  rm.stats.samples_max = tr.covered_samples ? (tr.rays > tr.covered_samples ? 2 : 1) : 0;
+  rm.stats.seconds = tr.seconds + timer.seconds();
+  return rm;
+}
 
 RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
                            const EmbreeScene& scene, bool y_down, const HighNormalMap* normal_map) {
@@ -181,7 +322,8 @@ RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrac
     if (y_down) x.y = -x.y;
     put(out, x);
   };
-  RayMap rm = average_hits(g, tr, 3, value, encode_unit);
+  RayMap rm = batched_tangent_normals(low, g, high, normal_map) ? batched_tangent_map(low, g, tr, high, y_down, value)
+                                                                 : average_hits(g, tr, 3, value, encode_unit);
   rm.map.name = "normal";
   rm.map.type = PixelType::UInt16;
   rm.map.extension = ".png";

@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <mutex>
 #include <numeric>
@@ -326,6 +327,7 @@ class TileRasterizer {
     const Rect tile_rect{tx * kTile, std::max(ty * kTile, y0_), std::min(w_, (tx + 1) * kTile) - 1,
                          std::min({h_, (ty + 1) * kTile, y1_ + 1}) - 1};
     if (tile_rect.y0 > tile_rect.y1) return;
+    TileBits bits(tile_rect, n_);
     for (int pass = 0; pass < (options_.conservative ? 2 : 1); ++pass)
       for (size_t e = bins_.start[tile]; e < bins_.start[tile + 1]; ++e) {
         const BinEntry& be = bins_.entries[e];
@@ -337,13 +339,29 @@ class TileRasterizer {
         if (r.x0 > r.x1 || r.y0 > r.y1) continue;
         const Edges ed = make_edges(s, be, pu_, pv_);
         const Interpolant ip = interpolant(s, be);
-        if (pass == 1) conservative(ed, s, be, ip, r, st);
-        else exact(ed, ip, r, st);
+        if (pass == 1) conservative(ed, s, be, ip, r, bits, st);
+        else exact(ed, ip, r, bits, st);
       }
-    mark_covered(tile_rect, st);
+    mark_covered(tile_rect, bits, st);
   }
 
  private:
+  // The samples of one tile the passes wrote, a bit each, row by row: the covered bits and
+  // counts come from them rather than from reading the tile's G-buffer again (whose texels no
+  // triangle reached would be read there for the first time, each a cache miss).
+  struct TileBits {
+    int x0, y0, words;
+    std::vector<uint64_t> bits;
+    TileBits(const Rect& tile, int n)
+        : x0(tile.x0), y0(tile.y0), words(((tile.x1 - tile.x0 + 1) * n + 63) / 64),
+          bits(size_t(words) * (tile.y1 - tile.y0 + 1), 0) {}
+    void set(int x, int y, int si, int n) {
+      const size_t j = size_t(x - x0) * n + si;
+      bits[size_t(y - y0) * words + j / 64] |= uint64_t(1) << (j % 64);
+    }
+    const uint64_t* row(int y) const { return bits.data() + size_t(y - y0) * words; }
+  };
+
   // Barycentrics in double from the original UVs, in the frame of one translate.
   struct Interpolant {
     const Setup* s;
@@ -371,7 +389,7 @@ class TileRasterizer {
 
   // The samples inside the triangle (edge functions stepped along each row); the first
   // triangle to claim a sample keeps it.
-  void exact(const Edges& ed, const Interpolant& ip, const Rect& r, TileStats& st) const {
+  void exact(const Edges& ed, const Interpolant& ip, const Rect& r, TileBits& bits, TileStats& st) const {
     for (int y = r.y0; y <= r.y1; ++y) {
       for (int si = 0; si < n_; ++si) {
         const int64_t py = y * kSubTexel + off_y_[si], px0 = r.x0 * kSubTexel + off_x_[si];
@@ -386,7 +404,7 @@ class TileRasterizer {
             if (out->covered())
               ++st.overlapping_samples;
             else
-              *out = sample_at(ip, x, y, si, false);
+              *out = sample_at(ip, x, y, si, false), bits.set(x, y, si, n_);
           }
           ev[0] += step[0], ev[1] += step[1], ev[2] += step[2];
         }
@@ -395,37 +413,47 @@ class TileRasterizer {
   }
 
   void conservative(const Edges& ed, const Setup& s, const BinEntry& be, const Interpolant& ip, const Rect& r,
-                    TileStats& st) const {
+                    TileBits& bits, TileStats& st) const {
     for (int y = r.y0; y <= r.y1; ++y)
       for (int x = r.x0; x <= r.x1; ++x) {
-        if (!overlaps_texel(ed, s, be, pu_, pv_, x, y)) continue;
         TexelSample* out = &g_.samples[(size_t(y - y0_) * w_ + x) * n_];
+        // Texels the exact pass covered whole (most of them) need no overlap test.
+        bool full = true;
+        for (int si = 0; si < n_ && full; ++si) full = out[si].covered();
+        if (full || !overlaps_texel(ed, s, be, pu_, pv_, x, y)) continue;
         for (int si = 0; si < n_; ++si)
           if (!out[si].covered()) {
             out[si] = sample_at(ip, x, y, si, true);
+            bits.set(x, y, si, n_);
             ++st.conservative_samples;
           }
       }
   }
 
-  // The tile's covered bits (a word at a tile's edge is shared with its neighbour) and texels.
-  void mark_covered(const Rect& tile_rect, TileStats& st) const {
+  // The tile's covered bits, from `bits`, into the G-buffer's (a word at a tile's edge is
+  // shared with its neighbour), and its covered texels.
+  void mark_covered(const Rect& tile_rect, const TileBits& bits, TileStats& st) const {
+    const int samples = (tile_rect.x1 - tile_rect.x0 + 1) * n_;
     for (int y = tile_rect.y0; y <= tile_rect.y1; ++y) {
-      const size_t row = size_t(y - y0_) * w_;
-      const size_t first = (row + tile_rect.x0) * n_, last = (row + tile_rect.x1 + 1) * n_;
-      for (size_t i = first; i < last;) {
-        uint64_t bits = 0;
-        const size_t word = i / 64, end = std::min(last, (word + 1) * 64);
-        for (; i < end; ++i) bits |= uint64_t(g_.samples[i].covered()) << (i % 64);
-        if (bits) std::atomic_ref<uint64_t>(g_.covered_bits[word]).fetch_or(bits, std::memory_order_relaxed);
+      const uint64_t* local = bits.row(y);
+      const size_t first = (size_t(y - y0_) * w_ + tile_rect.x0) * n_;
+      for (int k = 0; k < bits.words; ++k) {
+        const uint64_t v = local[k];
+        if (!v) continue;
+        const size_t at = first + size_t(k) * 64, word = at / 64;
+        const int shift = int(at % 64);
+        std::atomic_ref<uint64_t>(g_.covered_bits[word]).fetch_or(v << shift, std::memory_order_relaxed);
+        const uint64_t spill = shift ? v >> (64 - shift) : 0;  // nonzero only where word + 1 holds samples
+        if (spill) std::atomic_ref<uint64_t>(g_.covered_bits[word + 1]).fetch_or(spill, std::memory_order_relaxed);
       }
-      for (int x = tile_rect.x0; x <= tile_rect.x1; ++x) {
-        const TexelSample* t = &g_.samples[(row + x) * n_];
-        for (int si = 0; si < n_; ++si)
-          if (t[si].covered()) {
-            ++st.covered_texels;
-            break;
-          }
+      if (n_ == 1) {
+        for (int k = 0; k < bits.words; ++k) st.covered_texels += size_t(std::popcount(local[k]));
+        continue;
+      }
+      for (int j = 0; j < samples; j += n_) {
+        bool any = false;
+        for (int si = j; si < j + n_ && !any; ++si) any = local[si / 64] >> (si % 64) & 1;
+        st.covered_texels += any;
       }
     }
   }

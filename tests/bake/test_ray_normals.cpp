@@ -80,6 +80,39 @@ TEST(RayNormals, BumpOverPlaneGivesAnalyticNormal) {
   EXPECT_EQ(r.stats[2].range->second, 0.1);
 }
 
+// Hits on triangles whose vertex normals are all zero fall back to the face normal; they lie
+// among ordinary hits on the same rows, so the batched decode (one sample per texel) and its
+// per-sample fallback meet in one batch.
+TEST(RayNormals, ZeroHighNormalsFallBackToTheFaceNormalAmongOrdinaryHits) {
+  test::Bump bump;
+  Model high = bump.mesh(300);
+  Object& o = high.objects[0];
+  for (size_t v = 0; v < o.positions.size(); ++v)
+    if (o.positions[v].x < 0.5) o.normals.values[v] = Vec3{};
+  ASSERT_EQ(o.normals.values.size(), o.positions.size());
+  Model low = test::unit_square(6, 2);
+  BakeSettings s = normal_settings(&high, 96);
+  s.rays.mode = RayMode::Extrusion;
+  s.rays.extrusion = 0.1;
+  s.rays.max_distance = 0.2;
+  BakeResult r = bake(low, s);
+  double worst_smooth = 0, worst_faceted = 0;
+  for (int y = 0; y < 96; ++y)
+    for (int x = 0; x < 96; ++x) {
+      const double u = (x + 0.5) / 96, v = 1 - (y + 0.5) / 96;
+      const float* c = r.maps[0].image.at(x, y);
+      ASSERT_TRUE(std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2])) << x << "," << y;
+      const double a = angle_deg(decode(c), bump.normal(u, v));
+      // Away from the seam between the halves, by more than a grid cell (1.5 / 300).
+      if (u < 0.49) worst_faceted = std::max(worst_faceted, a);
+      if (u > 0.51) worst_smooth = std::max(worst_smooth, a);
+    }
+  EXPECT_LT(worst_smooth, 0.5);
+  EXPECT_LT(worst_faceted, 1.5);  // the face normals of a 300-cell grid over the bump
+  EXPECT_GT(worst_faceted, 1e-3);  // faceted: not the interpolated normal
+  EXPECT_EQ(r.missed_texels, 0u);
+}
+
 TEST(RayNormals, GreenConventionsMirrorEachOther) {
   test::Bump bump;
   Model high = bump.mesh(100);
