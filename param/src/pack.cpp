@@ -309,6 +309,16 @@ struct Atlas {
     }
     return w;
   }
+  // The first p > q (q set) from which len bits of row y are clear, or w when there is none.
+  int next_fit(int y, int q, int len) const {
+    int p = first_clear(y, q);
+    while (p + len <= w) {
+      const int taken = first_set(y, p, p + len - 1);
+      if (taken < 0) return p;
+      p = first_clear(y, taken);
+    }
+    return w;
+  }
   void set(int y, int a, int b) {
     a = std::max(a, 0), b = std::min(b, w - 1);
     if (y < 0 || y >= h || a > b) return;
@@ -342,8 +352,9 @@ struct Atlas {
             int a = x + m.spans[s][0], b = x + m.spans[s][1];
             int q = first_set(y + r, a, b);
             if (q >= 0) {
-              // Every x' that keeps a start at or before the occupied run's end fails too.
-              skip = first_clear(y + r, q) - a;
+              // Every x' whose span would start before the row's next free run of the span's
+              // length fails too.
+              skip = next_fit(y + r, q, b - a + 1) - a;
               hint = r;
               break;
             }
