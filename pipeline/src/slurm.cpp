@@ -68,8 +68,9 @@ std::string sbatch_header(const std::string& name, const fs::path& log, const Sl
 }
 
 std::string array_range(size_t elements, size_t max_running) {
-  std::string a = "0-" + std::to_string(elements - 1);
-  if (max_running > 0) a += "%" + std::to_string(max_running);
+  // append, not "x" + s: GCC 12's -Wrestrict false positive on that operator+
+  std::string a = std::string("0-").append(std::to_string(elements - 1));
+  if (max_running > 0) a.append("%").append(std::to_string(max_running));
   return a;
 }
 
@@ -96,7 +97,7 @@ SlurmPlan plan_tiled_bake(const std::vector<std::string>& bake_args, size_t tile
                    fs::absolute(cwd).lexically_normal().string() + "\n";
   for (size_t i = 0; i < tiles; ++i) {
     std::string line = "bake";
-    for (const std::string& w : bake_args) line += " " + job_word(w);
+    for (const std::string& w : bake_args) line.append(" ").append(job_word(w));  // as array_range
     plan.jobs_text += line + " --tile " + std::to_string(i) + "/" + std::to_string(tiles) + "\n";
   }
   const std::string mem = !settings.mem.empty() ? settings.mem

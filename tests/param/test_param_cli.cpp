@@ -17,7 +17,7 @@ namespace kiln {
 namespace {
 
 namespace fs = std::filesystem;
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string q(const fs::path& p) { return std::string("'").append(p.string()).append("'"); }  // GCC 12 -Wrestrict on "'" + s
 fs::path mesh(const char* name) { return test::data_dir() / "meshes" / name; }
 
 TEST(ParamCli, ReportHasEveryField) {
