@@ -189,10 +189,37 @@ class ObjParser {
   std::vector<std::array<uint32_t, 3>> fan_;
 };
 
+// Lines that start with `v `, `vt`, `vn` and `f ` (a lower bound where lines are continued or
+// keys indented), for reserving the parser's arrays: grown by doubling, a 2.4 MB file's arrays
+// were reallocated into fresh memory over and over, and page faults were a quarter of its
+// loading time.
+struct LineCounts {
+  size_t v = 0, vt = 0, vn = 0, f = 0;
+};
+LineCounts count_lines(std::string_view data) {
+  LineCounts c;
+  for (size_t at = 0; at + 1 < data.size();) {
+    const char a = data[at], b = data[at + 1];
+    if (a == 'v') c.v += b == ' ' || b == '\t', c.vt += b == 't', c.vn += b == 'n';
+    else if (a == 'f') c.f += b == ' ' || b == '\t';
+    const size_t eol = data.find('\n', at);
+    if (eol == std::string_view::npos) break;
+    at = eol + 1;
+  }
+  return c;
+}
+
 Model ObjParser::parse() {
   std::string data = read_file(path_);
   ends_with_newline_ = data.empty() || data.back() == '\n';
   objects_.push_back({path_.stem().string(), {}, {}, 0, false});
+  const LineCounts lines = count_lines(data);
+  positions_.reserve(lines.v);
+  declared_in_.reserve(lines.v);
+  texcoords_.reserve(lines.vt);
+  normals_.reserve(lines.vn);
+  objects_.back().corners.reserve(3 * lines.f);  // triangles; polygons grow it
+  objects_.back().materials.reserve(lines.f);
 
   std::string_view rest(data);
   std::string joined;  // a logical line continued with '\' over several physical lines
