@@ -9,6 +9,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <thread>
 
 #include "band_join.h"
 #include "embree_scene.h"
@@ -490,6 +491,17 @@ BakeResult bake_in_bands(const Model& low, const BakeSettings& settings, int row
   return result;
 }
 
+// Unmapping a 2048² bake's G-buffer and hits (91 MB) takes 9-14 ms on this project's machine,
+// page by page in the kernel: a thread of its own does it while the caller writes the maps.
+// Plain memory only (no Embree objects), so the process may exit while it runs.
+void free_in_background(GBuffer g, detail::PrimaryTrace trace) {
+  if (g.samples.size() < (size_t(1) << 20)) return;  // small: freed here, as it goes out of scope
+  std::thread([g = std::move(g), trace = std::move(trace)]() mutable {
+    g = GBuffer();
+    trace = detail::PrimaryTrace();
+  }).detach();
+}
+
 BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
   check_settings(low, settings);
   BakeResult result;
@@ -537,6 +549,7 @@ BakeResult bake_in_this_arena(const Model& low, const BakeSettings& settings) {
   if (st.rows.whole()) finish_in_this_arena(low, st, result);
   if (st.progress) st.progress("bake", 1.0);
   result.seconds_maps = time.seconds();
+  free_in_background(std::move(sh.g), std::move(sh.trace));
   return result;
 }
 
