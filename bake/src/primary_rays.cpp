@@ -306,8 +306,14 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
   const std::vector<std::vector<LowTriangle>> triangles =
       rs.mode == RayMode::Cage ? std::vector<std::vector<LowTriangle>>{} : low_triangles(low, high);
 
-  tbb::parallel_for(0, g.height, [&](int y) {
-    // Rays of a row go straight into a packet; a two-way sample's outward and inward rays take
+  // Rays go out in blocks of 4x4 texels, a packet's worth, rather than along rows: their origins
+  // and hits lie closer together, so a packet visits fewer BVH nodes. The golden bunny's 2048²
+  // rays: 0.057-0.058 s against 0.067-0.074 s in row order (2x8 blocks 0.063, 8x8 0.059). Each
+  // task takes kRows rows.
+  constexpr int kRows = 4, kCols = 4;
+  tbb::parallel_for(0, (g.height + kRows - 1) / kRows, [&](int group) {
+    const int y0 = group * kRows, y1 = std::min(g.height, y0 + kRows);
+    // Rays of a block go straight into a packet; a two-way sample's outward and inward rays take
     // two neighbouring lanes.
     RayPacket packet;
     Hit hits[kPacket];
@@ -358,11 +364,6 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
       n_rays += size_t(lanes);
       lanes = 0;
     };
-    // Only covered samples are read (a third of the G-buffer on the golden atlas), in order, so
-    // their slots count up.
-    const size_t end = (y + 1) * row;
-    size_t i = tr.hits.next_covered(y * row, end);
-    slot = tr.hits.slot_from(i);
     if (rs.mode != RayMode::Cage) {
       // Samples are taken 16 at a time for their low points, then become rays in order.
       const LowTriangle* tri[16];
@@ -387,38 +388,49 @@ PrimaryTrace trace_primary(const Model& low, const GBuffer& g, const EmbreeScene
         }
         m = 0;
       };
-      for (size_t k = slot; i < end; i = tr.hits.next_covered(i + 1, end), ++k) {
-        const TexelSample& s = g.samples[i];
-        tri[m] = &triangles[s.object][s.triangle], b1[m] = s.b1, b2[m] = s.b2;
-        slots[m] = k, masks[m] = tr.mask_of(s.object);
-        if (++m == 16) emit();
-      }
+      const size_t block = size_t(kCols) * g.samples_per_texel;
+      for (size_t xb = 0; xb < row; xb += block)
+        for (int y = y0; y < y1; ++y) {
+          const size_t end = std::min(y * row + xb + block, (y + 1) * row);
+          for (size_t i = tr.hits.next_covered(y * row + xb, end); i < end; i = tr.hits.next_covered(i + 1, end)) {
+            const TexelSample& s = g.samples[i];
+            tri[m] = &triangles[s.object][s.triangle], b1[m] = s.b1, b2[m] = s.b2;
+            slots[m] = tr.hits.slot_from(i), masks[m] = tr.mask_of(s.object);
+            if (++m == 16) emit();
+          }
+        }
       if (m) emit();
     } else {
-      for (; i < end; i = tr.hits.next_covered(i + 1, end), ++slot) {
-        const TexelSample& s = g.samples[i];
-        mask = tr.mask_of(s.object);
-        if (lanes + per_sample > kPacket) flush();
-        LowPoint lp = low_point(low, s);
-        const Object& co = cage->objects[s.object];
-        double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
-        Vec3 c = lerp3(co.corner_position(s.triangle, 0), co.corner_position(s.triangle, 1),
-                       co.corner_position(s.triangle, 2), b0, b1, b2);
-        if (!co.transform.is_identity()) c = transform_point(co.transform, c);
-        Vec3 d = lp.p - c;
-        double dist = length(d);
-        if (dist <= eps || !std::isfinite(dist)) {
-          // Cage on the low surface here: fall back to a ray along the low normal.
-          add(lp.p + lp.n * eps, -lp.n, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, eps);
-        } else {
-          add(c, d / dist, rs.max_distance > 0 ? rs.max_distance : 2 * dist + eps, dist);
+      for (int y = y0; y < y1; ++y) {
+        const size_t end = (y + 1) * row;
+        size_t i = tr.hits.next_covered(y * row, end);
+        slot = tr.hits.slot_from(i);  // in order along the row, so the slots count up
+        for (; i < end; i = tr.hits.next_covered(i + 1, end), ++slot) {
+          const TexelSample& s = g.samples[i];
+          mask = tr.mask_of(s.object);
+          if (lanes + per_sample > kPacket) flush();
+          LowPoint lp = low_point(low, s);
+          const Object& co = cage->objects[s.object];
+          double b1 = s.b1, b2 = s.b2, b0 = 1 - b1 - b2;
+          Vec3 c = lerp3(co.corner_position(s.triangle, 0), co.corner_position(s.triangle, 1),
+                         co.corner_position(s.triangle, 2), b0, b1, b2);
+          if (!co.transform.is_identity()) c = transform_point(co.transform, c);
+          Vec3 d = lp.p - c;
+          double dist = length(d);
+          if (dist <= eps || !std::isfinite(dist)) {
+            // Cage on the low surface here: fall back to a ray along the low normal.
+            add(lp.p + lp.n * eps, -lp.n, rs.max_distance > 0 ? rs.max_distance + eps : INFINITY, eps);
+          } else {
+            add(c, d / dist, rs.max_distance > 0 ? rs.max_distance : 2 * dist + eps, dist);
+          }
         }
       }
     }
     flush();
     rays += n_rays;
     missed += miss;
-    missed_texels += mark_missed_texels(g, tr.hits, y, tr.missed_texels.data() + size_t(y) * g.width);
+    for (int y = y0; y < y1; ++y)
+      missed_texels += mark_missed_texels(g, tr.hits, y, tr.missed_texels.data() + size_t(y) * g.width);
   });
   tr.missed_texel_count = missed_texels;
   tr.rays = rays;
