@@ -22,6 +22,17 @@ T lerp3(const T& a, const T& b, const T& c, double b0, double b1, double b2) {
   return a * b0 + b * b1 + c * b2;
 }
 
+// A ray map's figures from its rows' covered texels and misses.
+void set_stats(RayMap& rm, const GBuffer& g, const PrimaryTrace& tr, const std::vector<size_t>& row_misses,
+               const std::vector<size_t>& row_covered, const Stopwatch& timer) {
+  size_t texels = 0;
+  for (int y = 0; y < g.height; ++y) rm.stats.misses += row_misses[y], texels += row_covered[y];
+  rm.stats.rays = tr.rays;
+  rm.stats.samples_mean = texels ? double(tr.rays) / texels : 0;
+  rm.stats.samples_max = tr.covered_samples ? g.samples_per_texel * (tr.rays > tr.covered_samples ? 2 : 1) : 0;
+  rm.stats.seconds = tr.seconds + timer.seconds();
+}
+
 // value(sample index, its hit, out): a hit sample's value. finish(sum): post-processes a
 // texel's mean (renormalise, encode). A texel whose covered samples all missed stays 0 and
 // unfilled.
@@ -67,12 +78,7 @@ RayMap average_hits(const GBuffer& g, const PrimaryTrace& tr, int channels, cons
       for (int c = 0; c < channels; ++c) out[c] = float(sum[c]);
     }
   });
-  size_t texels = 0;
-  for (int y = 0; y < g.height; ++y) rm.stats.misses += row_misses[y], texels += row_covered[y];
-  rm.stats.rays = tr.rays;
-  rm.stats.samples_mean = texels ? double(tr.rays) / texels : 0;
-  rm.stats.samples_max = tr.covered_samples ? g.samples_per_texel * (tr.rays > tr.covered_samples ? 2 : 1) : 0;
-  rm.stats.seconds = tr.seconds + timer.seconds();
+  set_stats(rm, g, tr, row_misses, row_covered, timer);
   return rm;
 }
 
@@ -152,7 +158,6 @@ class HighNormals {
   std::vector<char> high_moved_, low_moved_;
 };
 
-
 // The tangent-space solve for a batch of one-sample texels, component by component so that the
 // loop over lanes vectorizes (also compiled for AVX2, chosen at load time). The operations and
 // their order are those of bake_tangent_normal's per-sample path followed by encode_unit, so
@@ -208,7 +213,6 @@ __attribute__((target_clones("avx2", "default"))) void solve_tangent_batch(Tange
     tb.out[0][k] = ux * 0.5 + 0.5, tb.out[1][k] = uy * 0.5 + 0.5, tb.out[2][k] = uz * 0.5 + 0.5;
   }
 }
-}  // namespace
 
 // Whether bake_tangent_normal can take the batched path: one sample per texel, no normal
 // textures, vertex normals on the high, and no object moved (the normal is then the
@@ -285,14 +289,11 @@ RayMap batched_tangent_map(const Model& low, const GBuffer& g, const PrimaryTrac
     }
     if (count) flush();
   });
-  size_t texels = 0;
-  for (int y = 0; y < g.height; ++y) rm.stats.misses += row_misses[y], texels += row_covered[y];
-  rm.stats.rays = tr.rays;
-  rm.stats.samples_mean = texels ? double(tr.rays) / texels : 0;
-  rm.stats.samples_max = tr.covered_samples ? (tr.rays > tr.covered_samples ? 2 : 1) : 0;
-  rm.stats.seconds = tr.seconds + timer.seconds();
+  set_stats(rm, g, tr, row_misses, row_covered, timer);
   return rm;
 }
+
+}  // namespace
 
 RayMap bake_tangent_normal(const Model& low, const GBuffer& g, const PrimaryTrace& tr, const Model& high,
                            const EmbreeScene& scene, bool y_down, const HighNormalMap* normal_map) {
