@@ -279,6 +279,11 @@ size_t mark_missed_texels(const GBuffer& g, const SampleHits& hits, int y, uint8
   const size_t row = size_t(y) * g.width * spp, row_end = row + size_t(g.width) * spp;
   size_t slot = hits.slot_from(row), count = 0;
   // Covered texels only: the bits skip the rest of the row 64 samples at a time.
+  if (spp == 1) {  // no division to find the texel (a 64-bit divide was a third of this)
+    for (size_t i = hits.next_covered(row, row_end); i < row_end; i = hits.next_covered(i + 1, row_end))
+      if (!hits.hit_at(slot++).hit()) out[i - row] = 1, ++count;
+    return count;
+  }
   for (size_t i = hits.next_covered(row, row_end); i < row_end;) {
     const size_t x = (i - row) / spp, base = row + x * spp;
     bool hit = false;

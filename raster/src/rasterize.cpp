@@ -346,9 +346,10 @@ class TileRasterizer {
   }
 
  private:
-  // The samples of one tile the passes wrote, a bit each, row by row: the covered bits and
-  // counts come from them rather than from reading the tile's G-buffer again (whose texels no
-  // triangle reached would be read there for the first time, each a cache miss).
+  // The samples of one tile the passes wrote, a bit each, row by row. The G-buffer is all
+  // uncovered before and each tile writes only its own samples, so these are its covered
+  // samples: the passes test them instead of loading the sample (a cache miss the first time,
+  // 35 % of the rasterizer's time at 2048²), and the covered bits and counts come from them.
   struct TileBits {
     int x0, y0, words;
     std::vector<uint64_t> bits;
@@ -358,6 +359,10 @@ class TileRasterizer {
     void set(int x, int y, int si, int n) {
       const size_t j = size_t(x - x0) * n + si;
       bits[size_t(y - y0) * words + j / 64] |= uint64_t(1) << (j % 64);
+    }
+    bool test(int x, int y, int si, int n) const {
+      const size_t j = size_t(x - x0) * n + si;
+      return bits[size_t(y - y0) * words + j / 64] >> (j % 64) & 1;
     }
     const uint64_t* row(int y) const { return bits.data() + size_t(y - y0) * words; }
   };
@@ -401,7 +406,7 @@ class TileRasterizer {
         TexelSample* out = &g_.samples[(size_t(y - y0_) * w_ + r.x0) * n_ + si];
         for (int x = r.x0; x <= r.x1; ++x, out += n_) {
           if ((ev[0] | ev[1] | ev[2]) >= 0) {
-            if (out->covered())
+            if (bits.test(x, y, si, n_))
               ++st.overlapping_samples;
             else
               *out = sample_at(ip, x, y, si, false), bits.set(x, y, si, n_);
@@ -416,13 +421,13 @@ class TileRasterizer {
                     TileBits& bits, TileStats& st) const {
     for (int y = r.y0; y <= r.y1; ++y)
       for (int x = r.x0; x <= r.x1; ++x) {
-        TexelSample* out = &g_.samples[(size_t(y - y0_) * w_ + x) * n_];
         // Texels the exact pass covered whole (most of them) need no overlap test.
         bool full = true;
-        for (int si = 0; si < n_ && full; ++si) full = out[si].covered();
+        for (int si = 0; si < n_ && full; ++si) full = bits.test(x, y, si, n_);
         if (full || !overlaps_texel(ed, s, be, pu_, pv_, x, y)) continue;
+        TexelSample* out = &g_.samples[(size_t(y - y0_) * w_ + x) * n_];
         for (int si = 0; si < n_; ++si)
-          if (!out[si].covered()) {
+          if (!bits.test(x, y, si, n_)) {
             out[si] = sample_at(ip, x, y, si, true);
             bits.set(x, y, si, n_);
             ++st.conservative_samples;
