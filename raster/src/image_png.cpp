@@ -7,15 +7,17 @@
 // Writing is tuned for speed. On the golden bunny's 2048² 16-bit normal map, zlib level 1 with
 // the Up filter took 0.24 s of CPU against 0.67 s for libpng's defaults (level 6, adaptive
 // filters), for 7.5 MB against 7.3 MB. The image data is filtered and deflated here, in bands of
-// rows on every core (each band a deflate stream of its own, flushed to a byte boundary and
-// concatenated, as pigz does; the Adler-32 checksums combined), and libpng writes the chunks
-// around it. The deflate is ISA-L's igzip at its level 1 (libisal, a Debian package): on that
-// map's 25.2 MB of filtered rows (bench/deflate_bench, 2026-12-24) its bands took 0.022 s on both
-// cores for 7.06 MB, where zlib's fastest (level 1, run-length matching, memLevel 9) took 0.072 s
-// for 7.64 MB, and the whole bake went from 0.50 to 0.455 s (medians of ten, interleaved).
-// libdeflate cannot write bands (every buffer ends in a final block).
+// rows on every core: each band a deflate stream of its own, flushed to a byte boundary and
+// concatenated, as pigz does, the Adler-32 checksums combined; each band an IDAT chunk with its
+// CRC. libpng writes the chunks around them. The deflate is ISA-L's igzip at its level 1
+// (libisal, a Debian package): on that map's 25.2 MB of filtered rows (bench/deflate_bench,
+// 2026-12-24) its bands took 0.022 s on both cores for 7.06 MB, where zlib's fastest (level 1,
+// run-length matching, memLevel 9) took 0.072 s for 7.64 MB, and the whole bake went from 0.50
+// to 0.455 s (medians of ten, interleaved). libdeflate cannot write bands (every buffer ends in
+// a final block).
 #include "image_png.h"
 
+#include <isa-l/crc.h>
 #include <isa-l/igzip_lib.h>
 #include <png.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -63,15 +65,16 @@ template <class T>
 struct BandScratch {
   std::vector<uint8_t> level_buffer = std::vector<uint8_t>(ISAL_DEF_LVL1_DEFAULT);  // igzip level 1's
   std::vector<T> above, row;  // quantized rows
-  UninitializedVector<uint8_t> filtered, compressed;
+  UninitializedVector<uint8_t> filtered;
 };
 
-// Deflates in[0, n) into out as one band of the stream: the last band ends it (a final block),
-// the others end on a byte boundary without one (a sync flush). Returns the bytes written, 0 on
-// failure. `out` grows if the data does not compress (input plus headers, rarely hit).
+// Deflates in[0, n) into out[at, ...) as one band of the stream: the last band ends it (a final
+// block), the others end on a byte boundary without one (a sync flush). Returns the bytes
+// written, 0 on failure. `out` grows if the data does not compress (input plus headers, rarely
+// hit); its pages past what is written are never touched.
 size_t deflate_band(const uint8_t* in, size_t n, bool last, std::vector<uint8_t>& level_buffer,
-                    UninitializedVector<uint8_t>& out) {
-  if (out.size() < n / 2 + 4096) resize_uninitialized(out, n / 2 + 4096);
+                    UninitializedVector<uint8_t>& out, size_t at) {
+  if (out.size() < at + n / 2 + 4096) resize_uninitialized(out, at + n / 2 + 4096);
   isal_zstream z;
   isal_deflate_init(&z);
   z.level = 1;
@@ -82,8 +85,8 @@ size_t deflate_band(const uint8_t* in, size_t n, bool last, std::vector<uint8_t>
   z.flush = last ? NO_FLUSH : SYNC_FLUSH;
   z.next_in = const_cast<uint8_t*>(in);
   z.avail_in = uint32_t(n);
-  z.next_out = out.data();
-  z.avail_out = uint32_t(out.size());
+  z.next_out = out.data() + at;
+  z.avail_out = uint32_t(out.size() - at);
   for (;;) {
     if (isal_deflate(&z) != COMP_OK) return 0;
     // igzip's own test that a flush completed: input consumed and room left in the output.
@@ -91,9 +94,24 @@ size_t deflate_band(const uint8_t* in, size_t n, bool last, std::vector<uint8_t>
     if (done) return z.total_out;
     if (z.avail_out > 0) return 0;  // stopped with room to spare: not a state this code expects
     out.resize(out.size() * 2);
-    z.next_out = out.data() + z.total_out;
-    z.avail_out = uint32_t(out.size() - z.total_out);
+    z.next_out = out.data() + at + z.total_out;
+    z.avail_out = uint32_t(out.size() - at - z.total_out);
   }
+}
+
+void put_be32(uint8_t* p, uint32_t v) {
+  for (int k = 0; k < 4; ++k) p[k] = uint8_t(v >> (24 - 8 * k));
+}
+
+// A PNG chunk around the payload at chunk[8, 8 + payload): its length and type before, its
+// CRC-32 (of type and payload) after. ISA-L's crc32_gzip_refl is the CRC PNG and zlib use (the
+// reflected IEEE polynomial); libpng would compute it with zlib's, in one thread after the
+// bands (3-4 ms of the 2048² normal map's write).
+void close_chunk(UninitializedVector<uint8_t>& chunk, size_t payload) {
+  put_be32(chunk.data(), uint32_t(payload));
+  std::memcpy(chunk.data() + 4, "IDAT", 4);
+  chunk.resize(8 + payload + 4);
+  put_be32(chunk.data() + 8 + payload, crc32_gzip_refl(0, chunk.data() + 4, 4 + payload));
 }
 
 // PNG's Up filter: each byte minus the byte above it, modulo 256, 16-bit samples big-endian
@@ -120,10 +138,11 @@ void filter_up(const T* row, const T* above, size_t values, uint8_t* dst) {
 }
 
 // The zlib stream of the image data (quantized, PNG filter Up on every row, 16-bit samples
-// big-endian), as IDAT chunk payloads: one per band of rows, the zlib header before the first
-// and the Adler-32 after the last. Each band quantizes its own rows (and the one above them).
+// big-endian) as whole IDAT chunks: one per band of rows, the zlib header in the first and the
+// Adler-32 at the end of the last. Each band quantizes its own rows (and the one above them),
+// deflates them straight into its chunk and checksums it.
 template <class T>
-std::vector<std::vector<uint8_t>> deflate_image(const Image& image, bool srgb) {
+std::vector<UninitializedVector<uint8_t>> deflate_image(const Image& image, bool srgb) {
   const int height = image.height;
   const size_t values = size_t(image.width) * image.channels, stride = values * sizeof(T);
   const size_t row_bytes = stride + 1;  // the filter byte
@@ -132,8 +151,9 @@ std::vector<std::vector<uint8_t>> deflate_image(const Image& image, bool srgb) {
   const size_t bands = std::clamp<size_t>(row_bytes * height / target_band, 1, size_t(height));
   const size_t rows_per_band = std::max<size_t>((size_t(height) + bands - 1) / bands, 1);
   const size_t n = (size_t(height) + rows_per_band - 1) / rows_per_band;
-  std::vector<std::vector<uint8_t>> out(n);
+  std::vector<UninitializedVector<uint8_t>> out(n);
   std::vector<uLong> adler(n), length(n);
+  std::vector<size_t> payload(n);
   std::atomic<bool> failed{false};
   tbb::enumerable_thread_specific<BandScratch<T>> scratch;
   tbb::parallel_for(size_t(0), n, [&](size_t b) {
@@ -151,27 +171,30 @@ std::vector<std::vector<uint8_t>> deflate_image(const Image& image, bool srgb) {
       filter_up(s.row.data(), s.above.data(), values, dst + 1);
       std::swap(s.row, s.above);
     }
-    const size_t size = deflate_band(s.filtered.data(), band_bytes, b + 1 == n, s.level_buffer, s.compressed);
-    if (size == 0) return void(failed = true);
+    // Chunk layout: length and type (8 bytes), the zlib header in the first band (2), the
+    // deflated band, the Adler-32 of the whole stream after the last (4), the CRC (4).
     const size_t head = b == 0 ? 2 : 0, tail = b + 1 == n ? 4 : 0;
-    std::vector<uint8_t>& o = out[b];
-    o.resize(head + size + tail);
-    std::memcpy(o.data() + head, s.compressed.data(), size);
+    UninitializedVector<uint8_t>& o = out[b];
+    const size_t size = deflate_band(s.filtered.data(), band_bytes, b + 1 == n, s.level_buffer, o, 8 + head);
+    if (size == 0) return void(failed = true);
+    if (o.size() < 8 + head + size + tail + 4) o.resize(8 + head + size + tail + 4);
+    payload[b] = head + size + tail;
     adler[b] = isal_adler32(1, s.filtered.data(), band_bytes);
     length[b] = uLong(band_bytes);
+    if (b == 0) o[8] = 0x78, o[9] = 0x01;  // deflate, 32 KiB window, fastest level; (0x7801 % 31) == 0
+    if (b + 1 < n) close_chunk(o, payload[b]);  // the last waits for the stream's Adler-32
   });
   if (failed) return {};
-  out[0][0] = 0x78, out[0][1] = 0x01;  // deflate, 32 KiB window, fastest level; (0x7801 % 31) == 0
   uLong sum = adler[0];
   for (size_t b = 1; b < n; ++b) sum = adler32_combine(sum, adler[b], z_off_t(length[b]));
-  std::vector<uint8_t>& last = out.back();
-  for (int k = 0; k < 4; ++k) last[last.size() - 4 + k] = uint8_t(sum >> (24 - 8 * k));
+  put_be32(out.back().data() + 8 + payload.back() - 4, uint32_t(sum));
+  close_chunk(out.back(), payload.back());
   return out;
 }
 
-// Writes the PNG around IDAT payloads from deflate_image. Returns false with errors.message set
+// Writes the PNG around the IDAT chunks from deflate_image. Returns false with errors.message set
 // on failure.
-bool write_rows(FILE* f, const std::vector<uint8_t>* idat, size_t idat_chunks, int width, int height, int channels,
+bool write_rows(FILE* f, const UninitializedVector<uint8_t>* idat, size_t idat_chunks, int width, int height, int channels,
                 int depth, bool srgb, const ImageMetadata& metadata, PngErrors& errors) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &errors, on_error, on_warning);
   if (!png) return std::snprintf(errors.message, sizeof errors.message, "out of memory"), false;
@@ -200,7 +223,13 @@ bool write_rows(FILE* f, const std::vector<uint8_t>* idat, size_t idat_chunks, i
   }
   png_set_text(png, info, texts.data(), int(texts.size()));
   png_write_info(png, info);
-  for (size_t c = 0; c < idat_chunks; ++c) png_write_chunk(png, reinterpret_cast<png_const_bytep>("IDAT"), idat[c].data(), idat[c].size());
+  // The IDAT chunks are whole, CRC included: they go to the file as they are, after what libpng
+  // wrote through the same FILE and before its IEND.
+  for (size_t c = 0; c < idat_chunks; ++c)
+    if (std::fwrite(idat[c].data(), 1, idat[c].size(), f) != idat[c].size()) {
+      png_destroy_write_struct(&png, &info);
+      return std::snprintf(errors.message, sizeof errors.message, "%s", std::strerror(errno)), false;
+    }
   // png_write_end would refuse image data it did not compress itself.
   png_write_chunk(png, reinterpret_cast<png_const_bytep>("IEND"), nullptr, 0);
   png_destroy_write_struct(&png, &info);
@@ -279,7 +308,7 @@ void write_png(const Image& image, const std::filesystem::path& tmp, const std::
   if (image.channels > 4) throw Error(name + ": PNG holds at most 4 channels, the image has " + std::to_string(image.channels));
   const bool srgb = image.color_space == ColorSpace::sRGB;
   const int depth = type == PixelType::UInt8 ? 8 : 16;
-  const std::vector<std::vector<uint8_t>> idat =
+  const std::vector<UninitializedVector<uint8_t>> idat =
       depth == 8 ? deflate_image<uint8_t>(image, srgb) : deflate_image<uint16_t>(image, srgb);
   if (idat.empty()) throw Error(name + ": cannot write image: zlib failed");
   FileCloser f{std::fopen(tmp.c_str(), "wb")};
