@@ -32,6 +32,11 @@ namespace kiln::detail {
 class SampleHits {
  public:
   void reset(const GBuffer& g, bool heights);
+  // Gives the hits' pages back to the kernel in steps (release_pages), before a free.
+  void release_pages() {
+    kiln::release_pages(hits_.data(), hits_.size() * sizeof(HitPoint));
+    kiln::release_pages(heights_.data(), heights_.size() * sizeof(float));
+  }
   size_t size() const { return samples_; }
   size_t covered() const { return hits_.size(); }
   // !hit() where the sample is uncovered or its ray missed.

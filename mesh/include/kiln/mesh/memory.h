@@ -83,6 +83,20 @@ inline void touch_pages(void* data, size_t bytes) {
   for (std::thread& th : pool) th.join();
 }
 
+// Gives [data, data + bytes)'s whole pages back to the kernel in 2 MiB steps (their contents
+// are lost): for a buffer about to be freed on a thread of its own.
+inline void release_pages(void* data, size_t bytes) {
+#ifdef MADV_DONTNEED
+  constexpr uintptr_t kPage = 4096, kChunk = uintptr_t(2) << 20;
+  const uintptr_t first = (reinterpret_cast<uintptr_t>(data) + kPage - 1) & ~(kPage - 1);
+  const uintptr_t last = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kPage - 1);
+  for (uintptr_t c = first; c < last; c += kChunk)
+    (void)madvise(reinterpret_cast<void*>(c), std::min<uintptr_t>(kChunk, last - c), MADV_DONTNEED);
+#else
+  (void)data, (void)bytes;
+#endif
+}
+
 // v.assign(n, value), with v's storage faulted in on every core before it is filled (and hinted
 // to huge pages where wanted). On this project's machine the fault-in of fresh memory runs at
 // 0.3-1.7 GB/s (first-touch huge pages, small pages), so a 2048² bake's few hundred MB of
