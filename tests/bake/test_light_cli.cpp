@@ -50,13 +50,14 @@ namespace {
 // --denoise and --seed are for ao and light bakes; what they cannot do is a usage error naming them.
 TEST(LightCli, DenoiseAndSeedFlags) {
   const auto dir = test::temp_dir("light-cli-denoise");
-  const std::string scene = "'" + (test::data_dir() / "blender" / "crate_scene.glb").string() + "'";
+  // append, not "'" + s: GCC 12's -Wrestrict false positive on that operator+ (GCC bug 105329)
+  const std::string scene = std::string("'").append((test::data_dir() / "blender" / "crate_scene.glb").string()).append("'");
   const std::string out = " --out '" + (dir / "o").string() + "'";
   auto r = test::run_kiln("bake --scene " + scene + " --maps irradiance --size 96 --samples 8 --denoise --seed 3" + out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("denoised in"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("pilot"), std::string::npos) << r.out;
-  const std::string mesh = "'" + (test::data_dir() / "golden" / "bunny_low.obj").string() + "'";
+  const std::string mesh = std::string("'").append((test::data_dir() / "golden" / "bunny_low.obj").string()).append("'");
   r = test::run_kiln("bake --low " + mesh + " --maps ao --size 64 --samples 8 --denoise --seed 2" + out);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("ao denoised in"), std::string::npos) << r.out;

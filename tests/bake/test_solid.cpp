@@ -66,7 +66,7 @@ Model two_charts_of_one_square(int cells) {
   Object b = m.objects[0];
   for (Vec2& uv : m.objects[0].uvs[0].values) uv = {uv.x * 0.5, uv.y * 0.5};
   for (Vec2& uv : b.uvs[0].values) uv = {0.5 + uv.y * 0.5, 0.5 + (1 - uv.x) * 0.5};
-  b.name = "b";
+  b.name = std::string(1, 'b');  // not = "b": GCC 12's -Wrestrict false positive (GCC bug 105329)
   m.objects.push_back(b);
   return m;
 }
