@@ -10,7 +10,14 @@
 
 namespace kiln::detail {
 
-Model load_obj(const std::filesystem::path& path);
+// How the OBJ reader splits its work: files of at least `parallel_from` bytes have their plain
+// `v` and `f` lines parsed on every core, in chunks of about `chunk` bytes, before the one
+// ordered pass (obj_read.cpp). The result is the same either way; tests shrink both to test that.
+struct ObjReadOptions {
+  size_t parallel_from = size_t(4) << 20;
+  size_t chunk = size_t(256) << 10;
+};
+Model load_obj(const std::filesystem::path& path, const ObjReadOptions& options = {});
 Model load_openmesh(const std::filesystem::path& path);  // .ply .off .stl
 Model load_gltf(const std::filesystem::path& path);      // .gltf .glb
 void write_obj(const Model& model, const std::filesystem::path& path);

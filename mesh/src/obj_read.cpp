@@ -6,14 +6,20 @@
 // position (losing UV seams) and rejects non-manifold faces. Here every corner keeps its own
 // position/vt/vn indices, so seams and hard edges survive exactly.
 //
-// One pass over the file held in memory; numbers go through std::from_chars (no iostreams, no
-// locale), so a 2.4 MB scan loads in a few tens of milliseconds.
+// One ordered pass over the file held in memory; numbers go through std::from_chars (no
+// iostreams, no locale), so a 2.4 MB scan loads in a few tens of milliseconds. In a large file
+// the plain vertex and triangle lines (most of a scan) are parsed on every core first, chunk by
+// chunk (PlainLines); the ordered pass then takes their values, resolving the face indices
+// against what has been declared so far, and parses every other line itself, so the model and
+// every error message are the ones the ordered pass alone gives.
 #include <algorithm>
 #include <charconv>
 #include <cstring>
 #include <string>
 #include <string_view>
 #include <unordered_map>
+
+#include <tbb/parallel_for.h>
 
 #include "formats.h"
 #include "kiln/mesh/error.h"
@@ -141,9 +147,103 @@ void read_mtl(const std::filesystem::path& mtl_path, std::unordered_map<std::str
   }
 }
 
+// A chunk of whole lines, parsed ahead of the ordered pass: each line's kind and, in order, the
+// values of its plain lines. Plain: `v x y z` (three finite numbers) and `f a b c` whose three
+// corners have the same form (p, p/t, p//n or p/t/n) with positive indices, nothing else on the
+// line (no comment, no continuation). Anything else is left to the ordered pass.
+struct PlainLines {
+  enum Kind : uint8_t { kOther, kVertex, kFace, kFaceT, kFaceN, kFaceTN };
+  std::vector<uint8_t> kinds;      // per line
+  std::vector<Vec3> vertices;      // per kVertex line
+  std::vector<uint32_t> indices;   // per face line: 3 p, then 3 t, then 3 n as its kind has them, 0-based
+};
+
+bool plain_index(std::string_view digits, uint32_t& out) {
+  if (digits.empty() || digits.size() > 10 || digits.front() < '1' || digits.front() > '9') return false;
+  uint64_t v = 0;
+  for (char c : digits) {
+    if (c < '0' || c > '9') return false;
+    v = v * 10 + uint64_t(c - '0');
+  }
+  if (v > UINT32_MAX) return false;
+  out = uint32_t(v - 1);
+  return true;
+}
+
+// One corner token as p, p/t, p//n or p/t/n; `kind` its form (kFace..kFaceTN).
+bool plain_corner(std::string_view token, uint8_t& kind, uint32_t* pi) {
+  const size_t s1 = token.find('/');
+  if (s1 == std::string_view::npos) return kind = PlainLines::kFace, plain_index(token, pi[0]);
+  const std::string_view rest = token.substr(s1 + 1);
+  const size_t s2 = rest.find('/');
+  if (!plain_index(token.substr(0, s1), pi[0])) return false;
+  if (s2 == std::string_view::npos) return kind = PlainLines::kFaceT, plain_index(rest, pi[1]);
+  const std::string_view t = rest.substr(0, s2);
+  kind = t.empty() ? PlainLines::kFaceN : PlainLines::kFaceTN;
+  return (t.empty() || plain_index(t, pi[1])) && plain_index(rest.substr(s2 + 1), pi[2]);
+}
+
+uint8_t plain_line(std::string_view line, PlainLines& out) {
+  if (line.size() < 2 || (line[0] != 'v' && line[0] != 'f') || !is_space(line[1])) return PlainLines::kOther;
+  if (line.find('#') != std::string_view::npos) return PlainLines::kOther;
+  std::string_view stripped = line;
+  while (!stripped.empty() && (stripped.back() == '\r' || stripped.back() == ' ' || stripped.back() == '\t'))
+    stripped.remove_suffix(1);
+  if (!stripped.empty() && stripped.back() == '\\') return PlainLines::kOther;  // continued
+  std::string_view args = line.substr(1);
+  std::string_view tokens[3];
+  for (std::string_view& t : tokens)
+    if ((t = next_token(args)).empty()) return PlainLines::kOther;
+  if (!next_token(args).empty()) return PlainLines::kOther;
+  if (line[0] == 'v') {
+    double x[3];
+    for (int i = 0; i < 3; ++i)
+      if (!parse_double(tokens[i], x[i]) || !std::isfinite(x[i])) return PlainLines::kOther;
+    out.vertices.push_back({x[0], x[1], x[2]});
+    return PlainLines::kVertex;
+  }
+  uint8_t kinds[3];
+  uint32_t c[3][3];
+  for (int i = 0; i < 3; ++i)
+    if (!plain_corner(tokens[i], kinds[i], c[i])) return PlainLines::kOther;
+  if (kinds[1] != kinds[0] || kinds[2] != kinds[0]) return PlainLines::kOther;
+  for (int i = 0; i < 3; ++i) out.indices.push_back(c[i][0]);
+  if (kinds[0] == PlainLines::kFaceT || kinds[0] == PlainLines::kFaceTN)
+    for (int i = 0; i < 3; ++i) out.indices.push_back(c[i][1]);
+  if (kinds[0] == PlainLines::kFaceN || kinds[0] == PlainLines::kFaceTN)
+    for (int i = 0; i < 3; ++i) out.indices.push_back(c[i][2]);
+  return kinds[0];
+}
+
+// The file's lines (as the ordered pass splits them) in chunks of about `chunk` bytes, each
+// parsed on whichever core is free.
+std::vector<PlainLines> parse_plain_lines(std::string_view data, size_t chunk) {
+  std::vector<size_t> starts{0};
+  while (starts.back() < data.size()) {
+    size_t end = std::min(data.size(), starts.back() + std::max<size_t>(chunk, 1));
+    if (end < data.size()) {
+      const size_t eol = data.find('\n', end - 1);
+      end = eol == std::string_view::npos ? data.size() : eol + 1;
+    }
+    starts.push_back(end);
+  }
+  std::vector<PlainLines> chunks(starts.size() - 1);
+  tbb::parallel_for(size_t(0), chunks.size(), [&](size_t k) {
+    std::string_view rest = data.substr(starts[k], starts[k + 1] - starts[k]);
+    PlainLines& out = chunks[k];
+    while (!rest.empty()) {
+      const size_t eol = rest.find('\n');
+      out.kinds.push_back(plain_line(rest.substr(0, eol), out));
+      rest.remove_prefix(eol == std::string_view::npos ? rest.size() : eol + 1);
+    }
+  });
+  return chunks;
+}
+
 class ObjParser {
  public:
-  explicit ObjParser(const std::filesystem::path& path) : path_(path), file_(path.string()) {}
+  ObjParser(const std::filesystem::path& path, const ObjReadOptions& options)
+      : path_(path), file_(path.string()), options_(options) {}
 
   Model parse();
 
@@ -153,6 +253,10 @@ class ObjParser {
     throw Error(file_ + ": line " + std::to_string(line_number_) + ": " + message + hint);
   }
   void parse_line(std::string_view line);
+  // The next line's values from the chunks parsed ahead, if it was plain; `use` false: the line
+  // is part of a continued line, whose parse_line takes its text instead.
+  bool take_plain(bool use);
+  bool add_plain_face(uint8_t kind, const uint32_t* indices);
   void parse_vertex(std::string_view args);
   void parse_texcoord(std::string_view args);
   void parse_normal(std::string_view args);
@@ -167,6 +271,9 @@ class ObjParser {
 
   std::filesystem::path path_;
   std::string file_;
+  ObjReadOptions options_;
+  std::vector<PlainLines> plain_;  // empty: every line goes through parse_line
+  size_t chunk_ = 0, line_in_chunk_ = 0, vertex_in_chunk_ = 0, index_in_chunk_ = 0;
   size_t line_number_ = 0;
   bool at_last_line_ = false;
   bool ends_with_newline_ = true;
@@ -221,6 +328,8 @@ Model ObjParser::parse() {
   objects_.back().corners.reserve(3 * lines.f);  // triangles; polygons grow it
   objects_.back().materials.reserve(lines.f);
 
+  if (data.size() >= options_.parallel_from) plain_ = parse_plain_lines(data, options_.chunk);
+
   std::string_view rest(data);
   std::string joined;  // a logical line continued with '\' over several physical lines
   size_t physical = 0;
@@ -234,6 +343,7 @@ Model ObjParser::parse() {
     while (!stripped.empty() && (stripped.back() == '\r' || stripped.back() == ' ' || stripped.back() == '\t'))
       stripped.remove_suffix(1);
     if (!stripped.empty() && stripped.back() == '\\' && !rest.empty()) {
+      take_plain(false);
       stripped.remove_suffix(1);
       joined.append(stripped);
       joined.push_back(' ');
@@ -241,14 +351,57 @@ Model ObjParser::parse() {
     }
     at_last_line_ = rest.empty();
     if (!joined.empty()) {
+      take_plain(false);
       joined.append(line);
       parse_line(joined);
       joined.clear();
-    } else {
+    } else if (!take_plain(true)) {
       parse_line(line);
     }
   }
   return build();
+}
+
+bool ObjParser::take_plain(bool use) {
+  if (plain_.empty()) return false;
+  while (chunk_ < plain_.size() && line_in_chunk_ == plain_[chunk_].kinds.size())
+    ++chunk_, line_in_chunk_ = vertex_in_chunk_ = index_in_chunk_ = 0;
+  if (chunk_ == plain_.size()) return false;  // both passes split the same lines: not reached
+  const PlainLines& c = plain_[chunk_];
+  const uint8_t kind = c.kinds[line_in_chunk_++];
+  if (kind == PlainLines::kOther) return false;
+  if (kind == PlainLines::kVertex) {
+    const Vec3& v = c.vertices[vertex_in_chunk_++];
+    if (!use) return false;
+    positions_.push_back(v);
+    declared_in_.push_back(uint32_t(current_));
+    if (!colors_.empty()) colors_.push_back({1, 1, 1, 1});
+    return true;
+  }
+  const uint32_t* indices = c.indices.data() + index_in_chunk_;
+  index_in_chunk_ += kind == PlainLines::kFace ? 3 : kind == PlainLines::kFaceTN ? 9 : 6;
+  return use && add_plain_face(kind, indices);
+}
+
+// A plain triangle whose indices are all in range, as parse_face adds it; false (nothing added)
+// for one out of range, which parse_line then reports.
+bool ObjParser::add_plain_face(uint8_t kind, const uint32_t* indices) {
+  const bool has_t = kind == PlainLines::kFaceT || kind == PlainLines::kFaceTN;
+  const bool has_n = kind == PlainLines::kFaceN || kind == PlainLines::kFaceTN;
+  const uint32_t* t = indices + 3;
+  const uint32_t* n = indices + (has_t ? 6 : 3);
+  Corner corners[3];
+  for (int i = 0; i < 3; ++i) {
+    if (indices[i] >= positions_.size() || (has_t && t[i] >= texcoords_.size()) || (has_n && n[i] >= normals_.size()))
+      return false;
+    corners[i] = {indices[i], has_t ? t[i] : kNone, has_n ? n[i] : kNone};
+  }
+  ObjectBuild& object = objects_[current_];
+  ++object.faces;
+  if (material_ != kNoMaterial) object.any_material = true;
+  object.corners.insert(object.corners.end(), corners, corners + 3);
+  object.materials.push_back(material_);
+  return true;
 }
 
 void ObjParser::parse_line(std::string_view line) {
@@ -560,6 +713,8 @@ Model ObjParser::build() {
 
 }  // namespace
 
-Model load_obj(const std::filesystem::path& path) { return ObjParser(path).parse(); }
+Model load_obj(const std::filesystem::path& path, const ObjReadOptions& options) {
+  return ObjParser(path, options).parse();
+}
 
 }  // namespace kiln::detail
