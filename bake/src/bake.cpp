@@ -12,9 +12,6 @@
 #include <optional>
 #include <thread>
 
-#include <pthread.h>
-#include <sched.h>
-
 #include "band_join.h"
 #include "embree_scene.h"
 #include "high_normal_map.h"
@@ -496,22 +493,22 @@ BakeResult bake_in_bands(const Model& low, const BakeSettings& settings, int row
 }
 
 // Unmapping a 2048² bake's G-buffer and hits (91 MB) takes 9-14 ms on this project's machine,
-// page by page in the kernel. A thread of its own does it, at idle priority, so that it runs on
-// the core the map writing leaves free (its serial end: the file write and rename) instead of
-// taking CPU from the parallel deflate. The pages go back in 2 MiB steps (release_pages): an
-// munmap holds the address space's lock until it is done, and the caller's own allocations and
-// frees (the ray scene's, the PNG bands') waited 9-10 ms for one of the whole G-buffer; at idle
-// priority a preempted step could hold it even longer. Golden 2048² normal map, against freeing
-// at normal priority in one munmap: 7.8 ms less (medians of 40 paired runs, 32 of 40 faster).
-// One such free at a time: a bake that finds the last one still running (a busy machine gives an
-// idle thread little CPU) frees here instead, so the memory held back stays one bake's.
+// page by page in the kernel. A thread of its own does it while the caller writes the maps.
+// - Its pages go back in 2 MiB steps (release_pages): one munmap of the whole G-buffer held the
+//   address space's lock until it was done, and the ray scene's frees after it waited 9-10 ms.
+//   Golden 2048² normal map, against one munmap: 6.7 / 4.3 ms less (medians of 40 paired runs,
+//   30 / 27 of 40 faster).
+// - At normal priority. At idle priority (SCHED_IDLE: 7.8 / 11.1 ms less; nice 19: 6.3) it
+//   would leave the deflate its CPU, but on a busy machine a starved thread could be preempted
+//   holding that lock (before Linux 6.4 page faults take it too, and a waiting writer blocks
+//   them).
+// - One such free at a time: a bake that finds the last one still running frees here instead,
+//   so the memory held back stays one bake's.
 // Plain memory only (no Embree objects), so the process may exit while it runs.
 void free_in_background(GBuffer g, detail::PrimaryTrace trace) {
   static std::atomic<bool> running{false};
   if (g.samples.size() < (size_t(1) << 20) || running.exchange(true)) return;  // freed as they go out of scope
   std::thread([g = std::move(g), trace = std::move(trace)]() mutable {
-    sched_param idle{};
-    (void)pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);  // a hint: without it, normal priority
     release_pages(g.samples.data(), g.samples.size() * sizeof(TexelSample));
     trace.hits.release_pages();
     g = GBuffer();
