@@ -359,6 +359,7 @@ Model ObjParser::parse() {
       parse_line(line);
     }
   }
+  std::vector<PlainLines>().swap(plain_);  // about the size of the parsed arrays: not kept for build()
   return build();
 }
 
