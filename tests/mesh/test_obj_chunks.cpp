@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -98,6 +99,39 @@ TEST(ObjChunks, AwkwardLinesLoadTheSameInChunks) {
       {"blank_and_junk", "\n\nv 0 0 0\nvx 1\nv 1 0 0\nv 0 1 0\n\nf 1 2 3\ns off\n"},
   };
   for (const auto& [name, text] : cases) expect_same_with_chunks(test::write_file(dir / (name + ".obj"), text));
+}
+
+// Files made by random edits of a small valid one (characters an OBJ line is made of, inserted,
+// deleted or replaced), so that lines the cases above did not think of meet the pre-parse too.
+TEST(ObjChunks, RandomlyEditedFilesLoadTheSameInChunks) {
+  const std::string seed =
+      "mtllib none.mtl\no a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0 0.5 0.5 0.5\nvt 0 0\nvt 1 0\nvt 0 1\n"
+      "vn 0 0 1\nusemtl m\nf 1/1/1 2/2/1 3/3/1\nf 2//1 4//1 3//1\ng b\nf -4 -3 -2\nf 1 2 4 3\ns 1\n";
+  const std::string alphabet = "vf/-+ .#\\\n\r\t0123456789eEnai";
+  const fs::path dir = test::temp_dir("obj-chunks-random");
+  std::mt19937 rng(20261225);
+  size_t loaded = 0;
+  for (int i = 0; i < 1000; ++i) {
+    std::string text = seed;
+    const int edits = 1 + int(rng() % 3);
+    for (int e = 0; e < edits; ++e) {
+      const size_t at = rng() % (text.size() + 1);
+      const char c = alphabet[rng() % alphabet.size()];
+      switch (rng() % 3) {
+        case 0: text.insert(text.begin() + at, c); break;
+        case 1: if (at < text.size()) text.erase(at, 1); break;
+        default: if (at < text.size()) text[at] = c;
+      }
+    }
+    const fs::path path = test::write_file(dir / ("edit" + std::to_string(i) + ".obj"), text);
+    const std::string whole = outcome(path, {size_t(-1), 0});
+    loaded += whole.rfind("error ", 0) != 0;
+    for (size_t chunk : {size_t(1), size_t(16)})
+      ASSERT_EQ(outcome(path, {0, chunk}), whole) << "edit " << i << " in chunks of " << chunk << ":\n" << text;
+  }
+  // 286 of the 1000 load (the rest fail, with the same message either way): the plain lines are
+  // exercised, not only the errors.
+  EXPECT_GE(loaded, 200u);
 }
 
 }  // namespace
