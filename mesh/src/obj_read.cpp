@@ -52,6 +52,13 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
+// The line without its trailing carriage return, spaces and tabs: what a continuation
+// backslash must end.
+std::string_view without_line_end(std::string_view line) {
+  while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.remove_suffix(1);
+  return line;
+}
+
 // Next whitespace-separated token of s (consumed), or empty at the end.
 std::string_view next_token(std::string_view& s) {
   size_t i = 0;
@@ -186,10 +193,8 @@ bool plain_corner(std::string_view token, uint8_t& kind, uint32_t* pi) {
 uint8_t plain_line(std::string_view line, PlainLines& out) {
   if (line.size() < 2 || (line[0] != 'v' && line[0] != 'f') || !is_space(line[1])) return PlainLines::kOther;
   if (line.find('#') != std::string_view::npos) return PlainLines::kOther;
-  std::string_view stripped = line;
-  while (!stripped.empty() && (stripped.back() == '\r' || stripped.back() == ' ' || stripped.back() == '\t'))
-    stripped.remove_suffix(1);
-  if (!stripped.empty() && stripped.back() == '\\') return PlainLines::kOther;  // continued
+  if (const std::string_view stripped = without_line_end(line); !stripped.empty() && stripped.back() == '\\')
+    return PlainLines::kOther;  // continued
   std::string_view args = line.substr(1);
   std::string_view tokens[3];
   for (std::string_view& t : tokens)
@@ -339,9 +344,7 @@ Model ObjParser::parse() {
     rest.remove_prefix(eol == std::string_view::npos ? rest.size() : eol + 1);
     ++physical;
     if (joined.empty()) line_number_ = physical;
-    std::string_view stripped = line;
-    while (!stripped.empty() && (stripped.back() == '\r' || stripped.back() == ' ' || stripped.back() == '\t'))
-      stripped.remove_suffix(1);
+    std::string_view stripped = without_line_end(line);
     if (!stripped.empty() && stripped.back() == '\\' && !rest.empty()) {
       take_plain(false);
       stripped.remove_suffix(1);

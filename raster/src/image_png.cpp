@@ -99,19 +99,15 @@ size_t deflate_band(const uint8_t* in, size_t n, bool last, std::vector<uint8_t>
   }
 }
 
-void put_be32(uint8_t* p, uint32_t v) {
-  for (int k = 0; k < 4; ++k) p[k] = uint8_t(v >> (24 - 8 * k));
-}
-
 // A PNG chunk around the payload at chunk[8, 8 + payload): its length and type before, its
 // CRC-32 (of type and payload) after. ISA-L's crc32_gzip_refl is the CRC PNG and zlib use (the
 // reflected IEEE polynomial); libpng would compute it with zlib's, in one thread after the
 // bands (3-4 ms of the 2048² normal map's write).
 void close_chunk(UninitializedVector<uint8_t>& chunk, size_t payload) {
-  put_be32(chunk.data(), uint32_t(payload));
+  png_save_uint_32(chunk.data(), png_uint_32(payload));
   std::memcpy(chunk.data() + 4, "IDAT", 4);
   chunk.resize(8 + payload + 4);
-  put_be32(chunk.data() + 8 + payload, crc32_gzip_refl(0, chunk.data() + 4, 4 + payload));
+  png_save_uint_32(chunk.data() + 8 + payload, crc32_gzip_refl(0, chunk.data() + 4, 4 + payload));
 }
 
 // PNG's Up filter: each byte minus the byte above it, modulo 256, 16-bit samples big-endian
@@ -153,7 +149,7 @@ std::vector<UninitializedVector<uint8_t>> deflate_image(const Image& image, bool
   const size_t n = (size_t(height) + rows_per_band - 1) / rows_per_band;
   std::vector<UninitializedVector<uint8_t>> out(n);
   std::vector<uLong> adler(n), length(n);
-  std::vector<size_t> payload(n);
+  size_t last_payload = 0;  // the last band's chunk is closed after the stream's Adler-32
   std::atomic<bool> failed{false};
   tbb::enumerable_thread_specific<BandScratch<T>> scratch;
   tbb::parallel_for(size_t(0), n, [&](size_t b) {
@@ -178,17 +174,18 @@ std::vector<UninitializedVector<uint8_t>> deflate_image(const Image& image, bool
     const size_t size = deflate_band(s.filtered.data(), band_bytes, b + 1 == n, s.level_buffer, o, 8 + head);
     if (size == 0) return void(failed = true);
     if (o.size() < 8 + head + size + tail + 4) o.resize(8 + head + size + tail + 4);
-    payload[b] = head + size + tail;
+    const size_t payload = head + size + tail;
     adler[b] = isal_adler32(1, s.filtered.data(), band_bytes);
     length[b] = uLong(band_bytes);
     if (b == 0) o[8] = 0x78, o[9] = 0x01;  // deflate, 32 KiB window, fastest level; (0x7801 % 31) == 0
-    if (b + 1 < n) close_chunk(o, payload[b]);  // the last waits for the stream's Adler-32
+    if (b + 1 < n) close_chunk(o, payload);
+    else last_payload = payload;
   });
   if (failed) return {};
   uLong sum = adler[0];
   for (size_t b = 1; b < n; ++b) sum = adler32_combine(sum, adler[b], z_off_t(length[b]));
-  put_be32(out.back().data() + 8 + payload.back() - 4, uint32_t(sum));
-  close_chunk(out.back(), payload.back());
+  png_save_uint_32(out.back().data() + 8 + last_payload - 4, png_uint_32(sum));
+  close_chunk(out.back(), last_payload);
   return out;
 }
 

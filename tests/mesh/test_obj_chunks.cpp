@@ -4,7 +4,6 @@
 // to one byte, so that every line boundary is a chunk boundary) or not at all.
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <random>
 #include <sstream>
