@@ -182,9 +182,9 @@ void SampleHits::reset(const GBuffer& g, bool heights) {
   }
   size_t count = 0;
   for (size_t w = 0; w < words; ++w) before_[w] = count, count += bits_set(covered_[w]);
-  // Written by the trace, every covered sample once, so the pages are first touched in parallel.
-  resize_uninitialized(hits_, count);
-  if (heights) resize_uninitialized(heights_, count);
+  // Written by the trace, every covered sample once; faulted in beforehand, a madvise per core.
+  resize_touched(hits_, count);
+  if (heights) resize_touched(heights_, count);
   else UninitializedVector<float>().swap(heights_);
 }
 

@@ -31,7 +31,7 @@ void dilate(Image& image, std::vector<uint8_t>& filled, int radius) {
   constexpr uint8_t kEmpty = 255;
   const int passes = std::min(radius, int(kEmpty) - 1);
   UninitializedVector<uint8_t> pass_of;  // written below, block by block, in parallel
-  resize_uninitialized(pass_of, filled.size());
+  resize_touched(pass_of, filled.size());
   auto for_each_neighbour = [&](int x, int y, auto&& f) {
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {

@@ -146,4 +146,14 @@ void resize_uninitialized(UninitializedVector<T>& v, size_t n) {
   v.resize(n);
 }
 
+// resize_uninitialized, with the storage faulted in on every core (touch_pages) for a buffer a
+// pass then writes all of: one madvise per core costs far less than a fault per page. On this
+// project's machine under Linux 6.18, 64 MB took 10-13 ms populated against 135-140 ms
+// written a page at a time (in one thread); under Linux 7.3, 24 ms against 36 ms.
+template <class T>
+void resize_touched(UninitializedVector<T>& v, size_t n) {
+  resize_uninitialized(v, n);
+  touch_pages(v.data(), n * sizeof(T));
+}
+
 }  // namespace kiln
