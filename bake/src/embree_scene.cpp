@@ -10,6 +10,7 @@
 #include <mutex>
 
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/memory.h"
 
 namespace kiln::detail {
 
@@ -97,6 +98,9 @@ EmbreeScene::EmbreeScene(const Model& model, const std::string& what, const std:
       rtcReleaseGeometry(geom);
       throw Error(what + ": Embree could not allocate geometry buffers");
     }
+    // Embree's fresh buffers: faulted in at once rather than a page at a time as they are filled.
+    if (nv * 3 * sizeof(float) >= kPopulateMin) touch_pages(v, nv * 3 * sizeof(float));
+    if (nt * 3 * sizeof(unsigned) >= kPopulateMin) touch_pages(idx, nt * 3 * sizeof(unsigned));
     for (size_t i = 0; i < nv; ++i) {
       Vec3 p = i < world_[o].size() ? world_[o][i] - offset_ : Vec3{};
       v[3 * i] = float(p.x), v[3 * i + 1] = float(p.y), v[3 * i + 2] = float(p.z);

@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "kiln/mesh/error.h"
+#include "kiln/mesh/memory.h"
 
 namespace kiln {
 
@@ -17,6 +18,7 @@ ReadStatus read_file(const std::filesystem::path& path, std::string& out) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > 0) {
+    reserve_touched(out, size_t(size));
     out.resize(size_t(size));
     in.read(out.data(), std::streamsize(size));
     out.resize(size_t(in.gcount()));

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kiln/mesh/memory.h"
 #include "kiln/mesh/weld.h"
 
 namespace kiln {
@@ -29,8 +30,10 @@ void compute_vertex_normals(Object& object) {
   // of the time: 18 ms of a 69k-triangle scan's load in one thread), then summed in triangle
   // order in one, so the sums are the same, bit for bit, whatever the thread count.
   const size_t tris = object.triangles.size();
-  std::vector<Vec3> corner(3 * tris);
-  std::vector<uint8_t> adds(tris, 1);
+  std::vector<Vec3> corner;
+  std::vector<uint8_t> adds;
+  assign_large(corner, 3 * tris);
+  assign_large(adds, tris, uint8_t(1));
   tbb::parallel_for(tbb::blocked_range<size_t>(0, tris, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
       const auto& t = object.triangles[i];
@@ -47,16 +50,19 @@ void compute_vertex_normals(Object& object) {
       corner[3 * i + 2] = n * angle_between(e20, -e12);
     }
   });
-  std::vector<Vec3> sum(count, Vec3{});
+  std::vector<Vec3> sum;
+  assign_large(sum, count);
   for (size_t i = 0; i < tris; ++i)
     if (adds[i])
       for (int c = 0; c < 3; ++c) sum[welded[object.triangles[i][c]]] += corner[3 * i + c];
+  reserve_touched(object.normals.values, object.positions.size());
   object.normals.values.resize(object.positions.size());
   for (size_t v = 0; v < object.positions.size(); ++v) {
     Vec3 n = normalize(sum[welded[v]]);
     // Isolated positions, or ones whose normals cancel out, still get a unit normal.
     object.normals.values[v] = n == Vec3{} ? Vec3{0, 0, 1} : n;
   }
+  reserve_touched(object.normals.index, 3 * object.triangles.size());
   object.normals.index.resize(3 * object.triangles.size());
   for (size_t t = 0; t < object.triangles.size(); ++t)
     for (int c = 0; c < 3; ++c) object.normals.index[3 * t + c] = object.triangles[t][c];

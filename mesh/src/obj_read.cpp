@@ -24,6 +24,7 @@
 #include "formats.h"
 #include "kiln/mesh/error.h"
 #include "kiln/mesh/file.h"
+#include "kiln/mesh/memory.h"
 
 namespace kiln::detail {
 
@@ -326,12 +327,12 @@ Model ObjParser::parse() {
   ends_with_newline_ = data.empty() || data.back() == '\n';
   objects_.push_back({path_.stem().string(), {}, {}, 0, false});
   const LineCounts lines = count_lines(data);
-  positions_.reserve(lines.v);
-  declared_in_.reserve(lines.v);
-  texcoords_.reserve(lines.vt);
-  normals_.reserve(lines.vn);
-  objects_.back().corners.reserve(3 * lines.f);  // triangles; polygons grow it
-  objects_.back().materials.reserve(lines.f);
+  reserve_touched(positions_, lines.v);
+  reserve_touched(declared_in_, lines.v);
+  reserve_touched(texcoords_, lines.vt);
+  reserve_touched(normals_, lines.vn);
+  reserve_touched(objects_.back().corners, 3 * lines.f);  // triangles; polygons grow it
+  reserve_touched(objects_.back().materials, lines.f);
 
   if (data.size() >= options_.parallel_from) plain_ = parse_plain_lines(data, options_.chunk);
 
@@ -618,8 +619,10 @@ Model ObjParser::build() {
   }
 
   // Global -> local index maps, reset after each object (objects can be many).
-  std::vector<uint32_t> pos_map(positions_.size(), kNone), uv_map(texcoords_.size(), kNone),
-      normal_map(normals_.size(), kNone);
+  std::vector<uint32_t> pos_map, uv_map, normal_map;
+  assign_large(pos_map, positions_.size(), kNone);
+  assign_large(uv_map, texcoords_.size(), kNone);
+  assign_large(normal_map, normals_.size(), kNone);
   // Collects the distinct global indices `get` yields, and `globals` (indices no corner uses),
   // sorted (file order), and numbers them. An object using much of the file's range (a scan:
   // one object, every position) reads the marks in order instead of sorting them.
@@ -653,8 +656,9 @@ Model ObjParser::build() {
     const size_t tris = ob.corners.size() / 3;
 
     std::vector<uint32_t> pos = local_indices(ob.corners, [](const Corner& c) { return c.p; }, pos_map, extra[oi]);
-    o.positions.reserve(pos.size());
+    reserve_touched(o.positions, pos.size());
     for (uint32_t g : pos) o.positions.push_back(positions_[g]);
+    reserve_touched(o.triangles, tris);
     o.triangles.resize(tris);
     for (size_t t = 0; t < tris; ++t)
       for (int k = 0; k < 3; ++k) o.triangles[t][k] = pos_map[ob.corners[3 * t + k].p];
@@ -668,6 +672,7 @@ Model ObjParser::build() {
     if (!uvs.empty()) {
       CornerAttribute<Vec2> set;
       for (uint32_t g : uvs) set.values.push_back(texcoords_[g]);
+      reserve_touched(set.index, 3 * tris);
       set.index.resize(3 * tris);
       uint32_t filler = kNone;  // corners without vt in an object that has them
       for (size_t i = 0; i < ob.corners.size(); ++i) {
@@ -688,6 +693,7 @@ Model ObjParser::build() {
     std::vector<uint32_t> nrm = local_indices(ob.corners, [](const Corner& c) { return c.n; }, normal_map, {});
     if (!nrm.empty()) {
       for (uint32_t g : nrm) o.normals.values.push_back(normals_[g]);
+      reserve_touched(o.normals.index, 3 * tris);
       o.normals.index.resize(3 * tris);
       for (size_t i = 0; i < ob.corners.size(); ++i) {
         uint32_t g = ob.corners[i].n;

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kiln/mesh/memory.h"
+
 namespace kiln {
 
 std::vector<uint32_t> weld_positions(const std::vector<Vec3>& positions, uint32_t* count) {
@@ -18,7 +20,7 @@ std::vector<uint32_t> weld_positions(const std::vector<Vec3>& positions, uint32_
     uint32_t index;
   };
   std::vector<Key> keys;
-  keys.reserve(n);
+  reserve_touched(keys, n);
   for (uint32_t v = 0; v < n; ++v) {
     const Vec3& p = positions[v];
     if (!std::isnan(p.x) && !std::isnan(p.y) && !std::isnan(p.z)) keys.push_back({p.x, p.y, p.z, v});
@@ -31,7 +33,8 @@ std::vector<uint32_t> weld_positions(const std::vector<Vec3>& positions, uint32_
     return a.index < b.index;
   });
   // first[v]: the lowest index with v's position (v itself for a NaN position).
-  std::vector<uint32_t> id(n);
+  std::vector<uint32_t> id;
+  assign_large(id, n);
   for (uint32_t v = 0; v < n; ++v) id[v] = v;
   for (size_t k = 1; k < keys.size(); ++k) {
     const Key &a = keys[k - 1], &b = keys[k];

@@ -97,19 +97,35 @@ inline void release_pages(void* data, size_t bytes) {
 #endif
 }
 
+// Buffers from this size up (64 pages) are faulted in with touch_pages before they are
+// written: on this project's machine a page written for the first time costs 2-8 us in its
+// fault, one populated by madvise under 1 us.
+inline constexpr size_t kPopulateMin = size_t(256) << 10;
+
 // v.assign(n, value), with v's storage faulted in on every core before it is filled (and hinted
 // to huge pages where wanted). On this project's machine the fault-in of fresh memory runs at
 // 0.3-1.7 GB/s (first-touch huge pages, small pages), so a 2048² bake's few hundred MB of
 // buffers cost a tenth of a second or more in one thread.
 template <class T>
 void assign_large(std::vector<T>& v, size_t n, const T& value = T()) {
-  if (n * sizeof(T) >= (size_t(4) << 20)) {
+  if (n * sizeof(T) >= kPopulateMin) {
     std::vector<T>().swap(v);
     v.reserve(n);
     advise_huge_pages(v.data(), n * sizeof(T));
     touch_pages(v.data(), n * sizeof(T));  // storage only: the elements are constructed below
   }
   v.assign(n, value);
+}
+
+// v.reserve(n) (a std::vector or std::string), with the storage past v's elements faulted in
+// when it is large, so that what is appended or resized into it does not fault a page at a
+// time. Only the part past size() is touched: touch_pages writes zero bytes into it.
+template <class V>
+void reserve_touched(V& v, size_t n) {
+  v.reserve(n);
+  using T = typename V::value_type;
+  const size_t used = v.size() * sizeof(T), room = v.capacity() * sizeof(T) - used;
+  if (room >= kPopulateMin) touch_pages(reinterpret_cast<unsigned char*>(v.data()) + used, room);
 }
 
 // An allocator whose value-less construct() leaves the element as allocated, for buffers that a
