@@ -54,8 +54,10 @@ inline void advise_huge_pages(void* data, size_t bytes) {
 // machine, the host's) and its zeroing of fresh pages run in parallel rather than in the one
 // thread that fills the buffer. Each thread asks the kernel to populate its part in one call
 // (MADV_POPULATE_WRITE, Linux 5.14): 128 MB took 35 ms on both cores against 44 ms written a
-// byte a page. Where the kernel refuses, it writes one zero byte per page instead (the bytes
-// written are zeros either way: the buffer is storage, not yet elements). Plain
+// byte a page. Then it writes one zero byte per page (the bytes written are zeros: the buffer is
+// storage, not yet elements): on this project's machine under Linux 6.18 (a PVM guest) a
+// populated page still cost 4.4 us at its first write, so 64 MB populated and then filled in one
+// thread took 81-87 ms, populated and touched on both cores then filled 48-55 ms. Plain
 // threads, not TBB: this header also serves the image module, which links no TBB.
 inline void touch_pages(void* data, size_t bytes) {
   constexpr size_t kPage = 4096, kMinPerThread = size_t(4) << 20;
@@ -68,13 +70,12 @@ inline void touch_pages(void* data, size_t bytes) {
     // Whole pages inside the range: the ones it shares with other data are written below.
     const uintptr_t first = (reinterpret_cast<uintptr_t>(data) + begin + kPage - 1) & ~uintptr_t(kPage - 1);
     const uintptr_t last = (reinterpret_cast<uintptr_t>(data) + end) & ~uintptr_t(kPage - 1);
-    if (last > first && madvise(reinterpret_cast<void*>(first), last - first, MADV_POPULATE_WRITE) == 0) {
-      base[begin] = 0;
-      if (end > begin) base[end - 1] = 0;
-      return;
-    }
+    if (last > first) (void)madvise(reinterpret_cast<void*>(first), last - first, MADV_POPULATE_WRITE);
 #endif
+    // Then a write to every page from this thread: a hypervisor that shadows the guest's page
+    // tables maps a populated page for the process only at its first access, ~4 us each.
     for (size_t i = begin; i < end; i += kPage) base[i] = 0;
+    if (end > begin) base[end - 1] = 0;
   };
   if (threads < 2) return touch(0);
   std::vector<std::thread> pool;
