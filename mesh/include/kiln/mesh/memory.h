@@ -7,14 +7,18 @@
 // normal-map bake went to 4 KiB faults and huge pages removed most of it; under Linux 7.3 (with
 // free-page reporting to the host) a first-touch huge page costs more than its 512 small ones
 // (256 MB: 0.65-0.89 s against 0.15 s), and the bake after an idle pause took 0.44-0.62 s with
-// them and 0.32-0.36 s without. So they are asked for only with KILN_HUGE_PAGES=1 in the
-// environment. glibc serves allocations this large with mmap, so reserving first gets
-// untouched pages the hint can still apply to.
+// them and 0.32-0.36 s without. What tells the two apart is the small pages' cost: under 6.18's
+// PVM (which shadows the guest's page tables) a 4 KiB page costs 4.0 us populated and first
+// written (small_page_microseconds), and huge pages took the normal bake from 0.31-0.33 s to
+// 0.22-0.24 s; under 7.3 a page cost 1.5 us populated (24 ms per 64 MB). So unless
+// KILN_HUGE_PAGES=1 or 0 decides, a probe of 256 small pages decides, once per process. glibc serves allocations this large with mmap, so
+// reserving first gets untouched pages the hint can still apply to.
 #pragma once
 
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -27,16 +31,43 @@
 
 namespace kiln {
 
-// Whether KILN_HUGE_PAGES=1 asks for huge pages (read once).
+// Microseconds a fresh 4 KiB page takes to populate (MADV_POPULATE_WRITE) and first write, the
+// least of two rounds of 256 pages (a round can only be slowed, by preemption, never sped up).
+inline double small_page_microseconds() {
+  constexpr size_t kPage = 4096, kPages = 256, kBytes = kPage * kPages;
+  double best = 1e30;
+  for (int round = 0; round < 2; ++round) {
+    void* p = mmap(nullptr, kBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) return 0;
+#ifdef MADV_NOHUGEPAGE
+    (void)madvise(p, kBytes, MADV_NOHUGEPAGE);
+#endif
+    const auto start = std::chrono::steady_clock::now();
+#ifdef MADV_POPULATE_WRITE
+    (void)madvise(p, kBytes, MADV_POPULATE_WRITE);
+#endif
+    for (size_t i = 0; i < kBytes; i += kPage) static_cast<volatile unsigned char*>(p)[i] = 1;
+    const std::chrono::duration<double, std::micro> took = std::chrono::steady_clock::now() - start;
+    best = std::min(best, took.count() / kPages);
+    munmap(p, kBytes);
+  }
+  return best;
+}
+
+// Whether large buffers ask for huge pages (decided once): KILN_HUGE_PAGES=1 or 0 if set, else
+// whether small pages cost more than 2.5 us each (about the geometric mean of the two kernels'
+// costs above: a margin of 1.6x either way).
 inline bool huge_pages_wanted() {
   static const bool wanted = [] {
     const char* v = std::getenv("KILN_HUGE_PAGES");
-    return v && std::strcmp(v, "1") == 0;
+    if (v && std::strcmp(v, "1") == 0) return true;
+    if (v && std::strcmp(v, "0") == 0) return false;
+    return small_page_microseconds() > 2.5;
   }();
   return wanted;
 }
 
-// With KILN_HUGE_PAGES=1, hints the kernel to back [data, data + bytes) with huge pages; no
+// Where huge_pages_wanted(), hints the kernel to back [data, data + bytes) with huge pages; no
 // effect below 4 MiB or where the kernel does not support it.
 inline void advise_huge_pages(void* data, size_t bytes) {
 #ifdef MADV_HUGEPAGE
