@@ -34,11 +34,13 @@ TEST(Memory, AssignLargeAndResizeTouchedGiveTheSizeAsked) {
   EXPECT_EQ(u.back(), uint32_t((5 << 20) - 1));
 }
 
-TEST(Memory, SmallPageProbeMeasuresSomething) {
-  const double us = small_page_microseconds();
-  EXPECT_TRUE(std::isfinite(us));
-  EXPECT_GT(us, 0.0);
-  EXPECT_LT(us, 1000.0);  // a millisecond a page would be a broken clock, not a kernel
+TEST(Memory, PageProbesMeasureSomething) {
+  for (bool huge : {false, true}) {
+    const double us = fresh_2mib_microseconds(huge);
+    EXPECT_TRUE(std::isfinite(us)) << huge;
+    EXPECT_GT(us, 0.0) << huge;
+    EXPECT_LT(us, 1e6) << huge;  // a second for 2 MiB would be a broken clock, not a kernel
+  }
 }
 
 }  // namespace

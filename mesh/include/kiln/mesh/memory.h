@@ -7,12 +7,13 @@
 // normal-map bake went to 4 KiB faults and huge pages removed most of it; under Linux 7.3 (with
 // free-page reporting to the host) a first-touch huge page costs more than its 512 small ones
 // (256 MB: 0.65-0.89 s against 0.15 s), and the bake after an idle pause took 0.44-0.62 s with
-// them and 0.32-0.36 s without. What tells the two apart is the small pages' cost: under 6.18's
-// PVM (which shadows the guest's page tables) a 4 KiB page costs 4.0 us populated and first
-// written (small_page_microseconds), and huge pages took the normal bake from 0.31-0.33 s to
-// 0.22-0.24 s; under 7.3 a page cost 1.5 us populated (24 ms per 64 MB). So unless
-// KILN_HUGE_PAGES=1 or 0 decides, a probe of 256 small pages decides, once per process. glibc serves allocations this large with mmap, so
-// reserving first gets untouched pages the hint can still apply to.
+// them and 0.32-0.36 s without. Under 6.18's PVM (which shadows the guest's page tables) a small
+// page costs 4 us populated and first written, and huge pages took the normal bake from
+// 0.31-0.33 s to 0.22-0.24 s back to back (after an idle pause they broke even). So unless
+// KILN_HUGE_PAGES=1 or 0 decides, a probe decides, once per process: one fresh huge page against
+// small pages.
+// glibc serves allocations this large with mmap, so reserving first gets untouched pages the
+// hint can still apply to.
 #pragma once
 
 #include <sys/mman.h>
@@ -31,38 +32,39 @@
 
 namespace kiln {
 
-// Microseconds a fresh 4 KiB page takes to populate (MADV_POPULATE_WRITE) and first write, the
-// least of two rounds of 256 pages (a round can only be slowed, by preemption, never sped up).
-inline double small_page_microseconds() {
-  constexpr size_t kPage = 4096, kPages = 256, kBytes = kPage * kPages;
-  double best = 1e30;
-  for (int round = 0; round < 2; ++round) {
-    void* p = mmap(nullptr, kBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    if (p == MAP_FAILED) return 0;
-#ifdef MADV_NOHUGEPAGE
-    (void)madvise(p, kBytes, MADV_NOHUGEPAGE);
+// Microseconds to populate (MADV_POPULATE_WRITE) and first write 2 MiB of fresh memory: as one
+// huge page, or as 512 small ones (timed over 256 of them, doubled). A huge page is probed once
+// only: a second would reuse the one just freed, which says nothing of a fresh one.
+inline double fresh_2mib_microseconds(bool huge) {
+  constexpr size_t kPage = 4096, kHuge = size_t(2) << 20;
+  void* raw = mmap(nullptr, 2 * kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (raw == MAP_FAILED) return 0;
+  auto* p = reinterpret_cast<unsigned char*>((reinterpret_cast<uintptr_t>(raw) + kHuge - 1) & ~uintptr_t(kHuge - 1));
+#if defined(MADV_HUGEPAGE) && defined(MADV_NOHUGEPAGE)
+  (void)madvise(p, kHuge, huge ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
 #endif
-    const auto start = std::chrono::steady_clock::now();
+  const size_t bytes = huge ? kHuge : kHuge / 2;
+  const auto start = std::chrono::steady_clock::now();
 #ifdef MADV_POPULATE_WRITE
-    (void)madvise(p, kBytes, MADV_POPULATE_WRITE);
+  (void)madvise(p, bytes, MADV_POPULATE_WRITE);
 #endif
-    for (size_t i = 0; i < kBytes; i += kPage) static_cast<volatile unsigned char*>(p)[i] = 1;
-    const std::chrono::duration<double, std::micro> took = std::chrono::steady_clock::now() - start;
-    best = std::min(best, took.count() / kPages);
-    munmap(p, kBytes);
-  }
-  return best;
+  for (size_t i = 0; i < bytes; i += kPage) static_cast<volatile unsigned char*>(p)[i] = 1;
+  const std::chrono::duration<double, std::micro> took = std::chrono::steady_clock::now() - start;
+  munmap(raw, 2 * kHuge);
+  return took.count() * double(kHuge / bytes);
 }
 
 // Whether large buffers ask for huge pages (decided once): KILN_HUGE_PAGES=1 or 0 if set, else
-// whether small pages cost more than 2.5 us each (about the geometric mean of the two kernels'
-// costs above: a margin of 1.6x either way).
+// whether a fresh huge page costs less than its 512 small pages, measured. Under Linux 7.3 a
+// fresh huge page cost 5-7 ms against 1.2 ms (2026-12-24: 0.65-0.89 s and 0.10-0.16 s per
+// 256 MB); under 6.18 0.1-3.4 ms against 2 ms, and where it cost more the bake broke even.
 inline bool huge_pages_wanted() {
   static const bool wanted = [] {
     const char* v = std::getenv("KILN_HUGE_PAGES");
     if (v && std::strcmp(v, "1") == 0) return true;
     if (v && std::strcmp(v, "0") == 0) return false;
-    return small_page_microseconds() > 2.5;
+    const double small = fresh_2mib_microseconds(false);
+    return fresh_2mib_microseconds(true) < small;
   }();
   return wanted;
 }
