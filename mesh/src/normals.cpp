@@ -55,15 +55,13 @@ void compute_vertex_normals(Object& object) {
   for (size_t i = 0; i < tris; ++i)
     if (adds[i])
       for (int c = 0; c < 3; ++c) sum[welded[object.triangles[i][c]]] += corner[3 * i + c];
-  reserve_touched(object.normals.values, object.positions.size());
-  object.normals.values.resize(object.positions.size());
+  assign_large(object.normals.values, object.positions.size());
   for (size_t v = 0; v < object.positions.size(); ++v) {
     Vec3 n = normalize(sum[welded[v]]);
     // Isolated positions, or ones whose normals cancel out, still get a unit normal.
     object.normals.values[v] = n == Vec3{} ? Vec3{0, 0, 1} : n;
   }
-  reserve_touched(object.normals.index, 3 * object.triangles.size());
-  object.normals.index.resize(3 * object.triangles.size());
+  assign_large(object.normals.index, 3 * object.triangles.size());
   for (size_t t = 0; t < object.triangles.size(); ++t)
     for (int c = 0; c < 3; ++c) object.normals.index[3 * t + c] = object.triangles[t][c];
 }

@@ -658,8 +658,7 @@ Model ObjParser::build() {
     std::vector<uint32_t> pos = local_indices(ob.corners, [](const Corner& c) { return c.p; }, pos_map, extra[oi]);
     reserve_touched(o.positions, pos.size());
     for (uint32_t g : pos) o.positions.push_back(positions_[g]);
-    reserve_touched(o.triangles, tris);
-    o.triangles.resize(tris);
+    assign_large(o.triangles, tris);
     for (size_t t = 0; t < tris; ++t)
       for (int k = 0; k < 3; ++k) o.triangles[t][k] = pos_map[ob.corners[3 * t + k].p];
     if (!colors_.empty()) {
@@ -672,8 +671,7 @@ Model ObjParser::build() {
     if (!uvs.empty()) {
       CornerAttribute<Vec2> set;
       for (uint32_t g : uvs) set.values.push_back(texcoords_[g]);
-      reserve_touched(set.index, 3 * tris);
-      set.index.resize(3 * tris);
+      assign_large(set.index, 3 * tris);
       uint32_t filler = kNone;  // corners without vt in an object that has them
       for (size_t i = 0; i < ob.corners.size(); ++i) {
         uint32_t g = ob.corners[i].t;
@@ -693,8 +691,7 @@ Model ObjParser::build() {
     std::vector<uint32_t> nrm = local_indices(ob.corners, [](const Corner& c) { return c.n; }, normal_map, {});
     if (!nrm.empty()) {
       for (uint32_t g : nrm) o.normals.values.push_back(normals_[g]);
-      reserve_touched(o.normals.index, 3 * tris);
-      o.normals.index.resize(3 * tris);
+      assign_large(o.normals.index, 3 * tris);
       for (size_t i = 0; i < ob.corners.size(); ++i) {
         uint32_t g = ob.corners[i].n;
         if (g != kNone) {

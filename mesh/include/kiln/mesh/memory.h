@@ -56,7 +56,7 @@ inline double fresh_2mib_microseconds(bool huge) {
 
 // Whether large buffers ask for huge pages (decided once): KILN_HUGE_PAGES=1 or 0 if set, else
 // whether a fresh huge page costs less than its 512 small pages, measured. Under Linux 7.3 a
-// fresh huge page cost 5-7 ms against 1.2 ms (2026-12-24: 0.65-0.89 s and 0.10-0.16 s per
+// fresh huge page cost 5-7 ms against 0.8-1.3 ms (2026-12-24: 0.65-0.89 s and 0.10-0.16 s per
 // 256 MB); under 6.18 0.1-3.4 ms against 2 ms, and where it cost more the bake broke even.
 inline bool huge_pages_wanted() {
   static const bool wanted = [] {
