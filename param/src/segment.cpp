@@ -9,6 +9,8 @@
 // stays within a wider limit, longest shared boundary first: fewer charts, fewer seams.
 #include "segment.h"
 
+#include "boundary_paths.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -207,15 +209,6 @@ bool fan_in_chart(const AtlasMesh& mesh, const std::vector<uint32_t>& label, uin
   return false;
 }
 
-// Each chart's area-weighted mean face normal (unit; zero for an empty chart).
-std::vector<Vec3> mean_normals(const AtlasMesh& mesh, const std::vector<uint32_t>& label, size_t charts) {
-  std::vector<Vec3> mean(charts, Vec3{0, 0, 0});
-  for (uint32_t f = 0; f < mesh.face_count(); ++f)
-    if (label[f] != kNone) mean[label[f]] = mean[label[f]] + mesh.normal[f] * mesh.area[f];
-  for (Vec3& m : mean) m = length(m) > 0 ? normalize(m) : m;
-  return mean;
-}
-
 // Boundary smoothing: region growing leaves saw-tooth boundaries (a face joins the chart whose
 // front reaches it first), which lengthen the seams and keep packed charts apart by their
 // teeth. A face with two or three sides on one other chart moves to it when its normal is
@@ -383,6 +376,7 @@ std::vector<std::vector<uint32_t>> segment(const AtlasMesh& mesh, const SegmentO
   for (uint32_t f = 0; f < n; ++f)
     if (owner[f] != kNone) label[f] = find(owner[f]);
   if (options.straighten_boundaries) straighten_boundaries(mesh, label, k, merge_limit);
+  if (options.boundary_rings > 0) geodesic_boundaries(mesh, label, k, merge_limit, options.boundary_rings);
   if (options.smooth_boundaries) smooth_boundaries(mesh, label, k, merge_limit);
 
   // Charts in order of their first face.

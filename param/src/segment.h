@@ -15,6 +15,7 @@ struct SegmentOptions {
   double small_chart_fraction = 0.002;  // charts below this fraction of the area merge more eagerly
   bool smooth_boundaries = true;    // move saw teeth to the chart they poke into (segment.cpp)
   bool straighten_boundaries = true;  // ... and first a majority filter over vertex rings (segment.cpp)
+  int boundary_rings = 6;           // then shortest paths within this many face rings (0: off)
 };
 
 // Charts as lists of atlas faces, each connected over mesh.neighbor. Degenerate faces are in no

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "../../param/src/atlas_mesh.h"
+#include "../../param/src/boundary_paths.h"
 #include "../../param/src/lscm.h"
 #include "../../param/src/pack.h"
 #include "../../param/src/segment.h"
@@ -316,6 +317,7 @@ TEST(Segment, SmoothingShortensTheSeamsAndKeepsChartsConnected) {
   detail::AtlasMesh mesh = detail::build_atlas_mesh(m, {0});
   detail::SegmentOptions rough, smooth;
   rough.smooth_boundaries = rough.straighten_boundaries = false;
+  rough.boundary_rings = 0;
   auto a = detail::segment(mesh, rough), b = detail::segment(mesh, smooth);
   double la = boundary_length(mesh, a), lb = boundary_length(mesh, b);
   EXPECT_LT(lb, 0.9 * la) << la << " -> " << lb;  // measured: 0.87 of the length
@@ -336,7 +338,9 @@ TEST(Segment, StraighteningShortensTheSeamsFurtherAndKeepsEveryChartADisk) {
   detail::AtlasMesh mesh = detail::build_atlas_mesh(m, {0});
   detail::SegmentOptions rough, teeth_only, both;
   rough.smooth_boundaries = rough.straighten_boundaries = false;
+  rough.boundary_rings = 0;
   teeth_only.straighten_boundaries = false;
+  teeth_only.boundary_rings = both.boundary_rings = 0;
   auto a = detail::segment(mesh, rough), b = detail::segment(mesh, teeth_only), c = detail::segment(mesh, both);
   double la = boundary_length(mesh, a), lb = boundary_length(mesh, b), lc = boundary_length(mesh, c);
   EXPECT_LT(lc, 0.985 * lb) <<  // measured: 8.67 -> 7.51 -> 7.31
@@ -351,6 +355,67 @@ TEST(Segment, StraighteningShortensTheSeamsFurtherAndKeepsEveryChartADisk) {
     faces += chart.size();
   }
   EXPECT_EQ(c.size() - disks, b.size() - disks_before);  // no chart closed around a hole
+  size_t faces_before = 0;
+  for (const auto& chart : a) faces_before += chart.size();
+  EXPECT_EQ(faces, faces_before);
+}
+
+// A flat n x n grid of unit squares, each split along the same diagonal, cut into two charts by
+// a saw-tooth boundary that runs between rows `high` and `high - 2` every 4 columns and ends on
+// row `high` at both sides of the mesh: the shortest edge path between its ends is the straight
+// row `high`, of length n, and it is unique (the diagonals all lean one way).
+TEST(Segment, GeodesicBoundaryReplacesSawTeethByTheStraightPath) {
+  const uint32_t n = 20, high = 12;
+  Model m;
+  Object o;
+  for (uint32_t j = 0; j <= n; ++j)
+    for (uint32_t i = 0; i <= n; ++i) o.positions.push_back({double(i), double(j), 0});
+  for (uint32_t j = 0; j < n; ++j)
+    for (uint32_t i = 0; i < n; ++i) {
+      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 2, d = a + n + 1;
+      o.triangles.push_back({a, b, c});
+      o.triangles.push_back({a, c, d});
+    }
+  m.objects.push_back(std::move(o));
+  detail::AtlasMesh mesh = detail::build_atlas_mesh(m, {0});
+  std::vector<uint32_t> label(mesh.face_count());
+  for (uint32_t f = 0; f < mesh.face_count(); ++f) {
+    const Vec3 c = mesh.centroid[f];
+    const double edge = (int(c.x) / 4) % 2 == 0 ? high : high - 2;
+    label[f] = c.y > edge ? 1 : 0;
+  }
+  auto length_of = [&] {
+    std::vector<std::vector<uint32_t>> charts(2);
+    for (uint32_t f = 0; f < mesh.face_count(); ++f) charts[label[f]].push_back(f);
+    return boundary_length(mesh, charts);
+  };
+  EXPECT_DOUBLE_EQ(length_of(), n + 4 * 2.0);  // 20 along rows, 4 risers of 2
+  detail::geodesic_boundaries(mesh, label, 2, M_PI / 4, 6);
+  EXPECT_NEAR(length_of(), double(n), 1e-9);
+  for (uint32_t f = 0; f < mesh.face_count(); ++f) EXPECT_EQ(label[f], mesh.centroid[f].y > high ? 1u : 0u) << f;
+  // A boundary already shortest stays as it is.
+  const std::vector<uint32_t> straight = label;
+  detail::geodesic_boundaries(mesh, label, 2, M_PI / 4, 6);
+  EXPECT_EQ(label, straight);
+}
+
+TEST(Segment, GeodesicBoundariesShortenTheSeamsAndKeepEveryChartADisk) {
+  Model m = load_mesh(test::data_dir() / "meshes" / "stanford-bunny.obj");
+  detail::AtlasMesh mesh = detail::build_atlas_mesh(m, {0});
+  detail::SegmentOptions filtered, cut;
+  filtered.boundary_rings = 0;
+  auto a = detail::segment(mesh, filtered), b = detail::segment(mesh, cut);
+  double la = boundary_length(mesh, a), lb = boundary_length(mesh, b);
+  EXPECT_LT(lb, 0.99 * la) << la << " -> " << lb;  // measured: 7.31 -> 7.17
+  size_t faces = 0, disks_before = 0, disks = 0;
+  for (const auto& chart : a) disks_before += euler(mesh, chart) == 1;
+  for (const auto& chart : b) {
+    EXPECT_TRUE(connected(mesh, chart));
+    disks += euler(mesh, chart) == 1;
+    faces += chart.size();
+  }
+  EXPECT_EQ(a.size(), b.size());
+  EXPECT_EQ(b.size() - disks, a.size() - disks_before);  // no chart closed around a hole
   size_t faces_before = 0;
   for (const auto& chart : a) faces_before += chart.size();
   EXPECT_EQ(faces, faces_before);
