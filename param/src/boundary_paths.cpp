@@ -62,31 +62,48 @@ struct Cutter {
   std::vector<uint32_t> vf_start, vf;
   // Vertices on a cut, the mesh boundary or a face in no chart: fixed junctions.
   std::vector<uint8_t> fixed;
-  std::vector<uint8_t> used;  // faces in the band of a chain re-cut this pass
+  // Faces in the band of a chain re-cut this pass (1) or the last one (2): a chain is tried
+  // again only where the last pass changed its band, since its result depends on nothing else
+  // (but the charts' mean normals, which one pass moves little).
+  std::vector<uint8_t> used;
+  std::vector<uint32_t> used_faces, last_used;
+  int pass = 0;
   Marks<uint8_t> in_band;     // faces
   Marks<double> dist;         // vertices
   Marks<uint32_t> prev;       // vertices
   Marks<uint32_t> component;  // faces
 
   Cutter(const AtlasMesh& m, std::vector<uint32_t>& l, size_t charts, double limit, int r)
-      : mesh(m), label(l), cos_limit(std::cos(limit)), rings(r), mean(mean_normals(m, l, charts)),
-        count(charts, 0), used(m.face_count(), 0), in_band(m.face_count(), 0),
-        dist(m.welded_count, INFINITY), prev(m.welded_count, kNone), component(m.face_count(), kNone), stamp(m.face_count(), 0) {
+      : mesh(m), label(l), cos_limit(std::cos(limit)), rings(r), count(charts, 0), used(m.face_count(), 0),
+        in_band(m.face_count(), 0), dist(m.welded_count, INFINITY), prev(m.welded_count, kNone),
+        component(m.face_count(), kNone), stamp(m.face_count(), 0) {
     const size_t n = mesh.face_count(), nv = mesh.welded_count;
     vf_start.assign(nv + 1, 0);
     fixed.assign(nv, 0);
-    for (uint32_t f = 0; f < n; ++f) {
-      if (label[f] != kNone) ++count[label[f]];
+    for (uint32_t f = 0; f < n; ++f)
       for (int c = 0; c < 3; ++c) {
         ++vf_start[vertex(f, c) + 1];
         if (mesh.neighbor[f][c] == kNone || label[f] == kNone) fixed[vertex(f, c)] = fixed[vertex(f, c + 1)] = 1;
       }
-    }
     for (size_t v = 0; v < nv; ++v) vf_start[v + 1] += vf_start[v];
     vf.resize(vf_start[nv]);
     std::vector<uint32_t> fill(vf_start.begin(), vf_start.end() - 1);
     for (uint32_t f = 0; f < n; ++f)
       for (int c = 0; c < 3; ++c) vf[fill[vertex(f, c)]++] = f;
+  }
+
+  // Before each pass: the charts' mean normals and sizes, and no face used yet. (Labels move
+  // between charts, never to or from no chart, so `fixed` holds for every pass.)
+  void start_pass(size_t charts) {  // pass 1 is the first
+    mean = mean_normals(mesh, label, charts);
+    std::fill(count.begin(), count.end(), 0);
+    for (uint32_t l : label)
+      if (l != kNone) ++count[l];
+    for (uint32_t f : last_used) used[f] = 0;
+    for (uint32_t f : used_faces) used[f] = 2;
+    last_used.swap(used_faces);
+    used_faces.clear();
+    ++pass;
   }
 
   uint32_t vertex(uint32_t f, int c) const { return mesh.welded[mesh.triangles[f][c % 3]]; }
@@ -200,7 +217,7 @@ bool Cutter::recut(const Chain& chain) {
   const uint32_t a = chain.a, b = chain.b;
   for (auto [f, c] : chain.edges) {  // an earlier re-cut this pass may have moved it
     uint32_t g = mesh.neighbor[f][c];
-    if (label[f] != a || label[g] != b || used[f] || used[g]) return false;
+    if (label[f] != a || label[g] != b || used[f] == 1 || used[g] == 1) return false;
   }
   auto clear = [&] {
     in_band.clear(), dist.clear(), prev.clear(), component.clear();
@@ -215,7 +232,7 @@ bool Cutter::recut(const Chain& chain) {
     }
     return false;
   };
-  auto in_pair = [&](uint32_t f) { return (label[f] == a || label[f] == b) && !used[f]; };
+  auto in_pair = [&](uint32_t f) { return (label[f] == a || label[f] == b) && used[f] != 1; };
   // The band: `rings` face rings of a and b around the chain; 1 inside, 2 its border ring.
   std::vector<uint32_t> band, frontier;
   for (auto [f, c] : chain.edges)
@@ -232,6 +249,8 @@ bool Cutter::recut(const Chain& chain) {
     frontier = std::move(next);
   }
   for (uint32_t f : frontier) in_band.set(f, 2);
+  if (pass > 1 && std::none_of(band.begin(), band.end(), [&](uint32_t f) { return used[f] == 2; }))
+    return clear(), false;
   // A path may use s, t and vertices off cuts all of whose faces are in the band proper.
   auto on_path = [&](uint32_t v) {
     if (v == chain.s || v == chain.t) return true;
@@ -253,7 +272,7 @@ bool Cutter::recut(const Chain& chain) {
     auto [d, v] = queue.top();
     queue.pop();
     if (d > dist.value[v]) continue;
-    if (v == chain.t) break;
+    if (v == chain.t || d >= chain.length) break;  // t is reached, or only by no shorter path
     faces_at(v, [&](uint32_t f) {
       if (in_band.value[f] != 1) return;
       for (int c = 0; c < 3; ++c) {
@@ -330,7 +349,7 @@ bool Cutter::recut(const Chain& chain) {
     for (auto& [f, from] : moves) std::swap(label[f], from), --count[from], ++count[label[f]];
     return false;
   }
-  for (uint32_t f : band) used[f] = 1;
+  for (uint32_t f : band) used[f] = 1, used_faces.push_back(f);
   return true;
 }
 
@@ -338,8 +357,9 @@ bool Cutter::recut(const Chain& chain) {
 
 void geodesic_boundaries(const AtlasMesh& mesh, std::vector<uint32_t>& label, size_t charts, double limit,
                          int rings) {
+  Cutter cutter(mesh, label, charts, limit, rings);
   for (int pass = 0; pass < 4; ++pass) {
-    Cutter cutter(mesh, label, charts, limit, rings);
+    cutter.start_pass(charts);
     size_t changed = 0;
     for (const Chain& chain : cutter.chains()) changed += cutter.recut(chain);
     if (!changed) break;
