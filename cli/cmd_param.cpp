@@ -16,7 +16,7 @@ struct ParamArgs {
   std::vector<std::string> inputs;
   std::string output, method = "lscm", pack_rotate = "free", center, axis = "0,0,1", size = "1024", report, preview, html;
   int uv_set = -1;  // -1: 0, or 1 with --lightmap
-  int padding = 4, pack_effort = 4;
+  int padding = 4, pack_effort = AtlasOptions{}.pack_effort;
   double texels_per_unit = 0, max_stretch = 4.0;
   bool reparam = false, lightmap = false;
 };

@@ -26,7 +26,7 @@ struct PackOptions {
   int max_size = 16384;
   double initial_scale = 0;         // fixed size: first scale tried (0 = from the chart area)
   PackRotation rotation = PackRotation::Free;
-  int effort = 4;                   // placement orders tried (1 = largest first only)
+  int effort = 8;                   // placement orders tried (1 = largest first only; see AtlasOptions)
 };
 
 // Chart i's UV: (R(angle[i]) p * scale + offset[i]) / (width, height).

@@ -41,13 +41,13 @@ __all__ = [
 
 def param(model, method="lscm", size=1024, padding=4, lightmap=False, *, texels_per_unit=None,
           max_stretch=4.0, reparam=False, uv_set=None, center=None, axis=(0, 0, 1), threads=None,
-          progress=None, pack_rotate="free", pack_effort=4):
+          progress=None, pack_rotate="free", pack_effort=None):
     """``kiln param``: gives `model` UVs (UV set 0, or 1 with `lightmap`; `uv_set` to choose).
 
     method: lscm, arap, conformal, authalic, mvc, box (atlases) or spherical, cylindrical,
     planar (projections). size: N, "WxH" or (W, H). Objects that already have the UV set keep it
     unless `reparam`. pack_rotate: free, 90 or none; pack_effort: placement orders the packer
-    tries (1..64). The model is changed only when the call succeeds. Returns the report of
+    tries (1..64; default 8). The model is changed only when the call succeeds. Returns the report of
     ``kiln param --report`` as a dict (charts, utilization, stretch, ...); the run's warnings are
     issued as RuntimeWarning.
     """

@@ -31,7 +31,7 @@ ParamOptions param_options(const py::dict& d) {
   std::string rotate = get<std::string>(d, "pack_rotate", "free");
   check_choice(rotate, "pack_rotate", {"free", "90", "none"});
   o.atlas.pack_rotate = rotate == "none" ? PackRotate::None : rotate == "90" ? PackRotate::Quarter : PackRotate::Free;
-  o.atlas.pack_effort = get<int>(d, "pack_effort", 4);
+  o.atlas.pack_effort = get<int>(d, "pack_effort", AtlasOptions{}.pack_effort);
   check_range(o.atlas.pack_effort, 1, 64, "pack_effort");
   o.lightmap = lightmap;
   o.uv_set = get<int>(d, "uv_set", -1);

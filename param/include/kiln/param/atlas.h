@@ -37,7 +37,10 @@ struct AtlasOptions {
   double cone_degrees = 40;       // segmentation normal cone half-angle
   double merge_tolerance = 0.004; // neighbours merge while the union's L2 stretch stays below 1 + this
   PackRotate pack_rotate = PackRotate::Free;
-  int pack_effort = 4;            // placement orders the packer tries (1..64); more is denser and slower
+  // Placement orders the packer tries (1..64); more is denser and slower. 8: on the reference
+  // meshes mean utilization 0.722 / 0.731 / 0.730 / 0.732 at 4 / 8 / 16 / 32 for about
+  // 1.7 / 3 / 5.5 times the packing time of 4 (bench/results/2026-12-25-atlas-session13.md).
+  int pack_effort = 8;
 };
 
 struct AtlasReport {
