@@ -33,7 +33,8 @@ struct Chain {
   double length = 0;
 };
 
-// Per-vertex scratch marks, reset after each use so that a chain costs what its band touches.
+// Scratch marks over faces or vertices, reset after each use so that a chain costs what its band
+// touches.
 template <class T>
 struct Marks {
   std::vector<T> value;
@@ -49,7 +50,6 @@ struct Marks {
     touched.clear();
   }
 };
-
 
 struct Cutter {
   const AtlasMesh& mesh;
@@ -72,6 +72,8 @@ struct Cutter {
   Marks<double> dist;         // vertices
   Marks<uint32_t> prev;       // vertices
   Marks<uint32_t> component;  // faces
+  std::vector<uint32_t> stamp;  // faces: the connectivity search that last reached them
+  uint32_t epoch = 0;
 
   Cutter(const AtlasMesh& m, std::vector<uint32_t>& l, size_t charts, double limit, int r)
       : mesh(m), label(l), cos_limit(std::cos(limit)), rings(r), count(charts, 0), used(m.face_count(), 0),
@@ -133,8 +135,6 @@ struct Cutter {
   bool recut(const Chain& chain);
   // Whether chart is one piece over edges (a search from its face start).
   bool connected(uint32_t chart, uint32_t start);
-  std::vector<uint32_t> stamp;  // faces: the search that last reached them
-  uint32_t epoch = 0;
 };
 
 std::vector<Chain> Cutter::chains() const {
