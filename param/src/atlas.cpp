@@ -373,6 +373,11 @@ void scale_to_one_density(const AtlasMesh& mesh, std::vector<Chart>& charts) {
 // The trials are compared on packings at half resolution (a quarter of the work each); only the
 // chosen layout is packed again at full resolution. Leaves owner[f] = the chart index of face f.
 constexpr size_t kSplitMaxCharts = 12;
+
+// Efforts above 8 buy ruin-and-recreate steps (pack.cpp) instead of orders, which stop paying
+// there (mean utilization 0.731 / 0.730 / 0.732 at 8 / 16 / 32 orders, lab note 2026-12-25).
+constexpr int kMostOrders = 8;
+int refine_steps(int effort) { return effort > kMostOrders ? 100 * (effort - kMostOrders) : 0; }
 constexpr double kSplitBelow = 0.78;  // the utilization issue 19 aims at
 constexpr int kSplitAttempts = 6;
 
@@ -383,7 +388,8 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
   pack_options.height = options.height;
   pack_options.texels_per_unit = options.texels_per_unit;
   pack_options.padding = options.padding;
-  pack_options.effort = options.pack_effort;
+  pack_options.effort = std::min(options.pack_effort, kMostOrders);
+  pack_options.refine_steps = refine_steps(options.pack_effort);
   pack_options.rotation = options.pack_rotate == PackRotate::None      ? PackRotation::None
                           : options.pack_rotate == PackRotate::Quarter ? PackRotation::Quarter
                                                                        : PackRotation::Free;
@@ -392,6 +398,7 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
       charts.size() <= kSplitMaxCharts && packed_utilization(charts, packed) < kSplitBelow) {
     bool coarse = options.width >= 256 && options.height >= 256;
     PackOptions trial_options = pack_options;
+    trial_options.refine_steps = 0;  // the trials compare greedy packings; the kept one is refined
     if (coarse) {
       trial_options.width = options.width / 2, trial_options.height = options.height / 2;
       trial_options.padding = (options.padding + 1) / 2;
@@ -401,7 +408,7 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
       o.initial_scale = initial_scale;  // splitting changes the best scale little
       return pack(cs, o);
     };
-    PackResult base = coarse ? pack_trial(charts, packed.scale / 2) : packed;
+    PackResult base = coarse ? pack_trial(charts, packed.greedy_scale / 2) : packed;
     double best = packed_utilization(charts, base);
     const double unsplit = packed_utilization(charts, packed);
     std::vector<Chart> trial = charts, kept = charts;

@@ -474,11 +474,13 @@ Placement best_placement(const Atlas& atlas, const std::vector<Oriented>& turns,
 // tall thin turns). Returns false when a chart finds no room; else fills result, whose height is
 // the rows used.
 // `turn_hint` (one per chart, -1: none) names the turn to search first (best_placement) and
-// comes back with the turns this packing chose.
+// comes back with the turns this packing chose; `placed` (if given) with each chart's turn and
+// mask corner.
 bool pack_at(const std::vector<std::vector<Oriented>>& masks, const std::vector<uint32_t>& order, int width,
              int height, int padding, double scale, std::vector<int>& turn_hint, PackResult& result,
-             uint32_t* failed = nullptr) {
+             uint32_t* failed = nullptr, std::vector<std::array<int, 3>>* placed = nullptr) {
   Atlas atlas(width, height);
+  if (placed) placed->assign(masks.size(), {-1, 0, 0});
   result.angle.assign(masks.size(), 0);
   result.offset.assign(masks.size(), {});
   turn_hint.resize(masks.size(), -1);
@@ -496,13 +498,126 @@ bool pack_at(const std::vector<std::vector<Oriented>>& masks, const std::vector<
     atlas.used_height = std::max(atlas.used_height, best_y + best.mask.h);
     result.angle[i] = best.angle;
     result.offset[i] = Vec2{double(best_x), double(best_y)} - best.mask.origin;
+    if (placed) (*placed)[i] = {best_k, best_x, best_y};
   }
   result.width = width;
   result.height = std::max(1, atlas.used_height);
-  result.scale = scale;
+  result.scale = result.greedy_scale = scale;
   result.ok = true;
   return true;
 }
+
+
+// Ruin and recreate (Schrimpf et al. 2000, "Record breaking optimization results using the ruin
+// and recreate principle"; in nesting, a large-neighbourhood search) on a layout that overflows
+// the atlas's bottom: a chart and its nearest neighbours are taken out and placed again by the
+// gravity rule among the others, largest first with random swaps, and the layout is kept when
+// the texels below the atlas, then the texel-weighted centre rows, are no worse. Moves of one
+// chart at a time stall here: the greedy layout is tight at the padding around every chart and
+// the free space lies in pockets smaller than any chart (lab note 2026-12-25-atlas-session13.md);
+// re-placing a dozen neighbours together merges pockets. Deterministic (its own xorshift).
+class Refiner {
+ public:
+  Refiner(const std::vector<std::vector<Oriented>>& masks, int width, int height, int padding,
+          std::vector<std::array<int, 3>> placed)
+      : masks_(masks), width_(width), height_(height), padding_(padding), at_(std::move(placed)), grown_(masks.size()) {
+    for (size_t i = 0; i < masks.size(); ++i) grown_[i] = grow_mask(mask(i), padding);
+  }
+
+  // Runs until nothing lies below the atlas or `steps` are spent; true if it fits.
+  bool run(int steps) {
+    for (int it = 0; it < steps && overflow() > 0; ++it) step();
+    return overflow() == 0;
+  }
+  const std::array<int, 3>& at(size_t i) const { return at_[i]; }
+
+ private:
+  static constexpr size_t kMostRemoved = 16;  // 3..16 charts a step (6 or 8: half the gain)
+
+  const Mask& mask(size_t i) const { return masks_[i][at_[i][0]].mask; }
+  Vec2 center(size_t i) const { return {at_[i][1] + 0.5 * mask(i).w, at_[i][2] + 0.5 * mask(i).h}; }
+  uint64_t next() { return rng_ ^= rng_ << 13, rng_ ^= rng_ >> 7, rng_ ^= rng_ << 17; }
+
+  int64_t overflow() const {  // texels on rows at or below the atlas's height
+    int64_t sum = 0;
+    for (size_t i = 0; i < at_.size(); ++i) {
+      const Mask& m = mask(i);
+      for (int r = std::max(0, height_ - at_[i][2]); r < m.h; ++r)
+        for (uint32_t q = m.row_start[r]; q < m.row_start[r + 1]; ++q) sum += m.spans[q][1] - m.spans[q][0] + 1;
+    }
+    return sum;
+  }
+  double gravity() const {
+    double g = 0;
+    for (size_t i = 0; i < at_.size(); ++i) g += (at_[i][2] + mask(i).center_y) * double(mask(i).texels);
+    return g;
+  }
+
+  // The charts a step takes out: half the time around one of the four reaching lowest (they
+  // must move), else around any chart; the nearest by centre, 3 to kMostRemoved of them.
+  std::vector<uint32_t> ruin() {
+    const size_t n = at_.size();
+    std::vector<uint32_t> order(n);
+    std::iota(order.begin(), order.end(), 0u);
+    uint32_t seed = uint32_t(next() % n);
+    if (next() & 1) {
+      std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+        int ba = at_[a][2] + mask(a).h, bb = at_[b][2] + mask(b).h;
+        return ba != bb ? ba > bb : a < b;
+      });
+      seed = order[next() % std::min<size_t>(n, 4)];
+    }
+    const Vec2 c = center(seed);
+    std::vector<double> d(n);
+    for (uint32_t i = 0; i < n; ++i) d[i] = length(center(i) - c);
+    std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return d[a] != d[b] ? d[a] < d[b] : a < b; });
+    order.resize(std::min(n, 3 + size_t(next() % (kMostRemoved - 2))));
+    return order;
+  }
+
+  void step() {
+    std::vector<uint32_t> out = ruin();
+    std::vector<uint8_t> removed(at_.size(), 0);
+    for (uint32_t i : out) removed[i] = 1;
+    const int strip = 2 * height_;
+    Atlas atlas(width_, strip);
+    for (uint32_t j = 0; j < at_.size(); ++j)
+      if (!removed[j]) atlas.place(grown_[j], at_[j][1] - padding_, at_[j][2] - padding_);
+    std::sort(out.begin(), out.end(), [&](uint32_t a, uint32_t b) {
+      return masks_[a][0].mask.texels != masks_[b][0].mask.texels ? masks_[a][0].mask.texels > masks_[b][0].mask.texels
+                                                                    : a < b;
+    });
+    for (size_t q = 0; q + 1 < out.size(); ++q)
+      if (next() % 3 == 0) std::swap(out[q], out[q + 1]);
+    const int64_t old_overflow = overflow();
+    const double old_gravity = gravity();
+    std::vector<std::array<int, 3>> saved(out.size());
+    std::vector<Mask> saved_grown(out.size());
+    for (size_t q = 0; q < out.size(); ++q) saved[q] = at_[out[q]], saved_grown[q] = grown_[out[q]];
+    bool placed = true;
+    for (uint32_t i : out) {
+      const Placement p = best_placement(atlas, masks_[i], width_, strip, at_[i][0]);
+      if (p.k < 0) {
+        placed = false;
+        break;
+      }
+      at_[i] = {p.k, p.x, p.y};
+      grown_[i] = grow_mask(masks_[i][p.k].mask, padding_);
+      atlas.place(grown_[i], p.x - padding_, p.y - padding_);
+    }
+    if (placed) {
+      const int64_t o = overflow();
+      if (o < old_overflow || (o == old_overflow && gravity() <= old_gravity)) return;
+    }
+    for (size_t q = 0; q < out.size(); ++q) at_[out[q]] = saved[q], grown_[out[q]] = saved_grown[q];
+  }
+
+  const std::vector<std::vector<Oriented>>& masks_;
+  int width_, height_, padding_;
+  std::vector<std::array<int, 3>> at_;  // per chart: turn, mask corner x, y
+  std::vector<Mask> grown_;
+  uint64_t rng_ = 0x9E3779B97F4A7C15ull;
+};
 
 // A deterministic value in [0, 1) for (trial, chart).
 double jitter(uint32_t trial, uint32_t chart) {
@@ -618,7 +733,7 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
     result.ok = true;
     result.width = options.texels_per_unit > 0 ? 1 : options.width;
     result.height = options.texels_per_unit > 0 ? 1 : options.height;
-    result.scale = options.texels_per_unit > 0 ? options.texels_per_unit : 1;
+    result.scale = result.greedy_scale = options.texels_per_unit > 0 ? options.texels_per_unit : 1;
     return result;
   }
   const int turns = turns_of(options.rotation);
@@ -697,7 +812,32 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
       std::rotate(order.begin() + long(pos / 2), at, at + 1);
     }
   }
+  const double greedy_scale = good_scale;
+  // Then refinement: 0.4 % above the best scale the best order's layout overflows the atlas by a
+  // few rows, and ruin and recreate tries to fit it; each success raises the scale again, the
+  // first failure ends it. Reference meshes' mean utilization 0.731 / 0.735 / 0.736 / 0.736
+  // at 0 / 800 / 1600 / 2400 steps (efforts 8 / 16 / 24 / 32), packing 0.4-1.7 / 3.4-17 /
+  // 6.2-28 / 11-41 s (lab note 2026-12-25-atlas-session13.md).
+  for (int attempt = 0; good.ok && options.refine_steps > 0 && attempt < 50; ++attempt) {
+    const double s = good_scale * step;
+    const std::vector<std::vector<Oriented>>& masks = cache.at(s);
+    PackResult r;
+    std::vector<std::array<int, 3>> placed;
+    if (!pack_at(masks, best_order, options.width, 2 * options.height, options.padding, s, cache.turn_hint, r, nullptr,
+                 &placed))
+      break;
+    Refiner refiner(masks, options.width, options.height, options.padding, std::move(placed));
+    if (!refiner.run(options.refine_steps)) break;
+    for (uint32_t i = 0; i < masks.size(); ++i) {
+      const auto [k, x, y] = refiner.at(i);
+      r.angle[i] = masks[i][k].angle;
+      r.offset[i] = Vec2{double(x), double(y)} - masks[i][k].mask.origin;
+    }
+    r.height = options.height;
+    good = std::move(r), good_scale = s;
+  }
   if (!good.ok) throw Error("atlas: charts do not fit into the atlas");
+  good.greedy_scale = greedy_scale;
   good.width = options.width;
   good.height = options.height;
   fill.back() = total_area * good_scale * good_scale / (double(options.width) * options.height);

@@ -27,6 +27,9 @@ struct PackOptions {
   double initial_scale = 0;         // fixed size: first scale tried (0 = from the chart area)
   PackRotation rotation = PackRotation::Free;
   int effort = 8;                   // placement orders tried (1 = largest first only; see AtlasOptions)
+  // Fixed size: ruin-and-recreate steps per 0.4 % of scale tried after the promotions (0: none;
+  // pack.cpp, Refiner).
+  int refine_steps = 0;
 };
 
 // Chart i's UV: (R(angle[i]) p * scale + offset[i]) / (width, height).
@@ -34,6 +37,7 @@ struct PackResult {
   bool ok = false;
   int width = 0, height = 0;
   double scale = 0;  // texels per unit of the chart coordinates
+  double greedy_scale = 0;  // the scale before refinement (PackOptions::refine_steps)
   std::vector<double> angle;
   std::vector<Vec2> offset;  // in texels
   // Fixed size: after order k (0 = largest first), the best scale so far as the fraction of the
@@ -45,7 +49,9 @@ struct PackResult {
 // Every chart is rasterized conservatively (every texel it touches) at each orientation the
 // rotation mode allows (64 turns for Free, 4 for Quarter, as given for None), and placed in an
 // order (largest first, then effort - 1 perturbed orders, then 5 x effort promotions of the
-// chart that found no room) at the orientation and position of lowest gravity (see pack.cpp); no two footprints come closer than `padding` texels, and
+// chart that found no room, then refine_steps of ruin and recreate per scale step) at the
+// orientation and position of lowest gravity (see pack.cpp); no two footprints come closer
+// than `padding` texels, and
 // charts nest into each other's concavities and holes. With a fixed atlas size the scale is the
 // largest found (to about 0.5 %) at which everything fits. Deterministic.
 PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& options);

@@ -169,6 +169,90 @@ TEST(Pack, MoreEffortNeverLosesDensity) {
   EXPECT_GE(one.fill_by_effort[0], many.fill_by_effort[0]);
 }
 
+// Pairs of texels, one of each of two charts, closer than `padding` empty texels (Chebyshev), in
+// a fixed-size layout, or -1 if a chart leaves the atlas. Footprints are every texel a triangle
+// touches, found here by clipping each triangle to each texel row, independently of pack.cpp's
+// masks.
+long padding_violations(const std::vector<OwnedChart>& charts, const PackResult& r, int padding) {
+  std::vector<int> owner(size_t(r.width) * r.height, -1);
+  std::vector<std::vector<std::pair<int, int>>> texels(charts.size());
+  for (size_t i = 0; i < charts.size(); ++i) {
+    const double c = std::cos(r.angle[i]), s = std::sin(r.angle[i]);
+    std::vector<Vec2> q;
+    for (Vec2 p : charts[i].uv) q.push_back(Vec2{c * p.x - s * p.y, s * p.x + c * p.y} * r.scale + r.offset[i]);
+    std::set<std::pair<int, int>> mine;
+    for (const auto& t : charts[i].tris) {
+      const Vec2 v[3] = {q[t[0]], q[t[1]], q[t[2]]};
+      const double y0 = std::min({v[0].y, v[1].y, v[2].y}), y1 = std::max({v[0].y, v[1].y, v[2].y});
+      for (int row = int(std::floor(y0)); row <= int(std::floor(y1)); ++row) {
+        // The triangle clipped to the slab row <= y <= row + 1 (Sutherland-Hodgman, two planes).
+        std::vector<Vec2> poly(v, v + 3);
+        for (int side = 0; side < 2; ++side) {
+          std::vector<Vec2> next;
+          auto inside = [&](Vec2 p) { return side == 0 ? p.y >= row : p.y <= row + 1; };
+          const double edge = side == 0 ? row : row + 1;
+          for (size_t k = 0; k < poly.size(); ++k) {
+            Vec2 a = poly[k], b = poly[(k + 1) % poly.size()];
+            if (inside(a)) next.push_back(a);
+            if (inside(a) != inside(b)) next.push_back(a + (b - a) * ((edge - a.y) / (b.y - a.y)));
+          }
+          poly = next;
+        }
+        if (poly.empty()) continue;
+        double xa = INFINITY, xb = -INFINITY;
+        for (Vec2 p : poly) xa = std::min(xa, p.x), xb = std::max(xb, p.x);
+        for (int x = int(std::floor(xa)); x <= int(std::floor(xb)); ++x) mine.insert({x, row});
+      }
+    }
+    for (auto [x, y] : mine) {
+      if (x < 0 || y < 0 || x >= r.width || y >= r.height) return -1;
+      texels[i].push_back({x, y});
+    }
+  }
+  long bad = 0;
+  for (size_t i = 0; i < charts.size(); ++i)
+    for (auto [x, y] : texels[i]) owner[size_t(y) * r.width + x] = int(i);
+  for (size_t i = 0; i < charts.size(); ++i)
+    for (auto [x, y] : texels[i])
+      for (int dy = -padding; dy <= padding; ++dy)
+        for (int dx = -padding; dx <= padding; ++dx) {
+          int u = x + dx, w = y + dy;
+          if (u < 0 || w < 0 || u >= r.width || w >= r.height) continue;
+          int o = owner[size_t(w) * r.width + u];
+          bad += o >= 0 && o != int(i);
+        }
+  return bad;
+}
+
+TEST(Pack, RefinementNeverLosesDensityAndKeepsThePadding) {
+  std::vector<OwnedChart> charts = assorted_charts();
+  PackOptions o;
+  o.width = o.height = 128;
+  o.padding = 2;
+  PackResult plain = detail::pack_charts(views(charts, true), o);
+  o.refine_steps = 300;
+  PackResult refined = detail::pack_charts(views(charts, true), o);
+  PackResult again = detail::pack_charts(views(charts, true), o);
+  ASSERT_TRUE(plain.ok && refined.ok);
+  EXPECT_GT(refined.scale, plain.scale);  // measured: 1.0174 -> 1.0462
+  EXPECT_EQ(padding_violations(charts, plain, o.padding), 0);
+  EXPECT_EQ(padding_violations(charts, refined, o.padding), 0);
+  // The checker sees a chart moved onto another one.
+  auto centroid = [&](const PackResult& r, size_t i) {
+    Vec2 sum{0, 0};
+    const double c = std::cos(r.angle[i]), s = std::sin(r.angle[i]);
+    for (Vec2 p : charts[i].uv) sum = sum + Vec2{c * p.x - s * p.y, s * p.x + c * p.y} * r.scale + r.offset[i];
+    return sum * (1.0 / double(charts[i].uv.size()));
+  };
+  PackResult moved = refined;
+  moved.offset[1] = moved.offset[1] + (centroid(refined, 0) - centroid(refined, 1));
+  EXPECT_GT(padding_violations(charts, moved, o.padding), 0);
+  // Deterministic.
+  EXPECT_EQ(refined.scale, again.scale);
+  EXPECT_EQ(refined.angle, again.angle);
+  for (size_t i = 0; i < charts.size(); ++i) EXPECT_EQ(refined.offset[i].x, again.offset[i].x) << i;
+}
+
 TEST(Pack, AtlasReportsTheEffortAndRefusesBadEffort) {
   Model m = load_mesh(test::data_dir() / "meshes" / "suzanne.obj");
   for (Object& o : m.objects) o.uvs.clear();

@@ -37,9 +37,10 @@ struct AtlasOptions {
   double cone_degrees = 40;       // segmentation normal cone half-angle
   double merge_tolerance = 0.004; // neighbours merge while the union's L2 stretch stays below 1 + this
   PackRotate pack_rotate = PackRotate::Free;
-  // Placement orders the packer tries (1..64); more is denser and slower. 8: on the reference
-  // meshes mean utilization 0.722 / 0.731 / 0.730 / 0.732 at 4 / 8 / 16 / 32 for about
-  // 1.7 / 3 / 5.5 times the packing time of 4 (bench/results/2026-12-25-atlas-session13.md).
+  // Packing effort (1..64); more is denser and slower. Up to 8 it is the placement orders
+  // tried (mean utilization on the reference meshes 0.722 at 4, 0.731 at 8, for 1.7 times the
+  // packing time); above 8 the orders stay 8 and each step adds 100 ruin-and-recreate steps
+  // per scale step tried (bench/results/2026-12-25-atlas-session13.md).
   int pack_effort = 8;
 };
 
@@ -56,7 +57,8 @@ struct AtlasReport {
   size_t split_charts = 0;         // charts split after a failed, flipped or stretched solve
   size_t merged_charts = 0;        // merges accepted after flattening
   // Fixed size: the charts' UV area over the atlas area reached after each placement order
-  // (pack_effort entries; the last is the layout kept, after the promotion search).
+  // (min(pack_effort, 8) entries; the last is the layout kept, after the promotion search and
+  // any refinement).
   std::vector<double> utilization_by_effort;
   double seconds_segment = 0, seconds_parametrize = 0, seconds_pack = 0, seconds_total = 0;
   // Per parametrized object (model.objects order), per triangle: its chart, -1 for degenerate
