@@ -368,16 +368,16 @@ void scale_to_one_density(const AtlasMesh& mesh, std::vector<Chart>& charts) {
   }
 }
 
+// Efforts above 8 buy ruin-and-recreate steps (pack.cpp) instead of orders, which stop paying
+// there (mean utilization 0.731 / 0.730 / 0.732 at 8 / 16 / 32 orders, lab note 2026-12-25).
+constexpr int kMostOrders = 8;
+int refine_steps(int effort) { return effort > kMostOrders ? 100 * (effort - kMostOrders) : 0; }
+
 // Packing. A few large charts can leave much of a fixed square empty (a long or star-shaped
 // chart): splitting the largest one lets the pieces nest. Kept only when the packing improves.
 // The trials are compared on packings at half resolution (a quarter of the work each); only the
 // chosen layout is packed again at full resolution. Leaves owner[f] = the chart index of face f.
 constexpr size_t kSplitMaxCharts = 12;
-
-// Efforts above 8 buy ruin-and-recreate steps (pack.cpp) instead of orders, which stop paying
-// there (mean utilization 0.731 / 0.730 / 0.732 at 8 / 16 / 32 orders, lab note 2026-12-25).
-constexpr int kMostOrders = 8;
-int refine_steps(int effort) { return effort > kMostOrders ? 100 * (effort - kMostOrders) : 0; }
 constexpr double kSplitBelow = 0.78;  // the utilization issue 19 aims at
 constexpr int kSplitAttempts = 6;
 
