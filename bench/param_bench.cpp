@@ -4,7 +4,9 @@
 // memory; `--sweep` the size sweep of one subdivided scan (the Stanford bunny decimated to 25k
 // triangles by OpenMesh's quadric decimater, then 1 to 4 Loop subdivisions: 0.1M, 0.4M, 1.6M,
 // 6.4M triangles), each size in its own process so that its peak memory is its own. Plain main:
-// the numbers are the report's, not a google-benchmark loop.
+// the numbers are the report's, not a google-benchmark loop. Each row shows beside it the last
+// recorded figures of the same mesh (bench/results/param_bench_last.csv); `--save` records this
+// run's instead.
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
@@ -17,6 +19,9 @@
 #include <tbb/info.h>
 
 #include <chrono>
+#include <ctime>
+#include <map>
+#include <sstream>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -45,16 +50,81 @@ double peak_mb() {
   return u.ru_maxrss / 1024.0;
 }
 
+// The last recorded figures per mesh: utilization, seam length, seconds, date, kernel (this VM's
+// speed has changed with its kernel).
+struct Last {
+  double utilization = 0, seam_length = 0, seconds = 0;
+  std::string date, kernel;
+};
+
+std::filesystem::path last_path() {
+  return (std::filesystem::path(KILN_TEST_DATA) / ".." / ".." / "bench" / "results" / "param_bench_last.csv")
+      .lexically_normal();
+}
+
+std::map<std::string, Last> read_last() {
+  std::map<std::string, Last> out;
+  std::ifstream f(last_path());
+  std::string line;
+  std::getline(f, line);  // header
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::string name, u, l, t, d, k;
+    if (std::getline(ss, name, ',') && std::getline(ss, u, ',') && std::getline(ss, l, ',') &&
+        std::getline(ss, t, ',') && std::getline(ss, d, ',') && std::getline(ss, k))
+      out[name] = {std::atof(u.c_str()), std::atof(l.c_str()), std::atof(t.c_str()), d, k};
+  }
+  return out;
+}
+
+// Replaces (or adds) one mesh's line: written to a temporary name and renamed, so that a run
+// stopped half-way leaves the last figures whole. Each sweep size runs in its own process.
+void save_last(const std::string& name, const Last& now) {
+  std::map<std::string, Last> all = read_last();
+  all[name] = now;
+  const std::filesystem::path path = last_path(), tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << "mesh,utilization,seam_length,seconds,date,kernel\n";
+    for (const auto& [n, l] : all) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf, "%s,%.4f,%.2f,%.2f,%s,%s\n", n.c_str(), l.utilization, l.seam_length, l.seconds,
+                    l.date.c_str(), l.kernel.c_str());
+      f << buf;
+    }
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+std::string kernel() {
+  utsname u{};
+  uname(&u);
+  return u.release;
+}
+
+std::string today() {
+  std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d", std::gmtime(&t));
+  return buf;
+}
+
 void row(const std::string& name, kiln::Model& model) {
   for (kiln::Object& o : model.objects) o.uvs.clear();
   auto t0 = std::chrono::steady_clock::now();
   kiln::AtlasReport r = kiln::build_atlas(model, {});
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const kiln::UvMetrics& m = r.metrics;
-  std::printf("| %s | %zu | %zu | %.3f | %.4f | %.2f | %.4f | %zu | %zu | %.3f | %.1f | %.2f (seg %.2f, param %.2f, pack %.2f) | %.2f | %.0f |\n",
+  const std::map<std::string, Last> last = read_last();
+  char before[192] = "none";
+  if (auto it = last.find(name); it != last.end())
+    std::snprintf(before, sizeof before, "%.3f, %.1f, %.2f s (%s, %s)", it->second.utilization, it->second.seam_length,
+                  it->second.seconds, it->second.date.c_str(), it->second.kernel.c_str());
+  std::printf("| %s | %zu | %zu | %.3f | %.4f | %.2f | %.4f | %zu | %zu | %.3f | %.1f | %.2f (seg %.2f, param %.2f, pack %.2f) | %.2f | %.0f | %s |\n",
               name.c_str(), model.triangle_count(), r.charts, m.utilization, m.stretch_l2, m.stretch_linf,
               m.angle_distortion, m.flipped, m.overlaps, m.seam_ratio, m.seam_length, wall, r.seconds_segment,
-              r.seconds_parametrize, r.seconds_pack, wall / double(model.triangle_count()) * 1e6, peak_mb());
+              r.seconds_parametrize, r.seconds_pack, wall / double(model.triangle_count()) * 1e6, peak_mb(), before);
+  if (std::getenv("KILN_BENCH_SAVE")) save_last(name, {m.utilization, m.seam_length, wall, today(), kernel()});
   std::fflush(stdout);
 }
 
@@ -122,8 +192,9 @@ kiln::Model bumpy_sphere(size_t triangles) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Arguments: --big adds the 1M-triangle sphere; other arguments are reference mesh names (or
-  // paths) to run instead of all of them, e.g. for `valgrind --tool=callgrind param_bench woody`.
+  // Arguments: --big adds the 1M-triangle sphere; --save records this run as the last figures;
+  // other arguments are reference mesh names (or paths) to run instead of all of them, e.g. for
+  // `valgrind --tool=callgrind param_bench woody`.
   bool big = false, sweep = false;
   std::vector<std::string> names;
   if (argc == 3 && std::strcmp(argv[1], "--sweep-level") == 0) {  // one size of the sweep (see below)
@@ -136,6 +207,8 @@ int main(int argc, char** argv) {
       big = true;
     else if (std::strcmp(argv[i], "--sweep") == 0)
       sweep = true;
+    else if (std::strcmp(argv[i], "--save") == 0)
+      setenv("KILN_BENCH_SAVE", "1", 1);  // inherited by the sweep's processes
     else
       names.push_back(argv[i]);
   }
@@ -146,8 +219,8 @@ int main(int argc, char** argv) {
   uname(&u);
   std::printf("kiln param_bench: %s, %d threads, %s %s\n\n", cpu_model().c_str(), tbb::info::default_concurrency(),
               u.sysname, u.release);
-  std::printf("| mesh | triangles | charts | utilization | L2 stretch | Linf stretch | angle | flipped | overlapping texels | seam ratio | seam length | seconds | us/triangle | peak MB |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| mesh | triangles | charts | utilization | L2 stretch | Linf stretch | angle | flipped | overlapping texels | seam ratio | seam length | seconds | us/triangle | peak MB | last: utilization, seam length, seconds |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& name : names) {
     try {
       std::filesystem::path path = name;
