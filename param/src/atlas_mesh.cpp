@@ -132,4 +132,12 @@ AtlasMesh build_atlas_mesh(const Model& model, const std::vector<uint32_t>& obje
   return m;
 }
 
+std::vector<Vec3> mean_normals(const AtlasMesh& mesh, const std::vector<uint32_t>& label, size_t charts) {
+  std::vector<Vec3> mean(charts, Vec3{0, 0, 0});
+  for (uint32_t f = 0; f < mesh.face_count(); ++f)
+    if (label[f] != kNone) mean[label[f]] = mean[label[f]] + mesh.normal[f] * mesh.area[f];
+  for (Vec3& m : mean) m = length(m) > 0 ? normalize(m) : m;
+  return mean;
+}
+
 }  // namespace kiln::detail

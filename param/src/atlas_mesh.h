@@ -52,6 +52,10 @@ struct AtlasMesh {
 // flatten it stably, so it gets a zero-area UV later.
 AtlasMesh build_atlas_mesh(const Model& model, const std::vector<uint32_t>& objects);
 
+// Each chart's area-weighted mean face normal (unit; zero for an empty chart); label[f] is face
+// f's chart among `charts`, or kNone.
+std::vector<Vec3> mean_normals(const AtlasMesh& mesh, const std::vector<uint32_t>& label, size_t charts);
+
 // Two neighbouring charts, scored by their shared boundary length over the smaller of their
 // perimeters: the merge candidates of segmentation and of the atlas's merge rounds.
 struct ChartPair {

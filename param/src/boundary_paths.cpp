@@ -15,14 +15,6 @@
 
 namespace kiln::detail {
 
-std::vector<Vec3> mean_normals(const AtlasMesh& mesh, const std::vector<uint32_t>& label, size_t charts) {
-  std::vector<Vec3> mean(charts, Vec3{0, 0, 0});
-  for (uint32_t f = 0; f < mesh.face_count(); ++f)
-    if (label[f] != kNone) mean[label[f]] = mean[label[f]] + mesh.normal[f] * mesh.area[f];
-  for (Vec3& m : mean) m = length(m) > 0 ? normalize(m) : m;
-  return mean;
-}
-
 namespace {
 
 // One boundary between charts a and b: its half-edges (face on either side, edge index) from
@@ -132,7 +124,13 @@ struct Cutter {
   }
 
   std::vector<Chain> chains() const;
+  // Re-cuts one chain along its shortest path, if that is kept (geodesic_boundaries).
   bool recut(const Chain& chain);
+  bool pinned(uint32_t f, uint32_t a, uint32_t b) const;
+  std::vector<uint32_t> band_of(const Chain& chain);
+  bool shortest_path(const Chain& chain);
+  bool sides(const Chain& chain, const std::vector<uint32_t>& band, std::vector<std::pair<uint32_t, uint32_t>>& moves);
+  bool apply(const Chain& chain, std::vector<std::pair<uint32_t, uint32_t>>& moves);
   // Whether chart is one piece over edges (a search from its face start).
   bool connected(uint32_t chart, uint32_t start);
 };
@@ -213,27 +211,21 @@ bool Cutter::connected(uint32_t chart, uint32_t start) {
   return reached == count[chart];
 }
 
-bool Cutter::recut(const Chain& chain) {
-  const uint32_t a = chain.a, b = chain.b;
-  for (auto [f, c] : chain.edges) {  // an earlier re-cut this pass may have moved it
+// Pinned faces have an edge on a third chart, a cut or the mesh boundary: they stay where they
+// are, so that no other boundary moves (a face may still touch a third chart at a vertex, which
+// only moves where the three meet).
+bool Cutter::pinned(uint32_t f, uint32_t a, uint32_t b) const {
+  for (int c = 0; c < 3; ++c) {
     uint32_t g = mesh.neighbor[f][c];
-    if (label[f] != a || label[g] != b || used[f] == 1 || used[g] == 1) return false;
+    if (g == kNone || (label[g] != a && label[g] != b)) return true;
   }
-  auto clear = [&] {
-    in_band.clear(), dist.clear(), prev.clear(), component.clear();
-  };
-  // Pinned faces have an edge on a third chart, a cut or the mesh boundary: they stay where
-  // they are, so that no other boundary moves (a face may still touch a third chart at a vertex,
-  // which only moves where the three meet).
-  auto pinned = [&](uint32_t f) {
-    for (int c = 0; c < 3; ++c) {
-      uint32_t g = mesh.neighbor[f][c];
-      if (g == kNone || (label[g] != a && label[g] != b)) return true;
-    }
-    return false;
-  };
-  auto in_pair = [&](uint32_t f) { return (label[f] == a || label[f] == b) && used[f] != 1; };
-  // The band: `rings` face rings of a and b around the chain; 1 inside, 2 its border ring.
+  return false;
+}
+
+// The band: `rings` face rings of the two charts around the chain, marked 1 in in_band and
+// returned; the ring beyond them is marked 2, its border.
+std::vector<uint32_t> Cutter::band_of(const Chain& chain) {
+  auto in_pair = [&](uint32_t f) { return (label[f] == chain.a || label[f] == chain.b) && used[f] != 1; };
   std::vector<uint32_t> band, frontier;
   for (auto [f, c] : chain.edges)
     for (uint32_t g : {f, mesh.neighbor[f][c]})
@@ -249,8 +241,12 @@ bool Cutter::recut(const Chain& chain) {
     frontier = std::move(next);
   }
   for (uint32_t f : frontier) in_band.set(f, 2);
-  if (pass > 1 && std::none_of(band.begin(), band.end(), [&](uint32_t f) { return used[f] == 2; }))
-    return clear(), false;
+  return band;
+}
+
+// Dijkstra from s to t over edges with band faces on both sides that keep every pinned face on
+// its own chart's side (dist, prev). True if it found a path shorter than the chain.
+bool Cutter::shortest_path(const Chain& chain) {
   // A path may use s, t and vertices off cuts all of whose faces are in the band proper.
   auto on_path = [&](uint32_t v) {
     if (v == chain.s || v == chain.t) return true;
@@ -261,9 +257,7 @@ bool Cutter::recut(const Chain& chain) {
   };
   // The chart left of the chain walked from s (faces lie left of their own edges).
   const auto [f0, c0] = chain.edges.front();
-  const uint32_t left = vertex(f0, c0) == chain.s ? a : b, right = left == a ? b : a;
-  // Dijkstra from s to t over edges with band faces on both sides that keep every pinned face
-  // on its own chart's side.
+  const uint32_t left = vertex(f0, c0) == chain.s ? chain.a : chain.b, right = left == chain.a ? chain.b : chain.a;
   using Item = std::pair<double, uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
   dist.set(chain.s, 0);
@@ -280,14 +274,23 @@ bool Cutter::recut(const Chain& chain) {
         if (u != v) continue;  // each edge out of v from the face on its left
         const uint32_t g = mesh.neighbor[f][c];
         if (g == kNone || in_band.value[g] != 1 || !on_path(w)) continue;
-        if ((pinned(f) && label[f] != left) || (pinned(g) && label[g] != right)) continue;
+        if ((pinned(f, chain.a, chain.b) && label[f] != left) || (pinned(g, chain.a, chain.b) && label[g] != right))
+          continue;
         double nd = d + length(position(f, c + 1) - position(f, c));
         if (nd < dist.value[w]) dist.set(w, nd), prev.set(w, v), queue.push({nd, w});
       }
     });
   }
-  if (!(dist.value[chain.t] < INFINITY)) return clear(), false;
-  if (!(dist.value[chain.t] < chain.length * (1 - 1e-6))) return clear(), false;
+  return dist.value[chain.t] < chain.length * (1 - 1e-6);  // none found is infinite
+}
+
+// Sides of the new path (prev, from t back to s): the band's pieces between its edges, each named
+// by the chart outside the band it touches or of the pinned faces it holds. Fills `moves` with
+// the faces that change chart; false if a piece touches both charts (the path does not
+// separate) or neither, or a face would move out of its new chart's cone.
+bool Cutter::sides(const Chain& chain, const std::vector<uint32_t>& band,
+                   std::vector<std::pair<uint32_t, uint32_t>>& moves) {
+  const uint32_t a = chain.a, b = chain.b;
   std::unordered_set<uint64_t> cut;
   for (uint32_t v = chain.t; v != chain.s; v = prev.value[v]) {
     uint32_t p = prev.value[v];
@@ -297,10 +300,6 @@ bool Cutter::recut(const Chain& chain) {
     uint32_t u = vertex(f, c), w = vertex(f, c + 1);
     return cut.count(uint64_t(std::min(u, w)) << 32 | std::max(u, w)) > 0;
   };
-  // Sides of the new path: the band's pieces between cut edges, each named by the chart
-  // outside the band it touches or of the pinned faces it holds. A piece touching both (the path does not separate) or
-  // neither stops the re-cut.
-  std::vector<std::pair<uint32_t, uint32_t>> moves;  // (face, new chart)
   for (uint32_t f0 : band) {
     if (component.value[f0] != kNone) continue;
     std::vector<uint32_t> piece{f0}, stack{f0};
@@ -309,7 +308,7 @@ bool Cutter::recut(const Chain& chain) {
     while (!stack.empty()) {
       uint32_t f = stack.back();
       stack.pop_back();
-      if (pinned(f)) touches_a |= label[f] == a, touches_b |= label[f] == b;
+      if (pinned(f, a, b)) touches_a |= label[f] == a, touches_b |= label[f] == b;
       for (int c = 0; c < 3; ++c) {
         uint32_t g = mesh.neighbor[f][c];
         if (g == kNone) continue;
@@ -321,21 +320,24 @@ bool Cutter::recut(const Chain& chain) {
         }
       }
     }
-    if (touches_a == touches_b) return clear(), false;
+    if (touches_a == touches_b) return false;
     const uint32_t side = touches_a ? a : b;
     for (uint32_t f : piece)
-      if (label[f] != side && !pinned(f)) {
+      if (label[f] != side && !pinned(f, a, b)) {
         // Within the merge cone of its new chart, and not clearly nearer its old chart's mean
         // normal: a shorter path that crosses a crease would flatten worse.
         const double to = dot(mesh.normal[f], mean[side]), from = dot(mesh.normal[f], mean[label[f]]);
-        if (to < cos_limit || to < from - 0.05) return clear(), false;
+        if (to < cos_limit || to < from - 0.05) return false;
         moves.push_back({f, side});
       }
   }
-  clear();
-  if (moves.empty()) return false;
+  return true;
+}
+
+// Moves the faces, unless either chart would fall apart (a band may span a narrow neck of
+// either); then it moves them back.
+bool Cutter::apply(const Chain& chain, std::vector<std::pair<uint32_t, uint32_t>>& moves) {
   for (auto& [f, to] : moves) std::swap(label[f], to), --count[to], ++count[label[f]];
-  // Both charts must stay in one piece (a band may span a narrow neck of either).
   auto any_of = [&](uint32_t chart) {
     for (auto [f, c] : chain.edges)
       for (uint32_t g : {f, mesh.neighbor[f][c]})
@@ -344,11 +346,25 @@ bool Cutter::recut(const Chain& chain) {
       if (label[f] == chart) return f;
     return kNone;
   };
-  uint32_t fa = any_of(a), fb = any_of(b);
-  if (fa == kNone || fb == kNone || !connected(a, fa) || !connected(b, fb)) {
+  uint32_t fa = any_of(chain.a), fb = any_of(chain.b);
+  if (fa == kNone || fb == kNone || !connected(chain.a, fa) || !connected(chain.b, fb)) {
     for (auto& [f, from] : moves) std::swap(label[f], from), --count[from], ++count[label[f]];
     return false;
   }
+  return true;
+}
+
+bool Cutter::recut(const Chain& chain) {
+  for (auto [f, c] : chain.edges) {  // an earlier re-cut this pass may have moved it
+    uint32_t g = mesh.neighbor[f][c];
+    if (label[f] != chain.a || label[g] != chain.b || used[f] == 1 || used[g] == 1) return false;
+  }
+  const std::vector<uint32_t> band = band_of(chain);
+  std::vector<std::pair<uint32_t, uint32_t>> moves;  // (face, new chart)
+  const bool changed_here = pass == 1 || std::any_of(band.begin(), band.end(), [&](uint32_t f) { return used[f] == 2; });
+  const bool found = changed_here && shortest_path(chain) && sides(chain, band, moves);
+  in_band.clear(), dist.clear(), prev.clear(), component.clear();
+  if (!found || moves.empty() || !apply(chain, moves)) return false;
   for (uint32_t f : band) used[f] = 1, used_faces.push_back(f);
   return true;
 }

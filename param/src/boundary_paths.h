@@ -8,9 +8,6 @@
 
 namespace kiln::detail {
 
-// Each chart's area-weighted mean face normal (unit; zero for an empty chart).
-std::vector<Vec3> mean_normals(const AtlasMesh& mesh, const std::vector<uint32_t>& label, size_t charts);
-
 // Every boundary between two charts that runs from one junction to another (a vertex where a
 // third chart, a cut or the mesh boundary meets it) is replaced by the shortest edge path
 // between the same two junctions through a band of `rings` face rings of either chart around

@@ -507,7 +507,6 @@ bool pack_at(const std::vector<std::vector<Oriented>>& masks, const std::vector<
   return true;
 }
 
-
 // Ruin and recreate (Schrimpf et al. 2000, "Record breaking optimization results using the ruin
 // and recreate principle"; in nesting, a large-neighbourhood search) on a layout that overflows
 // the atlas's bottom: a chart and its nearest neighbours are taken out and placed again by the
@@ -532,7 +531,9 @@ class Refiner {
   const std::array<int, 3>& at(size_t i) const { return at_[i]; }
 
  private:
-  static constexpr size_t kMostRemoved = 16;  // 3..16 charts a step (6 or 8: half the gain)
+  // 3..16 charts a step: on spot a fixed 8 or 16 did not fit the first 0.4 %, 3..8 and 3..16
+  // did (lab note).
+  static constexpr size_t kMostRemoved = 16;
 
   const Mask& mask(size_t i) const { return masks_[i][at_[i][0]].mask; }
   Vec2 center(size_t i) const { return {at_[i][1] + 0.5 * mask(i).w, at_[i][2] + 0.5 * mask(i).h}; }

@@ -9,8 +9,6 @@
 // stays within a wider limit, longest shared boundary first: fewer charts, fewer seams.
 #include "segment.h"
 
-#include "boundary_paths.h"
-
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -18,6 +16,8 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#include "boundary_paths.h"
 
 namespace kiln::detail {
 
