@@ -368,10 +368,13 @@ void scale_to_one_density(const AtlasMesh& mesh, std::vector<Chart>& charts) {
   }
 }
 
-// Efforts above 8 buy ruin-and-recreate steps (pack.cpp) instead of orders, which stop paying
-// there (mean utilization 0.731 / 0.730 / 0.732 at 8 / 16 / 32 orders, lab note 2026-12-25).
+// Efforts above 8 buy the look-ahead placement rules and ruin-and-recreate steps (pack.cpp)
+// instead of orders, which stop paying there (mean utilization 0.731 / 0.730 / 0.732 at 8 / 16 /
+// 32 orders, lab note 2026-12-25-atlas-session13.md). The rules won on meshes with many charts,
+// the steps on meshes with few (lab note 2026-12-25-atlas-session14.md).
 constexpr int kMostOrders = 8;
 int refine_steps(int effort) { return effort > kMostOrders ? 100 * (effort - kMostOrders) : 0; }
+int lookahead_runs(int effort) { return effort > kMostOrders ? 3 : 1; }
 
 // Packing. A few large charts can leave much of a fixed square empty (a long or star-shaped
 // chart): splitting the largest one lets the pieces nest. Kept only when the packing improves.
@@ -390,6 +393,7 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
   pack_options.padding = options.padding;
   pack_options.effort = std::min(options.pack_effort, kMostOrders);
   pack_options.refine_steps = refine_steps(options.pack_effort);
+  pack_options.lookahead_runs = lookahead_runs(options.pack_effort);
   pack_options.rotation = options.pack_rotate == PackRotate::None      ? PackRotation::None
                           : options.pack_rotate == PackRotate::Quarter ? PackRotation::Quarter
                                                                        : PackRotation::Free;
@@ -398,7 +402,9 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
       charts.size() <= kSplitMaxCharts && packed_utilization(charts, packed) < kSplitBelow) {
     bool coarse = options.width >= 256 && options.height >= 256;
     PackOptions trial_options = pack_options;
-    trial_options.refine_steps = 0;  // the trials compare greedy packings; the kept one is refined
+    // The trials compare plain greedy packings; the kept one gets the rules and refinement.
+    trial_options.refine_steps = 0;
+    trial_options.lookahead_runs = 1;
     if (coarse) {
       trial_options.width = options.width / 2, trial_options.height = options.height / 2;
       trial_options.padding = (options.padding + 1) / 2;

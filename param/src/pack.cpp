@@ -8,6 +8,7 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <tuple>
 
@@ -332,17 +333,20 @@ struct Atlas {
   }
 
   // First position in scan order (y, then x) where the mask fits, or false.
-  bool find(const Mask& m, int& out_x, int& out_y, int y_limit) const {
+  // The search starts at (x_from, y_from) in scan order; rows_searched comes back with the last
+  // row it tried.
+  bool find(const Mask& m, int& out_x, int& out_y, int y_limit, int x_from, int y_from, int& rows_searched) const {
     int y_end = std::min(h, y_limit) - m.h;
+    rows_searched = y_end;
     int fail = 0;  // the mask row that failed the free-run test last is tested first
-    for (int y = 0; y <= y_end; ++y) {
+    for (int y = y_from; y <= y_end; ++y) {
       // Rows without a free run as long as the mask's row cannot take it at any x.
       if (m.widest[fail] > free_run[y + fail]) continue;
       bool possible = true;
       for (int r = 0; r < m.h && possible; ++r)
         if (m.widest[r] > free_run[y + r]) possible = false, fail = r;
       if (!possible) continue;
-      int x = 0;
+      int x = y == y_from ? x_from : 0;
       int hint = 0;  // the row that failed last is tried first
       while (x + m.w <= w) {
         int skip = 0;
@@ -368,6 +372,14 @@ struct Atlas {
       }
     }
     return false;
+  }
+
+  // The mask fits with its corner at (x, y).
+  bool fits(const Mask& m, int x, int y) const {
+    for (int r = 0; r < m.h; ++r)
+      for (uint32_t s = m.row_start[r]; s < m.row_start[r + 1]; ++s)
+        if (first_set(y + r, x + m.spans[s][0], x + m.spans[s][1]) >= 0) return false;
+    return true;
   }
 
   void place(const Mask& grown, int x, int y) {
@@ -439,7 +451,12 @@ struct Placement {
 // `first` (if a turn) is searched alone before the others: the turn that won for this chart in
 // the last packing usually wins again at a nearby scale or order, and the bound it sets first
 // cuts the other turns' searches shortest.
-Placement best_placement(const Atlas& atlas, const std::vector<Oriented>& turns, int width, int height, int first) {
+//
+// `resume` (if given: per turn, a texel (x, y)) says where each turn's search may start: the
+// first fit of a turn only moves on in scan order as charts are placed, so a later search for
+// the same chart starts where the last one found or gave up.
+Placement best_placement(const Atlas& atlas, const std::vector<Oriented>& turns, int width, int height, int first,
+                         std::vector<std::array<int, 2>>* resume = nullptr) {
   std::atomic<double> bound{INFINITY};
   std::vector<Placement> found(turns.size());
   auto search = [&](size_t k) {
@@ -449,8 +466,11 @@ Placement best_placement(const Atlas& atlas, const std::vector<Oriented>& turns,
     if (m.center_y > b) return;
     // Rows from which the centre would lie below the bound cannot win.
     const int limit = std::isinf(b) ? height : std::min(height, int(b - m.center_y) + 1 + m.h);
-    int x, y;
-    if (!atlas.find(m, x, y, limit)) return;
+    std::array<int, 2> from = resume ? (*resume)[k] : std::array<int, 2>{0, 0};
+    int x, y, rows;
+    const bool fit = atlas.find(m, x, y, limit, from[0], from[1], rows);
+    if (resume && (fit || rows >= from[1])) (*resume)[k] = fit ? std::array<int, 2>{x, y} : std::array<int, 2>{0, rows + 1};
+    if (!fit) return;
     found[k] = {y + m.center_y, x, y, int(k)};
     double cur = bound.load(std::memory_order_relaxed);
     while (found[k].cost < cur && !bound.compare_exchange_weak(cur, found[k].cost, std::memory_order_relaxed)) {
@@ -468,37 +488,67 @@ Placement best_placement(const Atlas& atlas, const std::vector<Oriented>& turns,
   return best;
 }
 
+// Which chart goes next. Window 1 takes them in order. A window of k looks at the next k charts
+// in order and places the first whose lowest fit (its mask's bottom row) lies within
+// `slack_rows` of the lowest any of them reaches: a low hole goes to whichever of the next few
+// charts fits it, as in the best-fit heuristic for rectangles (Burke, Kendall & Whitwell 2004,
+// "A new placement heuristic for the orthogonal stock-cutting problem"). On its own no rule beats
+// the plain order on the reference meshes' mean, but each wins on different meshes (lab note
+// 2026-12-25-atlas-session14.md), so higher efforts try them in turn.
+struct Lookahead {
+  int window = 1;
+  int slack_rows = 0;
+};
+
 // Places every chart in `order` into width x height at one scale: each at the first position in
 // scan order that fits, at the turn whose footprint's center of mass then lies lowest (a
 // gravity rule: it settles charts into the hollows the others left, where lowest-top favours
-// tall thin turns). Returns false when a chart finds no room; else fills result, whose height is
-// the rows used.
+// tall thin turns), the next chart chosen by `look`. Returns false when a chart finds no room;
+// else fills result, whose height is the rows used.
 // `turn_hint` (one per chart, -1: none) names the turn to search first (best_placement) and
 // comes back with the turns this packing chose; `placed` (if given) with each chart's turn and
 // mask corner.
 bool pack_at(const std::vector<std::vector<Oriented>>& masks, const std::vector<uint32_t>& order, int width,
-             int height, int padding, double scale, std::vector<int>& turn_hint, PackResult& result,
-             uint32_t* failed = nullptr, std::vector<std::array<int, 3>>* placed = nullptr) {
+             int height, int padding, const Lookahead& look, double scale, std::vector<int>& turn_hint,
+             PackResult& result, uint32_t* failed = nullptr, std::vector<std::array<int, 3>>* placed = nullptr) {
   Atlas atlas(width, height);
   if (placed) placed->assign(masks.size(), {-1, 0, 0});
   result.angle.assign(masks.size(), 0);
   result.offset.assign(masks.size(), {});
   turn_hint.resize(masks.size(), -1);
-  for (uint32_t i : order) {
-    const Placement best_place = best_placement(atlas, masks[i], width, height, turn_hint[i]);
-    const int best_x = best_place.x, best_y = best_place.y, best_k = best_place.k;
-    if (best_k < 0) {
-      if (failed) *failed = i;
-      return false;
+  std::vector<uint32_t> rest(order.rbegin(), order.rend());  // next chart at the back
+  // A chart's best placement stays its best while it still fits there: placing others only
+  // takes positions away, so no other position or turn can have become better.
+  std::vector<Placement> known(masks.size());
+  std::vector<std::vector<std::array<int, 2>>> resume(look.window > 1 ? masks.size() : 0);
+  for (size_t i = 0; i < resume.size(); ++i) resume[i].assign(masks[i].size(), {0, 0});
+  while (!rest.empty()) {
+    const size_t n = std::min(size_t(std::max(look.window, 1)), rest.size());
+    int lowest = std::numeric_limits<int>::max();
+    for (size_t j = 0; j < n; ++j) {
+      const uint32_t i = rest[rest.size() - 1 - j];
+      Placement& p = known[i];
+      if (p.k < 0 || !atlas.fits(masks[i][p.k].mask, p.x, p.y))
+        p = best_placement(atlas, masks[i], width, height, turn_hint[i], resume.empty() ? nullptr : &resume[i]);
+      if (p.k < 0) {
+        if (failed) *failed = i;
+        return false;
+      }
+      lowest = std::min(lowest, p.y);
     }
-    turn_hint[i] = best_k;
-    const Oriented& best = masks[i][best_k];
+    size_t pick = 0;
+    while (known[rest[rest.size() - 1 - pick]].y > lowest + look.slack_rows) ++pick;
+    const uint32_t i = rest[rest.size() - 1 - pick];
+    rest.erase(rest.end() - 1 - long(pick));
+    const Placement at = known[i];
+    turn_hint[i] = at.k;
+    const Oriented& best = masks[i][at.k];
     // The grown mask starts `padding` texels before the mask.
-    atlas.place(grow_mask(best.mask, padding), best_x - padding, best_y - padding);
-    atlas.used_height = std::max(atlas.used_height, best_y + best.mask.h);
+    atlas.place(grow_mask(best.mask, padding), at.x - padding, at.y - padding);
+    atlas.used_height = std::max(atlas.used_height, at.y + best.mask.h);
     result.angle[i] = best.angle;
-    result.offset[i] = Vec2{double(best_x), double(best_y)} - best.mask.origin;
-    if (placed) (*placed)[i] = {best_k, best_x, best_y};
+    result.offset[i] = Vec2{double(at.x), double(at.y)} - best.mask.origin;
+    if (placed) (*placed)[i] = {at.k, at.x, at.y};
   }
   result.width = width;
   result.height = std::max(1, atlas.used_height);
@@ -523,10 +573,17 @@ class Refiner {
     for (size_t i = 0; i < masks.size(); ++i) grown_[i] = grow_mask(mask(i), padding);
   }
 
-  // Runs until nothing lies below the atlas or `steps` are spent; true if it fits.
-  bool run(int steps) {
-    for (int it = 0; it < steps && overflow() > 0; ++it) step();
-    return overflow() == 0;
+  // Runs until nothing lies below the atlas, `steps` are spent or `stall` steps in a row left
+  // the overflow where it was; true if it fits.
+  bool run(int steps, int stall) {
+    int64_t best = overflow();
+    for (int it = 0, since = 0; it < steps && best > 0 && since < stall; ++it) {
+      step();
+      const int64_t o = overflow();
+      since = o < best ? 0 : since + 1;
+      best = std::min(best, o);
+    }
+    return best == 0;
   }
   const std::array<int, 3>& at(size_t i) const { return at_[i]; }
 
@@ -692,9 +749,10 @@ struct ScaleSearch {
   MaskCache& cache;
   const PackOptions& options;
   double total_area;
+  Lookahead look;
 
   bool try_scale(const std::vector<uint32_t>& order, double s, PackResult& r) const {
-    return pack_at(cache.at(s), order, options.width, 2 * options.height, options.padding, s, cache.turn_hint, r);
+    return pack_at(cache.at(s), order, options.width, 2 * options.height, options.padding, look, s, cache.turn_hint, r);
   }
 
   // Returns the largest fitting scale found (0 if none) and its packing in `good`.
@@ -725,6 +783,71 @@ struct ScaleSearch {
     return good_scale;
   }
 };
+
+// The placement rules, tried in this order (window, slack as a fraction of the atlas height):
+// the plain order, then the look-ahead rules efforts above 8 add. On the reference meshes each
+// alone reaches a mean utilization of 0.731 / 0.729 / 0.725, the best of the three per mesh
+// 0.739; on held-out meshes (Blender exports, subdivided scans) the two look-ahead rules added
+// 0 to +0.015 (lab note 2026-12-25-atlas-session14.md).
+struct LookaheadRule {
+  int window;
+  double slack;
+};
+constexpr LookaheadRule kLookaheads[] = {{1, 0.0}, {3, 0.03}, {5, 0.03}};
+constexpr double kScaleStep = 1.004;  // the promotions' and refinement's scale step
+// A refinement attempt that has not lowered the overflow in this many steps gives up: on the
+// reference meshes at effort 16 none that stalled this long went on to fit (the same layouts as
+// without the limit, packing 57 -> 45 s in all), and a 54-chart Blender export spent 84 s in
+// one attempt that never fit (now 45 s).
+constexpr int kRefineStall = 400;
+
+// One look-ahead rule's greedy search: `effort` placement orders, each searched for its largest
+// fitting scale, then promotion on the best of them.
+struct Greedy {
+  PackResult packed;
+  double scale = 0;
+  std::vector<uint32_t> order;
+  Lookahead look;
+  std::vector<double> fill;  // the best fill after each order
+};
+
+Greedy greedy_search(MaskCache& cache, const PackOptions& options, const std::vector<double>& area,
+                     const std::vector<double>& extent, double total_area, int effort, const Lookahead& look,
+                     double s0) {
+  ScaleSearch search{cache, options, total_area, look};
+  Greedy g;
+  g.look = look;
+  for (int trial = 0; trial < effort; ++trial) {
+    PackResult r;
+    std::vector<uint32_t> order = placement_order(area, extent, uint32_t(trial));
+    double sc = search.run(order, s0, g.scale, r);
+    if (sc > g.scale) g.packed = std::move(r), g.scale = sc, g.order = order;
+    g.fill.push_back(total_area * g.scale * g.scale / (double(options.width) * options.height));
+  }
+  // Then promotion (a failure-driven search over orders): a little above the best scale, the
+  // chart that found no room moves halfway to the front of the best order and the packing is
+  // tried again; every success raises the scale. 5 tries per unit of effort: on the reference
+  // meshes +0.7 % utilization at effort 4 for about 3x the packing time (lab note).
+  const int promotions = 5 * effort;
+  if (g.packed.ok && !g.order.empty()) {
+    std::vector<uint32_t> order = g.order;
+    double s = g.scale * kScaleStep;
+    for (int it = 0; it < promotions; ++it) {
+      const std::vector<std::vector<Oriented>>& masks = cache.at(s);
+      PackResult r;
+      uint32_t failed = 0;
+      if (pack_at(masks, order, options.width, options.height, options.padding, look, s, cache.turn_hint, r, &failed)) {
+        g.packed = std::move(r), g.scale = s, g.order = order;
+        s *= kScaleStep;
+        continue;
+      }
+      auto at = std::find(order.begin(), order.end(), failed);
+      size_t pos = size_t(at - order.begin());
+      std::rotate(order.begin() + long(pos / 2), at, at + 1);
+    }
+  }
+  return g;
+}
 
 }  // namespace
 
@@ -764,7 +887,7 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
       for (double f : {0.9, 1.0, 1.15, 1.35, 1.6, 2.0, 3.0}) {
         int w = std::clamp(int(std::ceil(estimate * f)), 1, options.max_size);
         PackResult r;
-        if (pack_at(masks, order, w, options.max_size, options.padding, s, turn_hint, r) &&
+        if (pack_at(masks, order, w, options.max_size, options.padding, Lookahead{}, s, turn_hint, r) &&
             (!best.ok || double(r.width) * r.height < double(best.width) * best.height))
           best = r;
       }
@@ -775,44 +898,31 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
   }
 
   MaskCache cache{charts, base_angle, turns, 0, {}, {}};
-  ScaleSearch search{cache, options, total_area};
-  double s0 = options.initial_scale > 0
-                  ? options.initial_scale
-                  : std::sqrt(0.7 * double(options.width) * options.height / std::max(total_area, 1e-300));
-  PackResult good;
-  double good_scale = 0;
-  std::vector<double> fill;
-  std::vector<uint32_t> best_order;
-  for (int trial = 0; trial < effort; ++trial) {
-    PackResult r;
-    std::vector<uint32_t> order = placement_order(area, extent, uint32_t(trial));
-    double sc = search.run(order, s0, good_scale, r);
-    if (sc > good_scale) good = std::move(r), good_scale = sc, best_order = order;
-    fill.push_back(total_area * good_scale * good_scale / (double(options.width) * options.height));
-  }
-  // Then promotion (a failure-driven search over orders): a little above the best scale, the
-  // chart that found no room moves halfway to the front of the best order and the packing is
-  // tried again; every success raises the scale. 5 tries per unit of effort: on the reference
-  // meshes +0.7 % utilization at effort 4 for about 3x the packing time (lab note).
-  const int promotions = 5 * effort;
-  const double step = 1.004;
-  if (good.ok && !best_order.empty()) {
-    std::vector<uint32_t> order = best_order;
-    double s = good_scale * step;
-    for (int it = 0; it < promotions; ++it) {
-      const std::vector<std::vector<Oriented>>& masks = cache.at(s);
-      PackResult r;
-      uint32_t failed = 0;
-      if (pack_at(masks, order, options.width, options.height, options.padding, s, cache.turn_hint, r, &failed)) {
-        good = std::move(r), good_scale = s;
-        s *= step;
-        continue;
-      }
-      auto at = std::find(order.begin(), order.end(), failed);
-      size_t pos = size_t(at - order.begin());
-      std::rotate(order.begin() + long(pos / 2), at, at + 1);
+  const double s0 = options.initial_scale > 0
+                        ? options.initial_scale
+                        : std::sqrt(0.7 * double(options.width) * options.height / std::max(total_area, 1e-300));
+  Greedy best;
+  const int runs = std::clamp(options.lookahead_runs, 1, int(std::size(kLookaheads)));
+  for (int run = 0; run < runs; ++run) {
+    const Lookahead look{kLookaheads[run].window, int(kLookaheads[run].slack * options.height)};
+    Greedy g = greedy_search(cache, options, area, extent, total_area, effort, look, s0);
+    if (run == 0) {
+      best = std::move(g);
+    } else {
+      // One more entry per rule: the best so far after it.
+      std::vector<double> fill = std::move(best.fill);
+      if (g.scale > best.scale) best = std::move(g);
+      best.fill = std::move(fill);
+      best.fill.push_back(0);
     }
+    best.fill.back() = total_area * best.scale * best.scale / (double(options.width) * options.height);
   }
+  PackResult good = std::move(best.packed);
+  double good_scale = best.scale;
+  const std::vector<uint32_t> best_order = std::move(best.order);
+  const Lookahead best_look = best.look;
+  std::vector<double> fill = std::move(best.fill);
+  const double step = kScaleStep;
   const double greedy_scale = good_scale;
   // Then refinement: 0.4 % above the best scale the best order's layout overflows the atlas by a
   // few rows, and ruin and recreate tries to fit it; each success raises the scale again, the
@@ -824,11 +934,11 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
     const std::vector<std::vector<Oriented>>& masks = cache.at(s);
     PackResult r;
     std::vector<std::array<int, 3>> placed;
-    if (!pack_at(masks, best_order, options.width, 2 * options.height, options.padding, s, cache.turn_hint, r, nullptr,
-                 &placed))
+    if (!pack_at(masks, best_order, options.width, 2 * options.height, options.padding, best_look, s, cache.turn_hint, r,
+                 nullptr, &placed))
       break;
     Refiner refiner(masks, options.width, options.height, options.padding, std::move(placed));
-    if (!refiner.run(options.refine_steps)) break;
+    if (!refiner.run(options.refine_steps, kRefineStall)) break;
     for (uint32_t i = 0; i < masks.size(); ++i) {
       const auto [k, x, y] = refiner.at(i);
       r.angle[i] = masks[i][k].angle;

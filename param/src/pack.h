@@ -30,6 +30,9 @@ struct PackOptions {
   // Fixed size: ruin-and-recreate steps per 0.4 % of scale tried after the promotions (0: none;
   // pack.cpp, Refiner).
   int refine_steps = 0;
+  // Fixed size: placement rules tried, each with `effort` orders and its promotions (1: the
+  // plain order; more: look-ahead rules, pack.cpp, Lookahead), before any refinement.
+  int lookahead_runs = 1;
 };
 
 // Chart i's UV: (R(angle[i]) p * scale + offset[i]) / (width, height).
@@ -41,8 +44,9 @@ struct PackResult {
   std::vector<double> angle;
   std::vector<Vec2> offset;  // in texels
   // Fixed size: after order k (0 = largest first), the best scale so far as the fraction of the
-  // square the charts' area covers at it (conservative footprints aside); the last entry is
-  // after the promotion search that follows the orders too.
+  // square the charts' area covers at it (conservative footprints aside); entry effort - 1 is
+  // after the promotion search that follows the orders too, and one entry follows per further
+  // placement rule (lookahead_runs); the last is the final scale, after any refinement.
   std::vector<double> fill_by_effort;
 };
 

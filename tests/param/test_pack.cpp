@@ -253,6 +253,27 @@ TEST(Pack, RefinementNeverLosesDensityAndKeepsThePadding) {
   for (size_t i = 0; i < charts.size(); ++i) EXPECT_EQ(refined.offset[i].x, again.offset[i].x) << i;
 }
 
+TEST(Pack, LookaheadRulesNeverLoseDensityAndKeepThePadding) {
+  std::vector<OwnedChart> charts = assorted_charts();
+  PackOptions o;
+  o.width = o.height = 128;
+  o.padding = 2;
+  PackResult plain = detail::pack_charts(views(charts, true), o);
+  o.lookahead_runs = 3;
+  PackResult ruled = detail::pack_charts(views(charts, true), o);
+  PackResult again = detail::pack_charts(views(charts, true), o);
+  ASSERT_TRUE(plain.ok && ruled.ok);
+  // The plain order runs first, so the rules can only add (here a look-ahead layout wins:
+  // measured 1.0174 -> 1.0433, so the padding below is checked on one); one entry per rule.
+  EXPECT_GT(ruled.scale, plain.scale);
+  ASSERT_EQ(ruled.fill_by_effort.size(), plain.fill_by_effort.size() + 2);
+  EXPECT_EQ(ruled.fill_by_effort[plain.fill_by_effort.size() - 1], plain.fill_by_effort.back());
+  EXPECT_TRUE(std::is_sorted(ruled.fill_by_effort.begin(), ruled.fill_by_effort.end()));
+  EXPECT_EQ(padding_violations(charts, ruled, o.padding), 0);
+  EXPECT_EQ(ruled.scale, again.scale);
+  for (size_t i = 0; i < charts.size(); ++i) EXPECT_EQ(ruled.offset[i].y, again.offset[i].y) << i;
+}
+
 TEST(Pack, AtlasReportsTheEffortAndRefusesBadEffort) {
   Model m = load_mesh(test::data_dir() / "meshes" / "suzanne.obj");
   for (Object& o : m.objects) o.uvs.clear();
