@@ -224,15 +224,28 @@ long padding_violations(const std::vector<OwnedChart>& charts, const PackResult&
   return bad;
 }
 
-TEST(Pack, RefinementNeverLosesDensityAndKeepsThePadding) {
+// The assorted charts packed into 128 x 128 (padding 2) plainly, then with `tune` applied to
+// the options, twice.
+struct PlainAndTuned {
   std::vector<OwnedChart> charts = assorted_charts();
-  PackOptions o;
-  o.width = o.height = 128;
-  o.padding = 2;
-  PackResult plain = detail::pack_charts(views(charts, true), o);
-  o.refine_steps = 300;
-  PackResult refined = detail::pack_charts(views(charts, true), o);
-  PackResult again = detail::pack_charts(views(charts, true), o);
+  PackOptions options;
+  PackResult plain, tuned, again;
+  template <class Tune>
+  explicit PlainAndTuned(Tune&& tune) {
+    options.width = options.height = 128;
+    options.padding = 2;
+    plain = detail::pack_charts(views(charts, true), options);
+    tune(options);
+    tuned = detail::pack_charts(views(charts, true), options);
+    again = detail::pack_charts(views(charts, true), options);
+  }
+};
+
+TEST(Pack, RefinementNeverLosesDensityAndKeepsThePadding) {
+  PlainAndTuned run([](PackOptions& o) { o.refine_steps = 300; });
+  const auto& charts = run.charts;
+  const PackOptions& o = run.options;
+  const PackResult &plain = run.plain, &refined = run.tuned, &again = run.again;
   ASSERT_TRUE(plain.ok && refined.ok);
   EXPECT_GT(refined.scale, plain.scale);  // measured: 1.0174 -> 1.0462
   EXPECT_EQ(padding_violations(charts, plain, o.padding), 0);
@@ -254,14 +267,8 @@ TEST(Pack, RefinementNeverLosesDensityAndKeepsThePadding) {
 }
 
 TEST(Pack, LookaheadRulesNeverLoseDensityAndKeepThePadding) {
-  std::vector<OwnedChart> charts = assorted_charts();
-  PackOptions o;
-  o.width = o.height = 128;
-  o.padding = 2;
-  PackResult plain = detail::pack_charts(views(charts, true), o);
-  o.lookahead_runs = 3;
-  PackResult ruled = detail::pack_charts(views(charts, true), o);
-  PackResult again = detail::pack_charts(views(charts, true), o);
+  PlainAndTuned run([](PackOptions& o) { o.lookahead_runs = 3; });
+  const PackResult &plain = run.plain, &ruled = run.tuned, &again = run.again;
   ASSERT_TRUE(plain.ok && ruled.ok);
   // The plain order runs first, so the rules can only add (here a look-ahead layout wins:
   // measured 1.0174 -> 1.0433, so the padding below is checked on one); one entry per rule.
@@ -269,9 +276,9 @@ TEST(Pack, LookaheadRulesNeverLoseDensityAndKeepThePadding) {
   ASSERT_EQ(ruled.fill_by_effort.size(), plain.fill_by_effort.size() + 2);
   EXPECT_EQ(ruled.fill_by_effort[plain.fill_by_effort.size() - 1], plain.fill_by_effort.back());
   EXPECT_TRUE(std::is_sorted(ruled.fill_by_effort.begin(), ruled.fill_by_effort.end()));
-  EXPECT_EQ(padding_violations(charts, ruled, o.padding), 0);
+  EXPECT_EQ(padding_violations(run.charts, ruled, run.options.padding), 0);
   EXPECT_EQ(ruled.scale, again.scale);
-  for (size_t i = 0; i < charts.size(); ++i) EXPECT_EQ(ruled.offset[i].y, again.offset[i].y) << i;
+  for (size_t i = 0; i < run.charts.size(); ++i) EXPECT_EQ(ruled.offset[i].y, again.offset[i].y) << i;
 }
 
 TEST(Pack, AtlasReportsTheEffortAndRefusesBadEffort) {
