@@ -922,15 +922,15 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
   const std::vector<uint32_t> best_order = std::move(best.order);
   const Lookahead best_look = best.look;
   std::vector<double> fill = std::move(best.fill);
-  const double step = kScaleStep;
   const double greedy_scale = good_scale;
   // Then refinement: 0.4 % above the best scale the best order's layout overflows the atlas by a
   // few rows, and ruin and recreate tries to fit it; each success raises the scale again, the
-  // first failure ends it. Reference meshes' mean utilization 0.731 / 0.735 / 0.736 / 0.736
-  // at 0 / 800 / 1600 / 2400 steps (efforts 8 / 16 / 24 / 32), packing 0.4-1.7 / 3.4-17 /
-  // 6.2-28 / 11-41 s (lab note 2026-12-25-atlas-session13.md).
+  // first failure ends it. On the plain rule's layouts, reference meshes' mean utilization 0.731
+  // / 0.735 / 0.736 / 0.736 at 0 / 800 / 1600 / 2400 steps, packing 0.4-1.7 / 3.4-17 / 6.2-28 /
+  // 11-41 s (lab note 2026-12-25-atlas-session13.md); after the look-ahead rules it gains on
+  // fandisk only (2026-12-25-atlas-session14.md).
   for (int attempt = 0; good.ok && options.refine_steps > 0 && attempt < 50; ++attempt) {
-    const double s = good_scale * step;
+    const double s = good_scale * kScaleStep;
     const std::vector<std::vector<Oriented>>& masks = cache.at(s);
     PackResult r;
     std::vector<std::array<int, 3>> placed;
