@@ -138,7 +138,7 @@ Command add_param(CLI::App& app, const GlobalOptions& global) {
                  "Turns the packer may give a chart: free (64 angles), 90 (quarter turns) or none")
       ->check(CLI::IsMember({"free", "90", "none"}))
       ->capture_default_str();
-  app.add_option("--pack-effort", args->pack_effort, "Packing effort: placement orders up to 8, above 8 also two look-ahead placement rules and 100 ruin-and-recreate steps per unit; more is denser and slower")
+  app.add_option("--pack-effort", args->pack_effort, "Packing effort: placement orders up to 8, above 8 also two look-ahead placement rules (from 8 with --pack-rotate none or 90) and 100 ruin-and-recreate steps per unit; more is denser and slower")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_flag("--reparam", args->reparam, "Replace existing UVs of the written set");

@@ -374,7 +374,15 @@ void scale_to_one_density(const AtlasMesh& mesh, std::vector<Chart>& charts) {
 // the steps on meshes with few (lab note 2026-12-25-atlas-session14.md).
 constexpr int kMostOrders = 8;
 int refine_steps(int effort) { return effort > kMostOrders ? 100 * (effort - kMostOrders) : 0; }
-int lookahead_runs(int effort) { return effort > kMostOrders ? 3 : 1; }
+// With 1 or 4 turns (pack_rotate none, 90) a packing costs a fraction of a free-rotation one,
+// so effort 8 already tries the rules there: on the reference meshes mean utilization 0.646 ->
+// 0.656 (none) and 0.695 -> 0.704 (90), packing 0.7 -> 2.5 s and 1.8 -> 6.7 s for all eight,
+// still less than free rotation's 7.9 s; held-out meshes +0.004 and +0.006 (lab note
+// 2026-12-25-atlas-session14.md).
+int lookahead_runs(int effort, PackRotate rotate) {
+  const int from = rotate == PackRotate::Free ? kMostOrders + 1 : kMostOrders;
+  return effort >= from ? 3 : 1;
+}
 
 // Packing. A few large charts can leave much of a fixed square empty (a long or star-shaped
 // chart): splitting the largest one lets the pieces nest. Kept only when the packing improves.
@@ -393,7 +401,7 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
   pack_options.padding = options.padding;
   pack_options.effort = std::min(options.pack_effort, kMostOrders);
   pack_options.refine_steps = refine_steps(options.pack_effort);
-  pack_options.lookahead_runs = lookahead_runs(options.pack_effort);
+  pack_options.lookahead_runs = lookahead_runs(options.pack_effort, options.pack_rotate);
   pack_options.rotation = options.pack_rotate == PackRotate::None      ? PackRotation::None
                           : options.pack_rotate == PackRotate::Quarter ? PackRotation::Quarter
                                                                        : PackRotation::Free;

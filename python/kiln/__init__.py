@@ -47,8 +47,8 @@ def param(model, method="lscm", size=1024, padding=4, lightmap=False, *, texels_
     method: lscm, arap, conformal, authalic, mvc, box (atlases) or spherical, cylindrical,
     planar (projections). size: N, "WxH" or (W, H). Objects that already have the UV set keep it
     unless `reparam`. pack_rotate: free, 90 or none; pack_effort (1..64, default 8): placement
-    orders the packer tries up to 8, above 8 also two look-ahead placement rules and 100
-    ruin-and-recreate steps per unit. The model is changed only when the call succeeds. Returns the report of
+    orders the packer tries up to 8, above 8 also two look-ahead placement rules (from 8 with
+    pack_rotate none or 90) and 100 ruin-and-recreate steps per unit. The model is changed only when the call succeeds. Returns the report of
     ``kiln param --report`` as a dict (charts, utilization, stretch, ...); the run's warnings are
     issued as RuntimeWarning.
     """

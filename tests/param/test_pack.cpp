@@ -292,6 +292,16 @@ TEST(Pack, AtlasReportsTheEffortAndRefusesBadEffort) {
   // The reported fill is the charts' UV area over the square at the kept scale: what the
   // metrics measure on the written UVs.
   EXPECT_NEAR(r.utilization_by_effort.back(), r.metrics.utilization, 1e-9);
+  // Without free rotation, effort 8 also tries the two look-ahead rules: two more entries.
+  o.pack_effort = 8;
+  o.pack_rotate = PackRotate::None;
+  o.reparam = true;
+  r = build_atlas(m, o);
+  ASSERT_EQ(r.utilization_by_effort.size(), 10u);
+  EXPECT_NEAR(r.utilization_by_effort.back(), r.metrics.utilization, 1e-9);
+  EXPECT_TRUE(std::is_sorted(r.utilization_by_effort.begin(), r.utilization_by_effort.end()));
+  EXPECT_EQ(r.metrics.overlaps, 0u);
+  o.pack_rotate = PackRotate::Free;
   o.pack_effort = 0;
   EXPECT_THROW(build_atlas(m, o), Error);
   o.pack_effort = 65;

@@ -40,7 +40,8 @@ struct AtlasOptions {
   // Packing effort (1..64); more is denser and slower. Up to 8 it is the placement orders
   // tried (mean utilization on the reference meshes 0.722 at 4, 0.731 at 8, for 1.7 times the
   // packing time); above 8 the orders stay 8, two look-ahead placement rules are tried after the
-  // plain one, and each step adds 100 ruin-and-recreate steps per scale step tried
+  // plain one (from 8 on with PackRotate::None or Quarter, whose packings cost far less), and
+  // each step adds 100 ruin-and-recreate steps per scale step tried
   // (bench/results/2026-12-25-atlas-session14.md).
   int pack_effort = 8;
 };
@@ -58,8 +59,8 @@ struct AtlasReport {
   size_t split_charts = 0;         // charts split after a failed, flipped or stretched solve
   size_t merged_charts = 0;        // merges accepted after flattening
   // Fixed size: the charts' UV area over the atlas area reached after each placement order
-  // (min(pack_effort, 8) entries), then above effort 8 after each look-ahead rule (2 more); the
-  // last is the layout kept, after the promotion search and any refinement.
+  // (min(pack_effort, 8) entries), then after each look-ahead rule (2 more, when pack_effort
+  // runs them); the last is the layout kept, after the promotion search and any refinement.
   std::vector<double> utilization_by_effort;
   double seconds_segment = 0, seconds_parametrize = 0, seconds_pack = 0, seconds_total = 0;
   // Per parametrized object (model.objects order), per triangle: its chart, -1 for degenerate
