@@ -410,7 +410,8 @@ PackResult pack_atlas(const AtlasMesh& mesh, std::vector<Chart>& charts, std::ve
       charts.size() <= kSplitMaxCharts && packed_utilization(charts, packed) < kSplitBelow) {
     bool coarse = options.width >= 256 && options.height >= 256;
     PackOptions trial_options = pack_options;
-    // The trials compare plain greedy packings; the kept one gets the rules and refinement.
+    // The trials compare plain greedy packings; a kept split is packed again at full resolution
+    // with the rules and refinement (below 256 texels its trial packing is kept as it is).
     trial_options.refine_steps = 0;
     trial_options.lookahead_runs = 1;
     if (coarse) {
