@@ -494,7 +494,8 @@ Placement best_placement(const Atlas& atlas, const std::vector<Oriented>& turns,
 // charts fits it, as in the best-fit heuristic for rectangles (Burke, Kendall & Whitwell 2004,
 // "A new placement heuristic for the orthogonal stock-cutting problem"). On its own no rule beats
 // the plain order on the reference meshes' mean, but each wins on different meshes (lab note
-// 2026-12-25-atlas-session14.md), so higher efforts try them in turn.
+// 2026-12-25-atlas-session14.md), so efforts above 8 (from 8 without free rotation) try them in
+// turn.
 struct Lookahead {
   int window = 1;
   int slack_rows = 0;
@@ -798,7 +799,7 @@ constexpr double kScaleStep = 1.004;  // the promotions' and refinement's scale 
 // A refinement attempt that has not lowered the overflow in this many steps gives up: on the
 // reference meshes at effort 16 none that stalled this long went on to fit (the same layouts as
 // without the limit, packing 57 -> 45 s in all), and a 54-chart Blender export spent 84 s in
-// one attempt that never fit (now 45 s).
+// one attempt that never fit (45 s with the limit, before the look-ahead rules).
 constexpr int kRefineStall = 400;
 
 // One look-ahead rule's greedy search: `effort` placement orders, each searched for its largest
@@ -901,27 +902,24 @@ PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& 
   const double s0 = options.initial_scale > 0
                         ? options.initial_scale
                         : std::sqrt(0.7 * double(options.width) * options.height / std::max(total_area, 1e-300));
+  // The plain rule's fill after each order, then one entry per further rule: the best so far.
   Greedy best;
+  std::vector<double> fill;
   const int runs = std::clamp(options.lookahead_runs, 1, int(std::size(kLookaheads)));
   for (int run = 0; run < runs; ++run) {
     const Lookahead look{kLookaheads[run].window, int(kLookaheads[run].slack * options.height)};
     Greedy g = greedy_search(cache, options, area, extent, total_area, effort, look, s0);
-    if (run == 0) {
-      best = std::move(g);
-    } else {
-      // One more entry per rule: the best so far after it.
-      std::vector<double> fill = std::move(best.fill);
-      if (g.scale > best.scale) best = std::move(g);
-      best.fill = std::move(fill);
-      best.fill.push_back(0);
-    }
-    best.fill.back() = total_area * best.scale * best.scale / (double(options.width) * options.height);
+    if (run == 0)
+      fill = g.fill;
+    else
+      fill.push_back(0);
+    if (run == 0 || g.scale > best.scale) best = std::move(g);
+    fill.back() = total_area * best.scale * best.scale / (double(options.width) * options.height);
   }
   PackResult good = std::move(best.packed);
   double good_scale = best.scale;
   const std::vector<uint32_t> best_order = std::move(best.order);
   const Lookahead best_look = best.look;
-  std::vector<double> fill = std::move(best.fill);
   const double greedy_scale = good_scale;
   // Then refinement: 0.4 % above the best scale the best order's layout overflows the atlas by a
   // few rows, and ruin and recreate tries to fit it; each success raises the scale again, the

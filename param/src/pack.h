@@ -53,10 +53,10 @@ struct PackResult {
 // Every chart is rasterized conservatively (every texel it touches) at each orientation the
 // rotation mode allows (64 turns for Free, 4 for Quarter, as given for None), and placed in an
 // order (largest first, then effort - 1 perturbed orders, then 5 x effort promotions of the
-// chart that found no room, then refine_steps of ruin and recreate per scale step) at the
-// orientation and position of lowest gravity (see pack.cpp); no two footprints come closer
-// than `padding` texels, and
-// charts nest into each other's concavities and holes. With a fixed atlas size the scale is the
+// chart that found no room; all of it again for each further placement rule of
+// lookahead_runs; then refine_steps of ruin and recreate per scale step) at the orientation and
+// position of lowest gravity (see pack.cpp); no two footprints come closer than `padding`
+// texels, and charts nest into each other's concavities and holes. With a fixed atlas size the scale is the
 // largest found (to about 0.5 %) at which everything fits. Deterministic.
 PackResult pack_charts(const std::vector<PackChart>& charts, const PackOptions& options);
 
